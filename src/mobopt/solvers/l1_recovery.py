@@ -236,73 +236,18 @@ def _inaccurate_note(statuses: list[str], messages: set[str]) -> str:
     return "; ".join(sorted(notes))
 
 
-def bp_conic_columns(a: np.ndarray, y: np.ndarray, *, solver: str = "clarabel", time_limit: float | None = None,
-                     solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
-    """Basis pursuit per column through cvxpy (one compiled problem, ``y`` a Parameter)."""
+def _conic_column_loop(a: np.ndarray, y: np.ndarray, model, *, solver: str, time_limit: float | None,
+                       solver_options: Mapping[str, Any] | None, extract, trivial=None,
+                       failure_messages: bool = True) -> ColumnRun:
+    """The per-column loop of the cvxpy back-ends: set the Parameter ``model.y``, solve, and take
+    ``(s, z) = extract(outcome, y_t)`` from a solved model (``extract`` returns None when the model
+    holds no usable answer); otherwise, or when the time budget is spent, the column gets the
+    least-squares fallback. ``trivial(y_t)`` true marks a column solved by s = 0, z = 0 without a
+    solve. ``failure_messages`` keeps the solver's message of a column that has no answer."""
     from mobopt.solvers.conic import solve_conic, solver_version
 
     m, n = a.shape
     t_cols = y.shape[1]
-    model = build_basis_pursuit_conic(a)
-    (measure,) = model.constraints
-    deadline = _deadline(time_limit)
-    s = np.zeros((n, t_cols))
-    z = np.zeros((m, t_cols))
-    solved = np.zeros(t_cols, dtype=bool)
-    statuses, iters, times = [], np.zeros(t_cols, dtype=int), np.zeros(t_cols)
-    pinv = None
-    stop = Stop.CONVERGED
-    messages = set()
-    for t in range(t_cols):
-        t0 = time.perf_counter()
-        remaining = deadline - t0
-        out = None
-        if remaining > 0:
-            model.y.value = y[:, t]
-            out = solve_conic(model.problem, solver=solver, time_limit=None if math.isinf(remaining) else remaining,
-                              solver_options=solver_options)
-            iters[t] = out.iterations or 0
-        if out is not None and out.has_solution and measure.dual_value is not None:
-            s[:, t] = model.s.value
-            z[:, t] = -np.asarray(measure.dual_value, dtype=float)
-            solved[t] = True
-            statuses.append(out.raw_status)
-            if out.message:
-                messages.add(out.message)
-        else:
-            if pinv is None:
-                pinv = np.linalg.pinv(a)
-            s[:, t], z[:, t] = _fallback_column(a, y[:, t], pinv)
-            statuses.append(out.raw_status if out is not None else "not_started")
-            if out is None or out.stop == Stop.TIME_LIMIT:
-                stop = Stop.TIME_LIMIT
-            elif out.message:
-                messages.add(out.message)
-        times[t] = time.perf_counter() - t0
-    return ColumnRun(s, z, solved, statuses, iters, times, stop=stop, message=_inaccurate_note(statuses, messages),
-                     solver=solver.lower(), solver_version=solver_version(solver))
-
-
-def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: str = "clarabel",
-                      time_limit: float | None = None, solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
-    r"""Basis pursuit denoising (SOCP) per column; the certificate is the vector part of the
-    cone's dual (or :math:`z=r/\lVert A^{\mathsf T}r\rVert_\infty` from the residual when the
-    solver gives none).
-
-    With :math:`\varepsilon=0` the cone has no interior; the equality form
-    (:func:`bp_conic_columns`) is solved instead.
-    """
-    from mobopt.solvers.conic import solve_conic, solver_version
-
-    if epsilon <= 0:
-        run = bp_conic_columns(a, y, solver=solver, time_limit=time_limit, solver_options=solver_options)
-        run.message = "; ".join(filter(None, [run.message, "epsilon = 0: solved as basis pursuit (equality)"]))
-        return run
-    m, n = a.shape
-    t_cols = y.shape[1]
-    model = build_bpdn_socp(a)
-    (fit,) = model.constraints
-    model.epsilon.value = float(epsilon)
     deadline = _deadline(time_limit)
     s = np.zeros((n, t_cols))
     z = np.zeros((m, t_cols))
@@ -314,7 +259,7 @@ def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: s
     for t in range(t_cols):
         t0 = time.perf_counter()
         yt = y[:, t]
-        if np.linalg.norm(yt) <= epsilon:  # s = 0 is feasible, hence optimal; z = 0 proves it
+        if trivial is not None and trivial(yt):
             statuses.append("trivial")
             solved[t] = True
             times[t] = time.perf_counter() - t0
@@ -326,13 +271,9 @@ def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: s
             out = solve_conic(model.problem, solver=solver, time_limit=None if math.isinf(remaining) else remaining,
                               solver_options=solver_options)
             iters[t] = out.iterations or 0
-        if out is not None and out.has_solution:
-            s[:, t] = model.s.value
-            dual = fit.dual_value
-            vec = None
-            if dual is not None:
-                vec = np.asarray(dual[1] if isinstance(dual, (list, tuple)) else np.ravel(dual)[1:], dtype=float).ravel()
-            z[:, t] = vec if vec is not None and vec.size == m else _residual_dual(a, yt, s[:, t])
+        col = extract(out, yt) if out is not None and out.has_solution else None
+        if col is not None:
+            s[:, t], z[:, t] = col
             solved[t] = True
             statuses.append(out.raw_status)
             if out.message:
@@ -344,9 +285,58 @@ def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: s
             statuses.append(out.raw_status if out is not None else "not_started")
             if out is None or out.stop == Stop.TIME_LIMIT:
                 stop = Stop.TIME_LIMIT
+            elif failure_messages and out.message:
+                messages.add(out.message)
         times[t] = time.perf_counter() - t0
     return ColumnRun(s, z, solved, statuses, iters, times, stop=stop, message=_inaccurate_note(statuses, messages),
                      solver=solver.lower(), solver_version=solver_version(solver))
+
+
+def bp_conic_columns(a: np.ndarray, y: np.ndarray, *, solver: str = "clarabel", time_limit: float | None = None,
+                     solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
+    """Basis pursuit per column through cvxpy (one compiled problem, ``y`` a Parameter)."""
+    model = build_basis_pursuit_conic(a)
+    (measure,) = model.constraints
+
+    def extract(out, yt):
+        if measure.dual_value is None:
+            return None
+        return model.s.value, -np.asarray(measure.dual_value, dtype=float)
+
+    return _conic_column_loop(a, y, model, solver=solver, time_limit=time_limit, solver_options=solver_options,
+                              extract=extract)
+
+
+def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: str = "clarabel",
+                      time_limit: float | None = None, solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
+    r"""Basis pursuit denoising (SOCP) per column; the certificate is the vector part of the
+    cone's dual (or :math:`z=r/\lVert A^{\mathsf T}r\rVert_\infty` from the residual when the
+    solver gives none).
+
+    With :math:`\varepsilon=0` the cone has no interior; the equality form
+    (:func:`bp_conic_columns`) is solved instead.
+    """
+    if epsilon <= 0:
+        run = bp_conic_columns(a, y, solver=solver, time_limit=time_limit, solver_options=solver_options)
+        run.message = "; ".join(filter(None, [run.message, "epsilon = 0: solved as basis pursuit (equality)"]))
+        return run
+    m = a.shape[0]
+    model = build_bpdn_socp(a)
+    (fit,) = model.constraints
+    model.epsilon.value = float(epsilon)
+
+    def extract(out, yt):
+        s_t = model.s.value
+        dual = fit.dual_value
+        vec = None
+        if dual is not None:
+            vec = np.asarray(dual[1] if isinstance(dual, (list, tuple)) else np.ravel(dual)[1:], dtype=float).ravel()
+        return s_t, (vec if vec is not None and vec.size == m else _residual_dual(a, yt, s_t))
+
+    # s = 0 is feasible, hence optimal, when ||y_t|| <= epsilon; z = 0 proves it
+    return _conic_column_loop(a, y, model, solver=solver, time_limit=time_limit, solver_options=solver_options,
+                              extract=extract, trivial=lambda yt: np.linalg.norm(yt) <= epsilon,
+                              failure_messages=False)
 
 
 def _osqp_polish_key() -> str:
