@@ -262,17 +262,20 @@ def test_coverage_data_normalises():
 
 @pytest.mark.solver
 @pytest.mark.parametrize("backend", BACKENDS)
-def test_max_cover_matches_brute_force(backend):
+@pytest.mark.parametrize("reduction", ["none", "lagrangian"])
+def test_max_cover_matches_brute_force(backend, reduction):
     rng = np.random.default_rng(2024)
     for trial in range(12):
         n, m = int(rng.integers(3, 9)), int(rng.integers(3, 12))
         a, w, c, elig = random_instance(rng, n, m, 0.35, conflict_p=0.25, eligible_p=0.85)
         k = int(rng.integers(1, 4))
         opt = brute_max_cover(a, w, k, c, elig)
-        out = solve_max_cover(a, w, k, conflicts=c, eligible=elig, backend=backend)
-        assert out.status == Status.OPTIMAL and out.backend == backend
+        out = solve_max_cover(a, w, k, conflicts=c, eligible=elig, backend=backend, reduction=reduction)
+        assert out.status == Status.OPTIMAL
+        # the reduction may prove optimality without a MIP (backend "lagrangian")
+        assert out.backend in ((backend,) if reduction == "none" else (backend, "lagrangian"))
         assert out.objective == pytest.approx(opt, abs=1e-9)
-        assert out.bound == pytest.approx(opt, abs=1e-6)
+        assert opt - 1e-9 <= out.bound <= opt + 1e-6 * max(1.0, opt)  # "optimal": a gap of at most 1e-6
         assert covered_weight(a, w, out.sites) == pytest.approx(opt, abs=1e-9)
         assert len(out.sites) <= k and all(elig[v] for v in out.sites)
         _, gv = greedy_max_cover(a, w, k, conflicts=c, eligible=elig)
@@ -335,8 +338,8 @@ def test_cliques_give_the_same_optimum(backend):
     conf = sp.csr_array((dist <= 2) & (dist > 0))
     cliques = sp.csr_array(dist <= 1)
     w = np.random.default_rng(1).integers(1, 9, n * n).astype(float)
-    plain = solve_max_cover(a, w, 5, conflicts=conf, backend=backend)
-    tight = solve_max_cover(a, w, 5, conflicts=conf, cliques=cliques, backend=backend)
+    plain = solve_max_cover(a, w, 5, conflicts=conf, backend=backend, reduction="none")
+    tight = solve_max_cover(a, w, 5, conflicts=conf, cliques=cliques, backend=backend, reduction="none")
     assert plain.status == tight.status == Status.OPTIMAL
     assert plain.objective == pytest.approx(tight.objective)
     dense = conf.toarray()
@@ -347,7 +350,7 @@ def test_cliques_give_the_same_optimum(backend):
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_conflict_star_exact_is_19_8(backend):
     a, w, c = conflicted_star()
-    out = solve_max_cover(a, w, 2, conflicts=c, backend=backend)
+    out = solve_max_cover(a, w, 2, conflicts=c, backend=backend, reduction="none")
     assert out.status == Status.OPTIMAL and out.sites == [1, 2] and out.objective == pytest.approx(19.8)
 
 
@@ -364,10 +367,10 @@ def test_infeasible_cases_are_reported(backend):
     assert out.status == Status.INFEASIBLE and out.backend == "presolve" and "2/3" not in out.message
     assert "0.666667" in out.message
     # exactly k with too few compatible sites
-    out = solve_max_cover(a, np.ones(3), 2, conflicts=c, exactly_k=True, backend=backend)
+    out = solve_max_cover(a, np.ones(3), 2, conflicts=c, exactly_k=True, backend=backend, reduction="none")
     assert out.status == Status.INFEASIBLE
     # without exactly_k it is always feasible
-    out = solve_max_cover(a, np.ones(3), 2, conflicts=c, backend=backend)
+    out = solve_max_cover(a, np.ones(3), 2, conflicts=c, backend=backend, reduction="none")
     assert out.status == Status.OPTIMAL and out.objective == 2.0
 
 
@@ -378,7 +381,7 @@ def test_tiny_time_limit_returns_incumbent_and_bound(backend):
     # unit weights, small overlapping columns: a hard max cover (OR-Library-like)
     a, _, _, _ = random_instance(rng, 1500, 300, 0.013)
     w = np.ones(300)
-    out = solve_max_cover(a, w, 25, backend=backend, time_limit=1.0)
+    out = solve_max_cover(a, w, 25, backend=backend, reduction="none", time_limit=1.0)
     assert out.stop == Stop.TIME_LIMIT and out.status == Status.FEASIBLE
     assert out.bound is not None and out.bound >= out.objective - 1e-9
     assert out.objective == pytest.approx(covered_weight(a, w, out.sites))

@@ -182,7 +182,8 @@ def test_cli_compare_json_export_and_formulation(tmp_path, capsys):
     rows = json.loads(out.read_text())
     assert {r["method"] for r in rows} >= {"exact", "greedy", "greedy-thesis", "greedy-lazy", "maxkcover"}
     exact = next(r for r in rows if r["method"] == "exact")
-    assert exact["status"] == "optimal" and exact["gap"] == 0 and exact["solver"]["name"] == "highs"
+    # HiGHS, or mobopt itself when the Lagrangian bound already meets the incumbent
+    assert exact["status"] == "optimal" and exact["gap"] == 0 and exact["solver"]["name"] in ("highs", "mobopt")
     lp = tmp_path / "m.lp"
     assert main(["export", "kdd-campolide", "--lp", str(lp)]) == 0
     text = lp.read_text()

@@ -164,11 +164,11 @@ def test_speed_script_smoke_inline(tmp_path, monkeypatch):
     assert lazy["objective"] == plain["objective"] <= exact["objective"] + 1e-9
     assert lazy["check"]["covered_weight"] == pytest.approx(lazy["objective"]) and lazy["check"]["pairs_within_beta"] == 0
     assert exact["objective"] <= lazy["lagrangian_bound"] + 1e-9 <= lazy["submodular_bound"] + 2e-9
-    pruned = by["exact, Lagrangian site fixing first"]
-    assert pruned["status"] == "optimal" and pruned["feasible"]
-    assert pruned["objective"] == pytest.approx(exact["objective"], rel=1e-9)
-    assert pruned["evaluated_objective"] == pytest.approx(pruned["objective"])
-    assert pruned["kept_sites"] < pruned["n"]  # the fixing removed sites and still found the optimum
+    full = by["exact, beta = g_max, reduction = none"]
+    assert full["status"] == "optimal" and full["feasible"] and full["reduction"] == "none"
+    assert full["objective"] == pytest.approx(exact["objective"], rel=1e-9)
+    assert exact["reduction"] == "lagrangian"
+    assert exact["kept_sites"] < exact["n"]  # the fixing removed sites and still found the optimum
     prof = by["profile"]
     assert prof["mip_objective"] == pytest.approx(exact["objective"]) and prof["lp_ipx_objective"] >= exact["objective"] - 1e-6
     block = ds.render(rows, ds.environment(), 1)
@@ -192,42 +192,3 @@ def test_speed_script_isolated_measurements_and_spopt_peer():
     if not peer.get("skipped"):
         assert peer["status"] == "Optimal"
         assert peer["objective"] == pytest.approx(row["objective"], rel=1e-9)
-
-
-@pytest.mark.unit
-def test_lagrangian_bound_is_valid_and_starts_at_the_submodularity_bound():
-    from mobopt.benchmarks.drones_speed import lagrangian_bound
-    from mobopt.solvers import coverage as cov
-
-    ids, xy, edges, lengths = grid_graph(7, 7, 20.0)
-    w = synthetic_ue(xy, seed=3, hotspots=2)
-    g = graph_of(ids, xy, edges, lengths, w)
-    inst = DroneInstance(problem="kdd", name="g", graph=g, k=3, beta_m=0.0, coverage_radius_given_m=45.0)
-    sites, value = cov.greedy_max_cover(inst.coverage, w, 3, lazy=True)
-    lag = lagrangian_bound(inst.coverage, w, 3, sites, lower=value)
-    assert lag["start"] == pytest.approx(cov.submodular_bound(inst.coverage, w, sites, 3))
-    # brute force over all 3-subsets of the 49 sites
-    import itertools
-
-    a = inst.coverage.toarray()
-    best = max(float(w[a[list(t)].any(axis=0)].sum()) for t in itertools.combinations(range(g.n), 3))
-    assert value <= best + 1e-9 <= lag["bound"] + 2e-9 <= lag["start"] + 3e-9
-
-
-@pytest.mark.solver
-@pytest.mark.parametrize("seed,k,beta", [(1, 4, "gmax"), (2, 6, 60.0), (3, 3, 0.0)])
-def test_lagrangian_site_fixing_keeps_the_optimum(seed, k, beta):
-    import mobopt.solvers  # noqa: F401
-    from mobopt.benchmarks.drones_speed import pruned_exact
-    from mobopt.solvers.registry import get_method
-
-    ids, xy, edges, lengths = random_geometric_graph(120, 400.0, 55.0, seed=seed)
-    w = synthetic_ue(xy, seed=seed, hotspots=3, spread=40.0)
-    g = graph_of(ids, xy, edges, lengths, w)
-    b = 94.585 if beta == "gmax" else beta
-    inst = DroneInstance(problem="kdd", name="rgg", graph=g, k=k, beta_m=b, coverage_radius_given_m=70.0)
-    ref = get_method("kdd", "exact").func(inst)
-    out = pruned_exact(inst)
-    assert ref.status.value == "optimal" and out["status"] == "optimal"
-    assert out["objective"] == pytest.approx(ref.objective, rel=1e-9)
-    assert out["bound"] >= ref.objective - 1e-9

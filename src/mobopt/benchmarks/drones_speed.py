@@ -11,26 +11,25 @@ Cases (``--case all`` runs every one but ``smoke``):
     and by HiGHS through PuLP. spopt's MCLP has no separation constraint, so its optimum must
     equal mobopt's beta = 0 optimum.
 ``mclp-3600-seeds``
-    the exact kDD (beta = g_max and 0), the site-fixing prototype and spopt + CBC on five more UE
-    seeds, one run each (how much the comparison depends on the instance).
+    the exact kDD (beta = g_max and 0, with and without site fixing) and spopt + CBC on five more
+    UE seeds, one run each (how much the comparison depends on the instance).
 ``dijkstra-90000``
     the coverage construction at 90,000 points: mobopt's vectorised bounded Dijkstra, the
     per-source heap Dijkstra it replaced, networkx per source (same output).
 ``kdd-90000``
     300 x 300 grid (90,000 street points), k = 50, beta = g_max: exact kDD with a time limit,
-    with HiGHS's presolve on and off, and a profile of the parts (coverage, model build, root
-    LP alone, MIP).
+    with and without the Lagrangian site fixing, and a profile of the parts (coverage, model
+    build, root LP alone, MIP).
 ``greedy-90000``
     ``greedy`` against ``greedy-lazy`` on the graph of ``kdd-90000``, with certified bounds.
 ``greedy-1m``
-    1000 x 1000 grid (1,000,000 street points), k = 500: ``greedy-lazy`` with its
-    submodularity bound and a Lagrangian (LP-relaxation) bound, so the gap is certified; the
-    placement is checked with scipy's Dijkstra in chunks (the registered evaluator would hold a
-    dense k x n distance array).
+    1000 x 1000 grid (1,000,000 street points), k = 500: ``greedy-lazy`` with the certified
+    Lagrangian bound it reports, and a longer Lagrangian run (300 steps); the registered
+    evaluator checks the placement.
 
-``pruned_exact`` (the ``pruned`` parts) is a prototype of an exact kDD with Lagrangian site fixing
-before HiGHS; the registered methods are what the other parts measure. All cases take about two
-hours on the 2-core machine.
+The registered methods are what every part measures; ``reduction = none`` parts run the exact
+kDD on the full model (no Lagrangian site fixing), as it shipped before the fixing became the
+default. All cases take about two hours on the 2-core machine.
 ``smoke``
     a 12 x 12 grid through the same code paths in seconds (used by the tests).
 
@@ -95,16 +94,14 @@ CASES: dict[str, dict[str, Any]] = {
                        label="exact, beta = g_max, no MIP restart")),
         ("spopt", dict(solver="cbc", label="spopt MCLP, CBC")),
         ("spopt", dict(solver="highs", label="spopt MCLP, HiGHS (PuLP)")),
-        ("pruned", dict(beta="gmax", label="exact, beta = g_max, Lagrangian site fixing first (prototype)")),
+        ("exact", dict(beta="gmax", reduction="none", label="exact, beta = g_max, reduction = none")),
         ("profile", dict(beta="gmax", label="profile, beta = g_max")),
     ]),
     "kdd-90000": dict(side=300, k=50, parts=[
         ("coverage", dict(beta="gmax")),
         ("exact", dict(beta="gmax", time_limit=900.0, repeat=False, label="exact, beta = g_max")),
-        ("exact", dict(beta="gmax", time_limit=900.0, repeat=False, solver_options={"presolve": "off"},
-                       label="exact, beta = g_max, presolve off")),
-        ("pruned", dict(beta="gmax", time_limit=900.0, repeat=False,
-                        label="exact, beta = g_max, Lagrangian site fixing first (prototype)")),
+        ("exact", dict(beta="gmax", time_limit=900.0, repeat=False, reduction="none",
+                       label="exact, beta = g_max, reduction = none")),
         ("profile", dict(beta="gmax", repeat=False, lp_time_limit=900.0, pyomo=True, mip=False,
                          lp_variants=("lp_ipx_presolve_off",), label="profile, beta = g_max")),
     ]),
@@ -114,7 +111,7 @@ CASES: dict[str, dict[str, Any]] = {
         ("lagrangian", dict(beta="gmax", label="greedy-lazy + Lagrangian bound")),
     ]),
     "greedy-1m": dict(side=1000, k=500, parts=[
-        ("greedy", dict(beta="gmax", method="greedy-lazy", repeat=False, lagrangian=True, check=True,
+        ("greedy", dict(beta="gmax", method="greedy-lazy", repeat=False, lagrangian=True,
                         label="greedy-lazy + bounds")),
     ]),
     "mclp-3600-seeds": dict(side=60, k=8, parts=[
@@ -123,7 +120,7 @@ CASES: dict[str, dict[str, Any]] = {
         for kind, beta, label, extra in (
             ("exact", "gmax", "exact, beta = g_max", {}),
             ("exact", 0.0, "exact, beta = 0", {}),
-            ("pruned", "gmax", "exact, beta = g_max, Lagrangian site fixing first (prototype)", {}),
+            ("exact", "gmax", "exact, beta = g_max, reduction = none", {"reduction": "none"}),
             ("spopt", 0.0, "spopt MCLP, CBC", {"solver": "cbc"}))
     ]),
     "dijkstra-90000": dict(side=300, k=50, parts=[
@@ -138,7 +135,7 @@ CASES: dict[str, dict[str, Any]] = {
         ("spopt", dict(solver="cbc", label="spopt MCLP, CBC")),
         ("greedy", dict(beta="gmax", method="greedy-lazy", lagrangian=True, check=True, label="greedy-lazy")),
         ("greedy", dict(beta="gmax", method="greedy", label="greedy")),
-        ("pruned", dict(beta="gmax", label="exact, Lagrangian site fixing first")),
+        ("exact", dict(beta="gmax", reduction="none", label="exact, beta = g_max, reduction = none")),
         ("profile", dict(beta="gmax", pyomo=True, label="profile")),
     ]),
 }
@@ -189,201 +186,6 @@ def derive(inst) -> dict:
                 cliques=0 if cl is None else int(cl.shape[0]))
 
 
-# --------------------------------------------------------------------------------------- bounds
-def lagrangian_bound(coverage, weights, k: int, sites, *, iterations: int = 300, time_budget: float = 120.0,
-                     lower: float | None = None) -> dict:
-    r"""Certified upper bound on max-k-cover (conflicts dropped) by subgradient descent.
-
-    For any multipliers :math:`0\le\pi\le\rho` on the cover rows :math:`y_w\le\sum_{v\ni w}z_v`,
-
-    .. math:: \mathrm{OPT}\le L(\pi)=\textstyle\sum_w(\rho_w-\pi_w)+\max_{|T|\le k}\sum_{v\in T}(A\pi)_v
-
-    (weak duality; conflicts and cliques only shrink the feasible set, so they may be dropped).
-    The start :math:`\pi_w=\rho_w[w\notin \mathrm{cov}(S)]` gives exactly the submodularity bound
-    :math:`f(S)+` the k largest marginal gains; Polyak steps towards the greedy value then
-    lower it. Its minimum is the LP relaxation of max-k-cover without conflicts. Each step costs
-    one product :math:`A\pi` and a partial sort: :math:`O(\mathrm{nnz}(A)+n)`.
-
-    Returns a dict with ``bound`` (best value), ``start`` (the submodularity bound), the
-    iterations done and seconds.
-    """
-    import scipy.sparse as sp
-
-    t0 = time.perf_counter()
-    a = sp.csr_array(coverage, dtype=float)
-    at = sp.csr_array(a.T)
-    rho = np.asarray(weights, dtype=float)
-    n_sites = a.shape[0]
-    k = min(int(k), n_sites)
-    covered = np.zeros(a.shape[1], dtype=bool)
-    if len(sites):
-        covered[a[np.asarray(list(sites))].indices] = True
-    value = float(rho[covered].sum()) if lower is None else float(lower)
-    pi = np.where(covered, 0.0, rho)
-
-    def evaluate(pi):
-        g = a @ pi
-        top = np.argpartition(g, n_sites - k)[n_sites - k:] if k < n_sites else np.arange(n_sites)
-        return float((rho - pi).sum() + g[top].sum()), top
-
-    best, top = evaluate(pi)
-    start, best_pi, cur = best, pi, best
-    step_scale, stall, trace, done = 1.0, 0, [], 0
-    for it in range(1, iterations + 1):
-        if time.perf_counter() - t0 > time_budget:
-            break
-        ind = np.zeros(n_sites)
-        ind[top] = 1.0
-        grad = at @ ind - 1.0  # dL/dpi
-        grad = np.where(((pi <= 0) & (grad > 0)) | ((pi >= rho) & (grad < 0)), 0.0, grad)
-        norm2 = float(grad @ grad)
-        if norm2 <= 0:
-            break
-        pi = np.clip(pi - step_scale * max(cur - value, 1e-12) / norm2 * grad, 0.0, rho)
-        val, top = evaluate(pi)
-        cur = val
-        done = it
-        if val < best - 1e-12 * max(1.0, abs(best)):
-            best, best_pi, stall = val, pi, 0
-        else:
-            stall += 1
-            if stall >= 5:
-                step_scale, stall = step_scale / 2, 0
-        if it in (10, 30, 100, 300, 1000):
-            trace.append((it, best, time.perf_counter() - t0))
-        if step_scale < 1e-4:
-            break
-    return dict(bound=best, start=start, iterations=done, seconds=time.perf_counter() - t0, trace=trace, pi=best_pi)
-
-
-def swap_local_search(coverage, weights, sites, *, conflicts=None, max_passes: int = 10,
-                      time_budget: float = 60.0) -> tuple[list[int], float, int]:
-    r"""Best-improvement 1-swap local search on a max-k-cover placement, conflicts respected.
-
-    For each chosen site s in turn, the best compatible site v for :math:`S\setminus\{s\}` (largest
-    marginal gain, ties to the lowest index) replaces s when it gains more than s alone covers;
-    passes repeat until none improves. A heuristic (no guarantee beyond never getting worse);
-    :math:`O(k\,\mathrm{nnz}(A))` per pass. Returns ``(sites, covered weight, swaps)``.
-    """
-    import scipy.sparse as sp
-
-    t0 = time.perf_counter()
-    a = sp.csr_array(coverage, dtype=float)
-    w = np.asarray(weights, dtype=float)
-    n_sites = a.shape[0]
-    S = [int(v) for v in sites]
-    count = np.zeros(a.shape[1], dtype=np.int64)
-    for v in S:
-        count[a.indices[a.indptr[v]:a.indptr[v + 1]]] += 1
-    blocked = np.zeros(n_sites, dtype=np.int64)
-    conf = None if conflicts is None else sp.csr_array(conflicts)
-
-    def conf_row(v):
-        return conf.indices[conf.indptr[v]:conf.indptr[v + 1]] if conf is not None else np.zeros(0, np.int64)
-
-    for v in S:
-        blocked[conf_row(v)] += 1
-    swaps = 0
-    for _ in range(max_passes):
-        improved = False
-        for i in range(len(S)):
-            if time.perf_counter() - t0 > time_budget:
-                break
-            s = S[i]
-            pts = a.indices[a.indptr[s]:a.indptr[s + 1]]
-            count[pts] -= 1
-            blocked[conf_row(s)] -= 1
-            residual = np.where(count == 0, w, 0.0)
-            gains = a @ residual
-            loss = float(gains[s])
-            cand = gains.copy()
-            cand[blocked > 0] = -np.inf
-            cand[S] = -np.inf
-            v = int(np.argmax(cand))
-            if cand[v] > loss + 1e-12 * max(1.0, loss):
-                S[i] = v
-                swaps += 1
-                improved = True
-            count[a.indices[a.indptr[S[i]]:a.indptr[S[i] + 1]]] += 1
-            blocked[conf_row(S[i])] += 1
-        if not improved:
-            break
-    return S, float(w[count > 0].sum()), swaps
-
-
-def pruned_exact(inst, *, iterations: int = 300, solver_options=None, time_limit=None, local_search=True) -> dict:
-    r"""Exact kDD with two reductions before HiGHS (a prototype of what the exact method could do).
-
-    1. incumbent: lazy greedy, then :func:`swap_local_search`; value :math:`LB`;
-    2. :func:`lagrangian_bound` gives :math:`\pi` and :math:`L(\pi)`; a solution containing site
-       v is worth at most :math:`U_v = L - g_{(k)} + g_v` (:math:`g=A\pi`, :math:`g_{(k)}` the k-th
-       largest; :math:`U_v = L` for the top k), so every v with :math:`U_v < LB` is left out:
-       no solution using it beats the incumbent;
-    3. :func:`mobopt.solvers.coverage.solve_max_cover` on the kept sites and the points they
-       cover (conflicts and clique rows restricted to them), warm-started from the incumbent.
-
-    The optimum is the better of step 3's optimum and LB, and ``max(step-3 bound,
-    max over left-out U_v)`` is a proven upper bound, so the status is exact.
-    """
-    import scipy.sparse as sp
-
-    from mobopt.solvers import coverage as cov
-
-    out: dict[str, Any] = {}
-    w = inst.weights()
-    k = inst.k
-    a = inst.coverage
-    t0 = time.perf_counter()
-    S, LB = cov.greedy_max_cover(a, w, k, conflicts=inst.conflicts, lazy=True)
-    out.update(greedy_value=LB, greedy_s=time.perf_counter() - t0)
-    if local_search:
-        t = time.perf_counter()
-        S, LB, swaps = swap_local_search(a, w, S, conflicts=inst.conflicts)
-        out.update(local_search_value=LB, local_search_s=time.perf_counter() - t, swaps=swaps)
-    t = time.perf_counter()
-    lag = lagrangian_bound(a, w, k, S, lower=LB, iterations=iterations)
-    pi = lag["pi"]
-    g = sp.csr_array(a, dtype=float) @ pi
-    n_sites = g.size
-    kk = min(k, n_sites)
-    top = np.argpartition(g, n_sites - kk)[n_sites - kk:]
-    L = float((w - pi).sum() + g[top].sum())
-    gk = float(g[top].min())
-    ub = np.where(g >= gk, L, L - gk + g)
-    keep = ub >= LB * (1 - 1e-9) - 1e-12
-    kept = np.flatnonzero(keep)
-    out_bound = float(ub[~keep].max()) if (~keep).any() else -np.inf
-    out.update(lagrangian_bound=L, lagrangian_s=time.perf_counter() - t, kept_sites=int(kept.size))
-    t = time.perf_counter()
-    ar = sp.csr_array(a[kept])
-    pts = np.flatnonzero(np.diff(sp.csc_array(ar).indptr) > 0)
-    sub = sp.csr_array(ar[:, pts])
-    conf = None if inst.conflicts is None else sp.csr_array(inst.conflicts[kept][:, kept])
-    cl = None
-    if inst.cliques is not None:
-        cl = sp.csr_array(inst.cliques[:, kept])
-        cl = cl[np.flatnonzero(np.diff(cl.indptr) >= 2)]
-    where = -np.ones(n_sites, dtype=np.int64)
-    where[kept] = np.arange(kept.size)
-    start = [int(where[v]) for v in S if where[v] >= 0]
-    out.update(restrict_s=time.perf_counter() - t, kept_points=int(pts.size), kept_nnz=int(sub.nnz))
-    left = None if time_limit is None else max(1.0, time_limit - (time.perf_counter() - t0))
-    res = cov.solve_max_cover(sub, w[pts], k, conflicts=conf, cliques=cl, warm_start=start,
-                              solver_options=solver_options, time_limit=left)
-    out.update(restricted_s=res.wall_time, restricted_status=str(res.status.value), restricted_backend=res.backend)
-    sites_r = [int(kept[v]) for v in res.sites] if res.sites else []
-    val_r = float(w[np.unique(a[sites_r].indices)].sum()) if sites_r else -np.inf
-    if val_r >= LB:
-        best_sites, best = sites_r, val_r
-    else:
-        best_sites, best = S, LB
-    bound = max(res.bound if res.bound is not None else np.inf, out_bound, best)
-    gap = (bound - best) / max(best, 1e-12)
-    out.update(objective=best, bound=bound, gap=gap, sites=len(best_sites), site_list=best_sites,
-               status="optimal" if gap <= 1e-6 else "feasible", method_s=time.perf_counter() - t0)
-    return out
-
-
 def independent_check(inst, sites) -> dict:
     """Covered weight and separation of ``sites`` from scipy's Dijkstra, in chunks (memory O(16 n))."""
     from scipy.sparse.csgraph import dijkstra
@@ -432,12 +234,16 @@ def run_part(case: str, kind: str, opts: dict) -> dict:
         return out
     if kind == "exact":
         method = get_method("kdd", "exact")
-        kw = {key: opts[key] for key in ("time_limit", "threads", "backend", "solver_options") if key in opts}
+        kw = {key: opts[key] for key in ("time_limit", "threads", "backend", "solver_options", "reduction")
+              if key in opts}
         t = time.perf_counter()
         res = method.func(inst, **kw)
         out.update(method_s=time.perf_counter() - t, status=str(res.status.value), stop=str(res.stop.value),
                    objective=res.objective, bound=res.bound, sites=len((res.solution or {}).get("sites", [])),
-                   params=res.params, message=res.message)
+                   params=res.params, message=res.message,
+                   **{key: res.metrics[key] for key in ("kept_sites", "kept_points", "lagrangian_bound",
+                                                         "incumbent_value", "local_search_swaps", "lagrangian_s",
+                                                         "local_search_s", "reduction") if key in res.metrics})
         out["end_to_end_s"] = out["coverage_s"] + out["method_s"]
         _evaluate(inst, res, out)
         return out
@@ -446,7 +252,8 @@ def run_part(case: str, kind: str, opts: dict) -> dict:
         t = time.perf_counter()
         res = method.func(inst)
         out.update(method_s=time.perf_counter() - t, status=str(res.status.value), objective=res.objective,
-                   bound=res.bound, sites=len((res.solution or {}).get("sites", [])))
+                   bound=res.bound, bound_s=res.metrics.get("bound_s"),
+                   sites=len((res.solution or {}).get("sites", [])))
         out["end_to_end_s"] = out["coverage_s"] + out["method_s"]
         out["peak_mb_after_method"] = _peak_mb()
         idx = [inst.graph.index_of(s) for s in res.solution["sites"]]
@@ -464,9 +271,9 @@ def run_part(case: str, kind: str, opts: dict) -> dict:
         out["selection_same"] = [int(v) for v in again] == idx
         del data
         if opts.get("lagrangian"):
-            lag = lagrangian_bound(inst.coverage, inst.weights(), k, idx, lower=res.objective)
-            out.update(lagrangian_bound=lag["bound"], submodular_bound=lag["start"],
-                       lagrangian_s=lag["seconds"], lagrangian_iterations=lag["iterations"], lagrangian_trace=lag["trace"])
+            lag = cov.lagrangian_bound(inst.coverage, inst.weights(), k, idx, lower=res.objective)
+            out.update(lagrangian_bound=lag.bound, submodular_bound=lag.start,
+                       lagrangian_s=lag.seconds, lagrangian_iterations=lag.iterations)
             out["peak_mb_after_lagrangian"] = _peak_mb()
         if opts.get("check"):
             t = time.perf_counter()
@@ -481,22 +288,12 @@ def run_part(case: str, kind: str, opts: dict) -> dict:
         method = get_method("kdd", "greedy-lazy")
         res = method.func(inst)
         idx = [inst.graph.index_of(s) for s in res.solution["sites"]]
-        lag = lagrangian_bound(inst.coverage, inst.weights(), k, idx, lower=res.objective)
-        out.update(objective=res.objective, bound=res.bound, lagrangian_bound=lag["bound"],
-                   lagrangian_s=lag["seconds"], lagrangian_iterations=lag["iterations"], lagrangian_trace=lag["trace"],
-                   certified_gap=(lag["bound"] - res.objective) / max(res.objective, 1e-12))
-        return out
-    if kind == "pruned":
-        t = time.perf_counter()
-        res = pruned_exact(inst, solver_options=opts.get("solver_options"), time_limit=opts.get("time_limit"))
-        sites = res.pop("site_list")
-        out.update(res)
-        out["method_s"] = time.perf_counter() - t
-        out["end_to_end_s"] = out["coverage_s"] + out["method_s"]
-        from mobopt.instances.drones import evaluate_drones
+        from mobopt.solvers import coverage as cov
 
-        ev = evaluate_drones(inst, {"sites": inst.site_ids(sites)})
-        out.update(feasible=ev.feasible, evaluated_objective=ev.objective)
+        lag = cov.lagrangian_bound(inst.coverage, inst.weights(), k, idx, lower=res.objective)
+        out.update(objective=res.objective, bound=res.bound, lagrangian_bound=lag.bound,
+                   lagrangian_s=lag.seconds, lagrangian_iterations=lag.iterations,
+                   certified_gap=(lag.bound - res.objective) / max(res.objective, 1e-12))
         return out
     if kind == "profile":
         out.update(_profile(inst, opts))
@@ -954,25 +751,22 @@ def _details(case: str, parts) -> list[str]:
             out.append(f"- {r0['label']}: {_s(_med(g, 'dijkstra_s'))} s, {r0.get('pairs'):,} (source, node) pairs, "
                        f"sum of distances {r0.get('checksum')} m, peak {_s(_med(g, 'peak_rss_mb'), 0)} MiB.")
             continue
-        if r0["kind"] == "pruned":
-            out.append(f"- {r0['label']}: lazy greedy {_s(r0.get('greedy_value'), 6)} ({_s(_med(g, 'greedy_s'))} s), "
-                       f"1-swap local search {_s(r0.get('local_search_value'), 6)} ({r0.get('swaps')} swaps, "
-                       f"{_s(_med(g, 'local_search_s'))} s), Lagrangian bound {_s(r0.get('lagrangian_bound'), 6)} "
-                       f"({_s(_med(g, 'lagrangian_s'))} s) leaves {r0.get('kept_sites'):,} of {r0['n']:,} sites and "
-                       f"{r0.get('kept_points'):,} points ({r0.get('kept_nnz'):,} coverage nonzeros); HiGHS on that "
-                       f"({r0.get('restricted_backend')} backend) {r0.get('restricted_status')} in "
-                       f"{_s(_med(g, 'restricted_s'))} s; evaluator feasible = {r0.get('feasible')}, objective "
-                       f"{_s(r0.get('evaluated_objective'), 6)}.")
-            continue
+        if r0["kind"] == "exact" and r0.get("reduction") == "lagrangian":
+            kept = r0.get("kept_sites")
+            out.append(f"- {r0['label']}: incumbent (lazy greedy + 1-swap, {r0.get('local_search_swaps')} swaps) "
+                       f"{_s(r0.get('incumbent_value'), 6)} in {_s(_med(g, 'local_search_s'))} s of local search; "
+                       f"Lagrangian bound {_s(r0.get('lagrangian_bound'), 6)} ({_s(_med(g, 'lagrangian_s'))} s) "
+                       f"keeps {kept if kept is None else f'{kept:,}'} of {r0['n']:,} sites and "
+                       f"{r0.get('kept_points') or 0:,} points for HiGHS.")
         if r0["kind"] == "greedy" and r0.get("selection_s") is not None:
             out.append(f"- {r0['label']}: method {_s(_med(g, 'method_s'), 3)} s, of which validating the arrays "
                        f"(`coverage_data`, once per call) {_s(_med(g, 'coverage_data_s'), 3)} s each time; the "
                        f"selection alone {_s(_med(g, 'selection_s'), 3)} s (same sites: {r0.get('selection_same')}).")
-        if r0.get("lagrangian_bound") is not None:
+        if r0.get("lagrangian_bound") is not None and r0.get("certified_gap") is not None:
             out.append(f"- {r0['label']}: objective {_s(r0.get('objective'), 6)}, submodularity bound "
                        f"{_s(r0.get('submodular_bound', r0.get('bound')), 6)}, Lagrangian bound "
                        f"{_s(r0.get('lagrangian_bound'), 6)} after {r0.get('lagrangian_iterations')} steps in "
-                       f"{_s(r0.get('lagrangian_s'))} s (trace {r0.get('lagrangian_trace')}); certified gap "
+                       f"{_s(r0.get('lagrangian_s'))} s; certified gap "
                        f"{100 * r0['certified_gap']:.2f} %.")
         phases = [(k_[len("peak_mb_after_"):], r0[k_]) for k_ in r0 if k_.startswith("peak_mb_after_")]
         if phases and r0["n"] >= 1_000_000:
@@ -985,7 +779,7 @@ def _details(case: str, parts) -> list[str]:
                        f"{_s(r0.get('check_s'))} s.")
         if r0["kind"] == "exact" and r0.get("feasible") is not None:
             asked = {key: val for key, val in CASES[case]["parts"][r0["part"]][1].items()
-                     if key in ("solver_options", "threads", "backend", "time_limit")} if "part" in r0 else {}
+                     if key in ("solver_options", "threads", "backend", "time_limit", "reduction")} if "part" in r0 else {}
             out.append(f"- {r0['label']}: evaluator feasible = {r0['feasible']}, objective "
                        f"{_s(r0.get('evaluated_objective'), 6)} (evaluation {_s(_med(g, 'evaluate_s'))} s, not "
                        f"in the method time); arguments passed to the method: {asked or 'none'} (HiGHS options "
@@ -1018,7 +812,7 @@ def _verdicts(rows) -> list[str]:
     for seed in (1, 2, 3, 4, 5):
         e = pick("mclp-3600-seeds", f"exact, beta = g_max, UE seed {seed}")
         e0 = pick("mclp-3600-seeds", f"exact, beta = 0, UE seed {seed}")
-        pr = pick("mclp-3600-seeds", f"exact, beta = g_max, Lagrangian site fixing first (prototype), UE seed {seed}")
+        pr = pick("mclp-3600-seeds", f"exact, beta = g_max, reduction = none, UE seed {seed}")
         sp_ = [r for r in pick("mclp-3600-seeds", f"spopt MCLP, CBC, UE seed {seed}") if not r.get("skipped")]
         if e and sp_ and e0:
             agree = abs(e0[0]["objective"] - sp_[0]["objective"]) <= 1e-6 * max(1.0, abs(sp_[0]["objective"]))
@@ -1026,7 +820,7 @@ def _verdicts(rows) -> list[str]:
                              sp_[0]["end_to_end_s"] / pr[0]["end_to_end_s"] if pr else None,
                              sp_[0]["cpu_s"] / e[0]["cpu_s"], agree))
     if per_seed:
-        txt = "; ".join(f"seed {sd}: {a:.1f}x (beta = 0: {b:.1f}x, with site fixing: "
+        txt = "; ".join(f"seed {sd}: {a:.1f}x (beta = 0: {b:.1f}x, full model without site fixing: "
                         f"{'–' if c is None else f'{c:.1f}x'}; CPU {d:.1f}x; beta = 0 objectives "
                         f"{'agree' if ag else 'DIFFER'})" for sd, a, b, c, d, ag in per_seed)
         out.append(f"- the same comparison on five more UE seeds, one run each (spopt end to end / mobopt end to "
@@ -1038,11 +832,11 @@ def _verdicts(rows) -> list[str]:
         out.append(f"- exact kDD at 90,000 points: {r.get('status')} after {_s(r.get('end_to_end_s'))} s end to end "
                    f"(objective {_s(r.get('objective'), 6)}, bound {_s(r.get('bound'), 6)}); aim optimal within 120 s: "
                    f"{'met' if ok else 'missed'}.")
-    pr = pick("kdd-90000", "exact, beta = g_max, Lagrangian site fixing first (prototype)")
+    pr = pick("kdd-90000", "exact, beta = g_max, reduction = none")
     if pr:
         r = pr[0]
         ok = r.get("status") == "optimal" and r.get("end_to_end_s", 1e9) <= 120
-        out.append(f"- the same with Lagrangian site fixing first (prototype in this script): {r.get('status')} after "
+        out.append(f"- the same on the full model (reduction = none, no site fixing): {r.get('status')} after "
                    f"{_s(r.get('end_to_end_s'))} s end to end (objective {_s(r.get('objective'), 6)}, bound "
                    f"{_s(r.get('bound'), 6)}); within 120 s: {'yes' if ok else 'no'}.")
     lazy, plain = pick("greedy-90000", "greedy-lazy"), pick("greedy-90000", "greedy")

@@ -274,6 +274,10 @@ class DroneInstance:
 
 
 # -------------------------------------------------------------------- evaluation
+#: Drones whose distance rows the evaluator holds at once.
+_EVAL_CHUNK = 16
+
+
 def _distances_from(inst: DroneInstance, idx: np.ndarray, limit: float) -> np.ndarray:
     """Dense (len(idx), n) distance rows from scipy's Dijkstra, limited to ``limit`` (inf beyond)."""
     from scipy.sparse.csgraph import dijkstra
@@ -307,8 +311,8 @@ def drone_metrics(inst: DroneInstance, idx: np.ndarray, weights: np.ndarray) -> 
     serving = np.full(n, -1, dtype=np.int64)
     total_p = np.zeros(n)
     best_p = np.zeros(n)
-    for start in range(0, k, 16):
-        chunk = idx[start:start + 16]
+    for start in range(0, k, _EVAL_CHUNK):
+        chunk = idx[start:start + _EVAL_CHUNK]
         dist = _distances_from(inst, chunk, limit)
         power = np.where(np.isfinite(dist), radio.received_power_mw(np.where(np.isfinite(dist), dist, 0.0)), 0.0)
         total_p += power.sum(axis=0)
@@ -367,14 +371,24 @@ def _evaluate_slot(inst: DroneInstance, sites: Any, weights: np.ndarray, label: 
         if len(idx) > k or (inst.exactly_k and len(idx) != k):
             violations.append(f"{label}: {len(idx)} drones placed, k = {k}")
     limit = max(inst.radius_m, inst.beta_m)
-    dist = _distances_from(inst, idx_arr, limit)
-    if inst.beta_active and len(idx) > 1:
-        sub = dist[:, idx_arr]
-        np.fill_diagonal(sub, np.inf)
-        close = np.argwhere(sub <= inst.beta_m * (1 + DIST_TOL) + DIST_TOL)
-        for a, b in close[close[:, 0] < close[:, 1]][:3]:
-            violations.append(f"{label}: drones at {inst.graph.node_ids[idx[a]]!r} and "
-                              f"{inst.graph.node_ids[idx[b]]!r} are {sub[a, b]:.2f} m apart (beta = {inst.beta_m})")
+    radius = inst.radius_m * (1 + DIST_TOL) + DIST_TOL
+    covered = np.zeros(inst.graph.n, dtype=bool)
+    per_site = np.zeros(len(idx))
+    close_pairs: list[tuple[int, int, float]] = []
+    # distances from a few drones at a time: memory O(16 n), never a dense k x n array
+    for start in range(0, len(idx), _EVAL_CHUNK):
+        dist = _distances_from(inst, idx_arr[start:start + _EVAL_CHUNK], limit)
+        within = dist <= radius
+        covered |= within.any(axis=0)
+        per_site[start:start + dist.shape[0]] = (within * weights[None, :]).sum(axis=1)
+        if inst.beta_active and len(idx) > 1 and len(close_pairs) < 3:
+            sub = dist[:, idx_arr]
+            for a, b in np.argwhere(sub <= inst.beta_m * (1 + DIST_TOL) + DIST_TOL):
+                if start + a < b:
+                    close_pairs.append((start + int(a), int(b), float(sub[a, b])))
+    for a, b, d in close_pairs[:3]:
+        violations.append(f"{label}: drones at {inst.graph.node_ids[idx[a]]!r} and "
+                          f"{inst.graph.node_ids[idx[b]]!r} are {d:.2f} m apart (beta = {inst.beta_m})")
     if inst.problem == "ekdd" and len(idx):
         from scipy.sparse.csgraph import dijkstra
 
@@ -383,8 +397,6 @@ def _evaluate_slot(inst: DroneInstance, sites: Any, weights: np.ndarray, label: 
         for i in far[:3]:
             violations.append(f"{label}: site {inst.graph.node_ids[i]!r} is {dr[i]:.1f} m from the nearest "
                               f"recharging node (g_R = {inst.g_r_m:.1f} m)")
-    radius = inst.radius_m * (1 + DIST_TOL) + DIST_TOL
-    covered = (dist <= radius).any(axis=0) if len(idx) else np.zeros(inst.graph.n, dtype=bool)
     served = float(weights[covered].sum())
     total = float(weights.sum())
     if inst.problem == "mindd":
@@ -392,7 +404,6 @@ def _evaluate_slot(inst: DroneInstance, sites: Any, weights: np.ndarray, label: 
         if served < inst.gamma * total * (1 - 1e-9) - 1e-9:
             violations.append(f"{label}: serves {served:.6g} of {total:.6g} UE weight, below gamma = {inst.gamma}")
     elif inst.objective == "thesis-literal" and inst.problem in ("kdd", "ekdd"):
-        per_site = ((dist <= radius) * weights[None, :]).sum(axis=1)
         objective = float(per_site.sum()) * inst.objective_scale
     else:
         objective = served * inst.objective_scale

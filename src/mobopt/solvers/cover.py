@@ -19,8 +19,8 @@ import numpy as np
 from mobopt.instances.cover import MaxCoverInstance, SetCoverInstance
 from mobopt.models.coverage import build_max_cover, build_partial_cover
 from mobopt.solvers.coverage import (
-    CoverOutcome, greedy_max_cover, greedy_partial_cover, harmonic, random_max_cover,
-    solve_max_cover, solve_partial_cover, submodular_bound,
+    CERTIFICATE_ITERATIONS, CoverOutcome, greedy_max_cover, greedy_partial_cover, harmonic, lagrangian_bound,
+    random_max_cover, solve_max_cover, solve_partial_cover, submodular_bound,
 )
 from mobopt.solvers.registry import register_method, register_model
 from mobopt.solvers.results import Result, Status, Stop
@@ -28,7 +28,8 @@ from mobopt.solvers.results import Result, Status, Stop
 __all__ = ["exact_set_cover", "greedy_set_cover", "exact_max_cover", "greedy_max_cover_method",
            "random_max_cover_method"]
 
-_EXACT_KEYS = ("mip_gap", "threads", "backend", "solver_options", "greedy_start", "warm_start")
+_EXACT_KEYS = ("mip_gap", "threads", "backend", "solver_options", "greedy_start", "warm_start", "reduction",
+               "reduction_iterations")
 
 
 def _exact_kwargs(options: dict[str, Any]) -> dict[str, Any]:
@@ -121,6 +122,8 @@ def _greedy_max(inst: MaxCoverInstance, method: str, *, lazy: bool, variant: str
     wall = time.perf_counter() - t0
     metrics: dict[str, Any] = {
         "upper_bound_submodular": submodular_bound(inst.coverage, inst.row_weights, sites, inst.k),
+        "upper_bound_lagrangian": lagrangian_bound(inst.coverage, inst.row_weights, inst.k, sites, lower=value,
+                                                   iterations=CERTIFICATE_ITERATIONS).bound,
     }
     if not inst.conflict_pairs:
         metrics["guarantee_factor"] = 1.0 - 1.0 / math.e

@@ -43,14 +43,27 @@ __all__ = [
     "CoverOutcome", "solve_max_cover", "solve_partial_cover",
     "greedy_max_cover", "greedy_partial_cover", "random_max_cover",
     "submodular_bound", "lp_bound_max_cover", "harmonic", "AUTO_HIGHSPY_NNZ",
+    "LagrangianBound", "lagrangian_bound", "swap_local_search", "CERTIFICATE_ITERATIONS",
 ]
 
 #: ``backend="auto"`` switches from Pyomo to the highspy matrix path above this many model
 #: nonzeros (coverage entries of the kept points + 2 per conflict pair + clique entries).
 AUTO_HIGHSPY_NNZ = 150_000
 
+#: Subgradient steps of :func:`lagrangian_bound` when it certifies a heuristic's placement
+#: (deterministic: a step count, not a time budget).
+CERTIFICATE_ITERATIONS = 100
+
+#: :func:`lagrangian_bound` halves its step after this many steps without a better bound.
+STALL_STEPS = 20
+
 #: Default raw HiGHS options for max cover (see docs/benchmarks/cover.md for the measurement).
 MAX_COVER_DEFAULT_OPTIONS: dict[str, Any] = {"mip_lp_solver": "ipm"}
+
+#: Raw HiGHS options added for the model left after Lagrangian site fixing: HiGHS's restarts
+#: (re-presolving once many columns are fixed) cost more than they save on these small,
+#: conflict-heavy models (docs/benchmarks/drones.md: 4.4 s against 1.1 s at 3,600 points).
+MAX_COVER_REDUCED_OPTIONS: dict[str, Any] = {"mip_allow_restart": False}
 
 
 @dataclass
@@ -422,6 +435,269 @@ def submodular_bound(coverage, weights, sites: Sequence[int], k: int, eligible=N
 
 
 # --------------------------------------------------------------------------------------------
+# Lagrangian bound, 1-swap local search and site fixing (max cover, coverage objective)
+# --------------------------------------------------------------------------------------------
+
+@dataclass
+class LagrangianBound:
+    """A certified upper bound on max-k-cover from :func:`lagrangian_bound`.
+
+    Attributes
+    ----------
+    bound : float
+        :math:`\\min_t L(\\pi_t, \\mu_t)` over the iterates: an upper bound on the optimum.
+    start : float
+        :math:`L(\\pi_0, 0)`, which equals :func:`submodular_bound` of the given placement.
+    pi, mu : ndarray
+        The multipliers of ``bound`` (cover rows; conflict rows, empty without conflicts).
+    site_bound : ndarray
+        :math:`U_v`: an upper bound on any placement that contains site v (``-inf`` for an
+        ineligible site); :math:`\\max_v U_v =` ``bound``.
+    sites : list of int
+        The best feasible placement met on the way (see ``primal``), or the given one.
+    value : float
+        Its covered weight.
+    iterations : int
+    seconds : float
+    """
+
+    bound: float
+    start: float
+    pi: np.ndarray
+    mu: np.ndarray
+    site_bound: np.ndarray
+    sites: list[int]
+    value: float
+    iterations: int
+    seconds: float
+
+
+def _conflict_rows(data: CoverageData) -> sp.csr_array:
+    """Clique rows plus the conflict pairs no clique implies, as one 0/1 (rows, n_sites) matrix."""
+    q = data.clique_rows()
+    pairs = data.conflict_pairs(prune_with_cliques=True)
+    blocks = [sp.csr_array(q, dtype=float)] if q.shape[0] else []
+    if pairs.size:
+        r = np.repeat(np.arange(pairs.shape[0]), 2)
+        blocks.append(sp.csr_array((np.ones(r.size), (r, pairs.reshape(-1))), shape=(pairs.shape[0], data.n_sites)))
+    if not blocks:
+        return sp.csr_array((0, data.n_sites))
+    return sp.csr_array(sp.vstack(blocks, format="csr"))
+
+
+def _greedy_repair(data: CoverageData, order: np.ndarray, k: int) -> list[int]:
+    """The first sites of ``order`` that are eligible and compatible with those already taken."""
+    conf = data.conflicts
+    taken: list[int] = []
+    blocked = np.zeros(data.n_sites, dtype=bool)
+    for v in order.tolist():
+        if len(taken) >= k:
+            break
+        if blocked[v] or not data.eligible[v]:
+            continue
+        taken.append(v)
+        if conf is not None:
+            blocked[conf.indices[conf.indptr[v]:conf.indptr[v + 1]]] = True
+    return taken
+
+
+def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, eligible=None,
+                     conflicts=None, cliques=None, lower: float | None = None, iterations: int = 300,
+                     primal: bool = False, time_budget: float | None = None) -> LagrangianBound:
+    r"""Certified upper bound on max cover by Lagrangian relaxation (subgradient descent).
+
+    Dualising the cover rows :math:`y_w \le \sum_{v:\,w\in S(v)} z_v` with multipliers
+    :math:`0 \le \pi_w \le \rho_w`, and, when ``conflicts``/``cliques`` are given, the rows
+    :math:`\sum_{v\in q} z_v \le 1` of every clique q and of every conflicting pair no clique
+    implies, with :math:`\mu_q \ge 0`, leaves a problem that separates:
+
+    .. math::
+
+       \mathrm{OPT} \;\le\; L(\pi,\mu) \;=\; \sum_w (\rho_w - \pi_w) + \sum_q \mu_q
+       \;+\; \max_{T \subseteq E,\ |T| \le k} \sum_{v\in T} g_v,
+       \qquad g = A\pi - Q^\top\mu,
+
+    by weak duality (:math:`E` the eligible sites; the max takes the k largest positive
+    :math:`g_v`). Rows left out only enlarge the relaxed set, and "exactly k" only shrinks the
+    feasible one, so the bound holds for kDD and EkDD in every case. The start
+    :math:`\pi_w = \rho_w [w \notin \mathrm{cov}(S)]`, :math:`\mu = 0` gives exactly
+    :func:`submodular_bound` of ``sites``; projected subgradient steps (Polyak step towards
+    ``lower``, halved after five steps without progress) lower it. Its infimum is the LP
+    relaxation of the model with the rows dualised.
+
+    A placement that contains site v is worth at most
+
+    .. math:: U_v = L - m + g_v \quad (v \text{ outside the chosen } T), \qquad U_v = L
+              \quad (v \in T),
+
+    with :math:`m` the k-th largest positive :math:`g` (0 if fewer than k are positive):
+    returned as ``site_bound`` and used by :func:`solve_max_cover` to leave out every site with
+    :math:`U_v` below an incumbent.
+
+    Parameters
+    ----------
+    coverage, weights, eligible, conflicts, cliques
+        See :mod:`mobopt.models.coverage`.
+    k : int
+        Budget.
+    sites : list of int
+        A placement whose uncovered weight seeds :math:`\pi_0`.
+    lower : float, optional
+        Target value for the Polyak step (an incumbent's value); default: the value of ``sites``.
+    iterations : int
+        Subgradient steps. The result is deterministic for given data and ``iterations``.
+    primal : bool
+        Also look for placements: at every step the sites in decreasing :math:`g` are taken
+        greedily while eligible and compatible (a Lagrangian heuristic); the best one found
+        (or ``sites`` if better) is returned in ``sites``/``value``.
+    time_budget : float, optional
+        Stop after this many seconds as well (the result then depends on the machine's speed).
+
+    Notes
+    -----
+    Each step costs three sparse products and a partial sort, :math:`O(\mathrm{nnz}(A) +
+    \mathrm{nnz}(Q) + n)`; the bound is valid whatever the step rule and however early it stops.
+
+    References
+    ----------
+    .. [1] Fisher, M.L. 1981. "The Lagrangian relaxation method for solving integer programming
+       problems." Management Science 27(1): 1-18. doi:10.1287/mnsc.27.1.1
+    .. [2] Held, M., P. Wolfe and H.P. Crowder. 1974. "Validation of subgradient optimization."
+       Mathematical Programming 6: 62-88. doi:10.1007/BF01580223
+    """
+    t0 = time.perf_counter()
+    data = coverage_data(coverage, weights, eligible=eligible, conflicts=conflicts, cliques=cliques)
+    a = data.eligible_coverage
+    if a.dtype != np.float64:
+        a = sp.csr_array(a, dtype=float)
+    q = _conflict_rows(data) if (data.conflicts is not None or data.cliques is not None) else \
+        sp.csr_array((0, data.n_sites))
+    qt = sp.csr_array(q.T)
+    rho = data.weights.astype(float)
+    elig = data.eligible
+    n = data.n_sites
+    k = max(min(int(k), int(elig.sum())), 0)
+    S = [int(v) for v in sites]
+    covered = data.covered(S)
+    best_value = float(rho[covered].sum())
+    target = best_value if lower is None else float(lower)
+    pi = np.where(covered, 0.0, rho)
+    mu = np.zeros(q.shape[0])
+
+    def evaluate(pi, mu):
+        g = a @ pi
+        if mu.size:
+            g = g - qt @ mu
+        g = np.where(elig, g, -np.inf)
+        top = np.argpartition(g, n - k)[n - k:] if 0 < k < n else (np.arange(n) if k else np.zeros(0, np.int64))
+        top = top[g[top] > 0]
+        return float((rho - pi).sum() + mu.sum() + g[top].sum()), top, g
+
+    cur, top, g = evaluate(pi, mu)
+    start = best = cur
+    best_pi, best_mu, best_g, best_top = pi, mu, g, top
+    scale, stall, done = 1.0, 0, 0
+    for it in range(1, max(int(iterations), 0) + 1):
+        if time_budget is not None and time.perf_counter() - t0 > time_budget:
+            break
+        if primal and k and (it <= 50 or it % 10 == 0):
+            few = min(n, 8 * k + 64)
+            cand = np.argpartition(-g, few - 1)[:few] if few < n else np.arange(n)
+            cand = cand[np.argsort(-g[cand], kind="stable")]
+            trial = _greedy_repair(data, cand, k)
+            if len(trial) < k and few < n:
+                trial = _greedy_repair(data, np.argsort(-g, kind="stable"), k)
+            val = data.covered_weight(trial)
+            if val > best_value:
+                S, best_value = trial, val
+                target = max(target, val)
+        # dL/dpi_w = (chosen sites covering w) - 1;  dL/dmu_q = 1 - (chosen sites in row q)
+        grad_pi = np.bincount(a[top].indices, minlength=data.n_points) - 1.0 if top.size else -np.ones_like(pi)
+        grad_pi = np.where(((pi <= 0.0) & (grad_pi > 0)) | ((pi >= rho) & (grad_pi < 0)), 0.0, grad_pi)
+        if mu.size:
+            grad_mu = 1.0 - (np.bincount(qt[top].indices, minlength=q.shape[0]) if top.size else 0.0)
+        else:
+            grad_mu = mu
+        if mu.size:
+            grad_mu = np.where((mu <= 0.0) & (grad_mu > 0), 0.0, grad_mu)
+        norm2 = float(grad_pi @ grad_pi) + float(grad_mu @ grad_mu)
+        if norm2 <= 0.0:
+            break
+        step = scale * max(cur - target, 1e-12) / norm2
+        pi = np.clip(pi - step * grad_pi, 0.0, rho)
+        if mu.size:
+            mu = np.maximum(mu - step * grad_mu, 0.0)
+        cur, top, g = evaluate(pi, mu)
+        done = it
+        if cur < best - 1e-12 * max(1.0, abs(best)):
+            best, best_pi, best_mu, best_g, best_top, stall = cur, pi, mu, g, top, 0
+        else:
+            stall += 1
+            if stall >= STALL_STEPS:
+                scale, stall = scale / 2.0, 0
+        if scale < 1e-4 or _closed(best_value, best):
+            break  # the step has died out, or the bound proves the best placement optimal
+    m = float(best_g[best_top].min()) if best_top.size == k and k > 0 else 0.0
+    site_bound = np.where(elig, best - m + best_g, -np.inf)
+    site_bound[best_top] = best
+    return LagrangianBound(float(best), float(start), best_pi, best_mu, site_bound, [int(v) for v in S],
+                           float(best_value), done, time.perf_counter() - t0)
+
+
+def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None, eligible=None,
+                      max_passes: int = 10) -> tuple[list[int], float, int]:
+    r"""Best-improvement 1-swap local search on a max-cover placement (conflicts respected).
+
+    For each chosen site s in turn, the site v of largest marginal gain for
+    :math:`S\setminus\{s\}` among the eligible sites compatible with the others (ties to the
+    lowest index) replaces s when it gains strictly more than s alone covers. Passes repeat until
+    none improves or ``max_passes`` is reached. The covered weight never decreases and the number
+    of sites never changes; there is no guarantee beyond that.
+
+    Returns ``(sites, covered weight, swaps)``. Cost :math:`O(k\,\mathrm{nnz}(A))` per pass.
+    """
+    data = coverage_data(coverage, weights, conflicts=conflicts, eligible=eligible)
+    a = data.eligible_coverage
+    w = data.weights.astype(float)
+    S = [int(v) for v in sites]
+    ind, ptr = data.coverage.indices, data.coverage.indptr
+    count = np.zeros(data.n_points, dtype=np.int64)
+    for v in S:
+        count[ind[ptr[v]:ptr[v + 1]]] += 1
+    blocked = np.zeros(data.n_sites, dtype=np.int64)
+    conf = data.conflicts
+
+    def clash(v: int) -> np.ndarray:
+        if conf is None:
+            return np.zeros(0, dtype=np.int64)
+        return conf.indices[conf.indptr[v]:conf.indptr[v + 1]]
+
+    for v in S:
+        blocked[clash(v)] += 1
+    swaps = 0
+    for _ in range(max(int(max_passes), 0)):
+        improved = False
+        for i, s in enumerate(list(S)):
+            count[ind[ptr[s]:ptr[s + 1]]] -= 1
+            blocked[clash(s)] -= 1
+            residual = np.where(count == 0, w, 0.0)
+            gains = a @ residual
+            loss = float(residual[ind[ptr[s]:ptr[s + 1]]].sum())
+            gains[(blocked > 0) | ~data.eligible] = -np.inf
+            gains[S] = -np.inf
+            v = int(np.argmax(gains)) if gains.size else s
+            if gains.size and gains[v] > loss + 1e-12 * max(1.0, loss):
+                S[i] = v
+                swaps += 1
+                improved = True
+            count[ind[ptr[S[i]]:ptr[S[i] + 1]]] += 1
+            blocked[clash(S[i])] += 1
+        if not improved:
+            break
+    return S, float(w[count > 0].sum()), swaps
+
+
+# --------------------------------------------------------------------------------------------
 # matrix form (highspy)
 # --------------------------------------------------------------------------------------------
 
@@ -725,13 +1001,114 @@ def _max_cover_value(data: CoverageData, sites: list[int], objective: str) -> fl
     return data.covered_weight(sites)
 
 
+def _closed(objective: float, bound: float) -> bool:
+    """True when the relative gap is closed (<= 1e-6), the rule for ``optimal`` everywhere."""
+    return abs(bound - objective) / max(abs(objective), 1e-9) <= 1e-6 + 1e-12
+
+
+def _restrict(data: CoverageData, kept: np.ndarray) -> tuple[CoverageData, np.ndarray]:
+    """The max-cover data on the ``kept`` sites and the points they cover (and that point map)."""
+    rows = sp.csr_array(data.coverage[kept])
+    pts = np.flatnonzero(np.diff(sp.csc_array(rows).indptr) > 0)
+    sub = sp.csr_array(rows[:, pts])
+    conf = None if data.conflicts is None else sp.csr_array(data.conflicts[kept][:, kept])
+    cl = None
+    if data.cliques is not None:
+        cl = sp.csr_array(data.cliques[:, kept])
+        cl = sp.csr_array(cl[np.flatnonzero(np.diff(cl.indptr) >= 2)])
+    return CoverageData(sub, data.weights[pts], np.ones(kept.size, dtype=bool), data.costs[kept], conf, cl), pts
+
+
+def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, exactly_k: bool,
+                       iterations: int, t0: float, solve_kw: dict) -> CoverOutcome | None:
+    r"""Max cover (coverage objective) after Lagrangian site fixing; None when it does not apply.
+
+    1. incumbent: ``start_sites`` improved by :func:`swap_local_search`, value :math:`LB`;
+    2. :func:`lagrangian_bound` seeded by it gives :math:`L` and the site bounds :math:`U_v`;
+       when :math:`L` already meets :math:`LB` the incumbent is optimal without a MIP;
+    3. every site with :math:`U_v < LB` is left out (no placement using it beats the incumbent)
+       and the model is solved on the kept sites and the points they cover, warm-started from
+       the incumbent.
+
+    The answer is the better of step 3's solution and the incumbent; its bound is
+    :math:`\min\bigl(L,\ \max(\text{step-3 bound},\ \max_{v\ \text{left out}} U_v)\bigr)`, so
+    ``optimal`` is reported only with a proven gap, as everywhere else.
+    """
+    incumbent = [v for v in start_sites if 0 <= v < data.n_sites and data.eligible[v]]
+    clash = bool(incumbent) and data.conflicts is not None and \
+        data.conflicts[incumbent][:, incumbent].nnz > 0
+    if clash or len(incumbent) > k or (exactly_k and len(incumbent) != k):
+        return None  # the incumbent must be feasible for its value to justify the fixing
+    tl = time.perf_counter()
+    incumbent, lb, swaps = swap_local_search(data, data.weights, incumbent, conflicts=data.conflicts,
+                                             eligible=data.eligible)
+    t_ls = time.perf_counter() - tl
+    lag = lagrangian_bound(data, data.weights, k, incumbent, eligible=data.eligible, conflicts=data.conflicts,
+                           cliques=data.cliques, lower=lb, iterations=iterations, primal=True)
+    if lag.value > lb and (not exactly_k or len(lag.sites) == k):
+        tl = time.perf_counter()
+        found, value, more = swap_local_search(data, data.weights, lag.sites, conflicts=data.conflicts,
+                                               eligible=data.eligible)
+        t_ls += time.perf_counter() - tl
+        if value > lb:
+            incumbent, lb, swaps = found, value, swaps + more
+    slack = 1e-9 * max(1.0, abs(lb))
+    keep = data.eligible & (lag.site_bound >= lb - slack)
+    kept = np.flatnonzero(keep)
+    left_out = data.eligible & ~keep
+    out_bound = float(lag.site_bound[left_out].max()) if left_out.any() else -np.inf
+    info = dict(reduction="lagrangian", incumbent_value=lb, local_search_swaps=swaps,
+                local_search_s=round(t_ls, 6), lagrangian_bound=lag.bound, submodular_bound=lag.start,
+                lagrangian_iterations=lag.iterations, lagrangian_s=round(lag.seconds, 6),
+                kept_sites=int(kept.size), eligible_sites=int(data.eligible.sum()))
+    if _closed(lb, lag.bound):
+        info.update(kept_points=0)
+        from mobopt import __version__
+
+        return CoverOutcome(Status.OPTIMAL, Stop.CONVERGED, sorted(incumbent), lb, max(lag.bound, lb),
+                            time.perf_counter() - t0, "mobopt", __version__,
+                            "optimal: the Lagrangian bound meets the incumbent", info, 0.0, "lagrangian")
+    sub, pts = _restrict(data, kept)
+    info.update(kept_points=int(pts.size), kept_nnz=int(sub.coverage.nnz))
+    where = -np.ones(data.n_sites, dtype=np.int64)
+    where[kept] = np.arange(kept.size)
+    start = sorted(int(where[v]) for v in incumbent if where[v] >= 0)
+    time_limit = solve_kw.pop("time_limit")
+    left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 1e-3)
+    solve_kw["solver_options"] = {**MAX_COVER_REDUCED_OPTIONS, **(solve_kw.get("solver_options") or {})}
+    res = solve_max_cover(sub, sub.weights, k, exactly_k=exactly_k, time_limit=left, warm_start=start,
+                          reduction="none", **solve_kw)
+    sites = [int(kept[v]) for v in res.sites] if res.has_solution else []
+    value = data.covered_weight(sites) if sites or res.has_solution else None
+    if value is not None and value >= lb:
+        best_sites, best = sorted(sites), value
+    else:
+        best_sites, best = sorted(incumbent), lb
+    if res.status == Status.INFEASIBLE:
+        inner = -np.inf  # no placement on the kept sites: every other one is worth < LB
+    else:
+        inner = res.bound if res.bound is not None else np.inf
+    bound = min(lag.bound, max(inner, out_bound, best))
+    proven = res.status in (Status.OPTIMAL, Status.INFEASIBLE)
+    if proven and _closed(best, bound):
+        status, stop = Status.OPTIMAL, Stop.CONVERGED
+    else:
+        status, stop = Status.FEASIBLE, (res.stop if not proven else Stop.CONVERGED)
+    params = dict(res.params)
+    params.update(info)
+    msg = f"{res.message}; Lagrangian fixing kept {kept.size} of {int(data.eligible.sum())} sites"
+    return CoverOutcome(status, stop, best_sites, best, bound, time.perf_counter() - t0, res.solver,
+                        res.solver_version, msg, params, res.build_time, res.backend, res.highs_time)
+
+
 def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, eligible=None,
                     objective: str = "coverage", exactly_k: bool = False,
                     time_limit: float | None = None, mip_gap: float | None = None,
                     threads: int | None = None, seed: int | None = None,
                     warm_start: Sequence[int] | None = None, backend: str = "auto",
                     solver_options: Mapping[str, Any] | None = None,
-                    greedy_start: bool = True, prune_conflicts: bool = True) -> CoverOutcome:
+                    greedy_start: bool = True, prune_conflicts: bool = True,
+                    reduction: str = "auto", reduction_iterations: int = 1000) -> CoverOutcome:
     r"""Solve max cover (model :func:`mobopt.models.coverage.build_max_cover`) with HiGHS.
 
     Parameters
@@ -752,6 +1129,13 @@ def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
         Raw HiGHS options; they override :data:`MAX_COVER_DEFAULT_OPTIONS`
         (``mip_lp_solver="ipm"``: an interior-point root LP, much faster on these
         degenerate covering LPs; ``{"mip_lp_solver": "choose"}`` restores HiGHS's default).
+    reduction : {"auto", "lagrangian", "none"}
+        ``"lagrangian"`` (what ``"auto"`` means for the coverage objective): improve the start
+        by :func:`swap_local_search`, bound it by :func:`lagrangian_bound`
+        (``reduction_iterations`` steps), leave out every site whose Lagrangian bound
+        :math:`U_v` is below the incumbent, and solve the model on the kept sites only (see
+        :func:`_reduced_max_cover`; the optimum and the proof are those of the full model).
+        ``"none"`` hands the full model to HiGHS. The thesis-literal objective is never reduced.
 
     Returns
     -------
@@ -778,8 +1162,19 @@ def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
     elif greedy_start:
         start_sites, _ = greedy_max_cover(data, data.weights, k, conflicts=data.conflicts,
                                           eligible=data.eligible, lazy=True)
+    if reduction not in ("auto", "lagrangian", "none"):
+        raise ValueError(f"reduction must be 'auto', 'lagrangian' or 'none', not {reduction!r}")
+    if reduction != "none" and objective == "coverage" and start_sites is not None:
+        out = _reduced_max_cover(data, k, start_sites, exactly_k=exactly_k, iterations=reduction_iterations,
+                                 t0=t0, solve_kw=dict(time_limit=time_limit, mip_gap=mip_gap, threads=threads,
+                                                      seed=seed, backend=backend, solver_options=solver_options,
+                                                      prune_conflicts=prune_conflicts))
+        if out is not None:
+            out.params.update(k=k, objective=objective, exactly_k=exactly_k, time_limit=time_limit,
+                              warm_start_sites=len(start_sites))
+            return out
     params = dict(backend=chosen, k=k, objective=objective, exactly_k=exactly_k, time_limit=time_limit,
-                  mip_gap=mip_gap, threads=threads, seed=seed, solver_options=options,
+                  mip_gap=mip_gap, threads=threads, seed=seed, solver_options=options, reduction="none",
                   warm_start_sites=len(start_sites) if start_sites is not None else None)
     if chosen == "highspy":
         tb = time.perf_counter()

@@ -59,6 +59,8 @@ def _per_slot(inst, method: str, run_slot: Callable[[int], dict], *, seed=None, 
     extra = {}
     if "metrics" in first:
         extra = first["metrics"]
+    if any("bound_s" in o for _, o in outs):
+        extra = {**extra, "bound_s": sum(o.get("bound_s", 0.0) for _, o in outs)}
     return _result(inst, method, status, stop, objective, bound, solution, wall, solver=first.get("solver", "mobopt"),
                    version=first.get("version", __version__), params=params, message=msg, seed=seed, metrics=extra)
 
@@ -68,11 +70,19 @@ def _scaled_weights(inst, t: int) -> np.ndarray:
 
 
 def _certify(inst, t: int, sites) -> float | None:
-    """Submodularity bound f(S) + sum of the k largest marginal gains (valid with conflicts)."""
+    """Proven upper bound for a placement: :func:`mobopt.solvers.coverage.lagrangian_bound`.
+
+    It starts from the submodularity bound f(S) + the k largest marginal gains and only goes
+    down from there; the conflict and clique rows are dualised too, so it can fall below the
+    LP bound without them. A fixed step count keeps it deterministic.
+    """
     if inst.problem not in MAX_PROBLEMS or inst.objective != "coverage":
         return None
-    return float(cov.submodular_bound(inst.coverage, _scaled_weights(inst, t), list(sites), inst.k,
-                                      eligible=inst.eligible))
+    w = _scaled_weights(inst, t)
+    sites = list(sites)
+    return float(cov.lagrangian_bound(inst.coverage, w, inst.k, sites, eligible=inst.eligible,
+                                      conflicts=inst.conflicts, cliques=inst.cliques,
+                                      iterations=cov.CERTIFICATE_ITERATIONS).bound)
 
 
 def _value_max(inst, t: int, sites) -> float:
@@ -102,8 +112,14 @@ def _time_left(deadline: float | None) -> float | None:
                  summary="max-k-cover ILP with conflicts + clique cuts (HiGHS), greedy warm start")
 def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = None, threads: int | None = None,
               seed: int | None = None, backend: str = "auto", solver_options: dict | None = None,
-              warm_start: bool = True, **_: Any) -> Result:
-    """Exact kDD / EkDD: the model of :func:`mobopt.models.drones.build_kdd` solved by HiGHS."""
+              warm_start: bool = True, reduction: str = "auto", **_: Any) -> Result:
+    """Exact kDD / EkDD: the model of :func:`mobopt.models.drones.build_kdd` solved by HiGHS.
+
+    By default (``reduction="auto"``) the greedy start is improved by 1-swap local search and
+    every site whose Lagrangian bound falls below it is fixed to 0 before HiGHS runs (see
+    :func:`mobopt.solvers.coverage.solve_max_cover`); ``reduction="none"`` solves the full model.
+    Either way ``optimal`` means a closed gap on the full model.
+    """
     deadline = _deadline(time_limit)
 
     def run(t):
@@ -115,8 +131,10 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
         out = cov.solve_max_cover(inst.coverage, _scaled_weights(inst, t), inst.k, conflicts=inst.conflicts,
                                   cliques=inst.cliques, eligible=inst.eligible, objective=inst.objective,
                                   exactly_k=inst.exactly_k, time_limit=left, mip_gap=mip_gap, threads=threads,
-                                  seed=seed, warm_start=start, backend=backend, solver_options=solver_options)
+                                  seed=seed, warm_start=start, backend=backend, solver_options=solver_options,
+                                  reduction=reduction)
         res = _outcome(out)
+        res["metrics"] = {k: out.params[k] for k in _REDUCTION_KEYS if k in out.params}
         # a stopped solve may hold no finite dual bound yet: the submodularity bound of the greedy
         # start is a proven upper bound too, so the tighter of the two is reported
         cert = _certify(inst, t, start) if start is not None else None
@@ -125,7 +143,14 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
         return res
 
     return _per_slot(inst, "exact", run, seed=seed, params={"time_limit": time_limit, "mip_gap": mip_gap,
-                                                            "backend": backend, "warm_start": warm_start})
+                                                            "backend": backend, "warm_start": warm_start,
+                                                            "reduction": reduction})
+
+
+#: What the exact kDD reports of its Lagrangian reduction (first slot) in ``metrics``.
+_REDUCTION_KEYS = ("reduction", "incumbent_value", "local_search_swaps", "lagrangian_bound", "submodular_bound",
+                   "lagrangian_iterations", "kept_sites", "eligible_sites", "kept_points", "lagrangian_s",
+                   "local_search_s", "solver_options")
 
 
 def _outcome(out) -> dict:
@@ -189,43 +214,46 @@ def _greedy(inst, method: str, *, variant: str, lazy: bool, beta: bool = True, c
         sites, _ = cov.greedy_max_cover(inst.coverage, _scaled_weights(inst, t), inst.k,
                                         conflicts=inst.conflicts if beta else None, eligible=inst.eligible,
                                         variant=variant, lazy=lazy)
+        tb = time.perf_counter()
         bound = _certify(inst, t, sites) if certify else None
+        bound_s = time.perf_counter() - tb
         msg = ""
         if variant == "thesis" and len(sites) < inst.k:
             msg = f"placed {len(sites)} of k = {inst.k} drones (the printed counter is spent on rejected points)"
         if not beta and inst.conflicts is not None:
             msg = "beta ignored (plain max-k-cover); the placement may break the separation constraint"
         return {"status": Status.FEASIBLE, "stop": Stop.COMPLETED, "sites": sites,
-                "objective": _value_max(inst, t, sites), "bound": bound, "message": msg}
+                "objective": _value_max(inst, t, sites), "bound": bound, "message": msg, "bound_s": bound_s}
 
-    return _per_slot(inst, method, run, params={"variant": variant, "lazy": lazy, "beta": beta})
+    return _per_slot(inst, method, run, params={"variant": variant, "lazy": lazy, "beta": beta,
+                                                "certify": certify})
 
 
 @register_method(("kdd", "ekdd"), "greedy-thesis", "heuristic",
                  summary="thesis Algorithms 1-2 as printed (counter spent on rejected points)")
-def greedy_thesis_kdd(inst, **_: Any) -> Result:
+def greedy_thesis_kdd(inst, *, certify: bool = True, **_: Any) -> Result:
     """Thesis Algorithm 1 (kDD) / 2 (EkDD), literally: the loop counter also advances when the best
     point is rejected by the beta or recharge check, so fewer than k drones may be placed.
 
     No constant guarantee with beta > 0 (the thesis's Theorem 3 holds only for beta = 0).
     """
-    return _greedy(inst, "greedy-thesis", variant="thesis", lazy=False)
+    return _greedy(inst, "greedy-thesis", variant="thesis", lazy=False, certify=certify)
 
 
 @register_method(("kdd", "ekdd"), "greedy", "heuristic",
                  summary="corrected greedy: infeasible points skipped without spending the budget")
-def greedy_kdd(inst, **_: Any) -> Result:
+def greedy_kdd(inst, *, certify: bool = True, **_: Any) -> Result:
     """Greedy max-k-cover with conflicts; ties to the lowest index. Within (1 - 1/e) of the optimum
     for beta = 0, no constant guarantee for beta > 0 (see ``kdd-greedy-trap``). O(k nnz(A))."""
-    return _greedy(inst, "greedy", variant="corrected", lazy=False)
+    return _greedy(inst, "greedy", variant="corrected", lazy=False, certify=certify)
 
 
 @register_method(("kdd", "ekdd"), "greedy-lazy", "heuristic",
                  summary="same placement as greedy, Minoux lazy evaluation (fast on large graphs)")
-def greedy_lazy_kdd(inst, **_: Any) -> Result:
+def greedy_lazy_kdd(inst, *, certify: bool = True, **_: Any) -> Result:
     """Greedy with lazy (Minoux) re-evaluation of marginal gains from a heap: identical output to
     ``greedy``; each step re-evaluates only the sites whose stale gain tops the heap."""
-    return _greedy(inst, "greedy-lazy", variant="corrected", lazy=True)
+    return _greedy(inst, "greedy-lazy", variant="corrected", lazy=True, certify=certify)
 
 
 @register_method(("kdd", "ekdd"), "maxkcover", "heuristic", relaxes="beta",
