@@ -205,6 +205,26 @@ class DroneInstance:
         return sp.csr_array((np.ones(int(keep.sum()), dtype=bool), (r[keep], c[keep])), shape=(n, n))
 
     @cached_property
+    def coverage_structure(self):
+        """Coverage, conflicts, cliques and eligibility validated once, as a
+        :class:`mobopt.models.coverage.CoverageData` with unit weights (see :meth:`coverage_for`)."""
+        from mobopt.models.coverage import coverage_data
+
+        return coverage_data(self.coverage, np.ones(self.graph.n), conflicts=self.conflicts, cliques=self.cliques,
+                             eligible=self.eligible)
+
+    def coverage_for(self, weights, *, beta: bool = True):
+        """The validated coverage data with these UE weights (conflicts and cliques dropped when
+        ``beta`` is False). The arrays are shared, not copied, across calls and slots."""
+        import dataclasses
+
+        w = np.asarray(weights, dtype=float).reshape(-1)
+        if w.shape != (self.graph.n,):
+            raise ValueError(f"weights must have shape ({self.graph.n},), got {w.shape}")
+        extra = {} if beta else {"conflicts": None, "cliques": None}
+        return dataclasses.replace(self.coverage_structure, weights=w, **extra)
+
+    @cached_property
     def cliques(self) -> sp.csr_array | None:
         """Rows = street points p; the sites within beta/2 of p are pairwise in conflict.
 

@@ -105,7 +105,7 @@ register_model(
 # ----------------------------------------------------------------------------------- max cover
 
 @register_method("max-cover", "exact", "exact", default=True,
-                 summary="MILP max-k-cover, HiGHS (ipm root LP, greedy start); Pyomo or highspy by size")
+                 summary="MILP max-k-cover: Lagrangian site fixing, then HiGHS (ipm root LP, greedy start)")
 def exact_max_cover(inst: MaxCoverInstance, *, time_limit: float | None = None, seed: int | None = None,
                     **options: Any) -> Result:
     """Exact max-k-cover through :func:`mobopt.solvers.coverage.solve_max_cover`."""

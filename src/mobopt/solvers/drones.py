@@ -80,9 +80,8 @@ def _certify(inst, t: int, sites) -> float | None:
         return None
     w = _scaled_weights(inst, t)
     sites = list(sites)
-    return float(cov.lagrangian_bound(inst.coverage, w, inst.k, sites, eligible=inst.eligible,
-                                      conflicts=inst.conflicts, cliques=inst.cliques,
-                                      iterations=cov.CERTIFICATE_ITERATIONS).bound)
+    data = inst.coverage_for(w)
+    return float(cov.lagrangian_bound(data, w, inst.k, sites, iterations=cov.CERTIFICATE_ITERATIONS).bound)
 
 
 def _value_max(inst, t: int, sites) -> float:
@@ -109,10 +108,11 @@ def _time_left(deadline: float | None) -> float | None:
 
 
 @register_method(("kdd", "ekdd"), "exact", "exact", default=True,
-                 summary="max-k-cover ILP with conflicts + clique cuts (HiGHS), greedy warm start")
+                 summary="max-k-cover ILP with conflicts + clique cuts: Lagrangian site fixing, then HiGHS")
 def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = None, threads: int | None = None,
               seed: int | None = None, backend: str = "auto", solver_options: dict | None = None,
-              warm_start: bool = True, reduction: str = "auto", **_: Any) -> Result:
+              warm_start: bool = True, reduction: str = "auto", reduction_iterations: int = 1000,
+              **_: Any) -> Result:
     """Exact kDD / EkDD: the model of :func:`mobopt.models.drones.build_kdd` solved by HiGHS.
 
     By default (``reduction="auto"``) the greedy start is improved by 1-swap local search and
@@ -123,19 +123,18 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
     deadline = _deadline(time_limit)
 
     def run(t):
+        data = inst.coverage_for(_scaled_weights(inst, t))
         start = None
         if warm_start:
-            start, _ = cov.greedy_max_cover(inst.coverage, _scaled_weights(inst, t), inst.k, conflicts=inst.conflicts,
-                                            eligible=inst.eligible, lazy=True)
+            start, _ = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
         left = _time_left(deadline)
-        out = cov.solve_max_cover(inst.coverage, _scaled_weights(inst, t), inst.k, conflicts=inst.conflicts,
-                                  cliques=inst.cliques, eligible=inst.eligible, objective=inst.objective,
+        out = cov.solve_max_cover(data, data.weights, inst.k, objective=inst.objective,
                                   exactly_k=inst.exactly_k, time_limit=left, mip_gap=mip_gap, threads=threads,
                                   seed=seed, warm_start=start, backend=backend, solver_options=solver_options,
-                                  reduction=reduction)
+                                  reduction=reduction, reduction_iterations=int(reduction_iterations))
         res = _outcome(out)
         res["metrics"] = {k: out.params[k] for k in _REDUCTION_KEYS if k in out.params}
-        # a stopped solve may hold no finite dual bound yet: the submodularity bound of the greedy
+        # a stopped solve may hold no finite dual bound yet: the Lagrangian bound of the greedy
         # start is a proven upper bound too, so the tighter of the two is reported
         cert = _certify(inst, t, start) if start is not None else None
         if cert is not None and res["status"] in (Status.FEASIBLE, Status.NO_SOLUTION):
@@ -144,7 +143,8 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
 
     return _per_slot(inst, "exact", run, seed=seed, params={"time_limit": time_limit, "mip_gap": mip_gap,
                                                             "backend": backend, "warm_start": warm_start,
-                                                            "reduction": reduction})
+                                                            "reduction": reduction,
+                                                            "reduction_iterations": reduction_iterations})
 
 
 #: What the exact kDD reports of its Lagrangian reduction (first slot) in ``metrics``.
@@ -168,15 +168,15 @@ def exact_mindd(inst, *, time_limit: float | None = None, mip_gap: float | None 
     deadline = _deadline(time_limit)
 
     def run(t):
+        data = inst.coverage_for(inst.weights(t))
         start = None
         if warm_start:
-            sites, _, reached = cov.greedy_partial_cover(inst.coverage, inst.weights(t), inst.gamma,
-                                                         conflicts=inst.conflicts, lazy=True)
+            sites, _, reached = cov.greedy_partial_cover(data, data.weights, inst.gamma, lazy=True)
             start = sites if reached else None
         left = _time_left(deadline)
-        out = cov.solve_partial_cover(inst.coverage, inst.weights(t), inst.gamma, conflicts=inst.conflicts,
-                                      cliques=inst.cliques, time_limit=left, mip_gap=mip_gap, threads=threads,
-                                      seed=seed, warm_start=start, backend=backend, solver_options=solver_options)
+        out = cov.solve_partial_cover(data, data.weights, inst.gamma, time_limit=left, mip_gap=mip_gap,
+                                      threads=threads, seed=seed, warm_start=start, backend=backend,
+                                      solver_options=solver_options)
         res = _outcome(out)
         if res["status"] in (Status.FEASIBLE, Status.NO_SOLUTION):
             # each drone serves at most max_v B(v): ceil(gamma W / max B) drones are needed
@@ -211,8 +211,8 @@ def exact_sdd(inst, **_: Any) -> Result:
 # ----------------------------------------------------------------------------- heuristics
 def _greedy(inst, method: str, *, variant: str, lazy: bool, beta: bool = True, certify: bool = True) -> Result:
     def run(t):
-        sites, _ = cov.greedy_max_cover(inst.coverage, _scaled_weights(inst, t), inst.k,
-                                        conflicts=inst.conflicts if beta else None, eligible=inst.eligible,
+        data = inst.coverage_for(_scaled_weights(inst, t), beta=beta)
+        sites, _ = cov.greedy_max_cover(data, data.weights, inst.k,
                                         variant=variant, lazy=lazy)
         tb = time.perf_counter()
         bound = _certify(inst, t, sites) if certify else None
@@ -270,8 +270,8 @@ def random_drones(inst, *, seed: int | None = 0, **_: Any) -> Result:
     k = inst.k_drones
 
     def run(t):
-        sites, _ = cov.random_max_cover(inst.coverage, _scaled_weights(inst, t), k, conflicts=inst.conflicts,
-                                        eligible=inst.eligible, seed=rng)
+        data = inst.coverage_for(_scaled_weights(inst, t))
+        sites, _ = cov.random_max_cover(data, data.weights, k, seed=rng)
         return {"status": Status.FEASIBLE, "stop": Stop.COMPLETED, "sites": sites,
                 "objective": _value_max(inst, t, sites), "bound": None}
 
@@ -280,8 +280,9 @@ def random_drones(inst, *, seed: int | None = 0, **_: Any) -> Result:
 
 def _greedy_min(inst, method: str, *, variant: str, lazy: bool) -> Result:
     def run(t):
-        sites, value, reached = cov.greedy_partial_cover(inst.coverage, inst.weights(t), inst.gamma,
-                                                         conflicts=inst.conflicts, variant=variant, lazy=lazy)
+        data = inst.coverage_for(inst.weights(t))
+        sites, value, reached = cov.greedy_partial_cover(data, data.weights, inst.gamma, variant=variant,
+                                                         lazy=lazy)
         if not reached:
             return {"status": Status.NO_SOLUTION, "stop": Stop.COMPLETED, "sites": None, "objective": None,
                     "bound": None, "message": f"greedy stopped at {value:.6g} UE weight, short of gamma = "
