@@ -183,9 +183,11 @@ def test_a_stopped_reduced_solve_keeps_a_valid_bound():
     inst = _grid_case(side=20, k=10, beta=0.0, seed=9)
     w = inst.weights()
     opt = cov.solve_max_cover(inst.coverage, w, inst.k).objective
-    out = cov.solve_max_cover(inst.coverage, w, inst.k, time_limit=1e-3, reduction_iterations=0)
+    out = cov.solve_max_cover(inst.coverage, w, inst.k, time_limit=1e-3)
     assert out.status in (Status.FEASIBLE, Status.OPTIMAL)
     assert out.objective <= opt + 1e-9 <= out.bound + 2e-9
+    # the subgradient shares the time limit: nothing is left for it here
+    assert out.params["reduction"] == "lagrangian" and out.params["lagrangian_iterations"] == 0
 
 
 @pytest.mark.solver

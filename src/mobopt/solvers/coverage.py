@@ -472,10 +472,21 @@ class LagrangianBound:
     seconds: float
 
 
+#: Clique-implied conflict pairs are pruned only while the clique products stay below this size.
+PRUNE_LIMIT = 50_000_000
+
+
 def _conflict_rows(data: CoverageData) -> sp.csr_array:
-    """Clique rows plus the conflict pairs no clique implies, as one 0/1 (rows, n_sites) matrix."""
+    """Clique rows plus the conflict pairs no clique implies, as one 0/1 (rows, n_sites) matrix.
+
+    When the cliques are too many to tell which pairs they imply (:data:`PRUNE_LIMIT`), only the
+    clique rows are kept: a relaxation with fewer rows, so still a valid bound, and it keeps the
+    memory of a 10^6-site instance in check.
+    """
     q = data.clique_rows()
-    pairs = data.conflict_pairs(prune_with_cliques=True)
+    if q.shape[0] and int((np.diff(q.indptr).astype(np.int64) ** 2).sum()) > PRUNE_LIMIT:
+        return sp.csr_array(q, dtype=float)
+    pairs = data.conflict_pairs(prune_with_cliques=True, prune_limit=PRUNE_LIMIT)
     blocks = [sp.csr_array(q, dtype=float)] if q.shape[0] else []
     if pairs.size:
         r = np.repeat(np.arange(pairs.shape[0]), 2)
@@ -645,14 +656,15 @@ def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
 
 
 def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None, eligible=None,
-                      max_passes: int = 10) -> tuple[list[int], float, int]:
+                      max_passes: int = 10, time_budget: float | None = None) -> tuple[list[int], float, int]:
     r"""Best-improvement 1-swap local search on a max-cover placement (conflicts respected).
 
     For each chosen site s in turn, the site v of largest marginal gain for
     :math:`S\setminus\{s\}` among the eligible sites compatible with the others (ties to the
     lowest index) replaces s when it gains strictly more than s alone covers. Passes repeat until
-    none improves or ``max_passes`` is reached. The covered weight never decreases and the number
-    of sites never changes; there is no guarantee beyond that.
+    none improves, ``max_passes`` is reached or ``time_budget`` seconds have passed (checked
+    before each swap attempt). The covered weight never decreases and the number of sites never
+    changes; there is no guarantee beyond that.
 
     Returns ``(sites, covered weight, swaps)``. Cost :math:`O(k\,\mathrm{nnz}(A))` per pass.
     """
@@ -675,9 +687,12 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
     for v in S:
         blocked[clash(v)] += 1
     swaps = 0
+    t0 = time.perf_counter()
     for _ in range(max(int(max_passes), 0)):
         improved = False
         for i, s in enumerate(list(S)):
+            if time_budget is not None and time.perf_counter() - t0 > time_budget:
+                break
             count[ind[ptr[s]:ptr[s + 1]]] -= 1
             blocked[clash(s)] -= 1
             residual = np.where(count == 0, w, 0.0)
@@ -1024,8 +1039,10 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     r"""Max cover (coverage objective) after Lagrangian site fixing; None when it does not apply.
 
     1. incumbent: ``start_sites`` improved by :func:`swap_local_search`, value :math:`LB`;
-    2. :func:`lagrangian_bound` seeded by it gives :math:`L` and the site bounds :math:`U_v`;
-       when :math:`L` already meets :math:`LB` the incumbent is optimal without a MIP;
+    2. :func:`lagrangian_bound` seeded by it gives :math:`L` and the site bounds :math:`U_v`
+       (and may find a better incumbent on the way); when :math:`L` already meets :math:`LB` the
+       incumbent is optimal without a MIP. With a time limit the local searches and the
+       subgradient each take a share of the time left, and the MIP what remains;
     3. every site with :math:`U_v < LB` is left out (no placement using it beats the incumbent)
        and the model is solved on the kept sites and the points they cover, warm-started from
        the incumbent.
@@ -1039,16 +1056,24 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
         data.conflicts[incumbent][:, incumbent].nnz > 0
     if clash or len(incumbent) > k or (exactly_k and len(incumbent) != k):
         return None  # the incumbent must be feasible for its value to justify the fixing
+    time_limit = solve_kw.pop("time_limit")
+
+    def share(part: float) -> float | None:
+        return None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 0.0) * part
+
     tl = time.perf_counter()
     incumbent, lb, swaps = swap_local_search(data, data.weights, incumbent, conflicts=data.conflicts,
-                                             eligible=data.eligible)
+                                             eligible=data.eligible, time_budget=share(0.25))
     t_ls = time.perf_counter() - tl
+    # with a time limit: a quarter of it for the local search, then half of what is left for the
+    # subgradient (and a quarter for the second local search); the MIP gets the rest
     lag = lagrangian_bound(data, data.weights, k, incumbent, eligible=data.eligible, conflicts=data.conflicts,
-                           cliques=data.cliques, lower=lb, iterations=iterations, primal=True)
+                           cliques=data.cliques, lower=lb, iterations=iterations, primal=True,
+                           time_budget=share(0.5))
     if lag.value > lb and (not exactly_k or len(lag.sites) == k):
         tl = time.perf_counter()
         found, value, more = swap_local_search(data, data.weights, lag.sites, conflicts=data.conflicts,
-                                               eligible=data.eligible)
+                                               eligible=data.eligible, time_budget=share(0.25))
         t_ls += time.perf_counter() - tl
         if value > lb:
             incumbent, lb, swaps = found, value, swaps + more
@@ -1073,7 +1098,6 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     where = -np.ones(data.n_sites, dtype=np.int64)
     where[kept] = np.arange(kept.size)
     start = sorted(int(where[v]) for v in incumbent if where[v] >= 0)
-    time_limit = solve_kw.pop("time_limit")
     left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 1e-3)
     solve_kw["solver_options"] = {**MAX_COVER_REDUCED_OPTIONS, **(solve_kw.get("solver_options") or {})}
     res = solve_max_cover(sub, sub.weights, k, exactly_k=exactly_k, time_limit=left, warm_start=start,
