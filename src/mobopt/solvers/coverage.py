@@ -1034,13 +1034,36 @@ def _restrict(data: CoverageData, kept: np.ndarray) -> tuple[CoverageData, np.nd
     return CoverageData(sub, data.weights[pts], np.ones(kept.size, dtype=bool), data.costs[kept], conf, cl), pts
 
 
+def _guided_greedy(data: CoverageData, k: int, site_bound: np.ndarray, widths=(2, 4, 8)) -> list[list[int]]:
+    """Greedy placements restricted to the ``width * k`` sites of largest Lagrangian bound.
+
+    The multipliers point at the sites worth having; greedy on those alone (conflicts and
+    eligibility respected) is a cheap incumbent heuristic that the full greedy's myopia misses.
+    """
+    order = np.argsort(-site_bound, kind="stable")
+    order = order[np.isfinite(site_bound[order])]
+    out = []
+    for width in widths:
+        cand = np.sort(order[:min(order.size, width * k)])
+        if cand.size < k and out:
+            break
+        sub = CoverageData(data.coverage[cand], data.weights, np.ones(cand.size, dtype=bool),
+                           np.ones(cand.size), None if data.conflicts is None else
+                           sp.csr_array(data.conflicts[cand][:, cand]), None)
+        picked, _ = greedy_max_cover(sub, sub.weights, k, lazy=True)
+        out.append([int(cand[i]) for i in picked])
+    return out
+
+
 def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, exactly_k: bool,
                        iterations: int, t0: float, solve_kw: dict) -> CoverOutcome | None:
     r"""Max cover (coverage objective) after Lagrangian site fixing; None when it does not apply.
 
     1. incumbent: ``start_sites`` improved by :func:`swap_local_search`, value :math:`LB`;
     2. :func:`lagrangian_bound` seeded by it gives :math:`L` and the site bounds :math:`U_v`
-       (and may find a better incumbent on the way); when :math:`L` already meets :math:`LB` the
+       (and may find a better incumbent on the way; greedy restricted to the sites of largest
+       :math:`U_v`, then local search, tries for more, see :func:`_guided_greedy`); when
+       :math:`L` already meets :math:`LB` the
        incumbent is optimal without a MIP. With a time limit the local searches and the
        subgradient each take a share of the time left, and the MIP what remains;
     3. every site with :math:`U_v < LB` is left out (no placement using it beats the incumbent)
@@ -1070,13 +1093,18 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     lag = lagrangian_bound(data, data.weights, k, incumbent, eligible=data.eligible, conflicts=data.conflicts,
                            cliques=data.cliques, lower=lb, iterations=iterations, primal=True,
                            time_budget=share(0.5))
-    if lag.value > lb and (not exactly_k or len(lag.sites) == k):
-        tl = time.perf_counter()
-        found, value, more = swap_local_search(data, data.weights, lag.sites, conflicts=data.conflicts,
+    tl = time.perf_counter()
+    starts = [lag.sites] if lag.value > lb else []
+    if not _closed(max(lb, lag.value), lag.bound):
+        starts += _guided_greedy(data, k, lag.site_bound)
+    for trial in starts:
+        if exactly_k and len(trial) != k:
+            continue
+        found, value, more = swap_local_search(data, data.weights, trial, conflicts=data.conflicts,
                                                eligible=data.eligible, time_budget=share(0.25))
-        t_ls += time.perf_counter() - tl
         if value > lb:
             incumbent, lb, swaps = found, value, swaps + more
+    t_ls += time.perf_counter() - tl
     slack = 1e-9 * max(1.0, abs(lb))
     keep = data.eligible & (lag.site_bound >= lb - slack)
     kept = np.flatnonzero(keep)
