@@ -243,7 +243,8 @@ def run_part(case: str, kind: str, opts: dict) -> dict:
                    params=res.params, message=res.message,
                    **{key: res.metrics[key] for key in ("kept_sites", "kept_points", "lagrangian_bound",
                                                          "incumbent_value", "local_search_swaps", "lagrangian_s",
-                                                         "local_search_s", "reduction") if key in res.metrics})
+                                                         "local_search_s", "reduction") if key in res.metrics},
+                   solver=res.solver)
         out["end_to_end_s"] = out["coverage_s"] + out["method_s"]
         _evaluate(inst, res, out)
         return out
@@ -753,11 +754,15 @@ def _details(case: str, parts) -> list[str]:
             continue
         if r0["kind"] == "exact" and r0.get("reduction") == "lagrangian":
             kept = r0.get("kept_sites")
-            out.append(f"- {r0['label']}: incumbent (lazy greedy + 1-swap, {r0.get('local_search_swaps')} swaps) "
-                       f"{_s(r0.get('incumbent_value'), 6)} in {_s(_med(g, 'local_search_s'))} s of local search; "
-                       f"Lagrangian bound {_s(r0.get('lagrangian_bound'), 6)} ({_s(_med(g, 'lagrangian_s'))} s) "
-                       f"keeps {kept if kept is None else f'{kept:,}'} of {r0['n']:,} sites and "
-                       f"{r0.get('kept_points') or 0:,} points for HiGHS.")
+            if "meets the incumbent" in (r0.get("message") or ""):
+                then = "meets the incumbent: optimal without a MIP (no HiGHS run)"
+            else:
+                then = (f"keeps {kept if kept is None else f'{kept:,}'} of {r0['n']:,} sites and "
+                        f"{r0.get('kept_points') or 0:,} points for HiGHS")
+            out.append(f"- {r0['label']}: incumbent (lazy greedy, 1-swap local search and the Lagrangian "
+                       f"heuristics, {r0.get('local_search_swaps')} swaps) {_s(r0.get('incumbent_value'), 6)} "
+                       f"({_s(_med(g, 'local_search_s'))} s of local search); Lagrangian bound "
+                       f"{_s(r0.get('lagrangian_bound'), 6)} ({_s(_med(g, 'lagrangian_s'))} s) {then}.")
         if r0["kind"] == "greedy" and r0.get("selection_s") is not None:
             out.append(f"- {r0['label']}: method {_s(_med(g, 'method_s'), 3)} s, of which validating the arrays "
                        f"(`coverage_data`, once per call) {_s(_med(g, 'coverage_data_s'), 3)} s each time; the "

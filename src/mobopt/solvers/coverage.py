@@ -20,9 +20,14 @@ Exact solving has two backends that build the *same* model:
 path up to :data:`AUTO_HIGHSPY_NNZ` model nonzeros and the highspy path above. The tests check
 that both backends reach the same optimum on shared instances.
 
+Before HiGHS, exact max cover (coverage objective) fixes sites by a Lagrangian bound by default
+(``reduction="auto"``, see :func:`solve_max_cover`): the MIP left is usually a small fraction of
+the full one, and the proof still covers the full model.
+
 Heuristics are plain numpy/scipy: :func:`greedy_max_cover`, :func:`greedy_partial_cover`
-(both with a Minoux lazy variant of identical output), :func:`random_max_cover`; bounds:
-:func:`submodular_bound`, :func:`lp_bound_max_cover`.
+(both with a Minoux lazy variant of identical output), :func:`random_max_cover`,
+:func:`swap_local_search`; bounds: :func:`submodular_bound`, :func:`lagrangian_bound`,
+:func:`lp_bound_max_cover`.
 """
 
 from __future__ import annotations
