@@ -95,7 +95,11 @@ _SQRT2 = math.sqrt(2.0)
 
 
 def _mp(dps: int):
-    import mpmath
+    try:
+        import mpmath
+    except ImportError:  # only the optional high-precision path needs it (the dev extra has it)
+        raise ImportError("dps= needs mpmath (pip install mpmath, or the 'dev' extra); "
+                          "without dps the angles are computed in double precision") from None
 
     ctx = mpmath.mp.clone()
     ctx.dps = int(dps)
