@@ -16,6 +16,7 @@ from mobopt.instances.atsp import (
 )
 from mobopt.instances.schema import instance_from_dict, instance_to_dict
 from mobopt.solvers import atsp as S
+from atsp_brute import brute_force
 from shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tsplib_atsp"
@@ -24,15 +25,6 @@ OPTIMA = {"br17": 39, "ftv33": 1286, "ftv35": 1473, "ftv38": 1530, "p43": 5620, 
 DIAGONALS = {"br17": 9999, "ft53": 9999999, "ry48p": 9999999, "p43": 0, "ftv33": 100000000}
 
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason=f"reference data folder {DATA} is absent")
-
-
-def brute_force(c):
-    """Optimum by enumerating the (n-1)! tours that start at 0 (vectorised)."""
-    c = np.asarray(c, dtype=float)
-    n = len(c)
-    perms = np.array(list(itertools.permutations(range(1, n))), dtype=np.int64)
-    tours = np.hstack([np.zeros((len(perms), 1), dtype=np.int64), perms])
-    return float(c[tours, np.roll(tours, -1, axis=1)].sum(axis=1).min())
 
 
 def random_matrix(n, seed, low=0, high=100):

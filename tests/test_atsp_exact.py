@@ -1,6 +1,5 @@
 """ATSP exact methods: DFJ cut loop (highspy), the same loop on the Pyomo model, MTZ; bounds."""
 
-import itertools
 import json
 
 import numpy as np
@@ -11,6 +10,7 @@ from mobopt.instances.atsp import AtspInstance, generate_atsp, read_tsplib, tour
 from mobopt.instances.schema import instance_from_dict
 from mobopt.solvers import atsp as S
 from mobopt.solvers.results import Status, Stop
+from atsp_brute import brute_force
 from shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tsplib_atsp"
@@ -29,14 +29,6 @@ def published_optima():
 
 FAST = ["br17", "ftv33", "ftv35", "ft53", "ftv55", "ftv70"]
 SLOWER = ["ftv38", "p43", "ftv44", "ftv47", "ry48p", "ftv64"]
-
-
-def brute_force(c):
-    c = np.asarray(c, dtype=float)
-    n = len(c)
-    perms = np.array(list(itertools.permutations(range(1, n))), dtype=np.int64)
-    tours = np.hstack([np.zeros((len(perms), 1), dtype=np.int64), perms])
-    return float(c[tours, np.roll(tours, -1, axis=1)].sum(axis=1).min())
 
 
 def random_instance(n, seed, low=0, high=100):
