@@ -1,46 +1,15 @@
 """Drone speed work: the vectorised bounded Dijkstra and clique dedup equal the previous
 implementations, and the benchmark script runs end to end on a small grid."""
 
-import heapq
-import math
 
 import networkx as nx
 import numpy as np
 import pytest
 
-from mobopt.instances.drone_generators import grid_graph, random_geometric_graph, street_graph, synthetic_ue
+from mobopt.instances.drone_generators import grid_graph, random_geometric_graph, street_graph
+from mobopt.benchmarks.drones_speed import heap_bounded_distances
 from mobopt.instances.drones import DroneInstance, _first_distinct_rows
 from mobopt.instances.streets import DIST_TOL, StreetGraph, bounded_distances
-
-
-def reference_bounded_distances(adjacency, cutoff_m, sources=None):
-    """The per-source heap Dijkstra that ``bounded_distances`` replaced (kept verbatim)."""
-    n = adjacency.shape[0]
-    indptr = adjacency.indptr.tolist()
-    indices = adjacency.indices.tolist()
-    weights = adjacency.data.tolist()
-    limit = cutoff_m * (1.0 + DIST_TOL) + DIST_TOL
-    srcs = range(n) if sources is None else [int(s) for s in sources]
-    rows, cols, dists = [], [], []
-    for s in srcs:
-        best = {s: 0.0}
-        heap = [(0.0, s)]
-        done = set()
-        while heap:
-            d, u = heapq.heappop(heap)
-            if u in done:
-                continue
-            done.add(u)
-            rows.append(s)
-            cols.append(u)
-            dists.append(d)
-            for j in range(indptr[u], indptr[u + 1]):
-                v = indices[j]
-                nd = d + weights[j]
-                if nd <= limit and nd < best.get(v, math.inf):
-                    best[v] = nd
-                    heapq.heappush(heap, (nd, v))
-    return (np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(dists, dtype=float))
 
 
 def reference_distinct_rows(m):
@@ -74,9 +43,9 @@ def test_bounded_distances_identical_to_heap_dijkstra(seed):
         lengths = np.round(lengths / 10.0) * 10.0 + 10.0
     g = graph_of(ids, xy, edges, lengths)
     for cutoff in (0.0, 30.0, 94.585, 250.0):
-        assert_same(bounded_distances(g.adjacency, cutoff), reference_bounded_distances(g.adjacency, cutoff))
+        assert_same(bounded_distances(g.adjacency, cutoff), heap_bounded_distances(g.adjacency, cutoff))
         srcs = [int(s) for s in rng.choice(g.n, 9)] + [3, 3]  # repeated sources give repeated blocks
-        assert_same(bounded_distances(g.adjacency, cutoff, srcs), reference_bounded_distances(g.adjacency, cutoff, srcs))
+        assert_same(bounded_distances(g.adjacency, cutoff, srcs), heap_bounded_distances(g.adjacency, cutoff, srcs))
     # the block size changes nothing
     assert_same(bounded_distances(g.adjacency, 120.0, chunk_pairs=7), bounded_distances(g.adjacency, 120.0))
 
@@ -86,7 +55,7 @@ def test_bounded_distances_match_networkx_on_a_real_street_graph():
     ids, xy, edges, lengths = street_graph("campolide")
     g = graph_of(ids, xy, edges, lengths)
     r, c, d = bounded_distances(g.adjacency, 320.0)
-    assert_same((r, c, d), reference_bounded_distances(g.adjacency, 320.0))
+    assert_same((r, c, d), heap_bounded_distances(g.adjacency, 320.0))
     nxg = nx.Graph()
     nxg.add_nodes_from(range(g.n))
     nxg.add_weighted_edges_from((int(a), int(b), float(ln)) for (a, b), ln in zip(g.edges, g.lengths))
@@ -105,7 +74,7 @@ def test_bounded_distances_on_a_grid_and_empty_sources():
     r, c, d = bounded_distances(g.adjacency, 94.585)
     # a ball of 4 hops in the grid's interior has 2*4*5 + 1 = 41 points
     assert np.bincount(r)[4 * 11 + 5] == 41
-    assert_same((r, c, d), reference_bounded_distances(g.adjacency, 94.585))
+    assert_same((r, c, d), heap_bounded_distances(g.adjacency, 94.585))
     e = bounded_distances(g.adjacency, 94.585, [])
     assert all(x.size == 0 for x in e) and e[0].dtype == np.int64 and e[2].dtype == float
 

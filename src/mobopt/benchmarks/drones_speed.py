@@ -426,9 +426,9 @@ def parse_highs_log(text: str, trivial_bound: float | None = None) -> dict:
     return out
 
 
-def heap_bounded_distances(adjacency, cutoff_m: float):
+def heap_bounded_distances(adjacency, cutoff_m: float, sources=None):
     """The per-source heap Dijkstra that :func:`mobopt.instances.streets.bounded_distances` used
-    before (pure Python lists; same output)."""
+    before (pure Python lists; same output). The tests compare the vectorised search with it."""
     import heapq
 
     from mobopt.instances.streets import DIST_TOL
@@ -437,7 +437,7 @@ def heap_bounded_distances(adjacency, cutoff_m: float):
     indptr, indices, weights = adjacency.indptr.tolist(), adjacency.indices.tolist(), adjacency.data.tolist()
     limit = cutoff_m * (1.0 + DIST_TOL) + DIST_TOL
     rows, cols, dists = [], [], []
-    for s in range(n):
+    for s in (range(n) if sources is None else [int(v) for v in sources]):
         best, heap, done = {s: 0.0}, [(0.0, s)], set()
         while heap:
             d, u = heapq.heappop(heap)
@@ -830,20 +830,17 @@ def _verdicts(rows) -> list[str]:
                         f"{'agree' if ag else 'DIFFER'})" for sd, a, b, c, d, ag in per_seed)
         out.append(f"- the same comparison on five more UE seeds, one run each (spopt end to end / mobopt end to "
                    f"end): {txt}; aim 30x met on {sum(1 for p in per_seed if p[1] >= 30)} of {len(per_seed)} seeds.")
-    big = pick("kdd-90000", "exact, beta = g_max")
-    if big:
-        r = big[0]
-        ok = r.get("status") == "optimal" and r.get("end_to_end_s", 1e9) <= 120
-        out.append(f"- exact kDD at 90,000 points: {r.get('status')} after {_s(r.get('end_to_end_s'))} s end to end "
-                   f"(objective {_s(r.get('objective'), 6)}, bound {_s(r.get('bound'), 6)}); aim optimal within 120 s: "
-                   f"{'met' if ok else 'missed'}.")
-    pr = pick("kdd-90000", "exact, beta = g_max, reduction = none")
-    if pr:
-        r = pr[0]
-        ok = r.get("status") == "optimal" and r.get("end_to_end_s", 1e9) <= 120
-        out.append(f"- the same on the full model (reduction = none, no site fixing): {r.get('status')} after "
-                   f"{_s(r.get('end_to_end_s'))} s end to end (objective {_s(r.get('objective'), 6)}, bound "
-                   f"{_s(r.get('bound'), 6)}); within 120 s: {'yes' if ok else 'no'}.")
+    for label, what, verdict in (
+            ("exact, beta = g_max", "exact kDD at 90,000 points", ("aim optimal within 120 s", "met", "missed")),
+            ("exact, beta = g_max, reduction = none", "the same on the full model (reduction = none, no site fixing)",
+             ("within 120 s", "yes", "no"))):
+        rows_ = pick("kdd-90000", label)
+        if rows_:
+            r = rows_[0]
+            ok = r.get("status") == "optimal" and r.get("end_to_end_s", 1e9) <= 120
+            out.append(f"- {what}: {r.get('status')} after {_s(r.get('end_to_end_s'))} s end to end (objective "
+                       f"{_s(r.get('objective'), 6)}, bound {_s(r.get('bound'), 6)}); {verdict[0]}: "
+                       f"{verdict[1] if ok else verdict[2]}.")
     lazy, plain = pick("greedy-90000", "greedy-lazy"), pick("greedy-90000", "greedy")
     if lazy and plain:
         same = lazy[0].get("objective") == plain[0].get("objective")
