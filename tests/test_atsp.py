@@ -444,3 +444,40 @@ def test_bad_method_options_are_input_errors():
         api.solve(inst, "local-search", construction="bogus")
     with pytest.raises(InstanceError, match="permutation"):
         api.solve(inst, "local-search", start_tour=[0, 1, 2])
+
+
+@pytest.mark.unit
+def test_assignment_equals_scipys_linear_sum_assignment_and_brute_force():
+    """The cycle cover's cost equals scipy.optimize's LSAP on random matrices (with zeros, ties,
+    forbidden arcs and subsets of cities) and brute force over permutations on tiny ones."""
+    import itertools
+
+    from scipy.optimize import linear_sum_assignment
+
+    rng = np.random.default_rng(3)
+    for n, high in [(2, 5), (3, 1), (5, 3), (12, 2), (40, 100), (90, 1000)]:
+        for _ in range(3):
+            c = rng.integers(0, high, size=(n, n)).astype(float)
+            if n > 5:
+                c[rng.random((n, n)) < 0.05] = np.inf
+            np.fill_diagonal(c, 0.0)
+            sub = c.copy()
+            np.fill_diagonal(sub, np.inf)
+            try:
+                r, k = linear_sum_assignment(sub)
+            except ValueError:
+                with pytest.raises(ValueError, match="infeasible"):
+                    S.assignment(c)
+                continue
+            succ, value = S.assignment(c)
+            assert value == pytest.approx(sub[r, k].sum())
+            assert sorted(succ) == list(range(n)) and all(succ != np.arange(n))
+            assert value == pytest.approx(c[np.arange(n), succ].sum())
+            if n <= 5:
+                best = min(sum(c[i, p[i]] for i in range(n)) for p in itertools.permutations(range(n))
+                           if all(p[i] != i for i in range(n)))
+                assert value == pytest.approx(best)
+    nodes = [4, 1, 7, 9]
+    c = rng.integers(1, 50, size=(10, 10)).astype(float)
+    succ, value = S.assignment(c, nodes)
+    assert set(succ) == set(nodes) and value == pytest.approx(sum(c[a, b] for a, b in zip(nodes, succ)))

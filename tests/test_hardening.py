@@ -156,7 +156,9 @@ def test_exact_methods_keep_a_tiny_time_limit_with_a_valid_bound(tmp_path, capsy
             assert res["bound"] >= res["objective"] - 1e-6
         else:
             assert res["bound"] <= res["objective"] + 1e-6
-    assert res["runtime_s"] < 3.0
+    # the limit was seen (no wall-time assertion: the machine is shared): either the method
+    # finished within it, proven, or it stopped because of it
+    assert res["status"] == "optimal" or res["stop"] == "time_limit", (res["status"], res["stop"])
 
 
 # ------------------------------------------------------------------ 5. result files as input

@@ -7,6 +7,7 @@ instances with a ``best_known`` optimum are solved and compared.
 
 from __future__ import annotations
 
+import importlib.util
 import inspect
 import re
 import subprocess
@@ -280,3 +281,74 @@ def test_import_layers_point_down():
                           "lint_imports_command()"], cwd=root, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
     assert "BROKEN" not in run.stdout
+
+
+# ------------------------------------------------------------------------------ the lazy table
+
+@pytest.mark.unit
+def test_the_family_table_names_every_declaring_module_and_every_id():
+    """problems.FAMILIES lists every module of the package, and each module declares exactly the
+    ids (and aliases) the table gives it; every native file suffix is in FILE_SUFFIXES."""
+    import importlib
+
+    from mobopt import problems as package
+
+    modules = {p.stem for p in Path(package.__file__).parent.glob("*.py") if p.stem != "__init__"}
+    assert modules == set(package.FAMILIES.values())
+    for module in sorted(modules):
+        mod = importlib.import_module(f"mobopt.problems.{module}")
+        declared = getattr(mod, "PROBLEMS", None) or (mod.PROBLEM,)
+        keys = {k for p in declared for k in (p.id, *p.aliases)}
+        assert keys == {k for k, m in package.FAMILIES.items() if m == module}, module
+        for p in declared:
+            for suffix in p.file_readers:
+                assert package.FILE_SUFFIXES.get(suffix) == module, (p.id, suffix)
+
+
+@pytest.mark.unit
+def test_a_registry_loads_a_family_only_when_asked():
+    from mobopt.core.problem import Registry
+
+    reg = Registry(lazy={"atsp": "mobopt.problems.atsp"}, suffixes={".atsp": "mobopt.problems.atsp"})
+    assert "atsp" in reg and reg.ids() == ["atsp"]
+    assert reg.file_reader(".yaml") is None and reg.ids() == ["atsp"]
+    assert reg.file_reader(".ATSP") is not None
+    assert reg.get("atsp").id == "atsp"
+    with pytest.raises(ValueError, match="declared twice"):
+        reg.add(reg.get("atsp"))
+    wrong = Registry(lazy={"atsp": "mobopt.problems.atsp", "svpp": "mobopt.problems.atsp"})
+    with pytest.raises(RuntimeError, match="declares"):
+        wrong.get("atsp")
+
+
+@pytest.mark.unit
+def test_solving_one_problem_imports_no_other_family():
+    """A command on one problem imports its own declaration, not the other families' (nor Pyomo,
+    which the ATSP's exact method does not need)."""
+    code = ("import sys; from mobopt import api; "
+            "from mobopt.problems import load_instance; r = api.solve(load_instance('atsp-br17'), method='exact'); assert r.status.value == 'optimal'; "
+            "print(sorted(m for m in sys.modules if m.startswith('mobopt.problems.') or m == 'pyomo'))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.strip() == "['mobopt.problems.atsp']"
+
+
+@pytest.mark.unit
+def test_declared_libraries_are_imported_before_the_method_starts():
+    """A method's ``preload`` libraries are imported by api.solve before its clock starts (the
+    spy sees Pyomo already loaded although nothing imported it before the call)."""
+    code = ("import sys; from mobopt import api; from mobopt.problems import REGISTRY, load_instance\n"
+            "inst = load_instance('atsp-br17'); m = REGISTRY.method('atsp', 'mtz'); orig = m.func; seen = []\n"
+            "def spy(inst, **kw):\n"
+            "    seen.append('pyomo.environ' in sys.modules); return orig(inst, **kw)\n"
+            "object.__setattr__(m, 'func', spy)\n"
+            "before = 'pyomo' in sys.modules\n"
+            "r = api.solve(inst, method='mtz')\n"
+            "print(before, seen, r.status.value)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.split() == ["False", "[True]", "optimal"]
+    for pid in PROBLEMS:
+        for m in REGISTRY.get(pid).methods:
+            for module in m.preload:
+                assert importlib.util.find_spec(module) is not None, (pid, m.name, module)

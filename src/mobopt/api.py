@@ -7,6 +7,7 @@ Every result passes through the problem's independent evaluator here: the report
 
 from __future__ import annotations
 
+import importlib
 import inspect
 import math
 import time
@@ -89,6 +90,13 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
                           sense=spec.sense, status=status)
 
 
+def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
+    """The libraries to import before ``m`` starts: its declared ones, and Pyomo whenever a
+    ``backend`` option asks for the declared Pyomo model."""
+    extra = ("pyomo.environ",) if kwargs.get("backend") == "pyomo" else ()
+    return tuple(m.preload) + extra
+
+
 def solve(inst, method: str | None = None, *, time_limit: float | None = None, seed: int | None = None,
           check: bool = True, **options: Any) -> Result:
     """Run one method on an instance and return its verified :class:`Result`.
@@ -119,6 +127,8 @@ def solve(inst, method: str | None = None, *, time_limit: float | None = None, s
     if seed is not None and _accepts(m.func, "seed"):
         kwargs["seed"] = seed
     spec = get_problem(inst.problem)
+    for module in _preload(m, kwargs):
+        importlib.import_module(module)
     t0 = time.perf_counter()
     try:
         result = m.func(inst, **kwargs)

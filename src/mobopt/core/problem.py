@@ -32,6 +32,11 @@ class Method:
     ``func(inst, *, time_limit=None, seed=None, **options) -> Result``; it receives only options
     declared in ``options`` (already validated), and ``time_limit`` / ``seed`` when its signature
     has them. ``kind`` is ``"exact"`` (returns a proven bound) or ``"heuristic"``.
+
+    ``preload`` names the heavy libraries the method imports on first use (``pyomo.environ``,
+    ``cvxpy``): :func:`mobopt.api.solve` imports them before the method's clock starts, as it
+    loads the instance before it, so a time limit governs the method's work and not a one-time
+    import of about a second.
     """
 
     name: str
@@ -43,6 +48,7 @@ class Method:
     in_compare: bool = True       # run by `compare` when no --methods are given
     relaxes: str = ""             # a constraint the method deliberately ignores
     requires: str = ""            # an optional package the method needs (a benchmark peer)
+    preload: tuple[str, ...] = ()  # libraries imported before the method's clock starts
     problem: str = ""
 
     def __post_init__(self):
@@ -173,17 +179,31 @@ class Problem:
 
 
 class Registry:
-    """All declared problems by id (and alias)."""
+    """All declared problems by id (and alias).
 
-    def __init__(self, problems: Iterable[Problem] = ()):
+    Problems are added directly (:meth:`add`) or *declared lazily*: ``lazy`` maps each problem id
+    and alias to the module that declares it (``PROBLEM`` or ``PROBLEMS`` in that module), and
+    ``suffixes`` maps native file suffixes (``.atsp``) to their module. A lazy module is imported
+    the first time one of its problems is asked for, so ``mobopt solve ftv33.atsp`` loads the ATSP
+    declaration and its solvers, not the fifteen other problems' models, generators and physics.
+    Iterating over the registry (listing every problem) imports them all. A module that does not
+    declare exactly the ids the table names is an error when it is loaded (and the conformance
+    tests load every one).
+    """
+
+    def __init__(self, problems: Iterable[Problem] = (), *, lazy: Mapping[str, str] | None = None,
+                 suffixes: Mapping[str, str] | None = None):
         self._by_id: dict[str, Problem] = {}
+        self._pending: dict[str, str] = dict(lazy or {})
+        self._suffixes: dict[str, str] = {k.lower(): v for k, v in (suffixes or {}).items()}
         for p in problems:
             self.add(p)
 
     def add(self, problem: Problem) -> Problem:
         for key in (problem.id, *problem.aliases):
-            if key in self._by_id:
+            if key in self._by_id or key in self._pending:
                 raise ValueError(f"problem id {key!r} declared twice")
+        for key in (problem.id, *problem.aliases):
             self._by_id[key] = problem
         return problem
 
@@ -193,19 +213,47 @@ class Registry:
         for key in (problem.id, *problem.aliases):
             self._by_id.pop(key, None)
 
+    def _load(self, module: str) -> None:
+        """Import a lazily declared module and register what it declares."""
+        import importlib
+
+        mod = importlib.import_module(module)
+        declared = getattr(mod, "PROBLEMS", None) or (getattr(mod, "PROBLEM"),)
+        expected = {k for k, m in self._pending.items() if m == module}
+        found = {key for p in declared for key in (p.id, *p.aliases)}
+        if found != expected:
+            raise RuntimeError(f"{module} declares {sorted(found)}, the registry's table names {sorted(expected)}")
+        for key in expected:
+            del self._pending[key]
+        for p in declared:
+            self.add(p)
+
+    def load_all(self) -> None:
+        """Import every lazily declared module."""
+        for module in sorted(set(self._pending.values())):
+            if module in self._pending.values():
+                self._load(module)
+
     def __iter__(self):
         return iter(self.problems().values())
 
     def __contains__(self, problem_id: str) -> bool:
-        return problem_id in self._by_id
+        return problem_id in self._by_id or problem_id in self._pending
+
+    def ids(self) -> list[str]:
+        """Every problem id and alias, without importing any declaration."""
+        return sorted({*self._by_id, *self._pending})
 
     def problems(self) -> dict[str, Problem]:
         """Problems by id, aliases left out, sorted."""
+        self.load_all()
         return {k: v for k, v in sorted(self._by_id.items()) if k == v.id}
 
     def get(self, problem_id: str, *, file: str | None = None) -> Problem:
+        if problem_id not in self._by_id and problem_id in self._pending:
+            self._load(self._pending[problem_id])
         if problem_id not in self._by_id:
-            hint = difflib.get_close_matches(str(problem_id), list(self._by_id), n=1)
+            hint = difflib.get_close_matches(str(problem_id), self.ids(), n=1)
             msg = f"unknown problem id {problem_id!r}"
             msg += f" (did you mean {hint[0]!r}?)" if hint else f"; known: {', '.join(self.problems())}"
             raise InstanceError(msg, "problem", file)
@@ -222,7 +270,11 @@ class Registry:
         return p.generator
 
     def file_reader(self, suffix: str) -> Callable[[Any], Any] | None:
-        for p in self:
+        module = self._suffixes.get(suffix.lower())
+        if module is not None and module in self._pending.values():
+            self._load(module)
+        # Only problems already loaded are searched: a native format is named in ``suffixes``.
+        for p in {id(p): p for p in self._by_id.values()}.values():
             if suffix.lower() in p.file_readers:
                 return p.file_readers[suffix.lower()]
         return None

@@ -3,11 +3,13 @@
 Each module of this package declares the :class:`~mobopt.core.problem.Problem` objects of one
 problem family (data, evaluator, model, methods with typed options, generator, plot). This layer
 sits above instances, models, solvers and plotting, so a declaration names their functions
-directly; :data:`REGISTRY` lists every declared problem explicitly (no discovery by import).
+directly; :data:`REGISTRY` lists every declared problem explicitly (no discovery by scanning), as
+a table of problem id → declaring module. A module is imported when one of its problems is first
+used, so a command on one problem does not pay for importing the others.
 
 Adding a problem: write its instance module (data, reader, writer, evaluator, generator), its
 model builder, its solvers and its plot, then one module here with its ``Problem`` and one line in
-:data:`REGISTRY`. ``tests/test_problems.py`` fails until every piece is present and consistent.
+:data:`FAMILIES` (and :data:`FILE_SUFFIXES` for a native file format). ``tests/test_problems.py`` fails until every piece is present and consistent.
 """
 
 from __future__ import annotations
@@ -24,28 +26,36 @@ from mobopt.core.results import json_safe
 from mobopt.instances.schema import (
     COMMON_KEYS, SCHEMA_VERSION, Fields, read_yaml, resolve_bundled, write_text_atomic,
 )
-from mobopt.problems import atsp, cluster_radius, cover, drones, l1_recovery, svpp, target_selection
-from mobopt.problems import min_threat
-from mobopt.problems import cluster_protocol
-from mobopt.problems import tracking
 
 __all__ = [
-    "REGISTRY", "get_problem", "problems", "load_instance", "instance_from_dict", "instance_to_dict",
+    "REGISTRY", "FAMILIES", "FILE_SUFFIXES", "get_problem", "problems", "load_instance", "instance_from_dict", "instance_to_dict",
     "dump_instance", "generate", "plot",
 ]
 
-REGISTRY = Registry([
-    *drones.PROBLEMS,
-    *cover.PROBLEMS,
-    target_selection.PROBLEM,
-    atsp.PROBLEM,
-    cluster_radius.PROBLEM,
-    cluster_protocol.PROBLEM,
-    l1_recovery.PROBLEM,
-    min_threat.PROBLEM,
-    *svpp.PROBLEMS,
-    tracking.PROBLEM,
-])
+#: Problem id (or alias) → the module of this package that declares it.
+FAMILIES: dict[str, str] = {
+    **{pid: "drones" for pid in ("sdd", "kdd", "ekdd", "mindd")},
+    "set-cover": "cover",
+    "max-cover": "cover",
+    "target-selection": "target_selection",
+    "atsp": "atsp",
+    "cluster-radius": "cluster_radius",
+    "cluster-protocol": "cluster_protocol",
+    "l1-recovery": "l1_recovery",
+    "l1": "l1_recovery",
+    "min-threat": "min_threat",
+    "svpp": "svpp",
+    "k-svpp": "svpp",
+    "tracking": "tracking",
+}
+
+#: Native file suffix → the module whose problem reads it (``mobopt solve ftv33.atsp``).
+FILE_SUFFIXES: dict[str, str] = {".atsp": "atsp"}
+
+REGISTRY = Registry(
+    lazy={pid: f"{__name__}.{module}" for pid, module in FAMILIES.items()},
+    suffixes={suffix: f"{__name__}.{module}" for suffix, module in FILE_SUFFIXES.items()},
+)
 
 
 def get_problem(problem_id: str, *, file: str | None = None) -> Problem:

@@ -52,7 +52,7 @@ PROBLEM = Problem(
         # a different (shorter) lifetime than the re-clustering protocol the heuristics run
         Method("exact", solvers.exact_cluster_protocol, "exact",
                "first cycle's clustering frozen: eta-rule FND (incumbent) and the max-lifetime LP bound",
-               default=True, in_compare=False),
+               default=True, in_compare=False, preload=("pyomo.environ",)),
         Method("corrected", solvers.corrected_cluster_protocol, "heuristic",
                "the protocol with the errata fixed (cover range, ties by id, strictly lower hop)", options=UNTIL),
         Method("thesis", solvers.thesis_cluster_protocol, "heuristic",

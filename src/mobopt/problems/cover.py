@@ -23,7 +23,7 @@ def build_max_cover_model(inst):
     return build_max_cover(inst.coverage, inst.row_weights, inst.k, conflicts=inst.conflicts)
 
 
-BACKEND = Option("backend", str, "auto", "HiGHS path: Pyomo model, highspy matrix, or chosen by size",
+BACKEND = Option("backend", str, "auto", "HiGHS path: the declared Pyomo model, or the highspy matrix (auto)",
                  choices=("auto", "pyomo", "highspy"))
 START_COLUMNS = Option("start_columns", list, None, "column ids of an explicit MIP start (instead of the greedy one)")
 EXACT_OPTIONS = Options(MIP_GAP, THREADS, BACKEND, SOLVER_OPTIONS, WARM_START, START_COLUMNS)
@@ -59,7 +59,7 @@ SET_COVER = Problem(
     summary=data.summarize_cover,
     methods=(
         Method("exact", solvers.exact_set_cover, "exact",
-               "MILP (partial) set cover, HiGHS; Pyomo model or highspy matrix by size", default=True,
+               "MILP (partial) set cover, HiGHS (highspy matrix; the Pyomo model with backend=pyomo)", default=True,
                options=EXACT_OPTIONS),
         Method("greedy", solvers.greedy_set_cover, "heuristic",
                "Chvátal greedy (largest covered weight per cost); H(d) <= ln d + 1 guarantee"),

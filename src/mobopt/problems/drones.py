@@ -12,7 +12,7 @@ from mobopt.solvers import drones as solvers
 
 __all__ = ["PROBLEMS", "generate"]
 
-BACKEND = Option("backend", str, "auto", "HiGHS path: Pyomo model, highspy matrix, or chosen by size",
+BACKEND = Option("backend", str, "auto", "HiGHS path: the declared Pyomo model, or the highspy matrix (auto)",
                  choices=("auto", "pyomo", "highspy"))
 CERTIFY = Option("certify", bool, True, "attach a Lagrangian upper bound to the greedy value (metrics)")
 

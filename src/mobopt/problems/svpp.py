@@ -53,7 +53,7 @@ SVPP = Problem(
                    Option("strengthen", bool, True, "add the 2-cycle and total-turn rows (and wrap rows, compact)"),
                    Option("formulation", str, "transition", "arc per transition (tight) or one wrap integer "
                           "per circle (compact, weak)", choices=("transition", "compact")),
-                   SOLVER_OPTIONS)),
+                   SOLVER_OPTIONS), preload=("pyomo.environ",)),
         Method("held-karp", solvers.svpp_held_karp, "exact",
                "dynamic programming over (visited set, last tangent); small n",
                options=Options(Option("max_n", int, 11, "refuse larger instances (memory ~ 2^n n^3)", min=2,

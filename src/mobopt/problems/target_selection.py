@@ -14,9 +14,9 @@ __all__ = ["PROBLEM"]
 ON_INFEASIBLE = Option("on_infeasible", str, None,
                        "when alpha cannot be reached: report infeasible (none) or select all / all eligible stops "
                        "(default: the instance's on_infeasible)", choices=("none", "select-all", "select-eligible"))
-BACKEND = Option("backend", str, "auto", "HiGHS path: Pyomo model, highspy matrix, or chosen by size",
+BACKEND = Option("backend", str, "auto", "HiGHS path: the declared Pyomo model, or the highspy matrix (auto)",
                  choices=("auto", "pyomo", "highspy"))
-HEURISTIC_BACKEND = Option("backend", str, None, "HiGHS path for the infeasibility check (default: by size)",
+HEURISTIC_BACKEND = Option("backend", str, None, "HiGHS path for the infeasibility check (default: the highspy matrix)",
                            choices=("auto", "pyomo", "highspy"))
 
 GENERATOR_OPTIONS = Options(
@@ -59,7 +59,7 @@ PROBLEM = Problem(
     summary=data.summarize_target_selection,
     methods=(
         Method("exact", solvers.solve_target_selection, "exact",
-               "covering-knapsack BLP with HiGHS (Pyomo model; highspy matrix above 2000 stops)", default=True,
+               "covering-knapsack BLP with HiGHS (highspy matrix; the Pyomo model with backend=pyomo)", default=True,
                options=Options(MIP_GAP, THREADS, BACKEND, ON_INFEASIBLE, SOLVER_OPTIONS)),
         Method("greedy", solvers.greedy_target_selection, "heuristic",
                "largest w/c first, completion step, redundancy clean-up", options=Options(ON_INFEASIBLE, HEURISTIC_BACKEND)),

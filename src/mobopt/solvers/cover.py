@@ -2,10 +2,8 @@
 
 Each wraps the generic machinery of :mod:`mobopt.solvers.coverage` (columns = sites, rows =
 points) and returns a :class:`~mobopt.core.results.Result` whose solution is
-``{"columns": [ids]}``. ``exact`` uses ``backend="auto"`` (Pyomo's declared model for the
-OR-Library sizes, the highspy matrix path above
-:data:`mobopt.solvers.coverage.AUTO_HIGHSPY_NNZ` nonzeros); ``--option backend=highspy`` forces
-the matrix path.
+``{"columns": [ids]}``. ``exact`` uses ``backend="auto"``, the highspy matrix path;
+``--option backend=pyomo`` solves the declared Pyomo model instead (the same optimum).
 """
 
 from __future__ import annotations

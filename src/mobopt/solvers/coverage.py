@@ -16,9 +16,12 @@ Exact solving has two backends that build the *same* model:
     the same rows and columns assembled with numpy/scipy and passed to highspy in one
     ``passModel`` call (no Pyomo expressions), for instances where Pyomo's build dominates.
 
-``backend="auto"`` (the default, and what the registered ``exact`` methods use) takes the Pyomo
-path up to :data:`AUTO_HIGHSPY_NNZ` model nonzeros and the highspy path above. The tests check
-that both backends reach the same optimum on shared instances.
+``backend="auto"`` (the default, and what the registered ``exact`` methods use) is the highspy
+path: it is faster at every size, and it does not import Pyomo, which costs about a second per
+process (the declared Pyomo model is what ``show --formulation`` and ``export`` use, and
+``backend="pyomo"`` solves it). The tests check that both backends reach the same optimum on
+shared instances, and ``tests/test_export_model.py`` that the exported model has the matrix
+path's optimum.
 
 Before HiGHS, exact max cover (coverage objective) fixes sites by a Lagrangian bound by default
 (``reduction="auto"``, see :func:`solve_max_cover`): the MIP left is usually a small fraction of
@@ -47,13 +50,9 @@ from mobopt.core.results import Status, Stop
 __all__ = [
     "CoverOutcome", "solve_max_cover", "solve_partial_cover",
     "greedy_max_cover", "greedy_partial_cover", "random_max_cover",
-    "submodular_bound", "lp_bound_max_cover", "harmonic", "AUTO_HIGHSPY_NNZ",
+    "submodular_bound", "lp_bound_max_cover", "harmonic",
     "LagrangianBound", "lagrangian_bound", "swap_local_search", "CERTIFICATE_ITERATIONS",
 ]
-
-#: ``backend="auto"`` switches from Pyomo to the highspy matrix path above this many model
-#: nonzeros (coverage entries of the kept points + 2 per conflict pair + clique entries).
-AUTO_HIGHSPY_NNZ = 150_000
 
 #: Subgradient steps of :func:`lagrangian_bound` when it certifies a heuristic's placement
 #: (deterministic: a step count, not a time budget).
@@ -926,9 +925,7 @@ def _run_pyomo(m, data: CoverageData, start_sites, t_build: float, *, time_limit
 def _choose_backend(backend: str, nnz: int) -> str:
     if backend not in ("auto", "pyomo", "highspy"):
         raise ValueError(f"backend must be 'auto', 'pyomo' or 'highspy', not {backend!r}")
-    if backend == "auto":
-        return "highspy" if nnz > AUTO_HIGHSPY_NNZ else "pyomo"
-    return backend
+    return "highspy" if backend == "auto" else backend
 
 
 def _combinatorial_bound(data: CoverageData, k: int, objective: str, sites: Sequence[int]) -> float:
@@ -1129,7 +1126,7 @@ def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
         Sites of a starting placement. Default: the (lazy, corrected) greedy placement when
         ``greedy_start``; HiGHS drops a start that is infeasible.
     backend : {"auto", "pyomo", "highspy"}
-        See the module docstring (``auto``: highspy above :data:`AUTO_HIGHSPY_NNZ` nonzeros).
+        See the module docstring (``auto`` is the highspy path).
     solver_options : mapping, optional
         Raw HiGHS options; they override :data:`MAX_COVER_DEFAULT_OPTIONS`
         (``mip_lp_solver="ipm"``: an interior-point root LP, much faster on these

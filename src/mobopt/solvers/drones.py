@@ -3,7 +3,7 @@
 Every method works on one time slot's UE weights; instances with ``slot: all`` are solved slot by
 slot and the objective (and bound) is the sum over slots. The exact kDD/EkDD/MinDD solve goes
 through :func:`mobopt.solvers.coverage.solve_max_cover` / ``solve_partial_cover`` (which choose
-the Pyomo model or the equivalent highspy matrix model by size) and is warm-started from the lazy
+the equivalent highspy matrix model by default, the declared Pyomo model on request) and is warm-started from the lazy
 greedy placement.
 """
 

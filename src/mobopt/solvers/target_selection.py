@@ -29,11 +29,10 @@ __all__ = [
 
 
 _POLICIES = ("none", "select-all", "select-eligible")
-#: ``backend="auto"`` takes the highspy matrix path above this many candidates: on 10,000
-#: generated candidates HiGHS alone needs 0.6-0.75 s on the declared model (10,000 columns)
-#: and about 0.1 s on the reduced matrix, and Pyomo's build and translation add 0.5-1 s
-#: (docs/benchmarks/target_selection.md)
-AUTO_MATRIX_ABOVE = 2000
+# ``backend="auto"`` is the highspy matrix path at every size: on 10,000 generated candidates
+# HiGHS alone needs 0.6-0.75 s on the declared model (10,000 columns) and about 0.1 s on the
+# reduced matrix, Pyomo's build and translation add 0.5-1 s (docs/benchmarks/target_selection.md),
+# and importing Pyomo costs about a second per process on its own.
 # HiGHS tolerances tighter than the evaluator's relative 1e-9 on W, so that an accepted
 # selection is always feasible for the evaluator
 _HIGHS_TOL = {"mip_feasibility_tolerance": 1e-10, "primal_feasibility_tolerance": 1e-10}
@@ -98,7 +97,7 @@ def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str
     model = probability_model or inst.probability_model
     policy = _policy(inst, on_infeasible)
     if backend == "auto":
-        backend = "pyomo" if inst.n <= AUTO_MATRIX_ABOVE else "highspy"
+        backend = "highspy"
     if backend not in ("pyomo", "highspy"):
         raise InstanceError(f"must be auto, pyomo or highspy; got {backend!r}", "backend")
     params = {"time_limit": time_limit, "mip_gap": mip_gap, "threads": threads, "seed": seed,
@@ -215,8 +214,8 @@ def solve_target_selection(inst: TargetSelectionInstance, *, time_limit: float |
         ``pyomo`` builds the declared Pyomo model and solves it through
         :func:`mobopt.solvers.highs.solve_with_highs`; ``highspy`` passes the same program as a
         matrix to highspy after two exact reductions (see :func:`_solve_matrix`). ``auto``
-        (default) takes ``pyomo`` up to ``AUTO_MATRIX_ABOVE`` = 2000 candidates and ``highspy``
-        above. Both give the same optimum (tested on random and generated instances).
+        (default) is ``highspy``. Both give the same optimum (tested on random and generated
+        instances).
     on_infeasible : {"none", "select-all", "select-eligible"}, optional
         Overrides the instance's policy. The status stays ``infeasible`` either way.
 
