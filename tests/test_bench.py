@@ -10,6 +10,7 @@ Suites name this file as a plugin, so the task processes register it too. Method
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import pytest
@@ -358,13 +359,22 @@ def test_resume_after_an_interrupted_run_repeats_no_finished_task(tmp_path):
     # the run was also killed while writing a row: a cut line at the end
     with open(tmp_path / "out" / "results.csv", "a", encoding="utf-8") as fh:
         fh.write("grid|bench-toy[n=5")
+    info = tmp_path / "out" / "run-info.json"
+    first = json.loads(info.read_text())
+    assert first["sessions"] == 1 and first["rows_run"] == 2 and first["wall_time_s"] > 0
     res = run_suite(path, tmp_path / "out", workers=2, progress=False)
     assert res["skipped"] == 2 and res["ran"] == total - 2
     assert len(res["rows"]) == total and len({r["task_id"] for r in res["rows"]}) == total
     # each finished task ran once; a task cancelled by the interrupt may have started once more
     assert _log_lines(log) - calls_before == total - 2
+    # the record covers both sessions: every row, and the time of both
+    both = json.loads(info.read_text())
+    assert both["sessions"] == 2 and both["rows_run"] == total and both["wall_time_s"] > first["wall_time_s"]
     res3 = run_suite(path, tmp_path / "out", workers=2, progress=False)
     assert res3["ran"] == 0 and _log_lines(log) - calls_before == total - 2
+    again = json.loads(info.read_text())  # nothing ran: the record of the two sessions stands
+    assert {k: again[k] for k in ("sessions", "rows_run", "wall_time_s")} == \
+        {k: both[k] for k in ("sessions", "rows_run", "wall_time_s")}
 
 
 def _compare_local_and_dask(tmp_path, **dask_kw):

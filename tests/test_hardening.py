@@ -117,6 +117,20 @@ def test_json_through_a_symlink_and_a_fifo(tmp_path, capsys):
 
 
 @pytest.mark.unit
+@pytest.mark.skipif(not (os.path.exists("/dev/null") and os.path.exists("/dev/full")),
+                    reason="needs the /dev/null and /dev/full character devices")
+def test_json_to_a_device_writes_through_and_never_replaces_it(capsys):
+    """A device node is written to, not renamed over (as root a rename would replace it): /dev/null
+    takes the JSON, /dev/full's "no space left" is exit 2 naming the option; both stay devices."""
+    code, _, err = _run(capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/null"])
+    assert code == 0, err
+    code, _, err = _run(capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/full"])
+    assert code == 2 and "--json" in err and "/dev/full" in err and "Traceback" not in err
+    for dev in ("/dev/null", "/dev/full"):
+        assert stat.S_ISCHR(os.stat(dev).st_mode), dev
+
+
+@pytest.mark.unit
 def test_read_only_folder_is_refused(tmp_path, capsys):
     if hasattr(os, "geteuid") and os.geteuid() == 0:
         pytest.skip("root ignores folder permissions (the is-a-folder and under-a-file cases run as root)")
@@ -354,7 +368,24 @@ _SIZE_CASES = {
     "atsp-1e5-cities": (["generate", "atsp", "--n", "100000", "-o", "{d}/a.yaml"], "n"),
     "l1-yaml-1e9-nodes": (["show", "{d}/l1.yaml"], "nodes"),
     "simulate-1e12-trials": (["simulate", "target-selection-thesis", "--trials", str(10 ** 12)], "--trials"),
+    "simulate-cluster-radius-1e9-trials": (["simulate", "cluster-radius-n400", "--trials", str(10 ** 9)],
+                                           "--trials"),
+    "simulate-cluster-protocol-1e9-trials": (["simulate", "cluster-protocol-small", "--trials", str(10 ** 9)],
+                                             "--trials"),
+    "simulate-tracking-1e9-trials": (["simulate", "tracking-small", "--trials", str(10 ** 9)], "--trials"),
 }
+
+
+@pytest.mark.unit
+def test_every_simulation_can_estimate_its_time():
+    """``simulate`` checks the time a request needs before it starts: every simulate action carries
+    a measured rate or a size-based estimate (a missing one would run a huge --trials for ever)."""
+    from mobopt.problems import REGISTRY
+
+    sims = [p.actions["simulate"] for p in REGISTRY if "simulate" in p.actions]
+    assert len(sims) >= 4
+    for sim in sims:
+        assert getattr(sim, "trials_per_second", None) or getattr(sim, "estimate_seconds", None), sim.__name__
 
 
 @pytest.mark.unit

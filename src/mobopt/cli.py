@@ -351,11 +351,13 @@ def cmd_simulate(args, extra) -> int:
     if trials < 1:
         raise InstanceError(f"must be >= 1, got {trials}", "--trials")
     rate = getattr(sim, "trials_per_second", None)  # measured throughput of one simulated run
-    if rate:
+    estimate = getattr(sim, "estimate_seconds", None)  # or an estimate from the instance's size
+    if rate or estimate:
         from mobopt.core.limits import check_time
 
         runs = max(len(results), 5)  # without --result the action simulates its default methods
-        check_time(trials * runs / rate, f"simulating {trials:,} trials x {runs} runs", "--trials")
+        need = estimate(inst, trials, runs) if estimate else trials * runs / rate
+        check_time(need, f"simulating {trials:,} trials" + ("" if estimate else f" x {runs} runs"), "--trials")
     report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))
     text = report.get("text") if isinstance(report, dict) else None
     print(text or json.dumps(report, indent=2, default=str))

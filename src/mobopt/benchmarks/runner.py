@@ -777,16 +777,21 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
         bar.close()
         rows, _ = report.read_results(results)
         info = {"executor": desc, "scale": suite.scale, "wall_time_s": time.monotonic() - t0 if todo else None}
-        if todo and existing:  # a resumed run: the record covers the whole run, not only this part
+        prev: dict = {}
+        if existing:
             try:
                 prev = json.loads((out / "run-info.json").read_text(encoding="utf-8"))
             except (OSError, ValueError):
                 prev = {}
+            prev = prev if isinstance(prev, dict) else {}
+        if todo and existing:  # a resumed run: the record covers the whole run, not only this part
             info["wall_time_s"] += float(prev.get("wall_time_s") or 0.0)
             info["sessions"] = int(prev.get("sessions") or 1) + 1
             info["rows_run"] = int(prev.get("rows_run") or len(existing)) + ran
         elif todo:
             info.update(sessions=1, rows_run=ran)
+        elif prev:  # nothing left to run (a report rebuilt): the record of the runs stands
+            info.update({k: prev[k] for k in ("wall_time_s", "sessions", "rows_run") if k in prev})
         rep = report.write_report(out, rows, suite=doc, order=plan_ids, plots=plots, run_info=info)
         if not interrupted:  # the instance cache only serves the tasks of one run (and its resume)
             import shutil

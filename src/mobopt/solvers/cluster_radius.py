@@ -631,3 +631,17 @@ def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Resul
 
 
 simulate_cluster_radius.default_trials = 30  # read by the CLI when --trials is not given
+
+
+def _simulation_seconds(inst: ClusterRadiusInstance, trials: int, runs: int) -> float:
+    """A low estimate of :func:`simulate_cluster_radius`'s time, read by the CLI before it starts.
+
+    A trial's cost grows as N³ (all-pairs hop counts); measured on the 2-core development
+    machine under load: 0.011 s per trial at N = 200 and 0.095 s at N = 400. Half of that is
+    used, so that only requests clearly beyond the time cap are refused. ``runs`` (the results
+    compared) does not change the cost: the schemes are simulated once per trial.
+    """
+    return trials * 0.0055 * (inst.nodes / 200.0) ** 3
+
+
+simulate_cluster_radius.estimate_seconds = _simulation_seconds
