@@ -199,26 +199,39 @@ def cmd_compare(args) -> int:
     from mobopt import api
     from mobopt.core.files import OutputGroup
 
-    _check_outputs((args.json, "--json"), (args.plot, "--plot"))
+    _check_outputs((args.json, "--json"), (args.plot, "--plot"), (args.html, "--html"))
     if args.plot:
         from mobopt.plotting import pyplot
 
         pyplot()  # matplotlib missing: say so before the methods run
+    if args.html:  # the page module comes with the benchmark harness
+        try:
+            from mobopt.benchmarks.compare_page import render_compare_html
+        except ImportError:
+            raise InstanceError("the HTML page is not available in this build", "--html") from None
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
     results = api.compare(inst, names, time_limit=args.time_limit, seed=args.seed, progress=_progress,
                           **_kv(args.option))
-    with OutputGroup() as out:  # the JSON and the plot: both or neither
+    with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
             out.write_text(args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json")
+        picture = None
         if args.plot:
             from mobopt.problems import plot
 
             with out.path(args.plot, "--plot") as tmp:
                 plot(inst, results, tmp)
+            with open(tmp, "rb") as fh:  # the page embeds the same picture
+                picture = fh.read()
+        if args.html:
+            run = {"time_limit": args.time_limit, "seed": args.seed, "options": _kv(args.option)}
+            out.write_text(args.html, render_compare_html(inst, results, picture=picture, run=run), "--html")
     print(format_table(results))
     if args.plot:
         print(f"plot written to {args.plot}")
+    if args.html:
+        print(f"page written to {args.html}")
     return _exit_of(results)
 
 
@@ -404,6 +417,8 @@ def build_parser() -> argparse.ArgumentParser:
     common(c)
     c.add_argument("--methods", default=None, help="comma-separated method names (default: all)")
     c.add_argument("--plot", default=None, metavar="OUT.png")
+    c.add_argument("--html", default=None, metavar="OUT.html",
+                   help="also write one self-contained HTML page: the table, the instance, the model, the picture")
     m = sub.add_parser("methods", help="list problems and their methods")
     m.add_argument("problem", nargs="?")
     m.add_argument("--options", action="store_true", help="also list every method's and generator's options")

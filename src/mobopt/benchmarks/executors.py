@@ -305,6 +305,10 @@ def execute_task(task: Mapping[str, Any]) -> dict[str, Any]:
             "solution": _dumps(_scalar_metrics(res.solution or {})),
             "message": (res.message or "")[:_MESSAGE_LIMIT],
         })
+        if task.get("save_result"):  # the solution, for the pictures of the report
+            from mobopt.benchmarks.solution_pictures import save_result
+
+            save_result(task, res)
     except KeyboardInterrupt:
         raise
     except BaseException as exc:  # a bad instance or plugin becomes an error row, like a failing method

@@ -2,7 +2,9 @@
 
 The page is built from what :func:`mobopt.benchmarks.report.write_report` leaves in the folder:
 ``summary.md`` (its headings, text, tables and figure references) becomes HTML, every PNG it
-refers to is embedded as a ``data:`` URI, and ``summary.csv`` is added as one more table. The CSS
+refers to is embedded as a ``data:`` URI (the plots, and the pictures of the solutions the run
+saved, see :mod:`mobopt.benchmarks.solution_pictures`), any other PNG of the folder is added under
+"More pictures", and ``summary.csv`` is added as one more table. The CSS
 and the small script that sorts a table when its header is clicked are inline: the page needs no
 network and no other file, so it can be mailed or opened from anywhere.
 

@@ -843,6 +843,15 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
             part += f"\n\n![{title}]({fname})"
         study_parts.append(part)
 
+    pictures = []
+    if plots and rows:
+        from mobopt.benchmarks.solution_pictures import draw_solution_pictures
+
+        try:
+            pictures = draw_solution_pictures(out, rows)
+        except Exception as exc:  # a picture must never cost the tables
+            print(f"mobopt bench: pictures of solutions failed: {exc}", file=sys.stderr)
+
     name = suite.get("suite") or out.name
     n_inst = len({(r["problem"], r["instance_id"]) for r in rows})
     lines = [f"# Benchmark suite `{name}`" + (f": {suite['title']}" if suite.get("title") else ""), ""]
@@ -880,6 +889,12 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
         lines += ["## Plots", ""]
         for fname, caption in figures:
             lines += [f"![{caption}]({fname})", ""]
+    if pictures:
+        lines += ["## Solutions", "",
+                  "The solutions the run saved (`solutions/`, the first instances of each run), drawn by the "
+                  "problem's plot; nothing was solved again.", ""]
+        for fname, caption in pictures:
+            lines += [f"![{caption}]({fname})", ""]
     warnings = consistency_warnings(rows)
     errors = [r for r in rows if r.get("status") == "error"]
     if warnings or errors:
@@ -896,7 +911,7 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
     lines += ["Files: [results.csv](results.csv) (one row per instance × method × seed), "
               "[summary.csv](summary.csv), [suite.yaml](suite.yaml) (the suite as run).", ""]
     write_text_atomic(out / "summary.md", "\n".join(lines))
-    return {"rows": rows, "summary": summary, "figures": figures}
+    return {"rows": rows, "summary": summary, "figures": figures, "pictures": pictures}
 
 
 # ---------------------------------------------------------------------------------------------

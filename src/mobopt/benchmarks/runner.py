@@ -633,8 +633,13 @@ def run_suite(suite: Suite | str | os.PathLike, output: str | os.PathLike | None
               time_limit: float | None = None, methods: Sequence[str] | None = None,
               problems: Sequence[str] | None = None, runs: Sequence[str] | None = None,
               isolation: str = "auto", plots: bool = True, progress: bool = True,
-              on_row: Callable[[dict], None] | None = None, executor=None) -> dict[str, Any]:
+              on_row: Callable[[dict], None] | None = None, executor=None,
+              solutions: int | None = None) -> dict[str, Any]:
     """Run every task of ``suite`` not yet in ``output/results.csv``, then write the report.
+
+    ``solutions``: save the result JSON of the tasks of the first N instances of every run, for
+    the pictures of the report (``None``: the default of
+    :func:`mobopt.benchmarks.solution_pictures.mark_tasks`; 0: none).
 
     Returns ``{"output", "tasks", "ran", "skipped", "rows", "summary", "interrupted"}``. Rows are
     appended as they finish; on ``KeyboardInterrupt`` the report is still written and the
@@ -650,6 +655,9 @@ def run_suite(suite: Suite | str | os.PathLike, output: str | os.PathLike | None
     for t in tasks:
         t["cache_dir"] = cache_dir
         t["files_dir"] = files_dir
+    from mobopt.benchmarks.solution_pictures import mark_tasks
+
+    mark_tasks(tasks, out, solutions)  # after the ids: saving a solution does not change a task
     if not tasks:
         raise InstanceError("the suite selects no task (check --methods / --problems / min_scale)", None,
                             str(suite.path))
@@ -725,6 +733,7 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
         import shutil
 
         shutil.rmtree(out / ".instances", ignore_errors=True)
+        shutil.rmtree(out / "solutions", ignore_errors=True)
     existing, clean = report.read_results(results)
     if retry_errors:
         kept = [r for r in existing if r.get("status") != "error"]
@@ -815,7 +824,7 @@ def _split(v: Any) -> list[str] | None:
 
 
 _EXTRA = ("time_limit", "methods", "problems", "runs", "fresh", "retry_errors", "report_only",
-          "no_plots", "quiet", "isolation", "all")
+          "no_plots", "quiet", "isolation", "all", "solutions")
 
 
 def main(args, extra: Mapping[str, Any] | None = None) -> int:
@@ -824,7 +833,8 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     Extra options: ``--time-limit S`` (override every run), ``--methods a,b``, ``--problems p,q``,
     ``--runs r1,r2`` (filters), ``--fresh`` (discard earlier results), ``--retry-errors``,
     ``--report-only`` (rebuild the report without running), ``--no-plots``, ``--quiet``,
-    ``--isolation forkserver|subprocess|inline``.
+    ``--isolation forkserver|subprocess|inline``, ``--solutions N`` (save the solutions of the
+    first N instances of every run for the report's pictures; 0: none).
     """
     from mobopt.benchmarks.report import summary_markdown
 
@@ -837,6 +847,10 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     tl = opts.get("time_limit")
     if tl is not None and (isinstance(tl, bool) or not isinstance(tl, (int, float)) or tl <= 0):
         raise InstanceError(f"--time-limit must be a positive number, got {tl!r}")
+    solutions = opts.get("solutions")
+    if solutions is not None and (isinstance(solutions, bool) or not isinstance(solutions, int) or solutions < 0):
+        raise InstanceError(f"--solutions must be an integer >= 0 (instances per run), got {solutions!r}",
+                            "--solutions")
     isolation = str(opts.get("isolation") or "auto")
     if isolation not in ("auto", "forkserver", "subprocess", "inline"):
         raise InstanceError(f"--isolation must be forkserver, subprocess or inline; got {isolation!r}")
@@ -865,7 +879,7 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
                   report_only=bool(opts.get("report_only")), time_limit=float(tl) if tl is not None else None,
                   methods=_split(opts.get("methods")), problems=_split(opts.get("problems")),
                   runs=_split(opts.get("runs")), isolation=isolation, plots=not opts.get("no_plots"),
-                  progress=not quiet)
+                  progress=not quiet, solutions=solutions)
     suite_arg = getattr(args, "suite", None)
     if run_all:
         if suite_arg:

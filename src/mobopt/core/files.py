@@ -1,8 +1,8 @@
 """Output files: check a destination before the work starts, then write it safely.
 
 * :func:`check_output` refuses (with :class:`~mobopt.core.errors.InstanceError`, exit status 2)
-  a destination that cannot be written: a folder, a path under a file, a folder without write
-  permission, a socket... Missing parent folders are fine (they are created when writing).
+  a destination that cannot be written: a folder, a path ending in a slash, a path under a file, a
+  folder without write permission, a socket... Missing parent folders are fine (they are created when writing).
 * :func:`write_text` / :func:`write_bytes` / :func:`output_path` write a regular (or absent)
   destination through a temporary file in the same folder and :func:`os.replace` it in place, so
   a failure leaves the old file untouched and no temporary behind. A **symlink** is written
@@ -63,6 +63,8 @@ def check_output(path: str | os.PathLike, what: str | None = "output") -> Path:
     """
     if path is None or str(path) == "":
         raise _err(path, what, "empty output path")
+    if str(path).endswith(("/", os.sep)):  # Path() would drop the slash and write a file of that name
+        raise _err(path, what, "ends with a slash (a folder); give a file name")
     p = Path(path)
     t = _target(p)
     try:
