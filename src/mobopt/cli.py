@@ -170,12 +170,73 @@ def _progress(i: int, n: int, name: str | None) -> None:
         print(f"[{i + 1}/{n}] {name} ...", file=sys.stderr, flush=True)
 
 
+class _Watch:
+    """What an exact solve shows while it runs: on a terminal, a tqdm line per method with HiGHS's
+    incumbent, bound and gap as they change (``[2/6] exact  incumbent=65 bound=66.2 gap=1.8%``);
+    elsewhere the ``[i/n] name ...`` lines only. ``--log FILE`` appends HiGHS's own log."""
+
+    def __init__(self, log_path: str | None, total: int):
+        self.log = open(log_path, "a", encoding="utf-8") if log_path else None
+        self.tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
+        self.total, self.bar, self.stream = total, None, None
+        if self.tty:  # a copy of the terminal's descriptor: Pyomo's solve redirects fd 2 while HiGHS runs
+            try:
+                self.stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
+            except (OSError, ValueError, AttributeError):
+                self.tty = False
+
+    def __enter__(self):
+        from mobopt.solvers.highs import watching
+
+        self._ctx = watching(log=self.log, progress=self._mip if self.tty else None)
+        self._ctx.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        self._ctx.__exit__(*exc)
+        self._close_bar()
+        for stream in (self.log, self.stream):
+            if stream is not None:
+                stream.close()
+        return False
+
+    def _close_bar(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def method(self, i: int, n: int, name: str | None, lines: bool = True) -> None:
+        self._close_bar()
+        if name is None:
+            return
+        if self.log is not None:
+            self.log.write(f"\n==== mobopt: method {name} ({i + 1}/{n})\n")
+            self.log.flush()
+        if not self.tty:
+            if lines:
+                _progress(i, n, name)
+            return
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=None, desc=f"[{i + 1}/{n}] {name}", file=self.stream, leave=False,
+                        bar_format="{desc}{postfix}  {elapsed}", dynamic_ncols=True)
+
+    def _mip(self, p: dict) -> None:
+        if self.bar is not None:
+            parts = [f"{k}={_fmt(p[k], 6)}" for k in ("incumbent", "bound") if p.get(k) is not None]
+            if p.get("gap") is not None:
+                parts.append(f"gap={100 * p['gap']:.3g}%")
+            self.bar.set_postfix_str("  ".join(parts))
+
+
 def cmd_solve(args) -> int:
     from mobopt import api
 
-    _check_outputs((args.json, "--json"))
+    _check_outputs((args.json, "--json"), (args.log, "--log"))
     inst = api.load(args.instance)
-    res = api.solve(inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option))
+    with _Watch(args.log, 1) as watch:
+        watch.method(0, 1, args.method or "exact", lines=False)
+        res = api.solve(inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option))
     if args.json:  # written before anything is printed, so a closed pipe cannot lose it
         _write_json(args.json, res.to_json())
     print(format_table([res]))
@@ -199,7 +260,7 @@ def cmd_compare(args) -> int:
     from mobopt import api
     from mobopt.core.files import OutputGroup
 
-    _check_outputs((args.json, "--json"), (args.plot, "--plot"), (args.html, "--html"))
+    _check_outputs((args.json, "--json"), (args.plot, "--plot"), (args.html, "--html"), (args.log, "--log"))
     if args.plot:
         from mobopt.plotting import pyplot
 
@@ -211,8 +272,9 @@ def cmd_compare(args) -> int:
             raise InstanceError("the HTML page is not available in this build", "--html") from None
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
-    results = api.compare(inst, names, time_limit=args.time_limit, seed=args.seed, progress=_progress,
-                          **_kv(args.option))
+    with _Watch(args.log, len(names or ())) as watch:
+        results = api.compare(inst, names, time_limit=args.time_limit, seed=args.seed, progress=watch.method,
+                              **_kv(args.option))
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
             out.write_text(args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json")
@@ -409,6 +471,8 @@ def build_parser() -> argparse.ArgumentParser:
             sp.add_argument("--json", default=None, metavar="OUT.json")
             sp.add_argument("--option", action="append", metavar="KEY=VALUE",
                             help="method option (mobopt methods PROBLEM --options lists them), e.g. --option reduction=none")
+            sp.add_argument("--log", default=None, metavar="FILE",
+                            help="append HiGHS's log of every solve to FILE")
 
     s = sub.add_parser("solve", help="solve an instance with one method")
     common(s)

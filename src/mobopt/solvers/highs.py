@@ -17,6 +17,10 @@ infeasible because every mobopt program is bounded), and ``optimal`` is granted 
 relative gap of at most :data:`OPTIMAL_GAP` (:func:`close_gap`). A run never raises because the
 answer was not optimal: a time-limited MILP comes back with its incumbent (if any) and the bound.
 
+Watching: inside :func:`watching` every HiGHS object created here appends its log to a file
+(``mobopt solve --log FILE``) and/or reports its incumbent, bound and gap as the MIP runs
+(the progress line of ``solve`` / ``compare`` on a terminal), through HiGHS's callbacks.
+
 MIP starts: HiGHS 1.16 was seen to end "optimal" while handing back the start's column values
 instead of the better incumbent it reported. Both paths check that the returned point has the
 reported objective and otherwise solve again without the start.
@@ -36,7 +40,7 @@ from mobopt.core.results import Status, Stop
 
 __all__ = [
     "HighsOutcome", "MatrixRun", "solve_with_highs", "solve_matrix", "highs_version", "highs_options",
-    "new_highs", "apply_options", "model_status", "close_gap", "OPTIMAL_GAP",
+    "new_highs", "apply_options", "model_status", "close_gap", "OPTIMAL_GAP", "watching", "attach_watch",
 ]
 
 #: ``optimal`` is reported only when the relative gap |bound - objective| / max(|objective|, 1e-9)
@@ -60,8 +64,67 @@ def highs_options(*, time_limit: float | None = None, mip_gap: float | None = No
     return opts
 
 
+@dataclass
+class _Watch:
+    log: Any = None                       # a text stream: HiGHS's log lines are appended to it
+    progress: Any = None                  # callable(dict): incumbent, bound, gap, time_s
+    every: float = 0.5                    # seconds between two progress calls
+    last: float = field(default=-math.inf)
+
+
+_WATCH: _Watch | None = None
+
+
+@contextlib.contextmanager
+def watching(log=None, progress=None, every: float = 0.5):
+    """Within the block, HiGHS objects made by this module log to ``log`` (a writable text
+    stream) and call ``progress({"incumbent", "bound", "gap", "time_s"})`` at most every
+    ``every`` seconds while a MIP runs. Either may be ``None``; nothing is attached when both are."""
+    global _WATCH
+    saved = _WATCH
+    _WATCH = _Watch(log, progress, every) if (log is not None or progress is not None) else None
+    try:
+        yield
+    finally:
+        _WATCH = saved
+
+
+def _finite(v) -> float | None:
+    v = float(v)
+    return v if math.isfinite(v) and abs(v) < 1e30 else None
+
+
+def attach_watch(h) -> bool:
+    """Attach the active :func:`watching` log and progress to a ``highspy.Highs``; returns
+    whether a log is attached (the caller then leaves ``output_flag`` on)."""
+    w = _WATCH
+    if w is None:
+        return False
+    if w.log is not None:
+        h.setOptionValue("output_flag", True)
+        h.setOptionValue("log_to_console", False)
+
+        def _log(e, _w=w):
+            _w.log.write(e.message)
+
+        h.cbLogging += _log
+    if w.progress is not None:
+        def _mip(e, _w=w):
+            now = time.perf_counter()
+            if now - _w.last < _w.every:
+                return
+            _w.last = now
+            d = e.data_out
+            _w.progress({"incumbent": _finite(d.mip_primal_bound), "bound": _finite(d.mip_dual_bound),
+                         "gap": _finite(d.mip_gap), "time_s": float(d.running_time)})
+
+        h.cbMipInterrupt += _mip
+    return w.log is not None
+
+
 def new_highs():
-    """A silent ``highspy.Highs`` (HiGHS's once-per-process banner on fd 1 is swallowed)."""
+    """A silent ``highspy.Highs`` (HiGHS's once-per-process banner on fd 1 is swallowed); inside
+    :func:`watching` it logs and reports progress as asked."""
     try:
         import highspy
     except ImportError as exc:  # pragma: no cover
@@ -69,6 +132,7 @@ def new_highs():
     with _quiet_stdout():
         h = highspy.Highs()
     h.setOptionValue("output_flag", False)
+    attach_watch(h)
     return h
 
 
@@ -323,6 +387,8 @@ def _loaded_objective(model) -> float | None:
 def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -> HighsOutcome:
     opt.set_instance(model)
     hs = opt._solver_model
+    if attach_watch(hs):
+        options = {**options, "output_flag": True, "log_to_console": bool(tee)}
     if warm_start:
         import numpy as np
 
