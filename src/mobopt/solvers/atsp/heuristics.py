@@ -9,6 +9,10 @@ import time
 from typing import Any, Sequence
 
 import numpy as np
+# imported with the ATSP's declaration, before a method's clock starts (the cut separation
+# needs scipy.sparse.csgraph too)
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import min_weight_full_bipartite_matching
 
 from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.atsp import AtspInstance, cycles_of_successor, tour_length
@@ -30,9 +34,6 @@ def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np
     separation code imports anyway; ``scipy.optimize`` would add about a second to every
     ``mobopt solve`` process.
     """
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import min_weight_full_bipartite_matching
-
     if nodes is None:
         sub = np.array(cost, dtype=float)
         ids = np.arange(sub.shape[0])
