@@ -422,9 +422,9 @@ def test_tiny_time_limit_returns_a_result(backend):
     inst = instance_from_dict(_doc(cands, alpha=0.9999999, name="hard"))
     res = api.solve(inst, "exact", time_limit=0.02, backend=backend)
     assert res.stop.value == "time_limit"
-    assert res.status in (Status.FEASIBLE, Status.NO_SOLUTION)
-    if res.status == Status.FEASIBLE:
-        assert res.bound is not None and res.verified
+    # an incumbent always (HiGHS's, or the ratio greedy's when HiGHS had none) and a valid bound
+    assert res.status == Status.FEASIBLE and res.verified
+    assert res.bound is not None and res.bound <= res.objective + 1e-9
 
 
 @pytest.mark.solver

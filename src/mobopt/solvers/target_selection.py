@@ -132,6 +132,13 @@ def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str
         return _infeasible(inst, method, t0, policy, probability_model=model, ignore_stop=ignore_stop,
                            solver="highs", version=version, params=params,
                            reason=f"sum of eligible weights {capacity:.9g} < W = {W:.9g}", extra=timing)
+    if idx is None and status == Status.NO_SOLUTION and stop == Stop.TIME_LIMIT:
+        # stopped before HiGHS had a point: the ratio greedy's selection is the incumbent
+        idx, _ = greedy_cover(c, w, W, elig)
+        if idx is not None:
+            status = Status.FEASIBLE
+            message = f"{message}; no HiGHS solution within the time limit: the ratio greedy's selection"
+            timing["incumbent_source"] = "ratio greedy"
     if bound is None and status in (Status.FEASIBLE, Status.NO_SOLUTION) and stop != Stop.ERROR:
         # stopped before HiGHS had a dual bound: the LP relaxation (fractional greedy) is valid
         _, lp = greedy_cover(c, w, W, elig)
