@@ -21,7 +21,8 @@ from mobopt.core.results import Result, Results, Status, Stop
 from mobopt.problems import REGISTRY, get_problem, load_instance
 
 __all__ = ["load", "solve", "compare", "verify", "formulation", "Formulation", "formulation_display",
-           "build_model", "export_model", "method_options", "methods"]
+           "build_model", "export_model", "method_options", "methods", "comparison_rows", "format_value",
+           "COMPARISON_HEADER"]
 
 load = load_instance
 
@@ -233,3 +234,50 @@ def export_model(inst, path: str) -> None:
     fmt = "mps" if str(path).lower().endswith(".mps") else "lp"
     with output_path(path, "path", suffix=f".{fmt}") as tmp:  # temp + rename; symlinks/FIFOs written through
         model.write(tmp, io_options={"symbolic_solver_labels": True})  # format from the extension
+
+
+#: The columns of a comparison table (``compare``'s text table, its HTML page, notebooks).
+COMPARISON_HEADER = ("method", "kind", "status", "stop", "objective", "bound", "gap", "vs best", "verified",
+                     "time (s)")
+
+
+def format_value(v: Any, digits: int = 6) -> str:
+    """A table cell: ``-`` for missing, ``yes`` / ``NO`` for booleans, ``digits`` significant
+    digits for floats."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "NO"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
+    """The rows of a comparison table (one per result, the columns of :data:`COMPARISON_HEADER`;
+    ``vs best`` is the objective over the best verified one) and the lines under it: the best
+    verified objective, the best proven bound, and the first line of the message of every run
+    that failed, found nothing, or was refuted by the evaluator."""
+    if not results:
+        return [], []
+    sense = results[0].sense
+    objs = [r.objective for r in results if r.objective is not None and r.verified]
+    best = (max(objs) if sense == "max" else min(objs)) if objs else None
+    bounds = [r.bound for r in results if r.bound is not None]
+    best_bound = (min(bounds) if sense == "max" else max(bounds)) if bounds else None
+    kinds = {n: m.kind for n, m in get_problem(results[0].problem).method_map().items()}
+    rows = []
+    for r in results:
+        ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
+        rows.append([r.method, kinds.get(r.method, "?"), r.status.value, r.stop.value, format_value(r.objective),
+                     format_value(r.bound), format_value(r.mip_gap, 3), format_value(ratio, 4),
+                     format_value(r.verified), f"{r.runtime_s:.3f}"])
+    notes = []
+    if best is not None:
+        notes.append(f"best verified objective: {format_value(best)}")
+    if best_bound is not None:
+        notes.append(f"best proven bound: {format_value(best_bound)}")
+    for r in results:
+        if r.message and (r.status.value in ("error", "no_solution", "infeasible") or r.verified is False):
+            notes.append(f"{r.method}: {r.message.splitlines()[0]}")
+    return rows, notes

@@ -120,48 +120,24 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
 
 
 def _fmt(v: Any, nd: int = 6) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "NO"
-    if isinstance(v, float):
-        return f"{v:.{nd}g}"
-    return str(v)
+    from mobopt.api import format_value
+
+    return format_value(v, nd)
 
 
 def format_table(results) -> str:
-    """A fixed-width comparison table; ``ratio`` is objective / best proven-or-found value."""
-    from mobopt.problems import get_problem
+    """A fixed-width comparison table (:func:`mobopt.api.comparison_rows`) with its notes."""
+    from mobopt.api import COMPARISON_HEADER, comparison_rows
 
     if not results:
         return "(no results)"
-    sense = results[0].sense
-    objs = [r.objective for r in results if r.objective is not None and r.verified]
-    best = (max(objs) if sense == "max" else min(objs)) if objs else None
-    bounds = [r.bound for r in results if r.bound is not None]
-    best_bound = (min(bounds) if sense == "max" else max(bounds)) if bounds else None
-    kinds = {n: m.kind for n, m in get_problem(results[0].problem).method_map().items()}
-    rows = [["method", "kind", "status", "stop", "objective", "bound", "gap", "vs best", "verified", "time (s)"]]
-    for r in results:
-        ratio = None
-        if best not in (None, 0) and r.objective is not None:
-            ratio = r.objective / best
-        rows.append([
-            r.method, kinds.get(r.method, "?"), r.status.value, r.stop.value, _fmt(r.objective),
-            _fmt(r.bound), _fmt(r.mip_gap, 3), _fmt(ratio, 4), _fmt(r.verified), f"{r.runtime_s:.3f}",
-        ])
+    body, foot = comparison_rows(results)
+    rows = [list(COMPARISON_HEADER), *body]
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(row, widths)).rstrip() for row in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
+    sense = results[0].sense
     head = f"{results[0].problem} / {results[0].instance}  ({'maximise' if sense == 'max' else 'minimise'})"
-    foot = []
-    if best is not None:
-        foot.append(f"best verified objective: {_fmt(best)}")
-    if best_bound is not None:
-        foot.append(f"best proven bound: {_fmt(best_bound)}")
-    for r in results:
-        if r.message and (r.status.value in ("error", "no_solution", "infeasible") or r.verified is False):
-            foot.append(f"{r.method}: {r.message.splitlines()[0]}")
     return "\n".join([head, *lines, *(["", *foot] if foot else [])])
 
 
@@ -402,8 +378,6 @@ def cmd_generate(args, extra) -> int:
 
 def cmd_plot(args) -> int:
     from mobopt import api
-    from mobopt.core.results import Result
-    from mobopt.instances.schema import read_yaml
     from mobopt.problems import plot
 
     _check_outputs((args.output, "-o"))

@@ -19,55 +19,17 @@ import re
 import tempfile
 from typing import Any, Mapping, Sequence
 
+from mobopt.api import COMPARISON_HEADER, comparison_rows, format_value as _fmt
 from mobopt.benchmarks.html_report import CSS, SCRIPT, _table
 
 __all__ = ["comparison_rows", "render_compare_html", "draw_png", "formulation_html"]
 
-HEADER = ("method", "kind", "status", "stop", "objective", "bound", "gap", "vs best", "verified", "time (s)")
+HEADER = COMPARISON_HEADER
 
 _EXTRA_CSS = """
 pre{background:#f7f7f7;border:1px solid #e4e4e4;padding:.6em .8em;overflow-x:auto;font-size:.85em}
 pre.math{background:#fbfbf4}.note{color:#555;font-style:italic}section{margin-bottom:1.6em}
 """
-
-
-def _fmt(v: Any, nd: int = 6) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "NO"
-    if isinstance(v, float):
-        return f"{v:.{nd}g}"
-    return str(v)
-
-
-def comparison_rows(results: Sequence[Any]) -> tuple[list[list[str]], list[str]]:
-    """The rows of the comparison table (one per result, the columns of :data:`HEADER`, as the
-    ``compare`` text table has them) and the lines under it."""
-    from mobopt.problems import get_problem
-
-    if not results:
-        return [], []
-    sense = results[0].sense
-    objs = [r.objective for r in results if r.objective is not None and r.verified]
-    best = (max(objs) if sense == "max" else min(objs)) if objs else None
-    bounds = [r.bound for r in results if r.bound is not None]
-    best_bound = (min(bounds) if sense == "max" else max(bounds)) if bounds else None
-    kinds = {n: m.kind for n, m in get_problem(results[0].problem).method_map().items()}
-    rows = []
-    for r in results:
-        ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
-        rows.append([r.method, kinds.get(r.method, "?"), r.status.value, r.stop.value, _fmt(r.objective),
-                     _fmt(r.bound), _fmt(r.mip_gap, 3), _fmt(ratio, 4), _fmt(r.verified), f"{r.runtime_s:.3f}"])
-    notes = []
-    if best is not None:
-        notes.append(f"best verified objective: {_fmt(best)}")
-    if best_bound is not None:
-        notes.append(f"best proven bound: {_fmt(best_bound)}")
-    for r in results:
-        if r.message and (r.status.value in ("error", "no_solution", "infeasible") or r.verified is False):
-            notes.append(f"{r.method}: {r.message.splitlines()[0]}")
-    return rows, notes
 
 
 def draw_png(inst, results: Sequence[Any]) -> tuple[bytes | None, str | None]:
