@@ -447,30 +447,33 @@ def test_bad_method_options_are_input_errors():
 
 
 @pytest.mark.unit
-def test_assignment_equals_scipys_linear_sum_assignment_and_brute_force():
-    """The cycle cover's cost equals scipy.optimize's LSAP on random matrices (with zeros, ties,
-    forbidden arcs and subsets of cities) and brute force over permutations on tiny ones."""
+def test_assignment_is_the_cheapest_cycle_cover():
+    """The cycle cover's cost equals the assignment LP's optimum (HiGHS's simplex through
+    scipy.optimize.linprog; the polytope is integral) on random matrices with zeros, ties,
+    forbidden arcs and float costs, and brute force over permutations on tiny ones."""
     import itertools
 
-    from scipy.optimize import linear_sum_assignment
+    from scipy.optimize import linprog
 
     rng = np.random.default_rng(3)
-    for n, high in [(2, 5), (3, 1), (5, 3), (12, 2), (40, 100), (90, 1000)]:
+    for n, high in [(2, 5), (3, 1), (5, 3), (12, 2), (40, 100), (60, 0)]:
         for _ in range(3):
-            c = rng.integers(0, high, size=(n, n)).astype(float)
+            c = rng.integers(0, high, size=(n, n)).astype(float) if high else rng.random((n, n)) * 100
             if n > 5:
                 c[rng.random((n, n)) < 0.05] = np.inf
             np.fill_diagonal(c, 0.0)
-            sub = c.copy()
-            np.fill_diagonal(sub, np.inf)
-            try:
-                r, k = linear_sum_assignment(sub)
-            except ValueError:
+            allowed = np.isfinite(c) & ~np.eye(n, dtype=bool)
+            tails, heads = np.nonzero(allowed)
+            a_eq = np.zeros((2 * n, len(tails)))
+            a_eq[tails, np.arange(len(tails))] = 1.0
+            a_eq[n + heads, np.arange(len(tails))] = 1.0
+            lp = linprog(c[tails, heads], A_eq=a_eq, b_eq=np.ones(2 * n), bounds=(0, 1), method="highs")
+            if lp.status == 2:  # infeasible: no cycle cover avoids the forbidden arcs
                 with pytest.raises(ValueError, match="infeasible"):
                     S.assignment(c)
                 continue
             succ, value = S.assignment(c)
-            assert value == pytest.approx(sub[r, k].sum())
+            assert value == pytest.approx(lp.fun, rel=1e-9, abs=1e-9)
             assert sorted(succ) == list(range(n)) and all(succ != np.arange(n))
             assert value == pytest.approx(c[np.arange(n), succ].sum())
             if n <= 5:
@@ -481,3 +484,22 @@ def test_assignment_equals_scipys_linear_sum_assignment_and_brute_force():
     c = rng.integers(1, 50, size=(10, 10)).astype(float)
     succ, value = S.assignment(c, nodes)
     assert set(succ) == set(nodes) and value == pytest.approx(sum(c[a, b] for a, b in zip(nodes, succ)))
+
+
+@pytest.mark.solver
+def test_fgm_ends_on_the_float_matrices_of_the_svpp_pipeline():
+    """The thesis's averaged-cost ATSP matrices of generated SVPP instances (float costs) once made
+    an assignment routine loop for ever; FGM must end and give a tour on them. Run in a child
+    process with a timeout so that a regression fails instead of hanging the test run."""
+    code = ("from mobopt.instances.svpp import generate_svpp\n"
+            "from mobopt.problems import instance_from_dict\n"
+            "from mobopt.solvers.svpp import thesis_matrix\n"
+            "from mobopt.solvers.atsp import fgm_tour\n"
+            "for seed in (10, 12):\n"
+            "    inst = instance_from_dict(generate_svpp(seed, n=50, speed=3.0))\n"
+            "    c = thesis_matrix(inst)\n"
+            "    tour = fgm_tour(c)[0]\n"
+            "    assert sorted(tour) == list(range(len(c))), tour\n"
+            "print('ok')\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=150)
+    assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr[-2000:]

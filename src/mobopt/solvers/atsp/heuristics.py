@@ -9,10 +9,9 @@ import time
 from typing import Any, Sequence
 
 import numpy as np
-# imported with the ATSP's declaration, before a method's clock starts (the cut separation
-# needs scipy.sparse.csgraph too)
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import min_weight_full_bipartite_matching
+# imported with the ATSP's declaration, before a method's clock starts (about a second: the
+# import of scipy.optimize is most of an ATSP process's start-up)
+from scipy.optimize import linear_sum_assignment
 
 from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.atsp import AtspInstance, cycles_of_successor, tour_length
@@ -26,13 +25,11 @@ __all__ = ["assignment", "assignment_bound", "karp_patch", "patching_tour", "nea
 def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np.ndarray, float]:
     r"""Minimum-cost cycle cover (assignment with self-loops forbidden).
 
-    Returns the successor array (over ``nodes``, as global city ids) and its cost. Solved by
-    :func:`scipy.sparse.csgraph.min_weight_full_bipartite_matching` (LAPJVsp) on the off-diagonal
-    arcs with finite cost, shifted to be positive (a full matching uses exactly one arc per row,
-    so a constant shift does not change which matching is cheapest). It finds the same optimum as
-    :func:`scipy.optimize.linear_sum_assignment` and needs only ``scipy.sparse``, which the
-    separation code imports anyway; ``scipy.optimize`` would add about a second to every
-    ``mobopt solve`` process.
+    Returns the successor array (over ``nodes``, as global city ids) and its cost. Uses
+    :func:`scipy.optimize.linear_sum_assignment` (a Jonker–Volgenant variant, O(n^3)).
+    ``scipy.sparse.csgraph.min_weight_full_bipartite_matching`` (LAPJVsp) would spare the import
+    of ``scipy.optimize``, but it was seen not to terminate on floating-point cost matrices (the
+    FGM matrices of SVPP); ``tests/test_atsp.py`` keeps such a matrix.
     """
     if nodes is None:
         sub = np.array(cost, dtype=float)
@@ -41,12 +38,8 @@ def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np
         ids = np.asarray(nodes, dtype=np.int64)
         sub = np.array(cost[np.ix_(ids, ids)], dtype=float)
     np.fill_diagonal(sub, np.inf)
-    rows, cols = np.nonzero(np.isfinite(sub))
-    weights = sub[rows, cols]
-    shift = 1.0 - float(weights.min()) if len(weights) else 0.0
-    graph = csr_matrix((weights + shift, (rows, cols)), shape=sub.shape)
     try:
-        rows, cols = min_weight_full_bipartite_matching(graph)
+        rows, cols = linear_sum_assignment(sub)
     except ValueError as exc:
         raise ValueError("cost matrix is infeasible: no cycle cover avoids the forbidden arcs") from exc
     succ = np.empty(len(ids), dtype=np.int64)
