@@ -340,3 +340,157 @@ def test_plot_writes_a_png(tmp_path):
     res = api.solve(inst, "corrected")
     plot(inst, [res], str(tmp_path / "c.png"))
     assert (tmp_path / "c.png").stat().st_size > 10_000
+
+
+# ------------------------------------------------------------- the batched simulator (the sweep)
+def layout_instance(count, layout, R0, alpha=0.4, seed=1, **protocol):
+    from mobopt.instances.cluster_protocol import generate_layout
+
+    return ClusterProtocolInstance(xy=generate_layout(count, layout, 100.0, 100.0, seed), ids=tuple(range(count)),
+                                   width=100.0, height=100.0, route=np.array([[0.0, 0.0], [100.0, 0.0]]),
+                                   ms_range=30.0, protocol=Protocol(alpha=alpha, R0=R0, **protocol),
+                                   name=f"{layout}-{count}")
+
+
+def assert_same_run(ref, got):
+    assert got.fnd == ref.fnd and got.hnd == ref.hnd
+    assert got.alive == ref.alive
+    assert got.clusters == ref.clusters and got.messages == ref.messages
+    assert got.loops == ref.loops and got.stopped == ref.stopped
+    assert got.death_round.tolist() == ref.death_round.tolist()
+    assert np.array_equal(got.energy, ref.energy)                 # bit for bit, not approximately
+    assert got.spent == ref.spent
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("variant", ["corrected", "thesis"])
+@pytest.mark.parametrize("layout", ["uniform", "non-uniform"])
+@pytest.mark.parametrize("R0,alpha", [(10.0, 0.2), (30.0, 0.6), (50.0, 0.4)])
+def test_batch_equals_the_single_run(variant, layout, R0, alpha):
+    from mobopt.solvers.cluster_protocol_batch import simulate_batch
+
+    inst = layout_instance(60, layout, R0, alpha)
+    seeds = [0, 1, 2, 3, 5, 8]
+    net = Network.build(inst, variant)
+    refs = [simulate_run(inst, variant, seed=s, until="fnd", record=False, net=net) for s in seeds]
+    for ref, got in zip(refs, simulate_batch(inst, variant, seeds, until="fnd", net=net)):
+        assert_same_run(ref, got)
+    assert len({r.fnd for r in refs}) > 1                         # the seeds really differ
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("variant", ["corrected", "thesis"])
+@pytest.mark.parametrize("until", ["hnd", "all"])
+def test_batch_equals_the_single_run_past_the_first_death(variant, until):
+    """After a death the batch keeps re-clustering the survivors, with deaths in the clustering
+    messages, cycles cut short, and seeds ending at different rounds."""
+    from mobopt.solvers.cluster_protocol_batch import simulate_batch
+
+    inst = layout_instance(40, "non-uniform", 20.0, 0.4, seed=3)
+    seeds = [0, 4, 9]
+    refs = [simulate_run(inst, variant, seed=s, until=until, record=False) for s in seeds]
+    for ref, got in zip(refs, simulate_batch(inst, variant, seeds, until=until)):
+        assert_same_run(ref, got)
+
+
+@pytest.mark.unit
+def test_batch_equals_the_single_run_with_strict_ties_and_a_bundled_instance():
+    from mobopt.solvers.cluster_protocol_batch import simulate_batch
+
+    inst = api.load("cluster-protocol-small")
+    strict = ClusterProtocolInstance(xy=inst.xy, ids=inst.ids, width=inst.width, height=inst.height,
+                                     route=inst.route, ms_range=inst.ms_range,
+                                     protocol=Protocol(R0=20.0, tie_break="strict"), name="strict")
+    for case in (inst, strict):
+        seeds = [0, 1, 2]
+        refs = [simulate_run(case, "corrected", seed=s, until="fnd", record=False) for s in seeds]
+        for ref, got in zip(refs, simulate_batch(case, "corrected", seeds, until="fnd")):
+            assert_same_run(ref, got)
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("strict", [False, True])
+def test_batch_election_equals_the_single_election_with_ties(strict):
+    """Random candidates and energies, a third of them rounded so that equal energies occur."""
+    from mobopt.solvers.cluster_protocol_batch import BatchNetwork, _elect as batch_elect
+
+    inst = layout_instance(80, "uniform", 25.0)
+    B = BatchNetwork.build(inst, "thesis" if strict else "corrected")
+    rng = np.random.default_rng(7)
+    ties = 0
+    for t in range(40):
+        E = 1.0 - 0.05 * rng.random((5, inst.n))
+        if t % 3 == 0:
+            E = np.round(E, 2)
+        cand = (rng.random((5, inst.n)) < 0.85) & inst.reachable
+        ch, quit_, blocked = batch_elect(B, cand, E)
+        for s in range(5):
+            c2, q2, b2 = _elect(B.net, cand[s], cand[s], E[s], strict=strict)
+            assert ch[s].tolist() == c2.tolist() and quit_[s].tolist() == q2.tolist()
+            assert blocked[s].tolist() == b2.tolist()
+            ties += int(b2.any())
+    assert ties > 0 or not strict                               # strict ties did block somebody
+
+
+@pytest.mark.unit
+def test_batch_head_pairs_are_the_same_set_either_way(monkeypatch):
+    """The head pairs within gamma R0, from all pairs of a seed's heads or from the mask over the
+    gamma R0 list: the same set, and the set the single run takes from its pair lists."""
+    from mobopt.solvers import cluster_protocol_batch as cpb
+
+    inst = layout_instance(80, "uniform", 15.0)
+    B = cpb.BatchNetwork.build(inst, "corrected")
+    rng = np.random.default_rng(2)
+    for share in (0.05, 0.3, 0.6):
+        ch = (rng.random((4, inst.n)) < share) & inst.reachable
+        hs, hh = np.divmod(np.flatnonzero(ch), inst.n)
+        got = {}
+        for route, cost in (("all pairs", 0), ("mask", 10 ** 12)):
+            monkeypatch.setattr(cpb, "_ALL_PAIRS_COST", cost)
+            ps, pa, pb, q = cpb._head_pairs(B, ch, hs, hh)
+            got[route] = sorted(zip(ps.tolist(), pa.tolist(), pb.tolist(), q.tolist()))
+        want = sorted((s, a, b, i) for i, (a, b) in enumerate(zip(B.near_a.tolist(), B.net.near_b.tolist()))
+                      for s in range(4) if ch[s, a] and ch[s, b])
+        assert got["all pairs"] == got["mask"] == want
+
+
+@pytest.mark.unit
+def test_batch_checks_catch_a_broken_clustering():
+    """The structural checks run inside the batch (on in the sweep): a correct clustering passes;
+    allowing links to heads of no lower hop must be caught for the corrected variant."""
+    from mobopt.solvers import cluster_protocol_batch as cpb
+
+    inst = layout_instance(40, "uniform", 20.0)
+    B = cpb.BatchNetwork.build(inst, "corrected")
+    alive = np.tile(inst.reachable, (4, 1))
+    E = np.tile(1.0 - inst.initial_energy_spent, (4, 1))
+    mu = np.random.default_rng(0).random((4, inst.n))
+    cpb._cycles(B, inst, "corrected", alive, E, mu, True, 0)
+    B.near_link = np.ones_like(B.near_link)
+    with pytest.raises(AssertionError, match="no lower hop"):
+        for seed in range(20):
+            mu = np.random.default_rng(seed).random((4, inst.n))
+            cpb._cycles(B, inst, "corrected", alive, E, mu, True, 0)
+
+
+@pytest.mark.unit
+def test_simulate_runs_falls_back_to_the_single_run():
+    from mobopt.solvers.cluster_protocol_batch import simulate_runs
+
+    inst = api.load("cluster-protocol-small")
+    for variant in ("eeuc", "leach", "corrected"):
+        seeds = [3, 4] if variant != "corrected" else [3]
+        got = simulate_runs(inst, variant, seeds, until="fnd")
+        for s, run in zip(seeds, got):
+            assert_same_run(simulate_run(inst, variant, seed=s, until="fnd", record=False), run)
+
+
+@pytest.mark.unit
+def test_sweep_cell_is_the_mean_of_single_runs():
+    from mobopt.benchmarks.cluster_protocol_bench import _sweep_cell, make
+
+    (_, _, _, variant), row = _sweep_cell(("non-uniform", 0.4, 40.0, "thesis", 3))
+    inst = make(250, "non-uniform", alpha=0.4, R0=40.0)
+    refs = [simulate_run(inst, "thesis", seed=s, until="fnd", record=False) for s in range(3)]
+    assert variant == "thesis" and row["fnd"] == np.mean([r.fnd for r in refs])
+    assert row["clusters"] == np.mean([r.clusters[0] for r in refs])

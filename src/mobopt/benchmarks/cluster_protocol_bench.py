@@ -7,13 +7,16 @@ Run ``python -m mobopt.benchmarks.cluster_protocol_bench PART [--seeds N] [--wor
     bundled 250-node uniform and non-uniform instances, and on 200 / 300-node layouts (seed 1);
 ``timing``
     seconds per simulated run of 250 nodes (to FND and to HND) per variant, median of the seeds;
+    for corrected and thesis also the batched simulator's seconds per run (100 seeds at once, to FND);
 ``lp``
     per variant, the first cycle's clustering frozen: the variant's own routing (its FND) against
     the maximum-lifetime LP bound of the same clustering;
 ``sweep``
     the thesis's sweep: alpha in {0.2, ..., 0.6} x R0 in {10, ..., 50} x two layouts, ``--seeds``
-    election seeds each (the thesis used 100), corrected and thesis variants to FND, on
-    ``--workers`` processes; mean FND and clusters per setting, and the wall time;
+    election seeds each (the thesis used 100), the ``--variants`` (default corrected and thesis)
+    to FND, each variant timed on its own over ``--workers`` processes; every setting's seeds
+    run as one batch (:mod:`mobopt.solvers.cluster_protocol_batch`, the structural checks on);
+    mean FND and clusters per setting, and the wall time per variant;
 ``large``
     one corrected run of ``--nodes`` (default 10,000) uniform nodes at the 250-node density, to FND.
 
@@ -68,13 +71,22 @@ def part_compare(seeds: int) -> dict:
     return out
 
 
-def part_timing(seeds: int) -> dict:
+def part_timing(seeds: int, batch: int = 100) -> dict:
+    """Single runs (median of ``seeds``) and, for corrected and thesis, one batch of ``batch``
+    seeds (its wall time per run), all to FND, on the default 250-node uniform setting."""
+    from mobopt.solvers.cluster_protocol_batch import BATCH_VARIANTS, simulate_batch
+
     inst = make(250, "uniform")
     out = {}
     for v in VARIANTS:
         to_fnd = [r.wall_time for r in _runs(inst, v, seeds, "fnd")]
         to_hnd = [r.wall_time for r in _runs(inst, v, seeds, "hnd")]
         out[v] = {"to_fnd_s": statistics.median(to_fnd), "to_hnd_s": statistics.median(to_hnd)}
+        if v in BATCH_VARIANTS:
+            t0 = time.perf_counter()
+            simulate_batch(inst, v, list(range(batch)), until="fnd", energy_by_role=False)
+            out[v]["batched_to_fnd_s"] = (time.perf_counter() - t0) / batch
+            out[v]["batch"] = batch
         print(v, out[v], flush=True)
     return out
 
@@ -103,30 +115,59 @@ def part_lp(seeds: int) -> dict:
     return out
 
 
+SWEEP_ALPHAS = (0.2, 0.3, 0.4, 0.5, 0.6)
+SWEEP_R0 = (10.0, 20.0, 30.0, 40.0, 50.0)
+SWEEP_LAYOUTS = ("uniform", "non-uniform")
+
+
 def _sweep_cell(args):
-    layout, alpha, R0, seeds = args
+    """One setting of the sweep, all its seeds in one batch (the structural checks on)."""
+    import resource
+
+    from mobopt.solvers.cluster_protocol_batch import simulate_runs
+
+    layout, alpha, R0, variant, seeds = args
+    t0 = time.perf_counter()
     inst = make(250, layout, alpha=alpha, R0=R0)
-    row = {}
-    for v in ("corrected", "thesis"):
-        runs = _runs(inst, v, seeds, "fnd")
-        row[v] = {"fnd": float(np.mean([r.fnd for r in runs])),
-                  "clusters": float(np.mean([r.clusters[0] for r in runs if r.clusters] or [0]))}
-    row["reachable"] = int(inst.reachable.sum())
-    return (layout, alpha, R0), row
+    runs = simulate_runs(inst, variant, list(range(seeds)), until="fnd", checks=True, energy_by_role=False)
+    f = [r.fnd for r in runs]
+    row = {"fnd": float(np.mean(f)), "fnd_std": float(np.std(f)), "fnd_min": int(min(f)),
+           "clusters": float(np.mean([r.clusters[0] for r in runs if r.clusters] or [0])),
+           "cycles": float(np.mean([len(r.clusters) for r in runs])), "stopped": sum(bool(r.stopped) for r in runs),
+           "reachable": int(inst.reachable.sum()), "cell_s": time.perf_counter() - t0,
+           "worker_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    return (layout, alpha, R0, variant), row
 
 
-def part_sweep(seeds: int, workers: int) -> dict:
+def _warm(_):
+    """Load what every cell needs (numpy, scipy's k-d tree and sparse code) before the clock matters."""
+    from mobopt.solvers.cluster_protocol_batch import simulate_runs
+
+    simulate_runs(make(40, "uniform"), "corrected", [0, 1], until="fnd", energy_by_role=False)
+
+
+def part_sweep(seeds: int, workers: int, variants=("corrected", "thesis")) -> dict:
+    """The sweep, one variant after the other, each timed on its own (pool start-up included)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    cells = [(lay, a, r, seeds) for lay in ("uniform", "non-uniform") for a in (0.2, 0.3, 0.4, 0.5, 0.6)
-             for r in (10.0, 20.0, 30.0, 40.0, 50.0)]
-    t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=workers) as ex:
-        rows = list(ex.map(_sweep_cell, cells))
-    wall = time.perf_counter() - t0
-    out = {"wall_s": wall, "runs": len(cells) * seeds * 2, "workers": workers,
-           "cells": {f"{k[0]}/alpha={k[1]}/R0={k[2]:g}": v for k, v in rows}}
-    print(f"sweep: {out['runs']} runs in {wall:.1f} s on {workers} workers", flush=True)
+    out = {"seeds": seeds, "workers": workers, "wall_s": {}, "runs": {}, "cells": {}}
+    for v in variants:
+        cells = [(lay, a, r, v, seeds) for lay in SWEEP_LAYOUTS for a in SWEEP_ALPHAS for r in SWEEP_R0]
+        cells.sort(key=lambda c: abs(c[2] - 30.0))       # the slowest settings (R0 near 30 m) first
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=workers) as ex:
+            list(ex.map(_warm, range(workers)))
+            rows = list(ex.map(_sweep_cell, cells))
+        wall = time.perf_counter() - t0
+        out["wall_s"][v] = wall
+        out["runs"][v] = len(cells) * seeds
+        for (lay, a, r, _), row in rows:
+            cell = out["cells"].setdefault(f"{lay}/alpha={a}/R0={r:g}", {"reachable": row["reachable"]})
+            cell[v] = row
+        out.setdefault("cpu_s", {})[v] = sum(row["cell_s"] for _, row in rows)
+        out.setdefault("worker_peak_mb", {})[v] = max(row["worker_peak_mb"] for _, row in rows)
+        print(f"sweep {v}: {len(cells) * seeds} runs in {wall:.1f} s on {workers} workers "
+              f"({wall / (len(cells) * seeds) * 1e3:.2f} ms per run)", flush=True)
     return out
 
 
@@ -151,10 +192,12 @@ def plot_sweep(sweep: dict, path: str) -> None:
     from mobopt.plotting import pyplot
 
     plt = pyplot()
-    fig, axes = plt.subplots(2, 4, figsize=(16, 7), sharex=True)
     alphas = (0.2, 0.3, 0.4, 0.5, 0.6)
     r0s = (10.0, 20.0, 30.0, 40.0, 50.0)
-    for col, (layout, variant) in enumerate([(l, v) for l in ("uniform", "non-uniform") for v in ("corrected", "thesis")]):
+    pairs = [(l, v) for l in ("uniform", "non-uniform") for v in ("corrected", "thesis")]
+    pairs = [(l, v) for l, v in pairs if v in sweep["cells"][f"{l}/alpha=0.2/R0=10"]]
+    fig, axes = plt.subplots(2, len(pairs), figsize=(4 * len(pairs), 7), sharex=True, squeeze=False)
+    for col, (layout, variant) in enumerate(pairs):
         for a in alphas:
             cells = [sweep["cells"][f"{layout}/alpha={a}/R0={r:g}"][variant] for r in r0s]
             axes[0, col].plot(r0s, [c["fnd"] for c in cells], marker="o", label=f"alpha {a}")
@@ -176,6 +219,7 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--nodes", type=int, default=10_000)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--variants", default="corrected,thesis", help="sweep: the variants, each timed on its own")
     ap.add_argument("--plot", default=None, metavar="PNG", help="sweep: draw FND and clusters against R0")
     a = ap.parse_args(argv)
     parts = ["compare", "timing", "lp", "sweep", "large"] if a.part == "all" else [a.part]
@@ -189,7 +233,7 @@ def main(argv=None) -> int:
         elif p == "lp":
             out[p] = part_lp(a.seeds)
         elif p == "sweep":
-            out[p] = part_sweep(a.seeds, a.workers)
+            out[p] = part_sweep(a.seeds, a.workers, tuple(v.strip() for v in a.variants.split(",") if v.strip()))
             if a.plot:
                 plot_sweep(out[p], a.plot)
         else:

@@ -553,9 +553,11 @@ def simulate_run(inst: ClusterProtocolInstance, variant: str = "corrected", *, s
     run.fnd = int(below[0]) if below.size else len(arr)
     half = np.flatnonzero(arr < reach / 2.0)
     run.hnd = None if frozen else (int(half[0]) if half.size else len(arr))   # a frozen run stops at FND
-    if not below.size and not run.stopped:
-        run.stopped = f"max_rounds {p.max_rounds} reached with every node alive" if rnd >= p.max_rounds else \
-            "the frozen structure ended"
+    if not below.size and not run.stopped:   # (a first death in the clustering messages is a normal end)
+        if rnd >= p.max_rounds:
+            run.stopped = f"max_rounds {p.max_rounds} reached with every node alive"
+        elif frozen:
+            run.stopped = "the frozen structure ended"
     run.death_round = death
     run.energy = E
     run.spent = spent
@@ -728,9 +730,10 @@ def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[R
     lines = [f"{inst.name}: {int(inst.reachable.sum())} reachable nodes, {trials} seeds, until {until}",
              f"{'variant':<10} {'FND mean':>9} {'std':>7} {'min':>6} {'max':>6} {'HND mean':>9} "
              f"{'clusters':>9} {'s/run':>7}"]
+    from mobopt.solvers.cluster_protocol_batch import simulate_runs   # batched for corrected and thesis
+
     for vi, v in enumerate(variants):
-        net = Network.build(inst, v)
-        runs = [simulate_run(inst, v, seed=base + t, until=until, record=False, net=net) for t in range(trials)]
+        runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
         fnd = [r.fnd for r in runs]
         hnd = [r.hnd for r in runs]
         entry = {"fnd": fnd, "hnd": hnd, "fnd_stats": _stats(fnd), "hnd_stats": _stats(hnd),
