@@ -200,10 +200,14 @@ def test_random_placement_is_feasible_and_seeded():
 def test_docstring_examples():
     import doctest
 
-    import mobopt.solvers.coverage as mod
+    import importlib
 
-    res = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert res.attempted >= 4 and res.failed == 0
+    attempted = failed = 0  # the package's parts (the examples live where the functions are)
+    for part in ("common", "greedy", "lagrangian", "build", "reduction"):
+        mod = importlib.import_module(f"mobopt.solvers.coverage.{part}")
+        res = doctest.testmod(mod, optionflags=doctest.NORMALIZE_WHITESPACE)
+        attempted, failed = attempted + res.attempted, failed + res.failed
+    assert attempted >= 4 and failed == 0
 
 
 @pytest.mark.unit

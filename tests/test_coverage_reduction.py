@@ -204,3 +204,118 @@ def test_heuristics_certify_with_the_lagrangian_bound():
     assert greedy.bound < sub  # tighter than the submodularity bound here
     plain = REGISTRY.method("kdd", "greedy-lazy").func(inst, certify=False)
     assert plain.bound is None and plain.objective == greedy.objective
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("with_conflicts", [False, True])
+def test_decomposed_bound_bounds_the_optimum_and_its_placement_is_feasible(with_conflicts):
+    rng = np.random.default_rng(31 + with_conflicts)
+    for _ in range(8):
+        a, w, c, elig = random_case(rng, 9, 16, density=0.2, conflict_p=0.25 if with_conflicts else 0.0,
+                                    eligible_p=0.85)
+        q = clique_rows(9, c, rng) if c is not None else None
+        k = int(rng.integers(1, 4))
+        sites, val = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
+        opt = brute(a, w, k, c, elig)
+        for lam_min in (None, 2.0):
+            dec = cov.decomposed_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lam_min=lam_min,
+                                       iterations=120)
+            assert dec.bound >= opt - 1e-9
+            assert dec.lam >= dec.lam_min - 1e-12
+            # its placement: feasible, at most k sites, the value it claims, never below the start
+            p = dec.placement
+            assert len(p) <= k and dec.value == pytest.approx(value(a, w, p)) and dec.value >= val - 1e-9
+            assert dec.value <= opt + 1e-9
+            assert all(elig is None or elig[v] for v in p)
+            assert c is None or not any(c[u, v] for u, v in itertools.combinations(p, 2))
+
+
+@pytest.mark.unit
+def test_lagrangian_bound_on_an_active_region_stays_a_bound():
+    # only the multipliers around a few sites move: the bound (evaluated on everything) and
+    # the site bounds U_v stay valid
+    rng = np.random.default_rng(5)
+    for _ in range(8):
+        a, w, c, elig = random_case(rng, 10, 18, density=0.2, conflict_p=0.25, eligible_p=0.9)
+        q = clique_rows(10, c, rng) if c is not None else None
+        k = int(rng.integers(1, 4))
+        sites, val = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
+        opt = brute(a, w, k, c, elig)
+        full = cov.lagrangian_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150)
+        part = cov.lagrangian_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150, active=2)
+        for lag in (full, part):
+            assert opt <= lag.bound + 1e-9 <= lag.start + 2e-9
+            for t in placements(10, k, c, elig):
+                for v in t:
+                    assert value(a, w, t) <= lag.site_bound[v] + 1e-9
+
+
+def _swap_reference(a, w, sites, conflicts, eligible):
+    """The plain best-improvement 1-swap search (every gain recomputed for every chosen site)."""
+    data = cov.coverage_data(a, w, conflicts=conflicts, eligible=eligible)
+    ea, w = data.eligible_coverage, data.weights
+    S = [int(v) for v in sites]
+    count = np.zeros(data.n_points, dtype=np.int64)
+    blocked = np.zeros(data.n_sites, dtype=np.int64)
+    conf = data.conflicts
+
+    def clash(v):
+        return np.zeros(0, np.int64) if conf is None else conf.indices[conf.indptr[v]:conf.indptr[v + 1]]
+
+    def pts(v):
+        return data.coverage.indices[data.coverage.indptr[v]:data.coverage.indptr[v + 1]]
+
+    for v in S:
+        count[pts(v)] += 1
+        blocked[clash(v)] += 1
+    swaps = 0
+    for _ in range(10):
+        improved = False
+        for i, s in enumerate(list(S)):
+            count[pts(s)] -= 1
+            blocked[clash(s)] -= 1
+            residual = np.where(count == 0, w, 0.0)
+            gains = ea @ residual
+            loss = float(residual[pts(s)].sum())
+            gains[(blocked > 0) | ~data.eligible] = -np.inf
+            gains[S] = -np.inf
+            v = int(np.argmax(gains))
+            if gains[v] > loss + 1e-12 * max(1.0, loss):
+                S[i], swaps, improved = v, swaps + 1, True
+            count[pts(S[i])] += 1
+            blocked[clash(S[i])] += 1
+        if not improved:
+            break
+    return S, float(w[count > 0].sum()), swaps
+
+
+@pytest.mark.unit
+def test_incremental_swap_search_equals_the_plain_one():
+    rng = np.random.default_rng(17)
+    for trial in range(60):
+        n, m = int(rng.integers(6, 40)), int(rng.integers(6, 60))
+        a, w, c, elig = random_case(rng, n, m, density=float(rng.uniform(0.05, 0.3)),
+                                    conflict_p=float(rng.uniform(0.0, 0.2)), eligible_p=0.9)
+        k = int(rng.integers(1, 6))
+        start, _ = cov.random_max_cover(a, w, k, conflicts=c, eligible=elig, seed=trial)
+        assert cov.swap_local_search(a, w, start, conflicts=c, eligible=elig) == \
+            _swap_reference(a, w, start, c, elig)
+
+
+@pytest.mark.unit
+def test_decomposed_site_bounds_bound_every_placement_that_contains_the_site():
+    rng = np.random.default_rng(41)
+    for _ in range(8):
+        a, w, c, elig = random_case(rng, 9, 16, density=0.2, conflict_p=0.25, eligible_p=0.85)
+        q = clique_rows(9, c, rng) if c is not None else None
+        k = int(rng.integers(1, 4))
+        sites, _ = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
+        for lam_min in (None, 2.0):
+            dec = cov.decomposed_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lam_min=lam_min,
+                                       iterations=120)
+            assert np.all(dec.site_bound <= dec.bound + 1e-9)
+            for t in placements(9, k, c, elig):
+                for v in t:
+                    assert value(a, w, t) <= dec.site_bound[v] + 1e-9
+            if elig is not None:
+                assert np.all(np.isneginf(dec.site_bound[~elig]))

@@ -205,3 +205,77 @@ def test_trap_search_finds_an_instance_below_the_claimed_ratio():
     greedy = api.solve(inst, "greedy")
     assert exact.status == Status.OPTIMAL and exact.objective == pytest.approx(doc["best_known"]["objective"])
     assert greedy.verified and greedy.objective < E * exact.objective
+
+
+def _midsize(seed=3, side=32, k=5):
+    return instance_from_dict(_generate("kdd", seed=seed, family="grid", rows=side, cols=side, k=k,
+                                        hotspots=4, total_ue=300.0))
+
+
+@pytest.mark.solver
+def test_a_tiny_time_limit_stops_the_coverage_build_and_keeps_a_verified_placement():
+    inst = _midsize()
+    res = api.solve(inst, "exact", time_limit=1e-6)
+    # the deadline was met inside the bounded Dijkstra: only the first block of sites is built
+    assert res.stop == Stop.TIME_LIMIT and res.status == Status.FEASIBLE
+    assert "while building the coverage" in res.message
+    assert 0 < res.metrics["built_sites"] < inst.graph.n
+    assert res.verified and res.bound >= res.objective - 1e-9
+    assert res.bound == pytest.approx(float(inst.weights().sum()))
+    # the build resumes where it stopped: the same optimum as on a fresh instance
+    done = api.solve(inst, "exact")
+    fresh = api.solve(_midsize(), "exact")
+    assert done.status == fresh.status == Status.OPTIMAL and done.verified
+    assert done.objective == pytest.approx(fresh.objective, rel=1e-9)
+    assert done.objective >= res.objective - 1e-9
+
+
+@pytest.mark.solver
+@pytest.mark.parametrize("method", ["exact", "lagrangian"])
+def test_a_tiny_time_limit_after_the_build_stops_the_bound_work(method):
+    inst = _midsize(seed=4)
+    assert inst.build_derived()
+    res = api.solve(inst, method, time_limit=1e-6)
+    assert res.stop == Stop.TIME_LIMIT and res.status == Status.FEASIBLE
+    assert res.verified and res.bound is not None and res.bound >= res.objective - 1e-9
+    if method == "exact":  # no subgradient step and no certification ran
+        assert res.metrics["lagrangian_iterations"] == 0
+    else:
+        assert res.metrics["lagrangian_iterations"] == 0 and res.metrics["local_search_swaps"] == 0
+
+
+@pytest.mark.solver
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_lagrangian_method_between_greedy_and_the_optimum(seed):
+    inst = small("kdd", seed)
+    opt = brute_force(inst)
+    res = api.solve(inst, "lagrangian")
+    greedy = api.solve(inst, "greedy-lazy")
+    assert res.verified and res.status == Status.FEASIBLE
+    assert greedy.objective - 1e-9 <= res.objective <= opt + 1e-9 <= res.bound + 2e-9
+
+
+@pytest.mark.solver
+def test_lagrangian_method_certifies_a_street_grid_against_the_exact_optimum():
+    inst = _midsize(seed=5, side=24, k=4)
+    exact = api.solve(inst, "exact")
+    res = api.solve(inst, "lagrangian")
+    assert exact.status == Status.OPTIMAL and res.verified
+    assert res.objective <= exact.objective + 1e-9 <= res.bound + 2e-9
+
+
+@pytest.mark.solver
+def test_exact_with_the_decomposed_fixing_matches_the_full_model(monkeypatch):
+    # the path that large instances take (decomposed bound and its site bounds before the MIP),
+    # forced on a small grid: the same proven optimum as the full model
+    from mobopt.solvers.coverage import reduction
+
+    monkeypatch.setattr(reduction, "DECOMPOSE_MIN_SITES", 1)
+    monkeypatch.setattr(reduction, "DECOMPOSE_KEEP_SHARE", 1.0)
+    for seed in (6,):
+        inst = _midsize(seed=seed, side=20, k=4)
+        red = api.solve(inst, "exact")
+        full = api.solve(inst, "exact", reduction="none")
+        assert red.status == full.status == Status.OPTIMAL and red.verified
+        assert red.objective == pytest.approx(full.objective, rel=1e-9)
+        assert "decomposed_bound" in red.metrics and red.bound >= full.objective - 1e-9

@@ -8,8 +8,8 @@ r"""The drone run end to end from an instance file, as a user runs it (docs/benc
    there already;
 2. runs, in a fresh interpreter under ``/usr/bin/time -v`` (when present), :func:`run`: load the
    instance, build its derived data (coverage, conflicts, cliques), ``api.solve(inst,
-   "greedy-lazy")`` (the placement, its certified Lagrangian bound, and the independent evaluator
-   that recomputes distances and every metric), and prints one JSON line with the phase times,
+   "greedy-lazy")`` (or ``--method``, e.g. ``lagrangian``: the placement, its certified bound, and
+   the independent evaluator that recomputes distances and every metric), and prints one JSON line with the phase times,
    the peak resident memory after each phase, objective, bound and certified gap.
 
 Wall seconds depend on the machine's load (it is shared): the CPU seconds of the child (user +
@@ -52,21 +52,27 @@ def write_instance(side: int, k: int, folder: Path) -> Path:
     return path
 
 
-def run(path: str) -> dict:
-    """Load, build, greedy-lazy with its bound, evaluation; seconds and peak GiB per phase."""
+def run(path: str, method: str = "greedy-lazy") -> dict:
+    """Load, build, ``method`` (greedy-lazy with its bound by default), evaluation; seconds and
+    peak GiB per phase."""
     t0, c0 = time.perf_counter(), time.process_time()
     from mobopt import api
 
     out: dict = {"load_average": os.getloadavg()[0]}
-    t = time.perf_counter()
+    out["imports_cpu_s"] = time.process_time() - c0
+    t, c = time.perf_counter(), time.process_time()
     inst = api.load(path)
-    out.update(n=inst.graph.n, k=inst.k, load_s=time.perf_counter() - t, peak_gib_load=_peak_gib())
-    t = time.perf_counter()
+    out.update(n=inst.graph.n, k=inst.k, load_s=time.perf_counter() - t, load_cpu_s=time.process_time() - c,
+               peak_gib_load=_peak_gib())
+    t, c = time.perf_counter(), time.process_time()
     inst.coverage, inst.conflicts, inst.cliques
-    out.update(build_s=time.perf_counter() - t, peak_gib_build=_peak_gib())
-    t = time.perf_counter()
-    res = api.solve(inst, "greedy-lazy")
-    out.update(solve_verify_s=time.perf_counter() - t, bound_s=res.metrics.get("bound_s"), peak_gib=_peak_gib(),
+    out.update(build_s=time.perf_counter() - t, build_cpu_s=time.process_time() - c, peak_gib_build=_peak_gib())
+    t, c = time.perf_counter(), time.process_time()
+    res = api.solve(inst, method)
+    out["solve_verify_cpu_s"] = time.process_time() - c
+    out.update(method=method, method_s=res.runtime_s, solve_verify_s=time.perf_counter() - t,
+               bound_s=res.metrics.get("bound_s"), peak_gib=_peak_gib(),
+               local_search_s=res.metrics.get("local_search_s"), greedy_s=res.metrics.get("greedy_s"),
                objective=res.objective, bound=res.bound, verified=res.verified, status=str(res.status.value),
                gap_pct=None if res.bound is None else 100.0 * (res.bound - res.objective) / res.objective,
                cliques=0 if inst.cliques is None else int(inst.cliques.shape[0]),
@@ -75,8 +81,8 @@ def run(path: str) -> dict:
     return out
 
 
-def measure(path: Path) -> dict:
-    cmd = [sys.executable, "-m", "mobopt.benchmarks.drones_e2e", "--child", str(path)]
+def measure(path: Path, method: str = "greedy-lazy") -> dict:
+    cmd = [sys.executable, "-m", "mobopt.benchmarks.drones_e2e", "--child", str(path), "--method", method]
     if Path("/usr/bin/time").exists():
         cmd = ["/usr/bin/time", "-v", *cmd]
     t = time.perf_counter()
@@ -103,10 +109,11 @@ def main(argv=None) -> int:
     p.add_argument("--k", type=int, default=500)
     p.add_argument("--dir", default=None, help="folder for the instance files (default: a temporary one)")
     p.add_argument("--repeats", type=int, default=1)
+    p.add_argument("--method", default="greedy-lazy", help="kdd method to run (greedy-lazy, lagrangian, ...)")
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:
-        print(json.dumps(run(a.child)))
+        print(json.dumps(run(a.child, a.method)))
         return 0
     import tempfile
 
@@ -114,7 +121,7 @@ def main(argv=None) -> int:
     folder.mkdir(parents=True, exist_ok=True)
     path = write_instance(a.side, a.k, folder)
     for _ in range(max(1, a.repeats)):
-        print(json.dumps(measure(path)), flush=True)
+        print(json.dumps(measure(path, a.method)), flush=True)
     return 0
 
 

@@ -99,9 +99,24 @@ class CoverageData:
     def n_points(self) -> int:
         return self.coverage.shape[1]
 
+    def _owner(self, *, conflicts: bool = False) -> "CoverageData | None":
+        """The object whose weight-independent caches this one shares (set by
+        :meth:`mobopt.instances.drones.DroneInstance.coverage_for`): the same coverage and
+        eligibility (and, with ``conflicts``, the same conflicts and cliques), other weights."""
+        owner = self.__dict__.get("_cache_owner")
+        if owner is None or owner is self or owner.coverage is not self.coverage \
+                or owner.eligible is not self.eligible:
+            return None
+        if conflicts and (owner.conflicts is not self.conflicts or owner.cliques is not self.cliques):
+            return None
+        return owner
+
     @cached_property
     def eligible_coverage(self) -> sp.csr_array:
         """``coverage`` with the rows of ineligible sites emptied."""
+        owner = self._owner()
+        if owner is not None:
+            return owner.eligible_coverage
         if self.eligible.all():
             return self.coverage
         return sp.csr_array(sp.diags_array(self.eligible.astype(float)) @ self.coverage)
@@ -109,6 +124,9 @@ class CoverageData:
     @cached_property
     def sites_of_point(self) -> sp.csr_array:
         """Transposed eligible coverage, CSR ``(n_points, n_sites)``: the sites covering each point."""
+        owner = self._owner()
+        if owner is not None:
+            return owner.sites_of_point
         t = sp.csr_array(self.eligible_coverage.T)
         t.sort_indices()
         return t
@@ -117,6 +135,16 @@ class CoverageData:
     def coverable(self) -> np.ndarray:
         """Boolean ``(n_points,)``: covered by at least one eligible site."""
         return np.diff(self.sites_of_point.indptr) > 0
+
+    def shared_cache(self, name: str, make, *, conflicts: bool = True):
+        """``make(self)`` computed once per coverage structure: kept on the owner shared by
+        every weighting of the same arrays (or on this object), for weight-independent data
+        such as the Lagrangian conflict rows of :mod:`mobopt.solvers.coverage`."""
+        holder = self._owner(conflicts=conflicts) or self
+        cache = holder.__dict__.setdefault("_shared", {})
+        if name not in cache:
+            cache[name] = make(holder)
+        return cache[name]
 
     @cached_property
     def site_weight(self) -> np.ndarray:

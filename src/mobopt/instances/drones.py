@@ -75,6 +75,84 @@ def _first_distinct_rows(m: sp.csr_array) -> np.ndarray:
     return np.sort(np.concatenate(keep)) if keep else np.zeros(0, dtype=np.int64)
 
 
+class _PairBuild:
+    """Block-by-block reduction of one bounded Dijkstra to the pairs within several radii.
+
+    ``limits`` maps a name to ``(radius, keep the diagonal)``. :meth:`advance` consumes blocks of
+    consecutive sources (in index order) until the deadline or the end; :attr:`done` sources
+    have complete rows so far."""
+
+    def __init__(self, adjacency, limits: dict):
+        from mobopt.instances.streets import bounded_distance_blocks
+
+        self.n = n = adjacency.shape[0]
+        self.limits = dict(limits)
+        cutoff = max(lim for lim, _ in self.limits.values())
+        self.idx = np.int32 if n < 2**31 else np.int64
+        self.cols: dict[str, list] = {key: [] for key in self.limits}
+        self.counts = {key: np.zeros(n, dtype=np.int64) for key in self.limits}
+        self.blocks = bounded_distance_blocks(adjacency, cutoff, ordered=False)
+        self.done = 0  # sources 0..done-1 have every pair
+        self.finished = n == 0
+
+    def advance(self, deadline: float | None) -> bool:
+        """Reduce blocks until all are done (True) or ``time.perf_counter() >= deadline`` (False)."""
+        import time
+
+        while not self.finished:
+            block = next(self.blocks, None)
+            if block is None:
+                self.finished, self.done = True, self.n
+                break
+            r, c, d = block
+            if r.size:
+                lo, hi = int(r[0]), int(r[-1])  # a block is a run of consecutive sources
+                for key, (lim, diagonal) in self.limits.items():
+                    keep = d <= lim * (1 + DIST_TOL) + DIST_TOL
+                    if not diagonal:
+                        keep &= r != c
+                    self.cols[key].append(c[keep].astype(self.idx))
+                    self.counts[key][lo:hi + 1] += np.bincount(r[keep] - lo, minlength=hi - lo + 1)
+                self.done = hi + 1
+            if deadline is not None and time.perf_counter() >= deadline:
+                return self.finished
+        return True
+
+    def prefix(self, key: str, rows: int, cols: int | None = None) -> sp.csr_array:
+        """The first ``rows`` complete rows of matrix ``key`` (columns < ``cols`` only, if given)."""
+        counts = self.counts[key][:rows]
+        indptr = np.zeros(rows + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        if indptr[-1] < 2**31 and self.idx == np.int32:
+            indptr = indptr.astype(np.int32)
+        parts = self.cols[key]
+        ind = np.concatenate(parts)[:indptr[-1]] if parts else np.zeros(0, dtype=self.idx)
+        m = sp.csr_array((np.ones(ind.size, dtype=bool), ind, indptr), shape=(rows, self.n))
+        m.sort_indices()
+        if cols is not None:
+            m = sp.csr_array(m[:, :cols])
+            m.sort_indices()
+        return m
+
+    def matrices(self) -> dict:
+        """The full matrices (after :meth:`advance` returned True); the state is consumed."""
+        n, out = self.n, {}
+        for key in list(self.limits):
+            indptr = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(self.counts.pop(key), out=indptr[1:])
+            if indptr[-1] < 2**31 and self.idx == np.int32:
+                # int32 row pointers too: scipy keeps one index type for both arrays, so an int64
+                # indptr would widen the indices as well (a third more memory, slower products)
+                indptr = indptr.astype(np.int32)
+            parts = self.cols.pop(key)
+            ind = np.concatenate(parts) if parts else np.zeros(0, dtype=self.idx)
+            del parts
+            m = sp.csr_array((np.ones(ind.size, dtype=bool), ind, indptr), shape=(n, n))
+            m.sort_indices()
+            out[key] = m
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class DroneInstance:
     """A drone-deployment instance (one of ``sdd``, ``kdd``, ``ekdd``, ``mindd``).
@@ -190,43 +268,79 @@ class DroneInstance:
         cutoff = max(self.radius_m, self.beta_m if self.beta_active else 0.0)
         return self.graph.within(cutoff, compact=True)
 
+    def _pair_build(self) -> "_PairBuild":
+        """The (resumable) state of the bounded Dijkstra behind :attr:`_pair_matrices`."""
+        state = self.__dict__.get("_pair_build_state")
+        if state is None:
+            limits = {"coverage": (self.radius_m, True)}
+            if self.beta_active:
+                limits.update(conflicts=(self.beta_m, False), half_beta=(0.5 * self.beta_m, True))
+            state = self.__dict__["_pair_build_state"] = _PairBuild(self.graph.adjacency, limits)
+        return state
+
     @cached_property
     def _pair_matrices(self) -> dict:
         """Boolean canonical CSR matrices of the pairs within g_max (``coverage``), within beta
         without the diagonal (``conflicts``) and within beta/2 (``half_beta``), from one bounded
         Dijkstra whose blocks are reduced as they come: the (source, node, distance) triples are
-        never all held at once, and the indices are int32."""
-        from mobopt.instances.streets import bounded_distance_blocks
-
-        n = self.graph.n
-        limits = {"coverage": (self.radius_m, True)}
-        if self.beta_active:
-            limits.update(conflicts=(self.beta_m, False), half_beta=(0.5 * self.beta_m, True))
-        cutoff = max(lim for lim, _ in limits.values())
-        idx = np.int32 if n < 2**31 else np.int64
-        cols: dict[str, list] = {key: [] for key in limits}
-        counts = {key: np.zeros(n, dtype=np.int64) for key in limits}
-        for r, c, d in bounded_distance_blocks(self.graph.adjacency, cutoff, ordered=False):
-            if r.size == 0:
-                continue
-            lo, hi = int(r[0]), int(r[-1])  # a block is a run of consecutive sources
-            for key, (lim, diagonal) in limits.items():
-                keep = d <= lim * (1 + DIST_TOL) + DIST_TOL
-                if not diagonal:
-                    keep &= r != c
-                cols[key].append(c[keep].astype(idx))
-                counts[key][lo:hi + 1] += np.bincount(r[keep] - lo, minlength=hi - lo + 1)
-        out = {}
-        for key in limits:
-            indptr = np.zeros(n + 1, dtype=np.int64)
-            np.cumsum(counts.pop(key), out=indptr[1:])
-            parts = cols.pop(key)
-            ind = np.concatenate(parts) if parts else np.zeros(0, dtype=idx)
-            del parts
-            m = sp.csr_array((np.ones(ind.size, dtype=bool), ind, indptr), shape=(n, n))
-            m.sort_indices()
-            out[key] = m
+        never all held at once, and the indices are int32. A build stopped by
+        :meth:`build_derived`'s deadline is resumed where it stopped."""
+        state = self._pair_build()
+        state.advance(None)
+        out = state.matrices()
+        self.__dict__.pop("_pair_build_state", None)
         return out
+
+    def build_derived(self, deadline: float | None = None) -> bool:
+        """Build the derived data (pairs, coverage, conflicts, cliques, eligibility, the validated
+        structure) unless ``time.perf_counter()`` passes ``deadline`` first.
+
+        The bounded Dijkstra checks the deadline after every block of sources, the other stages
+        between each other. Returns True when everything is built; False when the deadline came
+        first: what was built is kept and the next call (or any use of the data) resumes there,
+        and :meth:`partial_coverage` gives the sites whose rows are complete so far.
+        """
+        import time
+
+        def late() -> bool:
+            return deadline is not None and time.perf_counter() >= deadline
+
+        have = self.__dict__
+        if "coverage_structure" in have:
+            return True
+        if "_pair_matrices" not in have and "coverage" not in have:
+            if not self._pair_build().advance(deadline):
+                return False
+        for stage in ("coverage", "conflicts", "cliques", "eligible", "coverage_structure"):
+            if late():
+                return False
+            getattr(self, stage)
+        return True
+
+    def partial_coverage(self, weights):
+        """After :meth:`build_derived` stopped early: ``(data, p)`` with ``data`` the coverage data
+        (these weights, unvalidated arrays built here) of the first ``p`` sites, whose coverage
+        and conflict rows are complete (conflicts restricted to those p sites, so a placement
+        among them that ``data`` calls compatible is compatible in the full instance), or
+        ``(None, 0)`` when no block is done. Once the pairs are complete, the full structure."""
+        from mobopt.instances.coverage_data import CoverageData
+
+        w = np.asarray(weights, dtype=float).reshape(-1)
+        if "_pair_matrices" in self.__dict__ or "coverage" in self.__dict__:
+            return self.coverage_for(w), self.graph.n
+        state = self.__dict__.get("_pair_build_state")
+        if state is None or state.done == 0:
+            return None, 0
+        p = state.done
+        cov = state.prefix("coverage", p)
+        as_float = sp.csr_array((np.ones(cov.nnz), cov.indices, cov.indptr), shape=cov.shape)
+        conf = None
+        if self.beta_active:
+            conf = state.prefix("conflicts", p, cols=p)
+            conf = sp.csr_array(conf + conf.T)  # symmetric as the full matrix is (rounding ties)
+            conf.sort_indices()
+        elig = np.ones(p, dtype=bool) if self.eligible is None else self.eligible[:p].copy()
+        return CoverageData(as_float, w, elig, np.ones(p), conf, None), p
 
     def _release_pairs(self) -> None:
         """Forget the intermediate pair data once everything derived from it is cached."""
@@ -259,30 +373,37 @@ class DroneInstance:
 
     @cached_property
     def coverage_structure(self):
-        """Coverage, conflicts, cliques and eligibility validated once, as a
+        """Coverage, conflicts, cliques and eligibility once, as a
         :class:`mobopt.models.coverage.CoverageData` with unit weights (see :meth:`coverage_for`).
 
-        The float coverage shares the index arrays of :attr:`coverage`, and the conflicts are
-        :attr:`conflicts` itself (symmetric, no diagonal, checked by :func:`coverage_data`)."""
-        from mobopt.instances.coverage_data import coverage_data
+        The arrays are those built here, canonical by construction, so they are not validated
+        again: the float coverage shares the index arrays of :attr:`coverage` (every entry 1.0),
+        the conflicts are :attr:`conflicts` itself (symmetric, no diagonal, checked there) and
+        the cliques :attr:`cliques` (boolean, canonical)."""
+        from mobopt.instances.coverage_data import CoverageData
 
         cov = self.coverage
         as_float = sp.csr_array((np.ones(cov.nnz), cov.indices, cov.indptr), shape=cov.shape)
-        out = coverage_data(as_float, np.ones(self.graph.n), conflicts=self.conflicts, cliques=self.cliques,
-                            eligible=self.eligible)
+        n = self.graph.n
+        elig = np.ones(n, dtype=bool) if self.eligible is None else np.asarray(self.eligible, dtype=bool)
+        out = CoverageData(as_float, np.ones(n), elig, np.ones(n), self.conflicts, self.cliques)
         self._release_pairs()
         return out
 
     def coverage_for(self, weights, *, beta: bool = True):
-        """The validated coverage data with these UE weights (conflicts and cliques dropped when
-        ``beta`` is False). The arrays are shared, not copied, across calls and slots."""
+        """The coverage data with these UE weights (conflicts and cliques dropped when ``beta``
+        is False). The arrays, and the weight-independent caches computed on them (transposed
+        coverage, the Lagrangian conflict rows), are shared across calls and slots."""
         import dataclasses
 
         w = np.asarray(weights, dtype=float).reshape(-1)
         if w.shape != (self.graph.n,):
             raise ValueError(f"weights must have shape ({self.graph.n},), got {w.shape}")
+        base = self.coverage_structure
         extra = {} if beta else {"conflicts": None, "cliques": None}
-        return dataclasses.replace(self.coverage_structure, weights=w, **extra)
+        out = dataclasses.replace(base, weights=w, **extra)
+        out.__dict__["_cache_owner"] = base  # CoverageData keeps its weight-free caches there
+        return out
 
     @cached_property
     def cliques(self) -> sp.csr_array | None:

@@ -24,6 +24,12 @@ KDD_EXACT_OPTIONS = Options(
     Option("reduction_iterations", int, 1000, "subgradient iterations of the Lagrangian reduction", min=0),
 )
 
+LAGRANGIAN_OPTIONS = Options(
+    Option("iterations", int, 800, "subgradient steps of the decomposed Lagrangian bound (all lambda trials)",
+           min=0),
+    Option("local_search", bool, True, "improve the placement by best-improvement 1-swap local search"),
+)
+
 GENERATOR_OPTIONS = Options(
     Option("family", str, "grid", "street graph: a grid, a random geometric graph, a bundled street map, "
            "the greedy trap, or a seeded search for a greedy trap",
@@ -97,6 +103,9 @@ def _methods(problem: str) -> tuple[Method, ...]:
                "corrected greedy: infeasible points skipped without spending the budget", options=Options(CERTIFY)),
         Method("greedy-lazy", solvers.greedy_lazy_kdd, "heuristic",
                "same placement as greedy, Minoux lazy evaluation (fast on large graphs)", options=Options(CERTIFY)),
+        Method("lagrangian", solvers.lagrangian_kdd, "heuristic",
+               "greedy-lazy, budget-decomposed Lagrangian bound and heuristic, 1-swap local search "
+               "(certified gap)", options=LAGRANGIAN_OPTIONS),
         Method("maxkcover", solvers.maxkcover_kdd, "heuristic",
                "greedy max-k-cover ignoring beta (the thesis's comparison baseline)", relaxes="beta"),
         Method("random", solvers.random_drones, "heuristic", "random feasible placement (seeded)"),

@@ -69,20 +69,48 @@ def _scaled_weights(inst, t: int) -> np.ndarray:
     return inst.weights(t) * inst.objective_scale
 
 
-def _certify(inst, t: int, sites, time_budget: float | None = None) -> float | None:
+def _certify(inst, t: int, sites, time_budget: float | None = None, deadline: float | None = None,
+             iterations: int | None = None) -> float | None:
     """Proven upper bound for a placement: :func:`mobopt.solvers.coverage.lagrangian_bound`.
 
     It starts from the submodularity bound f(S) + the k largest marginal gains and only goes
     down from there; the conflict and clique rows are dualised too, so it can fall below the
-    LP bound without them. A fixed step count keeps it deterministic.
+    LP bound without them. A fixed step count keeps it deterministic; ``time_budget`` (seconds)
+    or ``deadline`` (a ``time.perf_counter()`` value) stop it early, with a bound still valid.
     """
     if inst.problem not in MAX_PROBLEMS or inst.objective != "coverage":
         return None
     w = _scaled_weights(inst, t)
     sites = list(sites)
     data = inst.coverage_for(w)
-    return float(cov.lagrangian_bound(data, w, inst.k, sites, iterations=cov.CERTIFICATE_ITERATIONS,
-                                      time_budget=time_budget).bound)
+    steps = cov.CERTIFICATE_ITERATIONS if iterations is None else int(iterations)
+    return float(cov.lagrangian_bound(data, w, inst.k, sites, iterations=steps, time_budget=time_budget,
+                                      deadline=deadline).bound)
+
+
+def _stopped_build(inst, t: int) -> dict:
+    """The time limit came while the coverage was being built: the best placement among the
+    sites whose coverage and conflict rows are complete (lazy greedy; valid in the full
+    instance), and the bound that needs no coverage (the slot's total UE weight; k times it for
+    the thesis-literal objective)."""
+    w = _scaled_weights(inst, t)
+    total = float(w.sum())
+    bound = total * (inst.k if inst.objective == "thesis-literal" else 1)
+    data, p = inst.partial_coverage(w)
+    sites, value = None, None
+    if data is not None and data.n_sites:
+        picked, _ = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
+        if picked and (not inst.exactly_k or len(picked) == inst.k):
+            sites = sorted(int(v) for v in picked)
+            value = float((data.coverage[sites] @ data.weights).sum()) if inst.objective == "thesis-literal" \
+                else data.covered_weight(sites)
+    msg = (f"time limit reached while building the coverage ({p:,} of {inst.graph.n:,} sites done): "
+           + ("lazy greedy on those sites" if sites is not None else "no placement") + ", bound = total UE weight"
+           + (" x k" if inst.objective == "thesis-literal" else ""))
+    return {"status": Status.FEASIBLE if sites is not None else Status.NO_SOLUTION, "stop": Stop.TIME_LIMIT,
+            "sites": sites, "objective": value, "bound": bound, "message": msg,
+            "metrics": {"coverage_build": f"stopped by the time limit ({p} of {inst.graph.n} sites)",
+                        "built_sites": int(p)}}
 
 
 def _value_max(inst, t: int, sites) -> float:
@@ -121,6 +149,8 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
     deadline = _deadline(time_limit)
 
     def run(t):
+        if not inst.build_derived(deadline):
+            return _stopped_build(inst, t)
         data = inst.coverage_for(_scaled_weights(inst, t))
         start = None
         if warm_start:
@@ -134,16 +164,17 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
         res["metrics"] = {k: out.params[k] for k in _REDUCTION_KEYS if k in out.params}
         # a stopped solve may hold no finite dual bound yet: the Lagrangian bound of the greedy
         # start is a proven upper bound too, so the tighter of the two is reported. It runs on
-        # what is left of the time limit; with nothing left it is skipped (the solve's own bound,
-        # at worst the submodular one, stands) and the metrics say so
+        # what is left of the time limit (and stops at the deadline); with nothing left it is
+        # skipped (the solve's own bound, at worst the submodular one, stands) and the metrics
+        # say so
         if start is not None and res["status"] in (Status.FEASIBLE, Status.NO_SOLUTION):
-            left = None if deadline is None else deadline - time.perf_counter()
-            if left is not None and left <= 0:
+            if deadline is not None and time.perf_counter() >= deadline:
                 res["metrics"]["certification"] = "skipped (time limit)"
                 res["message"] = (res["message"] + "; " if res["message"] else "") + \
                     "Lagrangian certification skipped: no time left"
             else:
-                cert = _certify(inst, t, start, time_budget=left)
+                sites = out.sites if out.sites and res["status"] == Status.FEASIBLE else start
+                cert = _certify(inst, t, sites, deadline=deadline)
                 if cert is not None:
                     res["bound"] = cert if res["bound"] is None else min(res["bound"], cert)
         return res
@@ -157,7 +188,8 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
 #: What the exact kDD reports of its Lagrangian reduction (first slot) in ``metrics``.
 _REDUCTION_KEYS = ("reduction", "incumbent_value", "local_search_swaps", "lagrangian_bound", "submodular_bound",
                    "lagrangian_iterations", "kept_sites", "eligible_sites", "kept_points", "lagrangian_s",
-                   "local_search_s", "solver_options")
+                   "local_search_s", "solver_options", "decomposed_bound", "decomposed_s",
+                   "decomposed_iterations")
 
 
 def _outcome(out) -> dict:
@@ -252,6 +284,65 @@ def greedy_lazy_kdd(inst, *, certify: bool = True) -> Result:
     """Greedy with lazy (Minoux) re-evaluation of marginal gains from a heap: identical output to
     ``greedy``; each step re-evaluates only the sites whose stale gain tops the heap."""
     return _greedy(inst, "greedy-lazy", variant="corrected", lazy=True, certify=certify)
+
+
+def lagrangian_kdd(inst, *, time_limit: float | None = None, iterations: int = 800,
+                   local_search: bool = True) -> Result:
+    """Lazy greedy, then the budget-decomposed Lagrangian bound and its heuristic, then 1-swap
+    local search: a placement with a certified gap (coverage objective).
+
+    :func:`mobopt.solvers.coverage.decomposed_bound` dualises the budget, drops the sites too
+    light to matter and bounds each remaining component with its own multipliers (``iterations``
+    subgradient steps in all, over a search on the budget multiplier); the sites in decreasing
+    reduced gain at its multipliers give a second placement, and the better one is improved by
+    :func:`mobopt.solvers.coverage.swap_local_search` (``local_search``). With ``time_limit``
+    the build and every phase stop at the deadline (``feasible``/``time_limit`` with the bound
+    held). Like every heuristic it reports ``feasible``; the bound is its certificate.
+    """
+    if inst.problem not in MAX_PROBLEMS or inst.objective != "coverage":
+        raise InstanceError("the lagrangian method bounds the coverage objective only (kdd, ekdd)", "objective")
+    deadline = _deadline(time_limit)
+
+    def run(t):
+        if not inst.build_derived(deadline):
+            return _stopped_build(inst, t)
+        w = _scaled_weights(inst, t)
+        data = inst.coverage_for(w)
+        t0 = time.perf_counter()
+        sites, value = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
+        t_greedy = time.perf_counter() - t0
+        if inst.exactly_k and len(sites) != inst.k:
+            return {"status": Status.NO_SOLUTION, "stop": Stop.COMPLETED, "sites": None, "objective": None,
+                    "bound": None, "message": f"greedy placed {len(sites)} of exactly k = {inst.k} drones"}
+        t0 = time.perf_counter()
+        dec = cov.decomposed_bound(data, data.weights, inst.k, sites, iterations=int(iterations), deadline=deadline)
+        t_bound = time.perf_counter() - t0
+        heuristic = dec.value > value + 1e-12 * max(1.0, value) and \
+            (not inst.exactly_k or len(dec.placement) == inst.k)
+        if heuristic:
+            sites, value = list(dec.placement), dec.value
+        swaps, t_ls = 0, 0.0
+        if local_search and (deadline is None or time.perf_counter() < deadline):
+            t0 = time.perf_counter()
+            sites, value, swaps = cov.swap_local_search(data, data.weights, sites, deadline=deadline)
+            t_ls = time.perf_counter() - t0
+        sites = sorted(int(v) for v in sites)
+        bound = max(dec.bound, value)
+        stopped = deadline is not None and time.perf_counter() >= deadline
+        # a heuristic reports `feasible` like every other one: the bound is the proof (a gap of
+        # at most 1e-6 when it meets the placement)
+        status, stop = Status.FEASIBLE, Stop.TIME_LIMIT if stopped else Stop.COMPLETED
+        metrics = {"lagrangian_lambda": dec.lam, "lagrangian_components": dec.components,
+                   "lagrangian_sites": dec.sites, "lagrangian_iterations": dec.iterations,
+                   "lagrangian_s": round(t_bound, 6), "greedy_s": round(t_greedy, 6),
+                   "heuristic_improved": bool(heuristic), "local_search_swaps": int(swaps),
+                   "local_search_s": round(t_ls, 6)}
+        return {"status": status, "stop": stop, "sites": sites, "objective": float(value), "bound": float(bound),
+                "message": "" if not stopped else "time limit reached: the bound and placement held then",
+                "metrics": metrics, "bound_s": t_bound}
+
+    return _per_slot(inst, "lagrangian", run, params={"iterations": iterations, "local_search": local_search,
+                                                      "time_limit": time_limit})
 
 
 def maxkcover_kdd(inst) -> Result:
