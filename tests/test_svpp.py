@@ -446,3 +446,100 @@ def test_a_reversed_tour_has_the_same_length():
         o2, d2 = S.reverse_tour(order, dirs)
         assert S.tour_cost(inst, o2, d2) == pytest.approx(cost, rel=1e-12)
         assert S.dp_order(inst, o2)[0] == pytest.approx(cost, rel=1e-12)
+
+
+# ------------------------------------------------------------------- leg geometry against a reference
+
+
+def _reference_legs(inst):
+    """Every leg recomputed one at a time, with no vectorisation, batching or shared search: the
+    closed-form tangent of :func:`circle_tangent`, clearance by a plain loop over the other circles
+    and the obstacles, and a blocked leg's route by its own Dijkstra run (``shortest_path`` from
+    the nodes of C_i in direction s_i to those of C_j in direction s_j) on a freshly built graph."""
+    from mobopt.geometry import build_tangent_graph, point_segment_distance, shortest_path
+
+    c, R, n = inst.centers, inst.R, inst.n
+    obst = [(o.center, o.grown_radius) if o.kind == "disk" else o.region for o in inst.obstacles]
+    g = build_tangent_graph([(tuple(x), R) for x in c], obst, forbidden="all")
+    pairs = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+    L = np.full((4, n, n), np.inf)
+    routed = set()
+    for i in range(n):
+        for j in range(n):
+            if i == j:
+                continue
+            for p, (si, sj) in enumerate(pairs):
+                t = circle_tangent(c[i], R, si, c[j], R, sj)
+                clear = t is not None and all(
+                    point_segment_distance(c[k], t.start, t.end) >= R - inst.tol for k in range(n) if k not in (i, j))
+                if clear:
+                    a, b = np.array(t.start)[None], np.array(t.end)[None]
+                    clear = not any(bool(o.segments_hit(a, b, inst.tol)[0]) for o in inst.obstacles)
+                if clear:
+                    L[p, i, j] = t.length
+                    continue
+                d, _ = shortest_path(g, ("circle", i, si), ("circle", j, sj))
+                L[p, i, j] = d
+                routed.add((p, i, j))
+    return L, routed
+
+
+@pytest.mark.solver  # no solver is called, but the leg-by-leg reference takes 1-2 s per instance
+@pytest.mark.parametrize("seed, n, v, obstacles", [(0, 14, 3.0, 0), (3, 16, 6.0, 0), (5, 12, 2.0, 3)])
+def test_leg_lengths_match_a_leg_by_leg_reference(seed, n, v, obstacles):
+    inst = instance_from_dict(generate_svpp(seed, n=n, speed=v, side=90.0, obstacles=obstacles))
+    L_ref, routed_ref = _reference_legs(inst)
+    t = inst.tangents
+    assert routed_ref, "the instance should have blocked legs"
+    assert set(inst.routes) == routed_ref
+    off = ~np.eye(inst.n, dtype=bool)[None].repeat(4, 0)
+    np.testing.assert_allclose(t.length[off], L_ref[off], rtol=1e-9, atol=1e-9)
+    # a routed leg's pieces add up to its length and join its end points
+    for key in list(inst.routes)[::7]:
+        pieces = inst.route_pieces(key)
+        p, i, j = key
+        assert sum(pc.length for pc in pieces) == pytest.approx(t.length[p, i, j], rel=1e-9)
+        assert np.allclose(pieces[0].start, t.start[p, i, j]) and np.allclose(pieces[-1].end, t.end[p, i, j])
+
+
+@pytest.mark.unit
+def test_dense_and_kdtree_clearance_agree():
+    from mobopt.instances.svpp import _blocked_dense, _blocked_kdtree
+
+    inst = instance_from_dict(generate_svpp(2, n=60, speed=3.0))
+    n = inst.n
+    ii, jj = np.nonzero(~np.eye(n, dtype=bool))
+    L, p1, p2 = pair_tangents(inst.centers[ii], inst.centers[jj], inst.R)
+    P1, P2 = np.nan_to_num(p1.reshape(-1, 2)), np.nan_to_num(p2.reshape(-1, 2))
+    args = (inst.centers, inst.R, inst.tol, P1, P2, np.tile(ii, 4), np.tile(jj, 4))
+    dense, tree = _blocked_dense(*args), _blocked_kdtree(*args)
+    assert dense.any() and not dense.all()
+    np.testing.assert_array_equal(dense, tree)
+
+
+@pytest.mark.solver
+def test_subtour_lp_bound_is_below_the_exact_bound_and_the_tour():
+    inst = _inst(4, n=9, side=100, load="r-low")
+    lp, info_lp = S.lower_bound(inst, tsp="subtour-lp")
+    ex, info_ex = S.lower_bound(inst)
+    hk = api.solve(inst, "held-karp")
+    assert info_ex["tsp_w_optimal"] and not info_lp["tsp_w_optimal"]
+    assert lp <= ex * (1 + 1e-9) <= hk.objective * (1 + 1e-9)
+    assert lp >= 0.9 * ex
+    r = api.solve(inst, "thesis", bound_tsp="subtour-lp")
+    assert r.verified and r.bound == pytest.approx(lp, rel=1e-9)
+
+
+@pytest.mark.solver  # no solver is called; about 1 s of Held-Karp runs
+def test_study_k_exact_table_matches_the_exact_k_svpp_method(monkeypatch):
+    # the gap study's exact k-SVPP reference (one Held-Karp table for k = 2 and 3) against the
+    # k-SVPP 'exact' method (its own enumeration with pruning), on a small generated instance
+    from mobopt.benchmarks import svpp_speed as B
+
+    doc = generate_svpp(11, n=7, speed=3.0, side=90.0)
+    monkeypatch.setattr(B, "study_doc", lambda n, v, i: doc)
+    row = B._kexact_task(7, 3, 0)
+    for k in (2, 3):
+        r = api.solve(instance_from_dict(dict(doc, problem="k-svpp", k=k)), "exact")
+        assert r.status == Status.OPTIMAL
+        assert row[f"k{k}_optimum"] == pytest.approx(r.objective, rel=1e-9)

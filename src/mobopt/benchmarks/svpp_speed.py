@@ -1,16 +1,19 @@
 """SVPP / k-SVPP speed and quality benchmark (report: docs/benchmarks/svpp.md).
 
-    python -m mobopt.benchmarks.svpp_speed [--part dp,pipeline,exact,gaps,ksvpp] [--instances 20]
-                                           [--exact-n 8,10,12,15] [--exact-seeds 3]
+    python -m mobopt.benchmarks.svpp_speed [--part dp,pipeline,exact,gaps,ksvpp,study,tables]
+                                           [--instances 20] [--exact-n 8,10,12,15] [--exact-seeds 3]
                                            [--exact-time 300] [--json OUT.json]
+                                           [--out FOLDER] [--workers 2]
 
 Parts: ``dp`` — the fixed-order direction DP on 10,000 circles (a jittered 100 x 100 grid visited
 by a comb-shaped order whose every leg is clear), the leg geometry timed apart from the DP;
-``pipeline`` — the thesis pipeline (FGM order + DP) at n = 50, without and with the certified
-bound; ``exact`` — MILP (``exact``) and Held–Karp wall times by n; ``gaps`` — the thesis pipeline
-(FGM order, exact ATSP order) and the order local search against the optimum (Held–Karp, n = 10)
-or the certified lower bound, over generated instances per (n, v); ``ksvpp`` — k-SVPP (corrected),
-k-SVPP as printed and viable k-SPLITOUR on n = 50, k = 3.
+``pipeline`` — the thesis pipeline (FGM order + DP) at n = 50 end to end (generation, reading,
+leg geometry, method, evaluator), without the bound, with the exact-TSP bound and with its
+subtour-LP bound; ``exact`` — MILP (``exact``) and Held–Karp wall times by n; ``gaps`` — the
+older, smaller gap table; ``study`` — the gap study (:func:`run_study`: 20 instances per (n, v),
+one JSON file per task in ``--out``, resumable, ``--workers`` processes); ``tables`` — its tables
+(:func:`study_tables`, :func:`study_markdown`); ``ksvpp`` — k-SVPP (corrected), k-SVPP as printed
+and viable k-SPLITOUR on n = 50, k = 3.
 """
 
 from __future__ import annotations
@@ -75,25 +78,40 @@ def bench_dp(repeats=5):
 
 
 def bench_pipeline(instances=20, n=50, speed=3.0):
+    """The thesis pipeline at n = 50 end to end: generate, read, leg geometry (tangents, clearance,
+    routes round blocking circles), FGM order + DP + path, the evaluator; then the same with the
+    certified bound (exact TSP capped at 10 s, and its subtour LP only). Each instance is built
+    afresh, so the geometry is always part of the time."""
     rows = []
     for seed in range(instances):
-        inst = instance_from_dict(generate_svpp(seed, n=n, speed=speed, load="uniform", data=0.02))
-        inst.tangents  # the geometry (tangents, routes round blocking circles), timed apart
         t0 = time.perf_counter()
-        inst2 = instance_from_dict(generate_svpp(seed, n=n, speed=speed, load="uniform", data=0.02))
-        inst2.tangents
-        geo = time.perf_counter() - t0
+        inst = instance_from_dict(generate_svpp(seed, n=n, speed=speed, load="uniform", data=0.02))
+        t1 = time.perf_counter()
+        inst.tangents
+        t2 = time.perf_counter()
         a = api.solve(inst, "thesis", bound=False)
+        t3 = time.perf_counter()
         b = api.solve(inst, "thesis", bound=True)
-        rows.append({"seed": seed, "geometry_s": geo, "routes": len(inst.routes), "no_bound_s": a.wall_time, "with_bound_s": b.wall_time, "length": a.objective,
-                     "bound": b.bound, "gap": b.mip_gap, "verified": a.verified and b.verified})
-    return {"n": n, "speed": speed, "rows": rows,
-            "median_geometry_s": statistics.median(r["geometry_s"] for r in rows),
-            "median_no_bound_s": statistics.median(r["no_bound_s"] for r in rows),
-            "max_no_bound_s": max(r["no_bound_s"] for r in rows),
-            "median_with_bound_s": statistics.median(r["with_bound_s"] for r in rows),
-            "median_length": statistics.median(r["length"] for r in rows if r["length"] is not None),
-            "no_solution": sum(r["length"] is None for r in rows)}
+        c = api.solve(inst, "thesis", bound=True, bound_tsp="subtour-lp")
+        rows.append({"seed": seed, "generate_read_s": t1 - t0, "geometry_s": t2 - t1, "routes": len(inst.routes),
+                     "no_bound_s": a.wall_time, "end_to_end_s": t3 - t0,
+                     "end_to_end_with_bound_s": (t2 - t0) + b.wall_time,
+                     "end_to_end_with_lp_bound_s": (t2 - t0) + c.wall_time,
+                     "with_bound_s": b.wall_time, "with_lp_bound_s": c.wall_time, "length": a.objective,
+                     "bound": b.bound, "lp_bound": c.bound, "bound_exact": b.metrics.get("tsp_w_optimal"),
+                     "verified": a.verified and b.verified and c.verified})
+    keys = ("generate_read_s", "geometry_s", "no_bound_s", "end_to_end_s", "with_bound_s", "with_lp_bound_s",
+            "end_to_end_with_bound_s", "end_to_end_with_lp_bound_s")
+    out = {"n": n, "speed": speed, "rows": rows, "verified": all(r["verified"] for r in rows),
+           "median_length": statistics.median(r["length"] for r in rows if r["length"] is not None),
+           "median_routes": statistics.median(r["routes"] for r in rows),
+           "bound_ratio_lp_to_exact_median": statistics.median(r["lp_bound"] / r["bound"] for r in rows),
+           "bound_ratio_lp_to_exact_min": min(r["lp_bound"] / r["bound"] for r in rows),
+           "bound_exact_all": all(r["bound_exact"] for r in rows)}
+    for k in keys:
+        out["median_" + k] = statistics.median(r[k] for r in rows)
+        out["max_" + k] = max(r[k] for r in rows)
+    return out
 
 
 def bench_exact(ns=(8, 10, 12, 15), seeds=3, time_limit=300.0):
@@ -161,6 +179,288 @@ def bench_ksvpp(instances=20, n=50, k=3):
             "corrected_vs_splitour_worst": max(rel("k-svpp", "k-splitour"))}
 
 
+# ---------------------------------------------------------------------------------------------
+# the gap study: 20 instances per (n, v), resumable, one JSON file per task
+
+
+STUDY_N = (10, 20, 30, 40, 50)
+STUDY_V = (1, 2, 3, 4, 5, 6)
+#: Wall-clock cap per step of a study task (exact ATSP order, order local search, certified bound).
+STUDY_CAP = 10.0
+
+
+def study_seed(n, v, i):
+    """Instance seed of the i-th instance of cell (n, v) (distinct over the whole study)."""
+    return 1000 * int(n) + 100 * int(v) + int(i)
+
+
+def study_doc(n, v, i):
+    return generate_svpp(study_seed(n, v, i), n=int(n), speed=float(v), load="uniform", data=0.02)
+
+
+def study_tasks(ns=STUDY_N, vs=STUDY_V, instances=20, kexact_n=10, kexact_instances=5, extra_instances=20):
+    """Tasks in instance-major order (every cell gains an instance before any gains two), so a cut
+    run leaves balanced cells: first the main tasks (``svpp``) of every instance, then the exact
+    k-SVPP references (n <= ``kexact_n``, the first ``kexact_instances`` of each cell), then the
+    costlier extras (``extra``: order local search, k-SVPP with local-search re-planning)."""
+    tasks = [("svpp", n, v, i) for i in range(instances) for n in ns for v in vs]
+    tasks += [("kexact", n, v, i) for i in range(min(instances, kexact_instances)) for n in ns if n <= kexact_n
+              for v in vs]
+    tasks += [("extra", n, v, i) for i in range(min(instances, extra_instances)) for n in ns for v in vs]
+    return tasks
+
+
+def _svpp_task(n, v, i):
+    """The main task: geometry, ``thesis`` (FGM order), ``thesis-exact-order``, the certified bound
+    (exact TSP capped at :data:`STUDY_CAP`, and its subtour LP), the Held–Karp optimum for
+    n <= 11; for k = 2, 3 on the same circles: ``k-splitour``, ``k-svpp-thesis`` and ``k-svpp``
+    with ``replan: thesis``. Every result goes through the evaluator."""
+    from mobopt.solvers.ksvpp import ksvpp_lower_bound
+    from mobopt.solvers.svpp import lower_bound
+
+    doc = study_doc(n, v, i)
+    t0 = time.perf_counter()
+    inst = instance_from_dict(doc)
+    inst.tangents
+    row = {"kind": "svpp", "n": n, "v": v, "i": i, "seed": study_seed(n, v, i), "geometry_s": time.perf_counter() - t0,
+           "routes": len(inst.routes)}
+    ok = True
+    for m in ("thesis", "thesis-exact-order"):
+        r = api.solve(inst, m, bound=False, time_limit=None if m == "thesis" else STUDY_CAP)
+        row[m] = r.objective
+        row[m + "_s"] = r.wall_time
+        ok &= bool(r.verified) or r.objective is None
+    t1 = time.perf_counter()
+    b, info = lower_bound(inst, time_limit=STUDY_CAP)
+    row.update(bound=b, bound_s=time.perf_counter() - t1, bound_exact_tsp=bool(info.get("tsp_w_optimal", True)))
+    t1 = time.perf_counter()
+    b, info = lower_bound(inst, time_limit=STUDY_CAP, tsp="subtour-lp")
+    row.update(lp_bound=b, lp_bound_s=time.perf_counter() - t1)
+    if n <= 11:
+        r = api.solve(inst, "held-karp")
+        row.update(optimum=r.objective, optimum_s=r.wall_time)
+        ok &= bool(r.verified)
+    for k in (2, 3):
+        ki = instance_from_dict(dict(doc, problem="k-svpp", k=k))
+        row[f"k{k}_lower_bound"] = float(ksvpp_lower_bound(ki))
+        for m, opts, name in (("k-splitour", {}, "k-splitour"), ("k-svpp-thesis", {}, "k-svpp-thesis"),
+                              ("k-svpp", {"replan": "thesis"}, "k-svpp-replan-thesis")):
+            r = api.solve(ki, m, **opts)
+            row[f"k{k}_{name}"] = r.objective
+            row[f"k{k}_{name}_s"] = r.wall_time
+            ok &= bool(r.verified) or r.objective is None
+    row["verified"] = ok
+    return row
+
+
+def _extra_task(n, v, i):
+    """The costlier methods: ``local-search`` (capped at :data:`STUDY_CAP`) and the default
+    ``k-svpp`` (local-search re-planning) for k = 2, 3."""
+    doc = study_doc(n, v, i)
+    inst = instance_from_dict(doc)
+    row = {"kind": "extra", "n": n, "v": v, "i": i, "seed": study_seed(n, v, i)}
+    r = api.solve(inst, "local-search", bound=False, time_limit=STUDY_CAP)
+    row.update({"local-search": r.objective, "local-search_s": r.wall_time})
+    ok = bool(r.verified) or r.objective is None
+    for k in (2, 3):
+        r = api.solve(instance_from_dict(dict(doc, problem="k-svpp", k=k)), "k-svpp")
+        row[f"k{k}_k-svpp"] = r.objective
+        row[f"k{k}_k-svpp_s"] = r.wall_time
+        ok &= bool(r.verified) or r.objective is None
+    row["verified"] = ok
+    return row
+
+
+def _kexact_task(n, v, i):
+    """Exact k-SVPP for k = 2 and 3 from one table: Held–Karp on the base plus every subset of
+    sensors, then the best partition into k blocks (the enumeration of ``k-svpp``'s ``exact``,
+    sharing the cluster optima between the two k)."""
+    from mobopt.solvers.ksvpp import _partitions
+    from mobopt.solvers.svpp import held_karp
+
+    doc = study_doc(n, v, i)
+    inst = instance_from_dict(doc)
+    t0 = time.perf_counter()
+    sensors = list(range(1, inst.n))
+    cost = {}
+    for mask in range(1, 1 << len(sensors)):
+        block = [s for b, s in enumerate(sensors) if mask >> b & 1]
+        cost[frozenset(block)] = held_karp(inst, [0] + block)[0]
+    row = {"kind": "kexact", "n": n, "v": v, "i": i, "seed": study_seed(n, v, i)}
+    for k in (2, 3):
+        row[f"k{k}_optimum"] = min(max(cost[frozenset(b)] for b in part) for part in _partitions(sensors, k))
+    row["kexact_s"] = time.perf_counter() - t0
+    return row
+
+
+def _task_name(task):
+    kind, n, v, i = task
+    return f"{kind}-n{n}-v{v}-i{i:02d}"
+
+
+def _study_worker(out_dir, tasks):
+    import os
+
+    done = 0
+    for task in tasks:
+        name = _task_name(task)
+        res, claim = os.path.join(out_dir, name + ".json"), os.path.join(out_dir, name + ".claim")
+        if os.path.exists(res):
+            continue
+        try:
+            fd = os.open(claim, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            continue  # another worker has it
+        os.close(fd)
+        kind, n, v, i = task
+        try:
+            row = {"svpp": _svpp_task, "extra": _extra_task, "kexact": _kexact_task}[kind](n, v, i)
+        except Exception as exc:  # keep going; the failure is recorded
+            row = {"kind": kind, "n": n, "v": v, "i": i, "error": repr(exc)}
+        tmp = res + ".tmp"
+        with open(tmp, "w") as fh:
+            json.dump(row, fh, default=str)
+        os.replace(tmp, res)
+        os.remove(claim)
+        done += 1
+        print(name, "done", flush=True)
+    return done
+
+
+def run_study(out_dir, workers=2, instances=20, ns=STUDY_N, vs=STUDY_V):
+    """Run (or resume) the study into ``out_dir``: one JSON file per task, written atomically;
+    a task is claimed by an exclusive ``.claim`` file, so several invocations may share the folder.
+    Claims left by a killed run must be removed before resuming (``clear_claims``)."""
+    import multiprocessing as mp
+    import os
+
+    os.makedirs(out_dir, exist_ok=True)
+    tasks = study_tasks(ns, vs, instances)
+    if workers <= 1:
+        return _study_worker(out_dir, tasks)
+    with mp.get_context("spawn").Pool(workers) as pool:
+        return sum(pool.starmap(_study_worker, [(out_dir, tasks)] * workers))
+
+
+def clear_claims(out_dir):
+    import glob
+    import os
+
+    for f in glob.glob(os.path.join(out_dir, "*.claim")):
+        os.remove(f)
+
+
+def _pct(xs, q):
+    xs = sorted(xs)
+    if not xs:
+        return None
+    k = (len(xs) - 1) * q
+    lo, hi = math.floor(k), math.ceil(k)
+    return xs[lo] + (xs[hi] - xs[lo]) * (k - lo)
+
+
+def _stats(g):
+    return {"median": _pct(g, .5), "p90": _pct(g, .9), "max": max(g) if g else None,
+            "min": min(g) if g else None, "count": len(g)}
+
+
+def study_tables(out_dir):
+    """Per (n, v): the instances done, the reference (the Held–Karp optimum, else the certified
+    bound), median / p90 / max gap of each SVPP method against it, how far the bound lies below the
+    optimum (n = 10) and the subtour-LP bound below the exact one; k-SVPP methods against
+    k-SPLITOUR on the same instances and, where computed, against the exact k-SVPP optimum."""
+    import glob
+    import os
+
+    rows = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(out_dir, "*.json")))]
+    by = {kind: {(r["n"], r["v"], r["i"]): r for r in rows if r.get("kind") == kind and "error" not in r}
+          for kind in ("svpp", "extra", "kexact")}
+    errors = [r for r in rows if "error" in r]
+    cells = {}
+    for key, r in by["svpp"].items():
+        cells.setdefault(key[:2], []).append(r)
+    out = {"errors": errors, "cells": []}
+    for (n, v), rs in sorted(cells.items()):
+        rs = sorted(rs, key=lambda r: r["i"])
+        ex = [by["extra"].get((n, v, r["i"])) for r in rs]
+        ke = [by["kexact"].get((n, v, r["i"])) for r in rs]
+
+        def ref(r):
+            return r.get("optimum") or r["bound"]
+
+        c = {"n": n, "v": v, "instances": len(rs), "verified": all(r["verified"] for r in rs)
+             and all(e["verified"] for e in ex if e),
+             "reference": "optimum" if all(r.get("optimum") for r in rs) else "bound",
+             "bound_exact_tsp": sum(r["bound_exact_tsp"] for r in rs), "extra_instances": sum(e is not None for e in ex),
+             "kexact_instances": sum(e is not None for e in ke)}
+        for m in ("thesis", "thesis-exact-order"):
+            c[m] = _stats([r[m] / ref(r) - 1 for r in rs if r[m]])
+        c["local-search"] = _stats([e["local-search"] / ref(r) - 1 for r, e in zip(rs, ex) if e and e["local-search"]])
+        if c["reference"] == "optimum":
+            c["bound_below_optimum"] = _stats([1 - r["bound"] / r["optimum"] for r in rs])
+        c["lp_bound_below_bound"] = _stats([1 - r["lp_bound"] / r["bound"] for r in rs if "lp_bound" in r])
+        for k in (2, 3):
+            for name in ("k-svpp-thesis", "k-svpp-replan-thesis"):
+                c[f"k{k}_{name}_vs_splitour"] = _stats([r[f"k{k}_{name}"] / r[f"k{k}_k-splitour"] - 1 for r in rs
+                                                        if r[f"k{k}_{name}"] and r[f"k{k}_k-splitour"]])
+            c[f"k{k}_k-svpp_vs_splitour"] = _stats([e[f"k{k}_k-svpp"] / r[f"k{k}_k-splitour"] - 1
+                                                    for r, e in zip(rs, ex) if e and e[f"k{k}_k-svpp"]])
+            if any(ke):
+                for name in ("k-splitour", "k-svpp-thesis", "k-svpp-replan-thesis"):
+                    c[f"k{k}_{name}_vs_optimum"] = _stats([r[f"k{k}_{name}"] / q[f"k{k}_optimum"] - 1
+                                                           for r, q in zip(rs, ke) if q and r[f"k{k}_{name}"]])
+                c[f"k{k}_k-svpp_vs_optimum"] = _stats([e[f"k{k}_k-svpp"] / q[f"k{k}_optimum"] - 1
+                                                       for e, q in zip(ex, ke) if q and e and e[f"k{k}_k-svpp"]])
+        c["seconds_main_task_median"] = _pct([r["geometry_s"] + r["bound_s"] + r["thesis_s"]
+                                              + r["thesis-exact-order_s"] for r in rs], .5)
+        c["bound_s"] = _stats([r["bound_s"] for r in rs])
+        c["lp_bound_s"] = _stats([r["lp_bound_s"] for r in rs if "lp_bound_s" in r])
+        out["cells"].append(c)
+    return out
+
+
+def study_markdown(tables) -> str:
+    """The report's tables (gaps in %, median / p90 / max) from :func:`study_tables`."""
+    def f(st, key):
+        x = st.get(key) if st else None
+        return "—" if x is None else f"{100 * x:.1f}"
+
+    def trio(st):
+        return " / ".join(f(st, k) for k in ("median", "p90", "max")) if st and st.get("count") else "—"
+
+    lines = ["| n | v | inst. | reference | `thesis` (FGM order) | `thesis-exact-order` | `local-search` (inst.) |",
+             "|---|---|---|---|---|---|---|"]
+    for c in tables["cells"]:
+        lines.append(f"| {c['n']} | {c['v']} | {c['instances']} | {c['reference']} | {trio(c['thesis'])} | "
+                     f"{trio(c['thesis-exact-order'])} | {trio(c['local-search'])} ({c['local-search']['count']}) |")
+    lines += ["", "| n | v | k | `k-svpp-thesis` | `k-svpp`, replan thesis | `k-svpp` (default; inst.) |",
+              "|---|---|---|---|---|---|"]
+    for c in tables["cells"]:
+        for k in (2, 3):
+            lines.append(f"| {c['n']} | {c['v']} | {k} | {trio(c[f'k{k}_k-svpp-thesis_vs_splitour'])} | "
+                         f"{trio(c[f'k{k}_k-svpp-replan-thesis_vs_splitour'])} | "
+                         f"{trio(c[f'k{k}_k-svpp_vs_splitour'])} ({c[f'k{k}_k-svpp_vs_splitour']['count']}) |")
+    lines += ["", "| n | v | bound below the optimum (n = 10) | subtour-LP bound below the exact one | "
+              "exact TSP proved | bound time: exact TSP (median / max) | subtour LP (median) |",
+              "|---|---|---|---|---|---|---|"]
+    for c in tables["cells"]:
+        b = trio(c.get("bound_below_optimum"))
+        lines.append(f"| {c['n']} | {c['v']} | {b} | {trio(c['lp_bound_below_bound'])} | "
+                     f"{c['bound_exact_tsp']} of {c['instances']} | {c['bound_s']['median']:.2f} s / "
+                     f"{c['bound_s']['max']:.2f} s | {c['lp_bound_s']['median']:.2f} s |")
+    kx = [c for c in tables["cells"] if c.get("kexact_instances")]
+    if kx:
+        lines += ["", "| n | v | k | inst. | `k-splitour` | `k-svpp-thesis` | `k-svpp`, replan thesis | "
+                  "`k-svpp` (default; inst.) |", "|---|---|---|---|---|---|---|---|"]
+        for c in kx:
+            for k in (2, 3):
+                d = c.get(f"k{k}_k-svpp_vs_optimum") or {}
+                lines.append(f"| {c['n']} | {c['v']} | {k} | {c['kexact_instances']} | "
+                             f"{trio(c[f'k{k}_k-splitour_vs_optimum'])} | {trio(c[f'k{k}_k-svpp-thesis_vs_optimum'])} | "
+                             f"{trio(c[f'k{k}_k-svpp-replan-thesis_vs_optimum'])} | {trio(d)} ({d.get('count', 0)}) |")
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--part", default="dp,pipeline,exact,gaps,ksvpp")
@@ -171,9 +471,11 @@ def main(argv=None) -> int:
     ap.add_argument("--gap-n", default="10,20,30,40,50")
     ap.add_argument("--gap-v", default="1,2,3,4,5,6")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--out", default="svpp-study", help="folder of the study's per-task files")
+    ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     parts = a.part.split(",")
-    res = {}
+    res: dict = {}
     if "dp" in parts:
         res["dp"] = bench_dp()
         print(json.dumps(res["dp"]), flush=True)
@@ -188,6 +490,13 @@ def main(argv=None) -> int:
     if "ksvpp" in parts:
         res["ksvpp"] = bench_ksvpp(a.instances)
         print(json.dumps({k: v for k, v in res["ksvpp"].items() if k != "rows"}), flush=True)
+    if "study" in parts:
+        run_study(a.out, a.workers, a.instances, tuple(int(x) for x in a.gap_n.split(",")),
+                  tuple(int(x) for x in a.gap_v.split(",")))
+    if "tables" in parts:
+        res["tables"] = study_tables(a.out)
+        print(json.dumps(res["tables"], indent=1), flush=True)
+        print(study_markdown(res["tables"]), flush=True)
     if a.json:
         with open(a.json, "w") as fh:
             json.dump(res, fh, indent=1, default=str)

@@ -215,6 +215,57 @@ def _default_tol(scale: float) -> float:
     return 1e-9 * max(1.0, scale)
 
 
+#: Up to this many (tangent, circle) pairs the clearance test is one vectorised bounding-box pass
+#: (all pairs at once, in blocks); beyond it a k-d tree finds the nearby circles of each tangent.
+_DENSE_CLEARANCE = 1 << 23
+_BLOCK = 1 << 20
+
+
+def _blocked_dense(c, R, tol, P1, P2, tails, heads):
+    r"""Whether each segment ``P1[t] P2[t]`` enters a circle of radius ``R`` round ``c`` other than
+    its own two (``tails[t]``, ``heads[t]``): centre closer than :math:`R - tol` to the segment.
+    Candidates are the centres in the segment's bounding box grown by :math:`R` (every centre
+    within :math:`R` of the segment is in it), then the exact point–segment distance."""
+    M, n = len(P1), len(c)
+    lo = np.minimum(P1, P2) - R
+    hi = np.maximum(P1, P2) + R
+    bad = np.zeros(M, dtype=bool)
+    cx, cy = c[None, :, 0], c[None, :, 1]
+    cols = np.arange(n)[None, :]
+    step = max(1, _BLOCK // max(n, 1))
+    for k0 in range(0, M, step):
+        k1 = min(M, k0 + step)
+        cand = ((cx >= lo[k0:k1, None, 0]) & (cx <= hi[k0:k1, None, 0])
+                & (cy >= lo[k0:k1, None, 1]) & (cy <= hi[k0:k1, None, 1])
+                & (cols != tails[k0:k1, None]) & (cols != heads[k0:k1, None]))
+        a_, b_ = np.nonzero(cand)
+        if a_.size:
+            seg = k0 + a_
+            hit = _psd(c[b_], P1[seg], P2[seg]) < R - tol
+            bad[seg[hit]] = True
+    return bad
+
+
+def _blocked_kdtree(c, R, tol, P1, P2, tails, heads):
+    """As :func:`_blocked_dense`, candidates from a k-d tree (balls round the segments' midpoints)."""
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(c)
+    mid = 0.5 * (P1 + P2)
+    rad = 0.5 * np.hypot(*(P2 - P1).T) + R
+    lists = tree.query_ball_point(mid, rad, return_sorted=False)
+    bad = np.zeros(len(P1), dtype=bool)
+    counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
+    if counts.sum():
+        seg = np.repeat(np.arange(len(lists)), counts)
+        cand = np.concatenate([np.asarray(x, dtype=np.int64) for x in lists if len(x)])
+        own = (cand == tails[seg]) | (cand == heads[seg])
+        seg, cand = seg[~own], cand[~own]
+        hit = _psd(c[cand], P1[seg], P2[seg]) < R - tol
+        bad[seg[hit]] = True
+    return bad
+
+
 @dataclass(frozen=True, eq=False)
 class SvppInstance:
     r"""An SVPP (or k-SVPP) instance: visiting circles of radius :math:`R`, reading lengths,
@@ -307,8 +358,11 @@ class SvppInstance:
         r"""The four directed tangents of the legs ``tails[m] -> heads[m]`` with clearance.
 
         A tangent is *clear* when its segment enters no other visiting circle (distance from a
-        centre below :math:`R` beyond :attr:`tol`) and no obstacle. Nearby circles are found with
-        a k-d tree, so this costs about O(m log n) for short legs.
+        centre below :math:`R` beyond :attr:`tol`) and no obstacle. The exact distance test runs
+        only on the candidate circles: for up to 2^23 (tangent, circle) pairs those whose centre
+        lies in the tangent's bounding box grown by :math:`R`, found by one vectorised pass over
+        all pairs; beyond, those a k-d tree finds near the tangent (about O(m log n) for short
+        legs). Both candidate sets hold every circle the tangent can enter, so they agree.
         """
         tails = np.asarray(tails, dtype=np.int64).reshape(-1)
         heads = np.asarray(heads, dtype=np.int64).reshape(-1)
@@ -319,26 +373,13 @@ class SvppInstance:
         clear = valid.copy()
         m = len(tails)
         if m and self.n > 2:
-            from scipy.spatial import cKDTree
-
-            tree = cKDTree(c)
             P1 = np.nan_to_num(p1.reshape(-1, 2))
             P2 = np.nan_to_num(p2.reshape(-1, 2))
-            mid = 0.5 * (P1 + P2)
-            rad = 0.5 * np.hypot(*(P2 - P1).T) + R
-            lists = tree.query_ball_point(mid, rad, return_sorted=False)
-            counts = np.fromiter((len(x) for x in lists), dtype=np.int64, count=len(lists))
-            if counts.sum():
-                seg = np.repeat(np.arange(len(lists)), counts)
-                cand = np.fromiter((j for x in lists for j in x), dtype=np.int64, count=int(counts.sum()))
-                leg = seg % m
-                own = (cand == tails[leg]) | (cand == heads[leg])
-                seg, cand = seg[~own], cand[~own]
-                dist = _psd(c[cand], P1[seg], P2[seg])
-                hit = dist < R - self.tol
-                bad = np.zeros(len(lists), dtype=bool)
-                bad[seg[hit]] = True
-                clear &= ~bad.reshape(4, m)
+            if 4 * m * self.n <= _DENSE_CLEARANCE:
+                bad = _blocked_dense(c, R, self.tol, P1, P2, np.tile(tails, 4), np.tile(heads, 4))
+            else:
+                bad = _blocked_kdtree(c, R, self.tol, P1, P2, np.tile(tails, 4), np.tile(heads, 4))
+            clear &= ~bad.reshape(4, m)
         for o in self.obstacles:
             hit = o.segments_hit(np.nan_to_num(p1.reshape(-1, 2)), np.nan_to_num(p2.reshape(-1, 2)), self.tol)
             clear &= ~hit.reshape(4, m)
@@ -414,70 +455,104 @@ class SvppInstance:
         tangent graph of all visiting circles and obstacles (errata 5: a leg may have to ride
         round another visiting circle or an obstacle). The route leaves :math:`C_i` in direction
         :math:`s_i` (at the node where it starts: a multi-source Dijkstra from every node of
-        :math:`C_i` in that direction) and arrives on :math:`C_j` in :math:`s_j`."""
+        :math:`C_i` in that direction) and arrives on :math:`C_j` in :math:`s_j`.
+
+        One search per (circle, direction) with a blocked leg to a later circle serves all of
+        them: the nearest node of every (circle, direction) comes out of the distance array in
+        one vectorised pass (the first node of least distance, as a per-target ``argmin``). The
+        leg :math:`j\to i` with both directions flipped is the same route backwards."""
         from scipy.sparse.csgraph import dijkstra
 
         from mobopt.geometry import build_tangent_graph
 
         R = self.R
+        n = self.n
         obst = [(o.center, o.grown_radius) if o.kind == "disk" else o.region for o in self.obstacles]
         g = build_tangent_graph([(tuple(c), R) for c in self.centers], obst, forbidden="all")
         routes = self._routes
         searches = self._searches
-        pairs = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+        sign = np.array([1, 1, -1, -1])           # direction of the tail in pair p
+        head_sign = np.array([1, -1, 1, -1])      # direction of the head
+        rev = np.array([3, 1, 2, 0])              # pair of the reversed leg: (s_i, s_j) -> (-s_j, -s_i)
+        # nodes grouped by (element, direction), each group in increasing node id
         key = g.node_element.astype(np.int64) * 3 + (g.node_direction.astype(np.int64) + 1)
         order = np.argsort(key, kind="stable")
         ks = key[order]
-        groups = {}
-        lo = 0
-        for hi in list(np.nonzero(np.diff(ks))[0] + 1) + [len(ks)]:
-            groups[int(ks[lo])] = order[lo:hi]
-            lo = hi
-        empty = np.empty(0, dtype=np.int64)
+        starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]]) if len(ks) else np.zeros(0, dtype=np.int64)
+        ends = np.r_[starts[1:], len(ks)]
+        slot = np.full(3 * (int(ks.max()) + 1) if len(ks) else 0, -1, dtype=np.int64)
+        slot[ks[starts]] = np.arange(len(starts))
+        circ = np.asarray(g.circle_element, dtype=np.int64)
 
-        def nodes(i, s):
-            return groups.get(g.circle_element[i] * 3 + s + 1, empty)
+        # group of (visiting circle i, direction s) at index 3 i + s + 1 (-1: no node there)
+        ck = (circ[:, None] * 3 + np.array([0, 1, 2])[None, :]).reshape(-1)
+        slot_of_circle = np.full(len(ck), -1, dtype=np.int64)
+        inside = ck < len(slot)
+        slot_of_circle[inside] = slot[ck[inside]]
 
-        for i in range(self.n):
+        def group(i, s):
+            return int(slot_of_circle[3 * i + s + 1])
+
+        pos = np.arange(len(ks))
+        gid_of_pos = np.repeat(np.arange(len(starts)), ends - starts)
+        C = g.centers
+        rad = g.radii
+        later = np.triu(np.ones((n, n), dtype=bool), 1)
+        for i in range(n):
             for si in (1, -1):
-                ps = [p for p in range(4) if pairs[p][0] == si and blocked[p, i, i + 1:].any()]
-                src = nodes(i, si)
-                if not ps or not len(src):
+                ps = np.flatnonzero((sign == si) & (blocked[:, i, :] & later[i]).any(axis=1))
+                gs = group(i, si)
+                if not len(ps) or gs < 0:
                     continue
+                src = order[starts[gs]:ends[gs]]
                 dist, pred, source = dijkstra(g.matrix, directed=True, indices=src, return_predecessors=True,
                                               min_only=True)
                 searches.append((g, pred))
                 sid = len(searches) - 1
-                for p in ps:
-                    sj = pairs[p][1]
-                    for j in np.nonzero(blocked[p, i])[0]:
-                        if j < i:
-                            continue  # filled as the reverse of the route j -> i
-                        dst = nodes(int(j), sj)
-                        if not len(dst):
-                            continue
-                        k = int(dst[np.argmin(dist[dst])])
-                        if not np.isfinite(dist[k]):
-                            continue
-                        s0 = int(source[k])
-                        t.length[p, i, j] = float(dist[k])
-                        t.phi_out[p, i, j] = float(g.node_angle[s0])
-                        t.phi_in[p, i, j] = float(g.node_angle[k])
-                        t.start[p, i, j] = g.node_point(s0)
-                        t.end[p, i, j] = g.node_point(k)
-                        t.clear[p, i, j] = True
-                        routes[(p, i, int(j))] = (sid, k)
-                        # the same route backwards is the leg j -> i with both directions flipped
-                        # (so the leg set is closed under reversing a tour)
-                        q = 2 * (1 - p % 2) + (1 - p // 2)
-                        if blocked[q, j, i]:
-                            t.length[q, j, i] = t.length[p, i, j]
-                            t.phi_out[q, j, i] = t.phi_in[p, i, j]
-                            t.phi_in[q, j, i] = t.phi_out[p, i, j]
-                            t.start[q, j, i] = t.end[p, i, j]
-                            t.end[q, j, i] = t.start[p, i, j]
-                            t.clear[q, j, i] = True
-                            routes[(q, int(j), i)] = ("reverse", (p, i, int(j)))
+                # the first node of least distance of every (element, direction) group
+                vals = dist[order]
+                mins = np.minimum.reduceat(vals, starts)
+                at_min = np.flatnonzero(vals == mins[gid_of_pos])
+                first = np.full(len(starts), -1, dtype=np.int64)
+                gsel, idx = np.unique(gid_of_pos[at_min], return_index=True)
+                first[gsel] = order[pos[at_min[idx]]]
+                P, J = np.nonzero(blocked[ps, i, :] & later[i][None, :])
+                P = ps[P]
+                G = slot_of_circle[J * 3 + head_sign[P] + 1]
+                ok = G >= 0
+                P, J, G = P[ok], J[ok], G[ok]
+                K = first[G]
+                ok = np.isfinite(dist[K])
+                P, J, K = P[ok], J[ok], K[ok]
+                if not len(K):
+                    continue
+                S0 = source[K]
+                end_pt = np.stack([C[g.node_element[K], 0] + rad[g.node_element[K]] * np.cos(g.node_angle[K]),
+                                   C[g.node_element[K], 1] + rad[g.node_element[K]] * np.sin(g.node_angle[K])], -1)
+                start_pt = np.stack([C[g.node_element[S0], 0] + rad[g.node_element[S0]] * np.cos(g.node_angle[S0]),
+                                     C[g.node_element[S0], 1] + rad[g.node_element[S0]] * np.sin(g.node_angle[S0])],
+                                    -1)
+                t.length[P, i, J] = dist[K]
+                t.phi_out[P, i, J] = g.node_angle[S0]
+                t.phi_in[P, i, J] = g.node_angle[K]
+                t.start[P, i, J] = start_pt
+                t.end[P, i, J] = end_pt
+                t.clear[P, i, J] = True
+                for p, j, k in zip(P.tolist(), J.tolist(), K.tolist()):
+                    routes[(p, i, j)] = (sid, k)
+                # the same route backwards is the leg j -> i with both directions flipped
+                # (so the leg set is closed under reversing a tour)
+                Q = rev[P]
+                back = blocked[Q, J, i]
+                Q, Jb, Pb = Q[back], J[back], P[back]
+                t.length[Q, Jb, i] = t.length[Pb, i, Jb]
+                t.phi_out[Q, Jb, i] = t.phi_in[Pb, i, Jb]
+                t.phi_in[Q, Jb, i] = t.phi_out[Pb, i, Jb]
+                t.start[Q, Jb, i] = t.end[Pb, i, Jb]
+                t.end[Q, Jb, i] = t.start[Pb, i, Jb]
+                t.clear[Q, Jb, i] = True
+                for q, j, p in zip(Q.tolist(), Jb.tolist(), Pb.tolist()):
+                    routes[(q, j, i)] = ("reverse", (p, i, j))
 
     @cached_property
     def leg_bound(self) -> np.ndarray:

@@ -12,6 +12,8 @@ from mobopt.solvers import svpp as solvers
 __all__ = ["PROBLEMS", "SVPP", "KSVPP"]
 
 BOUND = Option("bound", bool, True, "compute the certified lower bound (TSP over inner tangents + arcs)")
+BOUND_TSP = Option("bound_tsp", str, "exact", "the bound's TSP: solved exactly (capped at 10 s), or only its "
+                   "subtour LP (cheaper, about 1 % weaker)", choices=("exact", "subtour-lp"))
 ORDER = Option("order", str, "thesis", "how the SVPP tour that is split is ordered",
                choices=("thesis", "local-search"))
 
@@ -62,15 +64,15 @@ SVPP = Problem(
                options=Options(Option("max_n", int, 8, "refuse larger instances", min=2, max=10))),
         Method("thesis", solvers.svpp_thesis, "heuristic",
                "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
-               options=Options(BOUND)),
+               options=Options(BOUND, BOUND_TSP)),
         Method("thesis-exact-order", solvers.svpp_thesis_exact_order, "heuristic",
-               "the thesis's ATSP matrix solved exactly (DFJ), then the DP", options=Options(BOUND)),
+               "the thesis's ATSP matrix solved exactly (DFJ), then the DP", options=Options(BOUND, BOUND_TSP)),
         Method("local-search", solvers.svpp_local_search, "heuristic",
                "2-opt / Or-opt on the order, every move scored by the exact DP",
                options=Options(
                    Option("start", str, "best", "starting order", choices=("fgm", "atsp-exact", "best")),
                    Option("max_rounds", int, 200, "improving moves at most", min=0),
-                   BOUND)),
+                   BOUND, BOUND_TSP)),
     ),
     model=Model(solvers.export_model, solvers.formulation_builders),
     generator=Generator(data.generate_svpp, "the thesis's field: 200 m x 200 m, spacing rules, data loads",

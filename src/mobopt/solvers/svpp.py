@@ -599,8 +599,8 @@ def brute_force(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadl
 # lower bound
 
 
-def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_limit: float | None = None
-                ) -> tuple[float, dict]:
+def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_limit: float | None = None,
+                tsp: str = "exact") -> tuple[float, dict]:
     r"""A certified lower bound on every tour of the model through ``nodes``.
 
     Every leg of a tour is one of the legs the methods use (the direct tangent when clear, else its
@@ -610,9 +610,17 @@ def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_
     tour's own arcs are at least :math:`\sum\ell_i`, and, when no leg is routed, at least
     :math:`2\pi R` (Fenchel: a closed curve turns by at least :math:`2\pi`, here only on the
     visiting circles).
+
+    ``tsp="subtour-lp"`` replaces the exact TSP by its subtour LP bound (the LP cut loop only, no
+    incumbent search and no MIP): a weaker but much cheaper certified bound (at n = 50 about
+    1 % lower on the TSP part and 5-20 times faster; see ``docs/benchmarks/svpp.md``). If that
+    loop does not converge within ``time_limit`` the assignment bound is used.
     """
     from mobopt.instances.atsp import AtspInstance
-    from mobopt.solvers.atsp import solve_atsp
+    from mobopt.solvers.atsp import assignment_bound, solve_atsp, subtour_lp_bound
+
+    if tsp not in ("exact", "subtour-lp"):
+        raise ValueError(f"tsp must be 'exact' or 'subtour-lp', got {tsp!r}")
 
     nodes = np.arange(inst.n) if nodes is None else np.asarray(nodes, dtype=np.int64)
     w_all = inst.leg_bound
@@ -625,14 +633,21 @@ def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_
     w[~np.isfinite(w)] = 10.0 * (float(np.max(w[np.isfinite(w)])) + 1.0) if np.isfinite(w).any() else 1.0
     np.fill_diagonal(w, 0.0)
     if len(nodes) == 2:
-        tsp = float(w[0, 1] + w[1, 0])
+        value = float(w[0, 1] + w[1, 0])
         exact = True
+    elif tsp == "subtour-lp":
+        a = AtspInstance(w, name="svpp-bound")
+        try:
+            value = subtour_lp_bound(a, time_limit=time_limit)
+        except RuntimeError:
+            value = float(assignment_bound(a))
+        exact = False
     else:
         res = solve_atsp(AtspInstance(w, name="svpp-bound"), time_limit=time_limit, seed=0, heuristic_kicks=0
                          if len(nodes) > 200 else None)
-        tsp = float(res.bound if res.bound is not None else 0.0)
+        value = float(res.bound if res.bound is not None else 0.0)
         exact = res.status == Status.OPTIMAL
-    return tsp + arcs, {"tsp_w": tsp, "arcs": arcs, "tsp_w_optimal": exact}
+    return value + arcs, {"tsp_w": value, "arcs": arcs, "tsp_w_optimal": exact, "bound_tsp": tsp}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -647,14 +662,16 @@ def _left(deadline):
     return None if deadline is None else max(deadline - time.perf_counter(), 0.05)
 
 
-def _heuristic_result(inst, method, order, t0, deadline, *, with_bound=True, params=None, metrics=None, message=""):
+def _heuristic_result(inst, method, order, t0, deadline, *, with_bound=True, bound_tsp="exact", params=None,
+                      metrics=None, message=""):
     cost, dirs = dp_order(inst, order)
     metrics = dict(metrics or {})
     metrics["routed_legs"] = len(inst.routes) if inst.n <= 600 else 0
     bound = None
     if with_bound:
         left = _left(deadline)
-        bound, info = lower_bound(inst, time_limit=BOUND_SECONDS if left is None else min(left, BOUND_SECONDS))
+        bound, info = lower_bound(inst, time_limit=BOUND_SECONDS if left is None else min(left, BOUND_SECONDS),
+                                  tsp=bound_tsp)
         metrics.update({"lower_bound": bound, **info})
     if not math.isfinite(cost):
         return _result(inst, method, Status.NO_SOLUTION, Stop.COMPLETED, None, bound, t0, params=params,
@@ -668,29 +685,33 @@ def _obstacle_note(inst):
     return ""
 
 
-def svpp_thesis(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True) -> Result:
+def svpp_thesis(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True,
+                bound_tsp: str = "exact") -> Result:
     r"""The thesis's SVPP as printed: ATSP order on the averaged tangent cost plus :math:`\ell_j`
     by Frieze–Galbiati–Maffioli, then the exact direction DP for that order. Carries the lower
-    bound (``bound: false`` skips it)."""
+    bound (``bound: false`` skips it; ``bound_tsp`` as in :func:`lower_bound`)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst)
     t1 = time.perf_counter()
-    return _heuristic_result(inst, "thesis", order, t0, dl, with_bound=bound, params={"bound": bound},
+    return _heuristic_result(inst, "thesis", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
+                             params={"bound": bound, "bound_tsp": bound_tsp},
                              metrics={"order_seconds": t1 - t0}, message=_obstacle_note(inst))
 
 
-def svpp_thesis_exact_order(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True) -> Result:
+def svpp_thesis_exact_order(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True,
+                            bound_tsp: str = "exact") -> Result:
     """As ``thesis`` with the ATSP on the same matrix solved exactly (DFJ)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst, exact=True, time_limit=None if dl is None else 0.5 * (dl - t0))
-    return _heuristic_result(inst, "thesis-exact-order", order, t0, dl, with_bound=bound, params={"bound": bound},
+    return _heuristic_result(inst, "thesis-exact-order", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
+                             params={"bound": bound, "bound_tsp": bound_tsp},
                              message=_obstacle_note(inst))
 
 
 def svpp_local_search(inst: SvppInstance, *, time_limit: float | None = None, start: str = "best",
-                      max_rounds: int = 200, bound: bool = True) -> Result:
+                      max_rounds: int = 200, bound: bool = True, bound_tsp: str = "exact") -> Result:
     """Order local search (2-opt and Or-opt moves, best improvement) scored by the exact DP, from
     the FGM order, the exact-ATSP order or the better of both (``start``)."""
     t0 = time.perf_counter()
@@ -704,8 +725,9 @@ def svpp_local_search(inst: SvppInstance, *, time_limit: float | None = None, st
     order = cands[int(np.argmin(costs))]
     ls_dl = None if dl is None else t0 + 0.8 * (dl - t0)
     order, cost, rounds = local_search_order(inst, order, deadline=ls_dl, max_rounds=max_rounds)
-    return _heuristic_result(inst, "local-search", order, t0, dl, with_bound=bound,
-                             params={"start": start, "max_rounds": max_rounds, "bound": bound},
+    return _heuristic_result(inst, "local-search", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
+                             params={"start": start, "max_rounds": max_rounds, "bound": bound,
+                                     "bound_tsp": bound_tsp},
                              metrics={"rounds": rounds, "start_length": float(min(costs))},
                              message=_obstacle_note(inst))
 
