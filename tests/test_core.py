@@ -47,6 +47,11 @@ def test_fields_name_the_field_and_catch_typos():
         f2.done()
     with pytest.raises(InstanceError, match="expected a number"):
         Fields({"g": "abc"}).req("g", float)
+    # a required key spelt wrongly: the missing key names the near one the file has
+    with pytest.raises(InstanceError, match=r"field 'k': required key is missing \(the file has 'kk'"):
+        Fields({"kk": 3, "beta": 1.0}, "", "x.yaml").req("k", int)
+    with pytest.raises(InstanceError, match=r"field 'k': required key is missing$"):
+        Fields({"beta": 1.0}, "", "x.yaml").req("k", int)
     assert json_safe(float("nan")) is None
 
 

@@ -57,7 +57,9 @@ class Fields:
         self._used.add(key)
         if key not in self.data:
             if default is _MISSING:
-                raise self.error(key, "required key is missing")
+                near = difflib.get_close_matches(key, [str(k) for k in self.data], n=1)
+                extra = f" (the file has {near[0]!r}: a misspelling?)" if near else ""
+                raise self.error(key, f"required key is missing{extra}")
             return default
         return self.data[key]
 
