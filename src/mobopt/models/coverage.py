@@ -24,9 +24,20 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = [
-    "CoverageData", "coverage_data", "build_max_cover", "build_partial_cover",
+    "CoverageData", "coverage_data", "build_max_cover", "build_partial_cover", "max_cover_args",
     "TARGET_RTOL",
 ]
+
+
+def max_cover_args(objective: str, k) -> int:
+    """Check max cover's ``objective`` and budget ``k`` (the model and its solver both take
+    them); returns ``k`` as an int."""
+    if objective not in ("coverage", "thesis-literal"):
+        raise ValueError(f"objective must be 'coverage' or 'thesis-literal', not {objective!r}")
+    k = int(k)
+    if k < 0:
+        raise ValueError("k must be >= 0")
+    return k
 
 from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
 
@@ -122,11 +133,7 @@ def build_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
     """
     import pyomo.environ as pyo
 
-    if objective not in ("coverage", "thesis-literal"):
-        raise ValueError(f"objective must be 'coverage' or 'thesis-literal', not {objective!r}")
-    k = int(k)
-    if k < 0:
-        raise ValueError("k must be >= 0")
+    k = max_cover_args(objective, k)
     data = coverage_data(coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible)
     m = pyo.ConcreteModel(name="max_cover")
     m.data = data

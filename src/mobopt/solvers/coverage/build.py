@@ -38,6 +38,24 @@ def _stack_rows(blocks: list[sp.csr_array], n_cols: int) -> sp.csc_array:
     return sp.csc_array(sp.vstack(blocks, format="csr"))
 
 
+def _stack_blocks(blocks: list[tuple[str, sp.csr_array]], n_cols: int):
+    """The named row blocks stacked in order: the matrix and each block's (first row, end row)."""
+    starts, r = {}, 0
+    for name, b in blocks:
+        starts[name] = (r, r + b.shape[0])
+        r += b.shape[0]
+    return _stack_rows([b for _, b in blocks], n_cols), starts
+
+
+def _y_cover_block(data: CoverageData, points: np.ndarray, n: int) -> sp.csr_array:
+    """Rows ``y_w - sum_{v in N(w)} z_v <= 0`` for the points ``points`` (columns: the n sites,
+    then one y per point)."""
+    if not points.size:
+        return sp.csr_array((0, n))
+    t = data.sites_of_point[points]
+    return sp.csr_array(sp.hstack([-t, sp.eye_array(points.size, format="csr")], format="csr"))
+
+
 def _conflict_block(data: CoverageData, pairs: np.ndarray, n_cols: int) -> sp.csr_array:
     n = pairs.shape[0]
     rows = np.repeat(np.arange(n), 2)
@@ -85,19 +103,13 @@ def _matrix_max_cover(data: CoverageData, k: int, *, objective: str, exactly_k: 
         points = np.zeros(0, dtype=np.int64)
     n_y = points.size
     n_cols = n + n_y
-    t = data.sites_of_point[points] if n_y else sp.csr_array((0, n))
-    cover = sp.csr_array(sp.hstack([-t, sp.eye_array(n_y, format="csr")], format="csr")) if n_y \
-        else sp.csr_array((0, n_cols))
+    cover = _pad(_y_cover_block(data, points, n), n_cols)
     budget = _pad(sp.csr_array(data.eligible.astype(float)[None, :]), n_cols)
     pairs = data.conflict_pairs(prune_with_cliques=prune_conflicts)
     conflict = _conflict_block(data, pairs, n_cols)
     clique = _pad(data.clique_rows(), n_cols)
-    blocks = [("cover", cover), ("budget", budget), ("conflict", conflict), ("clique", clique)]
-    starts, r = {}, 0
-    for name, b in blocks:
-        starts[name] = (r, r + b.shape[0])
-        r += b.shape[0]
-    a = _stack_rows([b for _, b in blocks], n_cols)
+    a, starts = _stack_blocks([("cover", cover), ("budget", budget), ("conflict", conflict), ("clique", clique)],
+                              n_cols)
     row_lower = np.concatenate([np.full(n_y, -inf), [float(k) if exactly_k else -inf],
                                 np.full(conflict.shape[0] + clique.shape[0], -inf)])
     row_upper = np.concatenate([np.zeros(n_y), [float(k)], np.ones(conflict.shape[0] + clique.shape[0])])
@@ -128,21 +140,15 @@ def _matrix_partial_cover(data: CoverageData, gamma: float, *, prune_conflicts: 
         points = np.flatnonzero(positive & data.coverable)
         n_y = points.size
         n_cols = n + n_y
-        t = data.sites_of_point[points] if n_y else sp.csr_array((0, n))
-        cover = sp.csr_array(sp.hstack([-t, sp.eye_array(n_y, format="csr")], format="csr")) if n_y \
-            else sp.csr_array((0, n_cols))
+        cover = _y_cover_block(data, points, n)
         cover_lo, cover_hi = np.full(n_y, -inf), np.zeros(n_y)
         target = sp.csr_array(np.concatenate([np.zeros(n), data.weights[points]])[None, :])
         target_lo, target_hi = np.array([gamma * float(data.weights.sum())]), np.array([inf])
     conflict = _conflict_block(data, pairs, n_cols)
     clique = _pad(data.clique_rows(), n_cols)
     cover = _pad(cover, n_cols)
-    blocks = [("cover", cover), ("target", target), ("conflict", conflict), ("clique", clique)]
-    starts, r = {}, 0
-    for name, b in blocks:
-        starts[name] = (r, r + b.shape[0])
-        r += b.shape[0]
-    a = _stack_rows([b for _, b in blocks], n_cols)
+    a, starts = _stack_blocks([("cover", cover), ("target", target), ("conflict", conflict), ("clique", clique)],
+                              n_cols)
     m_site = conflict.shape[0] + clique.shape[0]
     row_lower = np.concatenate([cover_lo, target_lo, np.full(m_site, -inf)])
     row_upper = np.concatenate([cover_hi, target_hi, np.ones(m_site)])

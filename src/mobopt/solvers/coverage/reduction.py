@@ -274,12 +274,10 @@ def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
         :func:`submodular_bound` of the incumbent (always valid), so a bound is present even if
         HiGHS stopped before its root LP (``params["bound_source"]`` says which one).
     """
+    from mobopt.models.coverage import max_cover_args
+
     t0 = time.perf_counter()
-    if objective not in ("coverage", "thesis-literal"):
-        raise ValueError(f"objective must be 'coverage' or 'thesis-literal', not {objective!r}")
-    k = int(k)
-    if k < 0:
-        raise ValueError("k must be >= 0")
+    k = max_cover_args(objective, k)
     data = coverage_data(coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible)
     options = dict(MAX_COVER_DEFAULT_OPTIONS)
     options.update(solver_options or {})
