@@ -14,8 +14,6 @@ import os
 import sys
 from typing import Any, Sequence
 
-import yaml
-
 from mobopt import __version__
 from mobopt.core.errors import InstanceError, SolverUnavailableError
 
@@ -27,6 +25,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parse_value(text: str) -> Any:
+    import yaml
+
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError:

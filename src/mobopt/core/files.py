@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import secrets
 import shutil
 import stat
 import tempfile
@@ -113,7 +112,7 @@ def _os_error(path, what, exc: OSError) -> InstanceError:
 def _new_temp(folder: Path, name: str, suffix: str) -> Path:
     """Create (exclusively) an empty temporary file in ``folder``; mode as for a new file."""
     for _ in range(100):
-        tmp = folder / f".{name}.{os.getpid()}-{secrets.token_hex(4)}.tmp{suffix}"
+        tmp = folder / f".{name}.{os.getpid()}-{os.urandom(4).hex()}.tmp{suffix}"
         try:
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
         except FileExistsError:

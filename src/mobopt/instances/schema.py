@@ -9,12 +9,11 @@ Dispatching a document to its problem by ``problem:`` id happens one layer up, i
 from __future__ import annotations
 
 import difflib
+import functools
 import math
 import os
 from pathlib import Path
 from typing import Any, Iterable, Mapping
-
-import yaml
 
 from mobopt.core.errors import InstanceError
 
@@ -145,38 +144,44 @@ class Fields:
             raise self.error(key, f"unknown key{extra}")
 
 
-class _DuplicateKey(yaml.constructor.ConstructorError):
-    def __init__(self, key, first_line: int, mark):
-        self.key = key
-        super().__init__(None, None, f"duplicate key {key!r} at line {mark.line + 1} (first at line {first_line})",
-                         mark)
+@functools.lru_cache(maxsize=None)
+def _unique_key_loader():
+    """(the YAML loader that refuses a repeated key, its duplicate-key error); built on first use,
+    so that a process reading no YAML (``mobopt solve FILE.atsp``) never imports PyYAML."""
+    import yaml
 
+    safe_construct_mapping = yaml.constructor.SafeConstructor.construct_mapping
 
-def _construct_mapping_unique(self, node, deep=False):
-    """SafeConstructor.construct_mapping that refuses a repeated key (the file is ambiguous).
+    class DuplicateKey(yaml.constructor.ConstructorError):
+        def __init__(self, key, first_line: int, mark):
+            self.key = key
+            super().__init__(None, None, f"duplicate key {key!r} at line {mark.line + 1} (first at line {first_line})",
+                             mark)
 
-    Cheap: the keys are compared only when the built mapping is shorter than the node (a
-    duplicate, or a ``<<`` merge overridden by an own key). ``own`` is the node's own list of
-    pairs; ``<<`` merge entries in it are skipped (PyYAML up to 6.0.3 deletes them from that list
-    while flattening, 6.0.5 leaves them).
-    """
-    own = node.value if isinstance(node, yaml.MappingNode) else None
-    mapping = _SAFE_CONSTRUCT_MAPPING(self, node, deep=deep)
-    if own is not None and len(mapping) != len(node.value):
-        seen: dict[Any, int] = {}
-        for key_node, _ in own:
-            if key_node.tag == "tag:yaml.org,2002:merge":  # a `<<` entry (PyYAML 6.0.5 keeps them here)
-                continue
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise _DuplicateKey(key, seen[key], key_node.start_mark)
-            seen[key] = key_node.start_mark.line + 1
-    return mapping
+    def construct_mapping_unique(self, node, deep=False):
+        """SafeConstructor.construct_mapping that refuses a repeated key (the file is ambiguous).
 
+        Cheap: the keys are compared only when the built mapping is shorter than the node (a
+        duplicate, or a ``<<`` merge overridden by an own key). ``own`` is the node's own list of
+        pairs; ``<<`` merge entries in it are skipped (PyYAML up to 6.0.3 deletes them from that
+        list while flattening, 6.0.5 leaves them).
+        """
+        own = node.value if isinstance(node, yaml.MappingNode) else None
+        mapping = safe_construct_mapping(self, node, deep=deep)
+        if own is not None and len(mapping) != len(node.value):
+            seen: dict[Any, int] = {}
+            for key_node, _ in own:
+                if key_node.tag == "tag:yaml.org,2002:merge":  # a `<<` entry (PyYAML 6.0.5 keeps them here)
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                if key in seen:
+                    raise DuplicateKey(key, seen[key], key_node.start_mark)
+                seen[key] = key_node.start_mark.line + 1
+        return mapping
 
-_SAFE_CONSTRUCT_MAPPING = yaml.constructor.SafeConstructor.construct_mapping
-_UniqueKeyLoader = type("_UniqueKeyLoader", (getattr(yaml, "CSafeLoader", yaml.SafeLoader),),
-                        {"construct_mapping": _construct_mapping_unique})
+    loader = type("_UniqueKeyLoader", (getattr(yaml, "CSafeLoader", yaml.SafeLoader),),
+                  {"construct_mapping": construct_mapping_unique})
+    return loader, DuplicateKey
 
 
 def read_yaml(path: str | os.PathLike) -> Any:
@@ -191,10 +196,13 @@ def read_yaml(path: str | os.PathLike) -> Any:
         raise InstanceError("file not found", None, str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InstanceError(f"cannot read file ({exc.__class__.__name__}: {exc})", None, str(path)) from None
+    import yaml
+
+    loader, duplicate_key = _unique_key_loader()
     try:
         # libyaml's safe loader when present: about 3x faster on large instance files
-        return yaml.load(text, Loader=_UniqueKeyLoader)
-    except _DuplicateKey as exc:
+        return yaml.load(text, Loader=loader)
+    except duplicate_key as exc:
         raise InstanceError(f"{exc.problem}; a key may appear only once", str(exc.key), str(path)) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)

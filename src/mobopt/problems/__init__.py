@@ -18,7 +18,6 @@ import os
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.problem import Problem, Registry
@@ -132,6 +131,8 @@ def dump_instance(doc_or_inst: Any, path: str | os.PathLike, *, binary: str = "a
         doc, arrays = spec.binary(doc, npz.name, binary if regular or binary == "npz" else "yaml")
     elif binary == "npz":
         raise InstanceError(f"problem {doc.get('problem')!r} has no binary companion format", "--format")
+    import yaml
+
     text = yaml.safe_dump(json_safe(doc), sort_keys=False, default_flow_style=None, width=100)
     if arrays is None:
         write_text_atomic(path, text)

@@ -300,7 +300,15 @@ class HighsOutcome:
 
 @functools.lru_cache(maxsize=None)
 def highs_version() -> str:
-    """HiGHS version of the installed highspy (read from the package, so HiGHS prints no banner)."""
+    """HiGHS version of the installed highspy, from its version constants (no banner, and no
+    import of ``importlib.metadata``, which costs an ATSP process about 50 ms), else from the
+    package metadata."""
+    try:
+        import highspy
+
+        return f"{highspy.HIGHS_VERSION_MAJOR}.{highspy.HIGHS_VERSION_MINOR}.{highspy.HIGHS_VERSION_PATCH}"
+    except (ImportError, AttributeError):
+        pass
     try:
         from importlib.metadata import version
 

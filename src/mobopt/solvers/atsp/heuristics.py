@@ -9,14 +9,12 @@ import time
 from typing import Any, Sequence
 
 import numpy as np
-# imported with the ATSP's declaration, before a method's clock starts (about a second: the
-# import of scipy.optimize is most of an ATSP process's start-up)
-from scipy.optimize import linear_sum_assignment
 
 from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.atsp import AtspInstance, cycles_of_successor, tour_length
 
 from .common import _result, _tour_from_successor
+from .lap import linear_assignment
 
 __all__ = ["assignment", "assignment_bound", "karp_patch", "patching_tour", "nearest_neighbour_tour", "fgm_tour",
            "fgm_atsp", "patching_atsp", "nearest_neighbour_atsp"]
@@ -26,10 +24,11 @@ def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np
     r"""Minimum-cost cycle cover (assignment with self-loops forbidden).
 
     Returns the successor array (over ``nodes``, as global city ids) and its cost. Uses
-    :func:`scipy.optimize.linear_sum_assignment` (a Jonker–Volgenant variant, O(n^3)).
-    ``scipy.sparse.csgraph.min_weight_full_bipartite_matching`` (LAPJVsp) would spare the import
-    of ``scipy.optimize``, but it was seen not to terminate on floating-point cost matrices (the
-    FGM matrices of SVPP); ``tests/test_atsp.py`` keeps such a matrix.
+    :func:`mobopt.solvers.atsp.lap.linear_assignment` (shortest augmenting paths, O(n^3), the
+    method of SciPy's ``linear_sum_assignment``), which spares an ATSP process the import of
+    ``scipy.optimize``. (``scipy.sparse.csgraph.min_weight_full_bipartite_matching``, LAPJVsp,
+    was seen not to terminate on floating-point cost matrices, the FGM matrices of SVPP;
+    ``tests/test_atsp.py`` keeps such a matrix.)
     """
     if nodes is None:
         sub = np.array(cost, dtype=float)
@@ -39,12 +38,10 @@ def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np
         sub = np.array(cost[np.ix_(ids, ids)], dtype=float)
     np.fill_diagonal(sub, np.inf)
     try:
-        rows, cols = linear_sum_assignment(sub)
+        succ = linear_assignment(sub)
     except ValueError as exc:
         raise ValueError("cost matrix is infeasible: no cycle cover avoids the forbidden arcs") from exc
-    succ = np.empty(len(ids), dtype=np.int64)
-    succ[rows] = cols
-    value = float(sub[rows, cols].sum())
+    value = float(sub[np.arange(len(ids)), succ].sum())
     return ids[succ], value
 
 

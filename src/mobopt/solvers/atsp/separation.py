@@ -8,7 +8,7 @@ from typing import Iterable
 
 import numpy as np
 
-__all__ = ["arc_index", "separate_subtours"]
+__all__ = ["arc_index", "separate_subtours", "strong_components"]
 
 
 def arc_index(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -20,6 +20,59 @@ def arc_index(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _arc_index = arc_index  # the name used before the package split
+
+
+def strong_components(n: int, tails: np.ndarray, heads: np.ndarray) -> tuple[int, np.ndarray]:
+    """Strongly connected components of the digraph on 0..n-1 with arcs ``tails[k] -> heads[k]``:
+    (their number, the component label of each vertex). Tarjan's algorithm without recursion,
+    O(n + m); the support graphs of LP points have a few arcs per city, so plain Python is faster
+    here than importing ``scipy.sparse.csgraph``."""
+    order = np.argsort(tails, kind="stable")
+    heads_by_tail = np.asarray(heads)[order].tolist()
+    starts = np.searchsorted(np.asarray(tails)[order], np.arange(n + 1)).tolist()
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    label = [-1] * n
+    stack: list[int] = []
+    count = 0
+    k = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        work = [(root, starts[root])]
+        index[root] = low[root] = count
+        count += 1
+        stack.append(root)
+        on_stack[root] = True
+        while work:
+            v, pos = work[-1]
+            if pos < starts[v + 1]:
+                work[-1] = (v, pos + 1)
+                w = heads_by_tail[pos]
+                if index[w] < 0:
+                    index[w] = low[w] = count
+                    count += 1
+                    stack.append(w)
+                    on_stack[w] = True
+                    work.append((w, starts[w]))
+                elif on_stack[w] and index[w] < low[v]:
+                    low[v] = index[w]
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                if low[v] < low[parent]:
+                    low[parent] = low[v]
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    label[w] = k
+                    if w == v:
+                        break
+                k += 1
+    return k, np.array(label, dtype=np.int64)
 
 
 def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarray, *,
@@ -34,13 +87,9 @@ def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarra
     that minimum cut in :math:`n-1` phases (:math:`O(n^2)` vectorised steps), and every phase's
     cut that is below 2 is returned too. Each set is given as its smaller side.
     """
-    from scipy.sparse import csr_array
-    from scipy.sparse.csgraph import connected_components
-
     keep = x > tol
     u, v = tails[keep], heads[keep]
-    g = csr_array((np.ones(len(u)), (u, v)), shape=(n, n))
-    k, lab = connected_components(g, directed=True, connection="strong")
+    k, lab = strong_components(n, u, v)
     found: dict[frozenset[int], None] = {}
 
     def add(S: Iterable[int]) -> None:

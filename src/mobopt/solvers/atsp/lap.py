@@ -1,0 +1,105 @@
+r"""The linear assignment problem by shortest augmenting paths, in numpy.
+
+.. math::
+
+    \min \sum_{i,j} c_{ij} x_{ij}\quad\text{s.t.}\quad \sum_j x_{ij} = 1\ \forall i,\quad
+    \sum_i x_{ij} = 1\ \forall j,\quad x_{ij}\in\{0,1\},
+
+with :math:`c_{ij}=+\infty` for a forbidden pair. The dual :math:`\max \sum_i u_i + \sum_j v_j`,
+:math:`u_i + v_j \le c_{ij}`, is kept feasible throughout; each row in turn is assigned along a
+shortest path of reduced costs :math:`c_{ij} - u_i - v_j \ge 0` from it to a free column (Dijkstra
+over the columns, one vectorised row scan per step), then the duals are raised so that the path's
+arcs stay tight, and the path is flipped. This is the shortest augmenting path method of Jonker and
+Volgenant in the form of Crouse (IEEE TAES 52(4), 2016), which SciPy's
+``linear_sum_assignment`` also implements in C. It is here because the exact ATSP method needs one
+assignment per run, and importing ``scipy.optimize`` for it costs about 0.4 s, far more than the
+assignment itself (a few milliseconds up to n = 443).
+
+Each Dijkstra scans every column at most once, so the method ends after at most :math:`n^2`
+scans whatever the costs (integers, floats, ties); ``tests/test_atsp_lap.py`` compares it with
+SciPy on random, tied, float and infeasible matrices.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["linear_assignment"]
+
+
+def linear_assignment(cost: np.ndarray) -> np.ndarray:
+    """Column of each row in a minimum-cost perfect assignment of the square matrix ``cost``.
+
+    Entries ``+inf`` are forbidden pairs. Raises ``ValueError`` when no assignment avoids them, or
+    when ``cost`` is not square or holds NaN or ``-inf``.
+    """
+    c = np.asarray(cost, dtype=float)
+    if c.ndim != 2 or c.shape[0] != c.shape[1]:
+        raise ValueError(f"the cost matrix must be square, got shape {c.shape}")
+    n = c.shape[0]
+    if n == 0:
+        return np.zeros(0, dtype=np.int64)
+    if np.isnan(c).any() or np.isneginf(c).any():
+        raise ValueError("the cost matrix holds NaN or -inf")
+    inf = np.inf
+    # dual start: v_j = min_i c_ij (column reduction), u_i = 0; keeps c_ij - u_i - v_j >= 0
+    v = c.min(axis=0)
+    if np.isinf(v).any():
+        raise ValueError("cost matrix is infeasible: a column has no allowed entry")
+    u = np.zeros(n)
+    col4row = np.full(n, -1, dtype=np.int64)
+    row4col = np.full(n, -1, dtype=np.int64)
+    # greedy start: a row takes a tight column nobody has taken yet
+    red = c - v
+    for i in range(n):
+        tight = np.flatnonzero((red[i] == 0.0) & (row4col < 0))
+        if len(tight):
+            j = int(tight[0])
+            col4row[i], row4col[j] = j, i
+    shortest = np.empty(n)
+    path = np.empty(n, dtype=np.int64)
+    scanned = np.zeros(n, dtype=bool)
+    for cur in np.flatnonzero(col4row < 0).tolist():
+        shortest.fill(inf)
+        path.fill(-1)
+        scanned.fill(False)
+        rows_seen = [cur]
+        i, min_val, sink = cur, 0.0, -1
+        while sink < 0:
+            r = (min_val - u[i]) + c[i] - v
+            better = r < shortest
+            better &= ~scanned
+            shortest[better] = r[better]
+            path[better] = i
+            masked = np.where(scanned, inf, shortest)
+            j = int(np.argmin(masked))
+            low = masked[j]
+            if low == inf:
+                raise ValueError("cost matrix is infeasible: no assignment avoids the forbidden entries")
+            if row4col[j] >= 0:
+                # prefer a free column among the ties: the search ends there
+                ties = np.flatnonzero(masked == low)
+                free = ties[row4col[ties] < 0]
+                if len(free):
+                    j = int(free[0])
+            min_val = low
+            scanned[j] = True
+            if row4col[j] < 0:
+                sink = j
+            else:
+                i = int(row4col[j])
+                rows_seen.append(i)
+        # raise the duals: the arcs of the shortest-path tree stay tight, no reduced cost turns negative
+        u[cur] += min_val
+        for r_ in rows_seen[1:]:
+            u[r_] += min_val - shortest[col4row[r_]]
+        v[scanned] -= min_val - shortest[scanned]
+        # flip the path
+        j = sink
+        while True:
+            i = int(path[j])
+            row4col[j] = i
+            col4row[i], j = j, col4row[i]
+            if i == cur:
+                break
+    return col4row
