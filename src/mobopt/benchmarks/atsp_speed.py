@@ -16,7 +16,9 @@ For each repeat the files are taken in turn and, per file, ``exact`` and ``elkai
 goes first; OR-Tools (guided local search for ``--ortools-time`` s) and ``local-search`` (with
 ``--time-limit`` ``--ls-time``, each seed of ``--ls-seeds``) run once per file in the first repeat.
 Medians of the repeats are reported; speed is only ever compared as a ratio to elkai measured in
-the same run.
+the same run. Before the first process the package is byte-compiled (as an installed wheel is), so
+that no process compiles mobopt's sources, even where ``PYTHONDONTWRITEBYTECODE`` is set; and each
+repeat measures the floor every mobopt process pays, ``python -c "import numpy, highspy"``.
 """
 
 from __future__ import annotations
@@ -113,6 +115,23 @@ def bare_elkai_process(path: Path, runs: int = 10) -> dict[str, Any]:
             "error": "" if proc.returncode == 0 else proc.stderr[-500:]}
 
 
+def floor_process() -> dict[str, Any]:
+    """The interpreter with numpy and highspy and nothing else: what no ``mobopt solve`` can go below."""
+    proc = subprocess.run(["/usr/bin/time", "-v", sys.executable, "-c", "import numpy, highspy"],
+                          capture_output=True, text=True)
+    wall, rss = _time_v(proc.stderr)
+    return {"process_s": wall, "peak_mb": rss}
+
+
+def byte_compile() -> bool:
+    """Byte-compile the mobopt package in place (what installing a wheel does)."""
+    import compileall
+
+    import mobopt
+
+    return bool(compileall.compile_dir(str(Path(mobopt.__file__).parent), quiet=1))
+
+
 def _peer_available(mod: str) -> bool:
     import importlib.util
 
@@ -126,8 +145,11 @@ def run(folder: Path, names: list[str] | None = None, *, repeats: int = 3, ortoo
     have = {"ortools": peers and _peer_available("ortools"), "elkai": peers and _peer_available("elkai")}
     rows: dict[str, Any] = {name: {"opt": opt[name], "exact": [], "elkai": [], "ortools": None, "local-search": {}}
                             for name in names}
+    compiled = byte_compile()
     load = [os.getloadavg()]
+    floor = []
     for r in range(repeats):
+        floor.append(floor_process())
         for name in names:
             path = folder / f"{name}.atsp"
             order = ["exact", "elkai"] if r % 2 == 0 else ["elkai", "exact"]
@@ -146,7 +168,8 @@ def run(folder: Path, names: list[str] | None = None, *, repeats: int = 3, ortoo
                 + (f" | elkai {k['process_s']:.2f} s {k['objective']}" if k else ""))
         load.append(os.getloadavg())
     return {"folder": str(folder), "rows": rows, "peers": have, "repeats": repeats, "ortools_time": ortools_time,
-            "ls_time": ls_time, "ls_seeds": list(ls_seeds), "loadavg": load, "cpus": os.cpu_count()}
+            "ls_time": ls_time, "ls_seeds": list(ls_seeds), "loadavg": load, "cpus": os.cpu_count(),
+            "floor": floor, "byte_compiled": compiled}
 
 
 def _gap(run: dict[str, Any] | None, opt: float) -> float | None:
@@ -210,6 +233,10 @@ def markdown(res: dict[str, Any]) -> str:
         cells += [f(None if r["ls"].get(str(s), {}).get("gap") is None else 100 * r["ls"][str(s)]["gap"], ".3f")
                   for s in seeds]
         out.append("| " + " | ".join(cells) + " |")
+    floor = [x["process_s"] for x in res.get("floor", [])]
+    if floor:
+        out.append(f"\nFloor, `python -c \"import numpy, highspy\"`: {statistics.median(floor):.2f} s (median of "
+                   f"{len(floor)}, one per repeat).")
     return "\n".join(out) + "\n"
 
 
