@@ -28,9 +28,13 @@ def _matrix(rng: np.random.Generator, n: int, kind: int) -> np.ndarray:
         c = rng.random((n, n))
     elif kind == 2:
         c = rng.integers(0, 1000, (n, n)).astype(float)
-    else:  # floats with ties, some forbidden pairs
+    elif kind == 3:  # floats with ties, some forbidden pairs
         c = np.round(rng.random((n, n)) * 3, 1)
         c[rng.random((n, n)) < 0.2] = np.inf
+    else:  # symmetric: every cycle ties with its reverse
+        a = rng.random((n, n))
+        c = a + a.T
+        np.fill_diagonal(c, np.inf)
     return c
 
 
@@ -39,12 +43,14 @@ def _cost(c: np.ndarray, cols: np.ndarray) -> float:
 
 
 @pytest.mark.unit
-def test_equals_scipy_on_random_matrices():
+def test_is_scipys_assignment_tie_for_tie():
+    """Not only the same cost: the same assignment, also where many assignments tie (small
+    integers, symmetric matrices), so that FGM and patching build the same tours as with SciPy."""
     rng = np.random.default_rng(7)
     checked = 0
-    for trial in range(400):
+    for trial in range(600):
         n = int(rng.integers(1, 45))
-        c = _matrix(rng, n, trial % 4)
+        c = _matrix(rng, n, trial % 5)
         try:
             r, k = linear_sum_assignment(c)
         except ValueError:
@@ -55,8 +61,9 @@ def test_equals_scipy_on_random_matrices():
         assert sorted(cols.tolist()) == list(range(n))
         assert np.isfinite(c[np.arange(n), cols]).all()
         assert _cost(c, cols) == pytest.approx(float(c[r, k].sum()), rel=1e-12, abs=1e-9)
+        assert np.array_equal(cols, k), trial
         checked += 1
-    assert checked > 300
+    assert checked > 450
 
 
 @pytest.mark.unit
@@ -96,6 +103,7 @@ def test_tsplib_cycle_covers_match_scipy(name):
     np.fill_diagonal(c, np.inf)
     r, k = linear_sum_assignment(c)
     assert value == float(c[r, k].sum())
+    assert np.array_equal(succ, k)
     assert np.all(succ != np.arange(len(succ)))
 
 

@@ -16,8 +16,11 @@ assignment per run, and importing ``scipy.optimize`` for it costs about 0.4 s, f
 assignment itself (a few milliseconds up to n = 443).
 
 Each Dijkstra scans every column at most once, so the method ends after at most :math:`n^2`
-scans whatever the costs (integers, floats, ties); ``tests/test_atsp_lap.py`` compares it with
-SciPy on random, tied, float and infeasible matrices.
+scans whatever the costs (integers, floats, ties). Rows are taken in order, columns are scanned
+in SciPy's order, ties go the same way and the reduced costs are summed in the same order, so the
+assignment is SciPy's own, tie for tie: the FGM and patching tours (and the results reported with
+them) do not depend on which of the two solved the assignment. ``tests/test_atsp_lap.py`` checks
+that on random, tied, float, infeasible and TSPLIB matrices.
 """
 
 from __future__ import annotations
@@ -42,48 +45,44 @@ def linear_assignment(cost: np.ndarray) -> np.ndarray:
     if np.isnan(c).any() or np.isneginf(c).any():
         raise ValueError("the cost matrix holds NaN or -inf")
     inf = np.inf
-    # dual start: v_j = min_i c_ij (column reduction), u_i = 0; keeps c_ij - u_i - v_j >= 0
-    v = c.min(axis=0)
-    if np.isinf(v).any():
-        raise ValueError("cost matrix is infeasible: a column has no allowed entry")
     u = np.zeros(n)
+    v = np.zeros(n)
     col4row = np.full(n, -1, dtype=np.int64)
     row4col = np.full(n, -1, dtype=np.int64)
-    # greedy start: a row takes a tight column nobody has taken yet
-    red = c - v
-    for i in range(n):
-        tight = np.flatnonzero((red[i] == 0.0) & (row4col < 0))
-        if len(tight):
-            j = int(tight[0])
-            col4row[i], row4col[j] = j, i
     shortest = np.empty(n)
     path = np.empty(n, dtype=np.int64)
     scanned = np.zeros(n, dtype=bool)
-    for cur in np.flatnonzero(col4row < 0).tolist():
+    for cur in range(n):
         shortest.fill(inf)
         path.fill(-1)
         scanned.fill(False)
+        # the columns not scanned yet, in SciPy's order (reversed, then swap-removed)
+        remaining = np.arange(n - 1, -1, -1, dtype=np.int64)
+        left = n
         rows_seen = [cur]
         i, min_val, sink = cur, 0.0, -1
         while sink < 0:
-            r = (min_val - u[i]) + c[i] - v
-            better = r < shortest
-            better &= ~scanned
-            shortest[better] = r[better]
-            path[better] = i
-            masked = np.where(scanned, inf, shortest)
-            j = int(np.argmin(masked))
-            low = masked[j]
+            rem = remaining[:left]
+            r = ((min_val + c[i, rem]) - u[i]) - v[rem]
+            better = r < shortest[rem]
+            cols = rem[better]
+            shortest[cols] = r[better]
+            path[cols] = i
+            sp = shortest[rem]
+            k = int(np.argmin(sp))
+            low = sp[k]
             if low == inf:
                 raise ValueError("cost matrix is infeasible: no assignment avoids the forbidden entries")
-            if row4col[j] >= 0:
-                # prefer a free column among the ties: the search ends there
-                ties = np.flatnonzero(masked == low)
-                free = ties[row4col[ties] < 0]
-                if len(free):
-                    j = int(free[0])
+            # among the ties the last free column in scan order (the search ends there), else the first
+            ties = np.flatnonzero(sp == low)
+            free = ties[row4col[rem[ties]] < 0]
+            if len(free):
+                k = int(free[-1])
+            j = int(rem[k])
             min_val = low
             scanned[j] = True
+            remaining[k] = remaining[left - 1]
+            left -= 1
             if row4col[j] < 0:
                 sink = j
             else:
