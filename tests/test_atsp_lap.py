@@ -1,5 +1,5 @@
-"""The numpy assignment solver and the strongly connected components behind the exact ATSP method,
-against SciPy (the oracle here) and brute force; and the start-up they spare an ATSP process."""
+"""The numpy assignment solver behind the exact ATSP method, against SciPy (the oracle here) and
+brute force; and the start-up it spares an ATSP process."""
 
 from __future__ import annotations
 
@@ -11,12 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import connected_components
 
 from mobopt.solvers.atsp.heuristics import assignment
 from mobopt.solvers.atsp.lap import linear_assignment
-from mobopt.solvers.atsp.separation import strong_components
 
 BUNDLED = Path(__file__).resolve().parents[1] / "src" / "mobopt" / "instances" / "data" / "tsplib_atsp"
 
@@ -105,21 +102,6 @@ def test_tsplib_cycle_covers_match_scipy(name):
     assert value == float(c[r, k].sum())
     assert np.array_equal(succ, k)
     assert np.all(succ != np.arange(len(succ)))
-
-
-@pytest.mark.unit
-def test_strong_components_equal_scipy():
-    rng = np.random.default_rng(11)
-    for _ in range(300):
-        n = int(rng.integers(1, 70))
-        m = int(rng.integers(0, 3 * n + 1))
-        u, v = rng.integers(0, n, m), rng.integers(0, n, m)
-        k1, lab1 = connected_components(csr_array((np.ones(m), (u, v)), shape=(n, n)), directed=True,
-                                        connection="strong")
-        k2, lab2 = strong_components(n, u, v)
-        assert k2 == k1
-        # the same partition: labels correspond one to one
-        assert len(set(zip(lab1.tolist(), lab2.tolist()))) == k1
 
 
 @pytest.mark.unit

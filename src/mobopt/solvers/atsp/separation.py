@@ -76,7 +76,7 @@ def strong_components(n: int, tails: np.ndarray, heads: np.ndarray) -> tuple[int
 
 
 def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarray, *,
-                      tol: float = 1e-6, min_cut: bool = True) -> list[frozenset[int]]:
+                      tol: float = 1e-6, min_cut: bool = True, shrink: bool = False) -> list[frozenset[int]]:
     r"""Subsets :math:`S` whose subtour constraint the point ``x`` violates.
 
     First the strongly connected components of the support graph :math:`\{a: x_a > tol\}`
@@ -86,6 +86,13 @@ def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarra
     undirected graph with weights :math:`w_{ij}=x_{ij}+x_{ji}` is below 2. Stoer–Wagner finds
     that minimum cut in :math:`n-1` phases (:math:`O(n^2)` vectorised steps), and every phase's
     cut that is below 2 is returned too. Each set is given as its smaller side.
+
+    With ``shrink`` the minimum cut is searched on the graph with every arc of value
+    :math:`x_a \ge 1 - tol/2` contracted. That loses no violated set: a set that separates the two
+    ends of such an arc has :math:`x(\delta^+(S)) \ge x_a` or :math:`x(\delta^-(S)) \ge x_a`, so its
+    cut is at least :math:`2 - tol`, above the threshold. LP points have most arcs at 1, so the
+    graph Stoer–Wagner runs on is several times smaller (its cost is quadratic in its size); the
+    phase cuts, and hence the cuts returned besides the minimum one, differ.
     """
     keep = x > tol
     u, v = tails[keep], heads[keep]
@@ -105,13 +112,48 @@ def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarra
         return list(found)
     if not min_cut or n < 4:
         return []
-    w = np.zeros((n, n))
-    np.add.at(w, (u, v), x[keep])
+    xk = x[keep]
+    group = np.arange(n)
+    members: list[list[int]] = [[i] for i in range(n)]
+    if shrink:
+        group, members = _contract(n, u[xk >= 1.0 - tol / 2], v[xk >= 1.0 - tol / 2])
+        if len(members) < 2:
+            return []
+    m = len(members)
+    w = np.zeros((m, m))
+    np.add.at(w, (group[u], group[v]), xk)
     w = w + w.T
     np.fill_diagonal(w, 0.0)
-    for S in _stoer_wagner_cuts(w, 2.0 - 1e-6):
-        add(S)
+    for S in _stoer_wagner_cuts(w, 2.0 - tol):
+        add(city for s in S for city in members[s])
     return list(found)
+
+
+def _contract(n: int, tails: np.ndarray, heads: np.ndarray) -> tuple[np.ndarray, list[list[int]]]:
+    """Merge the two ends of every listed arc (union-find): (group of each city, cities of each group)."""
+    parent = list(range(n))
+
+    def root(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for a, b in zip(tails.tolist(), heads.tolist()):
+        ra, rb = root(a), root(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
+    roots = [root(a) for a in range(n)]
+    index: dict[int, int] = {}
+    members: list[list[int]] = []
+    group = np.empty(n, dtype=np.int64)
+    for a, r in enumerate(roots):
+        g = index.setdefault(r, len(members))
+        if g == len(members):
+            members.append([])
+        members[g].append(a)
+        group[a] = g
+    return group, members
 
 
 def _stoer_wagner_cuts(w: np.ndarray, below: float) -> list[list[int]]:
