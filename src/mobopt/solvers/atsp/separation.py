@@ -188,3 +188,56 @@ def _stoer_wagner_cuts(w: np.ndarray, below: float) -> list[list[int]]:
         alive[last] = False
         groups[prev].extend(groups[last])
     return out
+
+
+def separate_blossoms(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarray, *,
+                      tol: float = 1e-6) -> list[tuple[frozenset[int], tuple[tuple[int, int], ...]]]:
+    r"""Blossom (2-matching comb) inequalities that the point ``x`` violates, by the heuristic of
+    Padberg and Hong: the handles are the connected components of the edges with fractional
+    :math:`y_{ij} = x_{ij} + x_{ji}`, the teeth the edges at 1 that leave them.
+
+    Every ATSP tour is, without its directions, a Hamiltonian cycle, so the comb inequalities of
+    the symmetric TSP hold for :math:`y`. For a handle :math:`H` and :math:`t` pairwise disjoint
+    two-city teeth :math:`\{u_i, v_i\}` (:math:`u_i \in H`, :math:`v_i \notin H`), :math:`t \ge 3`
+    odd, the comb reads
+
+    .. math:: x(A(H)) + \sum_{i=1}^{t} (x_{u_i v_i} + x_{v_i u_i}) \le |H| + \tfrac{t-1}{2}.
+
+    On a point with the degree equations, where no fractional edge leaves the handle and the
+    :math:`t` teeth are at 1, the left side is :math:`|H| + t/2`: violated by 1/2. Two teeth that
+    meet outside the handle are both dropped by moving their common city into it. Returns
+    ``(H, teeth)`` pairs, each violated by more than ``tol``.
+    """
+    y = np.zeros((n, n))
+    np.add.at(y, (tails, heads), x)
+    y = y + y.T
+    frac_u, frac_v = np.nonzero(np.triu((y > tol) & (y < 1.0 - tol), 1))
+    if len(frac_u) == 0:
+        return []
+    k, lab = strong_components(n, np.concatenate([frac_u, frac_v]), np.concatenate([frac_v, frac_u]))
+    one = np.triu(y >= 1.0 - tol, 1)
+    one_u, one_v = np.nonzero(one | one.T)
+    out = []
+    xs = np.zeros((n, n))
+    xs[tails, heads] = x
+    for comp in range(k):
+        H = set(np.flatnonzero(lab == comp).tolist())
+        if len(H) < 3:
+            continue
+        while True:
+            teeth = [(int(a), int(b)) for a, b in zip(one_u, one_v) if a in H and b not in H]
+            outer: dict[int, int] = {}
+            for _, b in teeth:
+                outer[b] = outer.get(b, 0) + 1
+            shared = [b for b, m in outer.items() if m > 1]
+            if not shared:
+                break
+            H.update(shared)
+        t = len(teeth)
+        if t < 3 or t % 2 == 0 or len(H) > n - 2:
+            continue
+        h = np.array(sorted(H))
+        lhs = float(xs[np.ix_(h, h)].sum()) + sum(float(y[a, b]) for a, b in teeth)
+        if lhs > len(H) + (t - 1) / 2 + tol:
+            out.append((frozenset(H), tuple(teeth)))
+    return out
