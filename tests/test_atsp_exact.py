@@ -277,3 +277,33 @@ def test_peers_when_installed(peer):
         inst = random_instance(8, 40 + seed, low=1)
         r = api.solve(inst, peer, time_limit=2)
         assert r.verified and r.objective >= brute_force(inst.cost)
+
+
+@pytest.mark.solver
+def test_arc_probing_agrees_with_the_loop_without_fixing():
+    """Arc probing fixes arcs against the incumbent; with a weak start (no iterated search) it runs
+    on these instances, and the optimum is the one of the loop that fixes nothing."""
+    probed = 0
+    for n, seed in ((12, 1), (16, 2), (20, 3), (25, 4), (30, 5)):
+        inst = random_instance(n, 500 + seed, low=1)
+        a = api.solve(inst, "exact", seed=seed, heuristic_kicks=0)
+        b = api.solve(inst, "exact", seed=seed, heuristic_kicks=0, arc_fixing=False)
+        assert a.status == b.status == Status.OPTIMAL, (n, a.message, b.message)
+        assert a.objective == b.objective == a.bound
+        assert "probe_lps" not in b.metrics and b.metrics["arcs_fixed"] == 0
+        probed += a.metrics.get("probe_lps", 0) > 0
+    assert probed >= 1
+
+
+@pytest.mark.solver
+@needs_data
+def test_arc_probing_on_tsplib_is_deterministic():
+    inst = read_tsplib(DATA / "ftv38.atsp")
+    runs = [api.solve(inst, "exact", seed=1) for _ in range(2)]
+    for r in runs:
+        assert r.status == Status.OPTIMAL and r.objective == published_optima()["ftv38"]
+        assert r.metrics["probe_lps"] > 0 and r.metrics["arcs_probed_out"] > 0
+        assert r.metrics["closed_by"] == "mip"
+    keys = ("probe_lps", "arcs_probed_out", "arcs_fixed", "mip_solves", "cuts")
+    assert [runs[0].metrics[k] for k in keys] == [runs[1].metrics[k] for k in keys]
+    assert runs[0].solution["tour"] == runs[1].solution["tour"]

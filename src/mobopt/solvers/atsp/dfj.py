@@ -8,7 +8,8 @@ The loop keeps three numbers and moves them towards each other until they meet:
 * ``lp_bound``, the last LP value, used for reduced-cost arc fixing.
 
 Each step is one method: :meth:`DfjCutLoop.lp_phase` (separate subtours on LP points until none is
-violated), :meth:`DfjCutLoop.fix_arcs` (reduced-cost fixing against ``ub``) and
+violated), :meth:`DfjCutLoop.fix_arcs` (reduced-cost fixing against ``ub``),
+:meth:`DfjCutLoop.probe` (LP probing: an arc whose forced-in LP exceeds ``ub`` is fixed to 0) and
 :meth:`DfjCutLoop.mip_round` (one MIP re-solve with the current cuts; every integer point HiGHS met
 adds a cut per cycle and is patched into a candidate tour). :meth:`DfjCutLoop.run` strings them
 together. HiGHS is reached only through :mod:`mobopt.solvers.highs` (``new_highs``,
@@ -36,6 +37,20 @@ __all__ = ["DfjModel", "DfjCutLoop", "SEARCH_SHARE"]
 
 #: the share of the time limit the iterated Or-3opt may take while the gap is open
 SEARCH_SHARE = 0.25
+
+#: arc probing runs only while reduced-cost fixing has left at most this many arcs per city
+#: (then most probes fix their arc and the LP over the rest often closes the gap; with more arcs
+#: left, as on p43, ftv70 and ftv170, probing costs more than the MIP re-solves it saves)
+PROBE_MAX_FREE_PER_CITY = 10
+#: ... and while (unfixed arcs) x (cities) is at most this: there is one probe per unfixed arc and
+#: each probe LP costs about O(n) simplex work (kro124p, n = 100, about 7 n arcs left: 0.9 s of
+#: probing against a MIP of 0.4-1 s)
+PROBE_MAX_WORK = 40_000
+#: a probing pass stops once fewer than PROBE_MIN_HITS of its last PROBE_WINDOW probes fixed an arc
+PROBE_WINDOW = 20
+PROBE_MIN_HITS = 0.3
+#: at most this many probing passes per call (a pass repeats only while it fixed a tenth of its arcs)
+PROBE_PASSES = 3
 
 
 class DfjModel:
@@ -145,6 +160,70 @@ class DfjModel:
         return succ
 
 
+class _FreeArcLp:
+    """The LP of a :class:`DfjModel` over its unfixed arcs only (the degree rows and every subtour
+    row restricted to them), on a highspy object of its own, without presolve: the many small
+    re-solves of arc probing run on it, each a few dual simplex iterations from the last basis."""
+
+    def __init__(self, model: DfjModel, time_left: float | None):
+        from mobopt.solvers.highs import apply_options, highs_options, new_highs
+
+        hp = model.hp
+        self.hp = hp
+        n = model.n
+        self.arcs = np.nonzero(~model.fixed)[0]
+        k = len(self.arcs)
+        self.tails, self.heads = model.tails[self.arcs], model.heads[self.arcs]
+        self.pos = -np.ones((n, n), dtype=np.int64)
+        self.pos[self.tails, self.heads] = np.arange(k)
+        h = new_highs()
+        opts = highs_options(time_limit=time_left, mip=False)
+        if time_left is None:
+            opts["time_limit"] = float(hp.kHighsInf)
+        opts["presolve"] = "off"
+        apply_options(h, opts)
+        h.addCols(k, model.cost[self.arcs], np.zeros(k), np.ones(k), 0, np.zeros(0, dtype=np.int32),
+                  np.zeros(0, dtype=np.int32), np.zeros(0))
+        order_out = np.argsort(self.tails, kind="stable")
+        order_in = np.argsort(self.heads, kind="stable")
+        idx = np.concatenate([order_out, order_in]).astype(np.int32)
+        counts = np.concatenate([np.bincount(self.tails, minlength=n), np.bincount(self.heads, minlength=n)])
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
+        h.addRows(2 * n, np.ones(2 * n), np.ones(2 * n), len(idx), starts, idx, np.ones(len(idx)))
+        self.h = h
+        self.add_cuts(model.cuts)
+
+    def add_cuts(self, sets: Iterable[frozenset[int]]) -> None:
+        """Add the subtour rows of ``sets`` over the unfixed arcs (a row with at most |S| - 1 of
+        them cannot be violated and is left out)."""
+        starts, idx, up = [], [], []
+        total = 0
+        for S in sets:
+            s = np.array(sorted(S), dtype=np.int64)
+            block = self.pos[np.ix_(s, s)]
+            cols = block[block >= 0]
+            if len(cols) <= len(s) - 1:
+                continue
+            starts.append(total)
+            idx.append(cols)
+            total += len(cols)
+            up.append(len(s) - 1.0)
+        if starts:
+            self.h.addRows(len(starts), np.full(len(starts), -self.hp.kHighsInf), np.array(up), total,
+                           np.array(starts, dtype=np.int32), np.concatenate(idx).astype(np.int32), np.ones(total))
+
+    def set_bounds(self, j: int, lo: float, up: float) -> None:
+        self.h.changeColsBounds(1, np.array([j], dtype=np.int32), np.array([lo]), np.array([up]))
+
+    def solve(self):
+        """The HiGHS model status and objective value of the LP as it stands."""
+        self.h.run()
+        return self.h.getModelStatus(), float(self.h.getInfo().objective_function_value)
+
+    def values(self) -> np.ndarray:
+        return np.asarray(self.h.getSolution().col_value, dtype=float)
+
+
 def _incumbent_from_cover(c: np.ndarray, succ: np.ndarray, kicks: int = 0, seed=0,
                           target: float | None = None) -> list[int]:
     """Patch an integer cycle cover into a tour and improve it (a short iterated Or-3opt)."""
@@ -188,6 +267,7 @@ class DfjCutLoop:
         self.lb = -math.inf
         self.lp_bound: float | None = None
         self.model: DfjModel | None = None
+        self._probed_at = math.inf  # the incumbent length at the last probing
 
     # -- clock and gap
     def time_left(self) -> float | None:
@@ -273,13 +353,18 @@ class DfjCutLoop:
         return self.model
 
     def lp_phase(self) -> bool:
-        """Cut loop on the LP; True when it converged (no violated subtour constraint)."""
+        """Cut loop on the LP; True when it converged (no violated subtour constraint, or no cycle
+        cover avoids the fixed arcs: then the gap is closed)."""
         model = self.build_model()
         model.set_integer(False)
         while True:
             if self.out_of_time():
                 return False
-            status, _, _ = model.run(self.time_left())
+            status, _, ms = model.run(self.time_left())
+            if ms == model.hp.HighsModelStatus.kInfeasible and model.fixed.any():
+                # no cycle cover avoids the fixed arcs, and every tour using one costs at least ub
+                self.lb = max(self.lb, self.ub)
+                return True
             if status != Status.OPTIMAL:
                 return False
             self.info["lp_rounds"] += 1
@@ -298,7 +383,7 @@ class DfjCutLoop:
     def fix_arcs(self) -> None:
         """Reduced-cost fixing: an arc at 0 whose reduced cost exceeds ``ub - z_LP`` (minus 1 for
         integer costs) is in no better tour; fix it to 0."""
-        if not self.arc_fixing or self.lp_bound is None:
+        if not self.arc_fixing or self.lp_bound is None or self.closed():
             return
         model = self.model
         sol = model.h.getSolution()
@@ -307,6 +392,97 @@ class DfjCutLoop:
         slack = self.ub - self.lp_bound - (1.0 if self.integral else 0.0)
         eps = 1e-6 * max(1.0, abs(self.ub))
         self.info["arcs_fixed"] += model.fix_to_zero((x < 1e-9) & (d > slack + eps))
+
+    def _probe_cutoff(self) -> float:
+        """An LP value above this shows that no tour shorter than the incumbent is in that LP's
+        region (integer costs: no tour of at most ub - 1)."""
+        eps = 1e-6 * max(1.0, abs(self.ub))
+        return self.ub - 1.0 + eps if self.integral else self.ub + eps
+
+    def probe(self) -> bool:
+        """Arc probing. For each unfixed arc below 1 in the LP, largest reduced cost first, solve the
+        LP with the arc forced to 1 (on :class:`_FreeArcLp`), adding the strongly-connected-component
+        subtour cuts of its points until none is violated; when that LP is infeasible or above
+        :meth:`_probe_cutoff`, no tour shorter than the incumbent uses the arc, and it is fixed to 0
+        (every such tour avoids the arcs fixed before, so the fixings add up). A pass stops early
+        when the recent probes rarely fix (:data:`PROBE_WINDOW`, :data:`PROBE_MIN_HITS`); passes
+        repeat (:data:`PROBE_PASSES`) while one fixes a tenth of its arcs. Each pass ends with the
+        LP cut loop on the model, which closes the gap when the LP over the remaining arcs reaches
+        the incumbent or has no cycle cover; then reduced-cost fixing. Runs only with
+        ``arc_fixing``, an incumbent and a converged LP, and while few arcs are unfixed
+        (:data:`PROBE_MAX_FREE_PER_CITY`, :data:`PROBE_MAX_WORK`). True when the gap is closed."""
+        model = self.model
+        if not self.arc_fixing or model is None or self.lp_bound is None or not math.isfinite(self.ub) \
+                or self.closed():
+            return self.closed()
+        free = int((~model.fixed).sum())
+        if free > PROBE_MAX_FREE_PER_CITY * self.n or free * self.n > PROBE_MAX_WORK:
+            return False
+        self._probed_at = self.ub
+        ts = time.perf_counter()
+        M = model.hp.HighsModelStatus
+        model.set_integer(False)
+        cutoff = self._probe_cutoff()
+        lps = fixed_here = 0
+        converged = False  # whether the model's LP solution is optimal for its current bounds
+        for _ in range(PROBE_PASSES):
+            if self.out_of_time():
+                break
+            sol = model.h.getSolution()
+            x0 = np.asarray(sol.col_value, dtype=float)
+            d0 = np.asarray(sol.col_dual, dtype=float)
+            if len(x0) != model.m or len(d0) != model.m:  # only the order of the probes depends on them
+                x0, d0 = np.zeros(model.m), np.zeros(model.m)
+            lp = _FreeArcLp(model, self.time_left())
+            ms, _ = lp.solve()
+            if ms != M.kOptimal:
+                converged = self.lp_phase()
+                break
+            cand = np.nonzero(x0[lp.arcs] < 1.0 - 1e-6)[0]
+            cand = cand[np.argsort(-d0[lp.arcs[cand]], kind="stable")]
+            fixed_pass = 0
+            recent: list[bool] = []
+            for j in cand:
+                if self.out_of_time():
+                    break
+                lp.set_bounds(int(j), 1.0, 1.0)
+                hit = False
+                while True:
+                    ms, z = lp.solve()
+                    lps += 1
+                    if ms == M.kInfeasible or (ms == M.kOptimal and z > cutoff):
+                        hit = True
+                        break
+                    if ms != M.kOptimal:
+                        break
+                    cuts = separate_subtours(self.n, lp.tails, lp.heads, lp.values(), min_cut=False)
+                    if not cuts:
+                        break
+                    self.info["cuts"] += model.add_cuts(cuts)
+                    lp.add_cuts(cuts)
+                if hit:
+                    lp.set_bounds(int(j), 0.0, 0.0)
+                    model.fix_to_zero(np.arange(model.m) == lp.arcs[j])
+                    fixed_pass += 1
+                else:
+                    lp.set_bounds(int(j), 0.0, 1.0)
+                recent.append(hit)
+                if len(recent) >= PROBE_WINDOW and sum(recent[-PROBE_WINDOW:]) < PROBE_MIN_HITS * PROBE_WINDOW:
+                    break
+            fixed_here += fixed_pass
+            # the LP over the remaining arcs: the bound, and the next pass's reduced costs
+            converged = self.lp_phase()
+            if not converged or self.closed() or fixed_pass < 0.1 * max(1, len(cand)):
+                break
+        self.info["probe_lps"] = self.info.get("probe_lps", 0) + lps
+        self.info["arcs_probed_out"] = self.info.get("arcs_probed_out", 0) + fixed_here
+        self.info["probe_s"] = self.info.get("probe_s", 0.0) + time.perf_counter() - ts
+        if self.log:
+            self.log(f"probe: {lps} LPs, {fixed_here} arcs fixed, {int(model.fixed.sum())}/{model.m} fixed, "
+                     f"lp {self.lp_bound}, ub {self.ub}, {time.perf_counter() - ts:.2f} s")
+        if converged:
+            self.fix_arcs()
+        return self.closed()
 
     def _mip_options(self, no_presolve: bool) -> dict[str, Any]:
         opts: dict[str, Any] = {"mip_improving_solution_save": True}
@@ -410,12 +586,15 @@ class DfjCutLoop:
         return "progress", text
 
     def strengthen(self) -> None:
-        """After a MIP round: fractional separation again, then refix with the (maybe better) incumbent."""
+        """After a MIP round: fractional separation again, then refix with the (maybe better)
+        incumbent, and probe again when the incumbent improved since the last probing."""
         if self.min_cut:
             if self.lp_phase():
                 self.fix_arcs()
         elif self.arc_fixing:
             self.fix_arcs()
+        if self.ub < self._probed_at and not self.closed():
+            self.probe()
 
     def result(self, stop: Stop, proved: bool) -> dict[str, Any]:
         self.info.update(tour=self.tour, length=tour_length(self.c, self.tour), bound=_ceil_bound(self.lb, self.integral),
@@ -425,7 +604,9 @@ class DfjCutLoop:
     # -- the whole loop
     def run(self, lp_only: bool = False) -> dict[str, Any]:
         """Cheap bound and tours first; the root LP; the expensive search only while the gap is
-        open; then arc fixing and MIP re-solves until the bound meets the incumbent."""
+        open; then arc fixing, arc probing and MIP re-solves until the bound meets the incumbent
+        (probing is part of the ``mip`` step: its time is in ``mip_s``, and a gap it closes is
+        closed by ``mip``)."""
         if self.n <= 3:  # two or three cities: enumerate
             best = _brute_force(self.c)
             v = tour_length(self.c, best)
@@ -452,6 +633,8 @@ class DfjCutLoop:
             self.fix_arcs()
         stuck = 0
         ts = time.perf_counter()
+        if converged:
+            self.probe()
         while not self.closed():
             if self.out_of_time():
                 return self.result(Stop.TIME_LIMIT, False)
