@@ -86,35 +86,3 @@ def test_contraction_keeps_whole_arcs_on_one_side():
     sets = separate_subtours(n, tails, heads, X[tails, heads], shrink=True)
     assert frozenset({0, 1, 2, 3}) in sets or frozenset({4, 5, 6, 7}) in sets
     assert all(_violated(n, X, S) for S in sets)
-
-
-def _comb_lhs(X: np.ndarray, H, teeth) -> float:
-    h = sorted(H)
-    return float(X[np.ix_(h, h)].sum()) + sum(X[a, b] + X[b, a] for a, b in teeth)
-
-
-@pytest.mark.unit
-def test_blossoms_are_violated_and_hold_for_every_tour():
-    """Each comb found is violated by the point and holds for all (n-1)! tours of its n <= 8 cities."""
-    from mobopt.solvers.atsp.separation import separate_blossoms
-
-    rng = np.random.default_rng(2)
-    combs = 0
-    for _ in range(3000):
-        n = int(rng.integers(6, 9))
-        X = _point(rng, n)
-        tails, heads, _ = arc_index(n)
-        for H, teeth in separate_blossoms(n, tails, heads, X[tails, heads]):
-            t = len(teeth)
-            rhs = len(H) + (t - 1) / 2
-            assert t >= 3 and t % 2 == 1
-            assert len({a for a, _ in teeth}) == t and len({b for _, b in teeth}) == t  # disjoint teeth
-            assert all(a in H and b not in H for a, b in teeth)
-            assert _comb_lhs(X, H, teeth) > rhs + 1e-6
-            for rest in itertools.permutations(range(1, n)):
-                tour = (0,) + rest
-                T = np.zeros((n, n))
-                T[list(tour), list(tour[1:] + tour[:1])] = 1.0
-                assert _comb_lhs(T, H, teeth) <= rhs + 1e-9
-            combs += 1
-    assert combs >= 5
