@@ -47,7 +47,7 @@ def _check_optimal(name, opt):
     assert tour_length(inst.cost, r.solution["tour"]) == opt  # recomputed here too
     assert r.solution["tour"][0] == 0
     assert r.metrics["assignment_bound"] <= r.metrics.get("subtour_lp_bound", opt) <= opt
-    assert r.metrics["closed_by"] in ("assignment", "or_opt", "root_lp", "local_search", "mip")
+    assert r.metrics["closed_by"] in ("assignment", "or_opt", "root_lp", "local_search", "probe", "mip")
     return r
 
 

@@ -37,6 +37,9 @@ __all__ = ["DfjModel", "DfjCutLoop", "SEARCH_SHARE"]
 
 #: the share of the time limit the iterated Or-3opt may take while the gap is open
 SEARCH_SHARE = 0.25
+#: its kick budget and its stall limit (kicks without a better tour), per city
+SEARCH_KICKS_PER_CITY = 30
+SEARCH_STALL_PER_CITY = 10
 
 #: arc probing runs only while reduced-cost fixing has left at most this many arcs per city
 #: (then most probes fix their arc and the LP over the rest often closes the gap; with more arcs
@@ -338,11 +341,11 @@ class DfjCutLoop:
         if n < 5 or self.start is not None and self.heuristic_kicks is None:
             return self.closed()
         ts = time.perf_counter()
-        kicks = 30 * n if self.heuristic_kicks is None else int(self.heuristic_kicks)
+        kicks = SEARCH_KICKS_PER_CITY * n if self.heuristic_kicks is None else int(self.heuristic_kicks)
         share = None if self.deadline is None else self.t0 + SEARCH_SHARE * self.time_limit
         target = _ceil_bound(self.lb, self.integral)
         tour, counts = or_opt_ils(self.c, self.tour, seed=0 if self.seed is None else self.seed, kicks=kicks,
-                                  deadline=share, target=target, stall=None if self.heuristic_kicks else 10 * n)
+                                  deadline=share, target=target, stall=None if self.heuristic_kicks else SEARCH_STALL_PER_CITY * n)
         self.offer(tour)
         self.info["search_kicks"] = counts["kicks"]
         return self._step("local_search", ts)
@@ -375,7 +378,8 @@ class DfjCutLoop:
             # with arcs fixed the LP is over the remaining arcs: it bounds only the tours that
             # avoid them, and the others cost at least ub
             self.lb = max(self.lb, min(self.ub, z))
-            cuts = separate_subtours(self.n, model.tails, model.heads, model.values(), min_cut=self.min_cut)
+            cuts = separate_subtours(self.n, model.tails, model.heads, model.values(), min_cut=self.min_cut,
+                                     shrink=True)
             if not cuts:
                 return True
             self.info["cuts"] += model.add_cuts(cuts)
@@ -482,14 +486,18 @@ class DfjCutLoop:
                      f"lp {self.lp_bound}, ub {self.ub}, {time.perf_counter() - ts:.2f} s")
         if converged:
             self.fix_arcs()
+        if self.closed() and "closed_by" not in self.info:
+            self.info["closed_by"] = "probe"
+            self.info["bound_from"] = "LP after probing"
         return self.closed()
 
     def _mip_options(self, no_presolve: bool) -> dict[str, Any]:
         opts: dict[str, Any] = {"mip_improving_solution_save": True}
         if self.integral:
-            # only a cycle cover shorter than the incumbent is of use (a better tour, or cuts that
-            # exclude one): HiGHS prunes every node above ub - 1; "infeasible" then proves ub optimal
-            opts.update(mip_rel_gap=0.0, mip_abs_gap=1.0 - 1e-6, objective_bound=float(self.ub) - 1.0 + 1e-6)
+            # integer costs: a gap below 1 is closed. (No cutoff at ub - 1: HiGHS 1.16 ignores
+            # ``objective_bound`` in the MIP solver, with a warning, and keeps it for the LP
+            # re-solves that follow, which it can then stop early.)
+            opts.update(mip_rel_gap=0.0, mip_abs_gap=1.0 - 1e-6)
         else:
             opts.update(mip_rel_gap=1e-10, mip_abs_gap=1e-9 * max(1.0, abs(self.ub)))
         opts["presolve"] = "off" if no_presolve else "choose"
@@ -605,8 +613,8 @@ class DfjCutLoop:
     def run(self, lp_only: bool = False) -> dict[str, Any]:
         """Cheap bound and tours first; the root LP; the expensive search only while the gap is
         open; then arc fixing, arc probing and MIP re-solves until the bound meets the incumbent
-        (probing is part of the ``mip`` step: its time is in ``mip_s``, and a gap it closes is
-        closed by ``mip``)."""
+        (probing is part of the ``mip`` step: its time is in ``mip_s`` as well as in ``probe_s``;
+        a gap that probing closes, before or between the MIP re-solves, is closed by ``probe``)."""
         if self.n <= 3:  # two or three cities: enumerate
             best = _brute_force(self.c)
             v = tour_length(self.c, best)
@@ -652,5 +660,5 @@ class DfjCutLoop:
                 continue
             stuck = 0
             self.strengthen()
-        self._step("mip", ts, "MIP")
+        self._step("mip", ts, "MIP" if self.info["mip_solves"] and self.info.get("closed_by") != "probe" else None)
         return self.result(Stop.CONVERGED, self.closed())

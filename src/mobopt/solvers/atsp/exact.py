@@ -40,15 +40,18 @@ def solve_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int
     2. ``or_opt``: one Or-3opt descent of that tour.
     3. ``root_lp``: the LP cut loop from the assignment relaxation: subtour constraints separated by
        strongly connected components of the support, then by minimum cuts on fractional points
-       (:func:`separate_subtours`); its value is the subtour LP bound.
+       (:func:`separate_subtours`, with the arcs at 1 contracted); its value is the subtour LP bound.
     4. ``local_search``, only while the gap is open: iterated Or-3opt aimed at the rounded-up bound
        (``heuristic_kicks``, default 30 n, stopping after 10 n kicks without a better tour), within a
        quarter of ``time_limit``.
-    5. ``mip``: reduced-cost fixing (an arc at 0 whose reduced cost exceeds ``UB - z_LP``, minus 1
-       for integer costs, is fixed to 0), then MIP re-solves with the current cuts and the cutoff
-       ``UB - 1``: every integer point HiGHS found contributes a subtour cut per cycle and is
-       patched into a candidate tour; then LP separation again, refixing, and so on until the
-       bound meets the incumbent.
+    5. ``probe``: reduced-cost fixing (an arc at 0 whose reduced cost exceeds ``UB - z_LP``, minus 1
+       for integer costs, is fixed to 0), then, while at most 10 arcs per city are left, LP probing:
+       an arc whose LP with the arc forced in (and its subtour cuts) is infeasible or above
+       ``UB - 1`` is in no better tour and is fixed to 0. The LP over the arcs left often meets the
+       incumbent then (ry48p, ftv47, ft70).
+    6. ``mip``: MIP re-solves with the current cuts: every integer point HiGHS found contributes a
+       subtour cut per cycle and is patched into a candidate tour; then LP separation again,
+       refixing, probing again after a better tour, and so on until the bound meets the incumbent.
 
     The metrics say which step closed the gap (``closed_by``), where the bound came from
     (``bound_from``) and how long each step took (``<step>_s``).

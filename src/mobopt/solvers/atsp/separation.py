@@ -91,8 +91,10 @@ def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarra
     :math:`x_a \ge 1 - tol/2` contracted. That loses no violated set: a set that separates the two
     ends of such an arc has :math:`x(\delta^+(S)) \ge x_a` or :math:`x(\delta^-(S)) \ge x_a`, so its
     cut is at least :math:`2 - tol`, above the threshold. LP points have most arcs at 1, so the
-    graph Stoer–Wagner runs on is several times smaller (its cost is quadratic in its size); the
-    phase cuts, and hence the cuts returned besides the minimum one, differ.
+    graph Stoer–Wagner runs on is several times smaller (its cost is quadratic in its size; on the
+    LP points of ftv170 the separation takes 0.03 s instead of 0.39 s); the phase cuts, and hence
+    the cuts returned besides the minimum one, differ. The ATSP cut loop contracts; the SVPP
+    MILP does not (its reported times are with the full graph).
     """
     keep = x > tol
     u, v = tails[keep], heads[keep]
