@@ -56,6 +56,41 @@ PROBE_MIN_HITS = 0.3
 PROBE_PASSES = 3
 
 
+def _add_arc_lp(h, n: int, tails: np.ndarray, heads: np.ndarray, cost: np.ndarray) -> None:
+    """One column in [0, 1] per arc, then the out-degree rows (one per tail, in city order) and the
+    in-degree rows (one per head), each = 1."""
+    k = len(tails)
+    h.addCols(k, cost, np.zeros(k), np.ones(k), 0, np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int32),
+              np.zeros(0))
+    order_out = np.argsort(tails, kind="stable")
+    order_in = np.argsort(heads, kind="stable")
+    idx = np.concatenate([order_out, order_in]).astype(np.int32)
+    counts = np.concatenate([np.bincount(tails, minlength=n), np.bincount(heads, minlength=n)])
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
+    h.addRows(2 * n, np.ones(2 * n), np.ones(2 * n), len(idx), starts, idx, np.ones(len(idx)))
+
+
+def _add_subtour_rows(h, hp, col: np.ndarray, sets: Iterable[frozenset[int]], *, skip_slack: bool = False) -> int:
+    """Add x(A(S)) <= |S| - 1 for each set, over the columns ``col[i, j] >= 0``; with ``skip_slack``
+    a row with at most |S| - 1 columns (it cannot be violated) is left out. Returns the rows added."""
+    starts, idx, up = [], [], []
+    total = 0
+    for S in sets:
+        s = np.array(sorted(S), dtype=np.int64)
+        block = col[np.ix_(s, s)]
+        cols = block[block >= 0]
+        if skip_slack and len(cols) <= len(s) - 1:
+            continue
+        starts.append(total)
+        idx.append(cols)
+        total += len(cols)
+        up.append(len(s) - 1.0)
+    if starts:
+        h.addRows(len(starts), np.full(len(starts), -hp.kHighsInf), np.array(up), total,
+                  np.array(starts, dtype=np.int32), np.concatenate(idx).astype(np.int32), np.ones(total))
+    return len(starts)
+
+
 class DfjModel:
     """The DFJ model in matrix form (one highspy model kept across all re-solves): one column per
     arc (row-major, i != j), the out- and in-degree rows, then subtour rows as they are added."""
@@ -73,14 +108,7 @@ class DfjModel:
         self.cost = inst.cost[self.tails, self.heads].astype(float)
         h = new_highs()
         apply_options(h, highs_options(threads=threads, seed=seed, solver_options=solver_options))
-        h.addCols(m, self.cost, np.zeros(m), np.ones(m), 0, np.zeros(m, dtype=np.int32),
-                  np.zeros(0, dtype=np.int32), np.zeros(0))
-        # out_degree rows (i fixed) then in_degree rows (j fixed)
-        order_out = np.argsort(self.tails, kind="stable")
-        order_in = np.argsort(self.heads, kind="stable")
-        idx = np.concatenate([order_out, order_in]).astype(np.int32)
-        starts = (np.arange(2 * n) * (n - 1)).astype(np.int32)
-        h.addRows(2 * n, np.ones(2 * n), np.ones(2 * n), len(idx), starts, idx, np.ones(len(idx)))
+        _add_arc_lp(h, n, self.tails, self.heads, self.cost)
         self.h = h
         self.cuts: dict[frozenset[int], None] = {}
         self.fixed = np.zeros(m, dtype=bool)
@@ -90,24 +118,9 @@ class DfjModel:
     def add_cuts(self, sets: Iterable[frozenset[int]]) -> int:
         """Add the subtour rows x(A(S)) <= |S| - 1 not added yet; returns how many are new."""
         new = [S for S in sets if S not in self.cuts]
-        if not new:
-            return 0
-        starts, idx, up = [], [], []
-        total = 0
         for S in new:
             self.cuts[S] = None
-            s = np.array(sorted(S), dtype=np.int64)
-            block = self.col[np.ix_(s, s)]
-            cols = block[block >= 0]
-            starts.append(total)
-            idx.append(cols)
-            total += len(cols)
-            up.append(len(s) - 1.0)
-        inf = self.hp.kHighsInf
-        self.h.addRows(len(new), np.full(len(new), -inf), np.array(up), total,
-                       np.array(starts, dtype=np.int32), np.concatenate(idx).astype(np.int32),
-                       np.ones(total))
-        return len(new)
+        return _add_subtour_rows(self.h, self.hp, self.col, new)
 
     def set_integer(self, flag: bool) -> None:
         if flag == self.integer:
@@ -185,35 +198,14 @@ class _FreeArcLp:
             opts["time_limit"] = float(hp.kHighsInf)
         opts["presolve"] = "off"
         apply_options(h, opts)
-        h.addCols(k, model.cost[self.arcs], np.zeros(k), np.ones(k), 0, np.zeros(0, dtype=np.int32),
-                  np.zeros(0, dtype=np.int32), np.zeros(0))
-        order_out = np.argsort(self.tails, kind="stable")
-        order_in = np.argsort(self.heads, kind="stable")
-        idx = np.concatenate([order_out, order_in]).astype(np.int32)
-        counts = np.concatenate([np.bincount(self.tails, minlength=n), np.bincount(self.heads, minlength=n)])
-        starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int32)
-        h.addRows(2 * n, np.ones(2 * n), np.ones(2 * n), len(idx), starts, idx, np.ones(len(idx)))
+        _add_arc_lp(h, n, self.tails, self.heads, model.cost[self.arcs])
         self.h = h
         self.add_cuts(model.cuts)
 
     def add_cuts(self, sets: Iterable[frozenset[int]]) -> None:
         """Add the subtour rows of ``sets`` over the unfixed arcs (a row with at most |S| - 1 of
         them cannot be violated and is left out)."""
-        starts, idx, up = [], [], []
-        total = 0
-        for S in sets:
-            s = np.array(sorted(S), dtype=np.int64)
-            block = self.pos[np.ix_(s, s)]
-            cols = block[block >= 0]
-            if len(cols) <= len(s) - 1:
-                continue
-            starts.append(total)
-            idx.append(cols)
-            total += len(cols)
-            up.append(len(s) - 1.0)
-        if starts:
-            self.h.addRows(len(starts), np.full(len(starts), -self.hp.kHighsInf), np.array(up), total,
-                           np.array(starts, dtype=np.int32), np.concatenate(idx).astype(np.int32), np.ones(total))
+        _add_subtour_rows(self.h, self.hp, self.pos, sets, skip_slack=True)
 
     def set_bounds(self, j: int, lo: float, up: float) -> None:
         self.h.changeColsBounds(1, np.array([j], dtype=np.int32), np.array([lo]), np.array([up]))
