@@ -437,6 +437,7 @@ class DfjCutLoop:
             cand = np.nonzero(x0[lp.arcs] < 1.0 - 1e-6)[0]
             cand = cand[np.argsort(-d0[lp.arcs[cand]], kind="stable")]
             fixed_pass = 0
+            hits: list[int] = []
             recent: list[bool] = []
             for j in cand:
                 if self.out_of_time():
@@ -458,13 +459,17 @@ class DfjCutLoop:
                     lp.add_cuts(cuts)
                 if hit:
                     lp.set_bounds(int(j), 0.0, 0.0)
-                    model.fix_to_zero(np.arange(model.m) == lp.arcs[j])
+                    hits.append(int(lp.arcs[j]))
                     fixed_pass += 1
                 else:
                     lp.set_bounds(int(j), 0.0, 1.0)
                 recent.append(hit)
                 if len(recent) >= PROBE_WINDOW and sum(recent[-PROBE_WINDOW:]) < PROBE_MIN_HITS * PROBE_WINDOW:
                     break
+            if hits:  # on the model once per pass (the probe LP has them at 0 already)
+                mask = np.zeros(model.m, dtype=bool)
+                mask[hits] = True
+                model.fix_to_zero(mask)
             fixed_here += fixed_pass
             # the LP over the remaining arcs: the bound, and the next pass's reduced costs
             converged = self.lp_phase()

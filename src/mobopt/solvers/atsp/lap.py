@@ -13,7 +13,7 @@ arcs stay tight, and the path is flipped. This is the shortest augmenting path m
 Volgenant in the form of Crouse (IEEE TAES 52(4), 2016), which SciPy's
 ``linear_sum_assignment`` also implements in C. It is here because the exact ATSP method needs one
 assignment per run, and importing ``scipy.optimize`` for it costs about 0.4 s, far more than the
-assignment itself (a few milliseconds up to n = 443).
+assignment itself (0.5 ms at n = 17, 4 ms at n = 71, 0.11 s at n = 443).
 
 Each Dijkstra scans every column at most once, so the method ends after at most :math:`n^2`
 scans whatever the costs (integers, floats, ties). Rows are taken in order, columns are scanned

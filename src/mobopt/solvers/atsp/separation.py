@@ -132,29 +132,17 @@ def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarra
 
 
 def _contract(n: int, tails: np.ndarray, heads: np.ndarray) -> tuple[np.ndarray, list[list[int]]]:
-    """Merge the two ends of every listed arc (union-find): (group of each city, cities of each group)."""
-    parent = list(range(n))
-
-    def root(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for a, b in zip(tails.tolist(), heads.tolist()):
-        ra, rb = root(a), root(b)
-        if ra != rb:
-            parent[max(ra, rb)] = min(ra, rb)
-    roots = [root(a) for a in range(n)]
-    index: dict[int, int] = {}
-    members: list[list[int]] = []
-    group = np.empty(n, dtype=np.int64)
-    for a, r in enumerate(roots):
-        g = index.setdefault(r, len(members))
-        if g == len(members):
-            members.append([])
+    """Merge the two ends of every listed arc: (group of each city, cities of each group). The
+    groups are the components of the arcs taken both ways (:func:`strong_components`), numbered
+    by their least city."""
+    _, lab = strong_components(n, np.concatenate([tails, heads]), np.concatenate([heads, tails]))
+    _, first = np.unique(lab, return_index=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    group = rank[lab]
+    members: list[list[int]] = [[] for _ in range(len(first))]
+    for a, g in enumerate(group.tolist()):
         members[g].append(a)
-        group[a] = g
     return group, members
 
 
