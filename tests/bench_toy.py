@@ -19,7 +19,6 @@ from mobopt.core.problem import Generator, Method, Problem
 from mobopt.core.results import Evaluation, Result, Status, Stop
 from mobopt.problems import REGISTRY
 
-
 TOY = "bench-toy"
 
 
@@ -56,11 +55,14 @@ def _evaluate(inst, solution):
     return Evaluation(not bad, total, tuple(bad), {"share": total / max(sum(inst.values), 1e-9)})
 
 
-
-
 def _generate(seed=0, *, n=6, k=2, high=100):
     rng = np.random.default_rng(seed)
-    return {"problem": TOY, "name": f"toy-{n}-{seed}", "values": rng.integers(1, high, n).tolist(), "k": k}
+    return {
+        "problem": TOY,
+        "name": f"toy-{n}-{seed}",
+        "values": rng.integers(1, high, n).tolist(),
+        "k": k,
+    }
 
 
 def _log(log):
@@ -71,8 +73,21 @@ def _log(log):
 
 def _result(inst, method, picked, *, status=Status.FEASIBLE, bound=None, seed=None):
     obj = float(sum(inst.values[i] for i in picked))
-    return Result(TOY, inst.name, method, status, Stop.COMPLETED, obj, bound, {"picked": list(picked)}, 0.001,
-                  sense="max", seed=seed, solver="toy", solver_version="1.0")
+    return Result(
+        TOY,
+        inst.name,
+        method,
+        status,
+        Stop.COMPLETED,
+        obj,
+        bound,
+        {"picked": list(picked)},
+        0.001,
+        sense="max",
+        seed=seed,
+        solver="toy",
+        solver_version="1.0",
+    )
 
 
 def _exact(inst, *, time_limit=None, seed=None, log=None):
@@ -103,23 +118,44 @@ def _crash(inst, *, time_limit=None, seed=None, log=None):
     os.kill(os.getpid(), signal.SIGKILL)
 
 
-
 LOG = Option("log", str, None, "file to append the process id to")
 
 PROBLEM = Problem(
-    id=TOY, sense="max", description="test-only toy problem of the benchmark tests",
-    read=_from_dict, write=lambda i: {"values": i.values, "k": i.k}, evaluate=_evaluate,
+    id=TOY,
+    sense="max",
+    description="test-only toy problem of the benchmark tests",
+    read=_from_dict,
+    write=lambda i: {"values": i.values, "k": i.k},
+    evaluate=_evaluate,
     methods=(
-        Method("exact", _exact, "exact", "sort the values (proven optimal)", default=True, options=Options(LOG)),
+        Method(
+            "exact",
+            _exact,
+            "exact",
+            "sort the values (proven optimal)",
+            default=True,
+            options=Options(LOG),
+        ),
         Method("first", _first, "heuristic", "the first k values", options=Options(LOG)),
         Method("raises", _raises, "heuristic", "always raises", options=Options(LOG)),
-        Method("sleeper", _sleeper, "heuristic", "sleeps past its time limit",
-               options=Options(LOG, Option("sleep", float, 60.0, "seconds to sleep", min=0.0))),
+        Method(
+            "sleeper",
+            _sleeper,
+            "heuristic",
+            "sleeps past its time limit",
+            options=Options(LOG, Option("sleep", float, 60.0, "seconds to sleep", min=0.0)),
+        ),
         Method("crash", _crash, "heuristic", "kills its own process", options=Options(LOG)),
     ),
-    generator=Generator(_generate, "toy instances for the benchmark tests", Options(
-        Option("n", int, 6, "values", min=1), Option("k", int, 2, "values to pick", min=1),
-        Option("high", int, 100, "largest value", min=2))),
+    generator=Generator(
+        _generate,
+        "toy instances for the benchmark tests",
+        Options(
+            Option("n", int, 6, "values", min=1),
+            Option("k", int, 2, "values to pick", min=1),
+            Option("high", int, 100, "largest value", min=2),
+        ),
+    ),
     absent={"model": "test-only", "plot": "test-only"},
 )
 

@@ -15,10 +15,14 @@ from mobopt.instances.streets import DIST_TOL
 def heap_bounded_distances(adjacency, cutoff_m: float, sources=None):
     """(rows, cols, distances) of every pair within ``cutoff_m``, source by source in settle order."""
     n = adjacency.shape[0]
-    indptr, indices, weights = adjacency.indptr.tolist(), adjacency.indices.tolist(), adjacency.data.tolist()
+    indptr, indices, weights = (
+        adjacency.indptr.tolist(),
+        adjacency.indices.tolist(),
+        adjacency.data.tolist(),
+    )
     limit = cutoff_m * (1.0 + DIST_TOL) + DIST_TOL
     rows, cols, dists = [], [], []
-    for s in (range(n) if sources is None else [int(v) for v in sources]):
+    for s in range(n) if sources is None else [int(v) for v in sources]:
         best, heap, done = {s: 0.0}, [(0.0, s)], set()
         while heap:
             d, u = heapq.heappop(heap)
@@ -33,4 +37,8 @@ def heap_bounded_distances(adjacency, cutoff_m: float, sources=None):
                 if nd <= limit and nd < best.get(v, math.inf):
                     best[v] = nd
                     heapq.heappush(heap, (nd, v))
-    return np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64), np.asarray(dists, dtype=float)
+    return (
+        np.asarray(rows, dtype=np.int64),
+        np.asarray(cols, dtype=np.int64),
+        np.asarray(dists, dtype=float),
+    )

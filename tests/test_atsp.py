@@ -8,20 +8,38 @@ import sys
 import numpy as np
 import pytest
 
+from atsp_brute import brute_force
 from mobopt import api
 from mobopt.core.errors import InstanceError
 from mobopt.instances.atsp import (
-    AtspInstance, evaluate_atsp, format_tsplib, generate_atsp, parse_tsplib, read_tsplib, tour_length,
+    AtspInstance,
+    evaluate_atsp,
+    format_tsplib,
+    generate_atsp,
+    parse_tsplib,
+    read_tsplib,
+    tour_length,
     write_tsplib,
 )
 from mobopt.problems import instance_from_dict, instance_to_dict
 from mobopt.solvers import atsp as S
-from atsp_brute import brute_force
 from shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tsplib_atsp"
-OPTIMA = {"br17": 39, "ftv33": 1286, "ftv35": 1473, "ftv38": 1530, "p43": 5620, "ftv44": 1613,
-          "ftv47": 1776, "ry48p": 14422, "ft53": 6905, "ftv55": 1608, "ftv64": 1839, "ftv70": 1950}
+OPTIMA = {
+    "br17": 39,
+    "ftv33": 1286,
+    "ftv35": 1473,
+    "ftv38": 1530,
+    "p43": 5620,
+    "ftv44": 1613,
+    "ftv47": 1776,
+    "ry48p": 14422,
+    "ft53": 6905,
+    "ftv55": 1608,
+    "ftv64": 1839,
+    "ftv70": 1950,
+}
 DIAGONALS = {"br17": 9999, "ft53": 9999999, "ry48p": 9999999, "p43": 0, "ftv33": 100000000}
 
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason=f"reference data folder {DATA} is absent")
@@ -100,14 +118,33 @@ def test_writer_reproduces_reference_matrix(tmp_path):
 
 
 BAD_FILES = {
-    "wrong-dimension-small": ("DIMENSION: 3\n", "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0 7\nEOF\n", "DIMENSION"),
-    "wrong-dimension-large": ("DIMENSION: 4\n", "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0\nEOF\n", "DIMENSION"),
+    "wrong-dimension-small": (
+        "DIMENSION: 3\n",
+        "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0 7\nEOF\n",
+        "DIMENSION",
+    ),
+    "wrong-dimension-large": (
+        "DIMENSION: 4\n",
+        "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0\nEOF\n",
+        "DIMENSION",
+    ),
     "missing-section": ("DIMENSION: 3\n", "EOF\n", "EDGE_WEIGHT_SECTION"),
     "missing-dimension": ("", "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0\nEOF\n", "DIMENSION"),
-    "non-numeric": ("DIMENSION: 3\n", "EDGE_WEIGHT_SECTION\n0 1 2 3 x4 4 5 6 0\nEOF\n", "EDGE_WEIGHT_SECTION"),
-    "negative": ("DIMENSION: 3\n", "EDGE_WEIGHT_SECTION\n0 1 2 3 0 -4 5 6 0\nEOF\n", "EDGE_WEIGHT_SECTION"),
-    "lower-diag": ("DIMENSION: 3\nEDGE_WEIGHT_FORMAT: LOWER_DIAG_ROW\n", "EDGE_WEIGHT_SECTION\n0 1 0 2 3 0\nEOF\n",
-                   "EDGE_WEIGHT_FORMAT"),
+    "non-numeric": (
+        "DIMENSION: 3\n",
+        "EDGE_WEIGHT_SECTION\n0 1 2 3 x4 4 5 6 0\nEOF\n",
+        "EDGE_WEIGHT_SECTION",
+    ),
+    "negative": (
+        "DIMENSION: 3\n",
+        "EDGE_WEIGHT_SECTION\n0 1 2 3 0 -4 5 6 0\nEOF\n",
+        "EDGE_WEIGHT_SECTION",
+    ),
+    "lower-diag": (
+        "DIMENSION: 3\nEDGE_WEIGHT_FORMAT: LOWER_DIAG_ROW\n",
+        "EDGE_WEIGHT_SECTION\n0 1 0 2 3 0\nEOF\n",
+        "EDGE_WEIGHT_FORMAT",
+    ),
     "typo-keyword": ("DIMENSON: 3\n", "EDGE_WEIGHT_SECTION\n0 1 2 3 0 4 5 6 0\nEOF\n", "DIMENSON"),
 }
 
@@ -127,7 +164,9 @@ def test_bad_files_name_the_field(case):
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("case", ["wrong-dimension-small", "missing-section", "non-numeric", "negative"])
+@pytest.mark.parametrize(
+    "case", ["wrong-dimension-small", "missing-section", "non-numeric", "negative"]
+)
 def test_bad_files_exit_2_through_the_cli(case, tmp_path, capsys):
     from mobopt.cli import main
 
@@ -148,8 +187,12 @@ def test_bad_file_exit_2_in_a_real_process(tmp_path):
     head, body, _ = BAD_FILES["wrong-dimension-large"]
     (tmp_path / "bad.atsp").write_text(_bad_text(head, body))
     (tmp_path / "bad.yaml").write_text("problem: atsp\ntsplib: bad.atsp\n")
-    proc = subprocess.run([sys.executable, "-m", "mobopt", "solve", str(tmp_path / "bad.yaml")],
-                          capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "mobopt", "solve", str(tmp_path / "bad.yaml")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2 and "DIMENSION" in proc.stderr and "Traceback" not in proc.stderr
 
 
@@ -164,17 +207,25 @@ def test_yaml_matrix_errors_name_the_entry():
     with pytest.raises(InstanceError, match="exactly one"):
         instance_from_dict({"problem": "atsp", "matrix": [[0, 1], [1, 0]], "tsplib": "x.atsp"})
     with pytest.raises(InstanceError, match="matrx"):
-        instance_from_dict({"problem": "atsp", "matrx": [[0, 1], [1, 0]], "matrix": [[0, 1], [1, 0]]})
+        instance_from_dict(
+            {"problem": "atsp", "matrx": [[0, 1], [1, 0]], "matrix": [[0, 1], [1, 0]]}
+        )
 
 
 @pytest.mark.unit
 def test_yaml_round_trip_and_diagonal_ignored():
-    doc = {"problem": "atsp", "name": "t", "matrix": [[7, 1, 2], [3, "junk", 4], [5, 6, -1]],
-           "coordinates": [[0, 0], [1, 0], [0, 1]]}
+    doc = {
+        "problem": "atsp",
+        "name": "t",
+        "matrix": [[7, 1, 2], [3, "junk", 4], [5, 6, -1]],
+        "coordinates": [[0, 0], [1, 0], [0, 1]],
+    }
     inst = instance_from_dict(doc)
     assert np.array_equal(np.diag(inst.cost), [0, 0, 0])
     back = instance_from_dict(instance_to_dict(inst))
-    assert np.array_equal(back.cost, inst.cost) and np.array_equal(back.coordinates, inst.coordinates)
+    assert np.array_equal(back.cost, inst.cost) and np.array_equal(
+        back.coordinates, inst.coordinates
+    )
     assert instance_to_dict(back) == instance_to_dict(inst)
 
 
@@ -197,8 +248,16 @@ def test_evaluator_recomputes_length_and_rejects_non_tours():
     ev = evaluate_atsp(inst, {"tour": t})
     assert ev.feasible and ev.objective == c[0, 3] + c[3, 1] + c[1, 4] + c[4, 2] + c[2, 0]
     assert evaluate_atsp(inst, {"tour": [3, 1, 4, 2, 0]}).objective == ev.objective  # rotation
-    for bad in ([0, 1, 2, 3], [0, 1, 2, 3, 3], [0, 1, 2, 3, 5], [0, 1, 2, 3, 4, 0], [0, 1.5, 2, 3, 4],
-                [0, True, 2, 3, 4], "01234", None):
+    for bad in (
+        [0, 1, 2, 3],
+        [0, 1, 2, 3, 3],
+        [0, 1, 2, 3, 5],
+        [0, 1, 2, 3, 4, 0],
+        [0, 1.5, 2, 3, 4],
+        [0, True, 2, 3, 4],
+        "01234",
+        None,
+    ):
         assert not evaluate_atsp(inst, {"tour": bad}).feasible, bad
     assert not evaluate_atsp(inst, {}).feasible
 
@@ -279,7 +338,9 @@ def test_segment_swap_delta_matches_recomputed_length():
             best = 0.0
             for p, q, r in itertools.combinations(range(n), 3):
                 if i in (p, q, r):
-                    new = np.concatenate([t[:p + 1], t[q + 1:r + 1], t[p + 1:q + 1], t[r + 1:]])
+                    new = np.concatenate(
+                        [t[: p + 1], t[q + 1 : r + 1], t[p + 1 : q + 1], t[r + 1 :]]
+                    )
                     best = min(best, tour_length(c, new) - tour_length(c, t))
             delta, mv = ls.best_move(i)
             assert delta == pytest.approx(best if best < -1e-9 else 0.0)
@@ -333,8 +394,16 @@ def test_subtour_separation_finds_components_and_min_cuts():
     assert set(cuts) == {frozenset({0, 1, 2}), frozenset({3, 4, 5})}
     # strongly connected, degrees 1, but only 0.2 leaves each triangle: a min cut finds it
     x[:] = 0
-    for (a, b), v in {(0, 1): 1, (1, 2): 1, (2, 0): 0.8, (2, 3): 0.2,
-                      (3, 4): 1, (4, 5): 1, (5, 3): 0.8, (5, 0): 0.2}.items():
+    for (a, b), v in {
+        (0, 1): 1,
+        (1, 2): 1,
+        (2, 0): 0.8,
+        (2, 3): 0.2,
+        (3, 4): 1,
+        (4, 5): 1,
+        (5, 3): 0.8,
+        (5, 0): 0.2,
+    }.items():
         x[col[a, b]] = v
     cuts = S.separate_subtours(n, tails, heads, x, min_cut=True)
     assert frozenset({0, 1, 2}) in cuts or frozenset({3, 4, 5}) in cuts
@@ -354,8 +423,8 @@ def test_generator_families():
 
 @pytest.mark.unit
 def test_pictures_with_coordinates_and_for_matrices(tmp_path):
-    from mobopt.problems import plot
     from mobopt.core.results import Result, Status, Stop
+    from mobopt.problems import plot
 
     pytest.importorskip("matplotlib")
     inst = instance_from_dict(generate_atsp(seed=1, n=10, family="wind"))
@@ -365,7 +434,9 @@ def test_pictures_with_coordinates_and_for_matrices(tmp_path):
         plot(inst, res, str(path))
         assert path.stat().st_size > 5000
     matrix_only = AtspInstance(inst.cost, name="m")
-    failed = Result("atsp", "m", "ortools", Status.ERROR, Stop.ERROR, None, None, None, 0.0, sense="min")
+    failed = Result(
+        "atsp", "m", "ortools", Status.ERROR, Stop.ERROR, None, None, None, 0.0, sense="min"
+    )
     for name, res in (("chart", results + [failed]), ("heat", [])):
         path = tmp_path / f"{name}.png"
         plot(matrix_only, res, str(path))
@@ -402,7 +473,9 @@ def test_or3opt_gains_match_recomputed_lengths(reversal):
             ends = ls.apply(*mv, gain=g) if len(mv) == 3 else ls.apply_reversal(*mv, gain=g)
             assert a in ends
             assert tour_length(c, ls.t) == pytest.approx(before - g) == pytest.approx(ls.length)
-            assert sorted(ls.t) == list(range(n)) and all(ls.pos[v] == i for i, v in enumerate(ls.t))
+            assert sorted(ls.t) == list(range(n)) and all(
+                ls.pos[v] == i for i, v in enumerate(ls.t)
+            )
         import random
 
         kick_rng = random.Random(trial)
@@ -458,7 +531,11 @@ def test_assignment_is_the_cheapest_cycle_cover():
     rng = np.random.default_rng(3)
     for n, high in [(2, 5), (3, 1), (5, 3), (12, 2), (40, 100), (60, 0)]:
         for _ in range(3):
-            c = rng.integers(0, high, size=(n, n)).astype(float) if high else rng.random((n, n)) * 100
+            c = (
+                rng.integers(0, high, size=(n, n)).astype(float)
+                if high
+                else rng.random((n, n)) * 100
+            )
             if n > 5:
                 c[rng.random((n, n)) < 0.05] = np.inf
             np.fill_diagonal(c, 0.0)
@@ -467,7 +544,9 @@ def test_assignment_is_the_cheapest_cycle_cover():
             a_eq = np.zeros((2 * n, len(tails)))
             a_eq[tails, np.arange(len(tails))] = 1.0
             a_eq[n + heads, np.arange(len(tails))] = 1.0
-            lp = linprog(c[tails, heads], A_eq=a_eq, b_eq=np.ones(2 * n), bounds=(0, 1), method="highs")
+            lp = linprog(
+                c[tails, heads], A_eq=a_eq, b_eq=np.ones(2 * n), bounds=(0, 1), method="highs"
+            )
             if lp.status == 2:  # infeasible: no cycle cover avoids the forbidden arcs
                 with pytest.raises(ValueError, match="infeasible"):
                     S.assignment(c)
@@ -477,13 +556,18 @@ def test_assignment_is_the_cheapest_cycle_cover():
             assert sorted(succ) == list(range(n)) and all(succ != np.arange(n))
             assert value == pytest.approx(c[np.arange(n), succ].sum())
             if n <= 5:
-                best = min(sum(c[i, p[i]] for i in range(n)) for p in itertools.permutations(range(n))
-                           if all(p[i] != i for i in range(n)))
+                best = min(
+                    sum(c[i, p[i]] for i in range(n))
+                    for p in itertools.permutations(range(n))
+                    if all(p[i] != i for i in range(n))
+                )
                 assert value == pytest.approx(best)
     nodes = [4, 1, 7, 9]
     c = rng.integers(1, 50, size=(10, 10)).astype(float)
     succ, value = S.assignment(c, nodes)
-    assert set(succ) == set(nodes) and value == pytest.approx(sum(c[a, b] for a, b in zip(nodes, succ)))
+    assert set(succ) == set(nodes) and value == pytest.approx(
+        sum(c[a, b] for a, b in zip(nodes, succ))
+    )
 
 
 @pytest.mark.solver
@@ -491,15 +575,17 @@ def test_fgm_ends_on_the_float_matrices_of_the_svpp_pipeline():
     """The thesis's averaged-cost ATSP matrices of generated SVPP instances (float costs) once made
     an assignment routine loop for ever; FGM must end and give a tour on them. Run in a child
     process with a timeout so that a regression fails instead of hanging the test run."""
-    code = ("from mobopt.instances.svpp import generate_svpp\n"
-            "from mobopt.problems import instance_from_dict\n"
-            "from mobopt.solvers.svpp import thesis_matrix\n"
-            "from mobopt.solvers.atsp import fgm_tour\n"
-            "for seed in (10, 12):\n"
-            "    inst = instance_from_dict(generate_svpp(seed, n=50, speed=3.0))\n"
-            "    c = thesis_matrix(inst)\n"
-            "    tour = fgm_tour(c)[0]\n"
-            "    assert sorted(tour) == list(range(len(c))), tour\n"
-            "print('ok')\n")
+    code = (
+        "from mobopt.instances.svpp import generate_svpp\n"
+        "from mobopt.problems import instance_from_dict\n"
+        "from mobopt.solvers.svpp import thesis_matrix\n"
+        "from mobopt.solvers.atsp import fgm_tour\n"
+        "for seed in (10, 12):\n"
+        "    inst = instance_from_dict(generate_svpp(seed, n=50, speed=3.0))\n"
+        "    c = thesis_matrix(inst)\n"
+        "    tour = fgm_tour(c)[0]\n"
+        "    assert sorted(tour) == list(range(len(c))), tour\n"
+        "print('ok')\n"
+    )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=150)
     assert run.returncode == 0 and run.stdout.strip() == "ok", run.stderr[-2000:]

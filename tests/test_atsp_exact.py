@@ -5,13 +5,13 @@ import json
 import numpy as np
 import pytest
 
+from atsp_brute import brute_force
 from mobopt import api
+from mobopt.core.results import Status, Stop
 from mobopt.instances.atsp import AtspInstance, generate_atsp, read_tsplib, tour_length
 from mobopt.problems import instance_from_dict
 from mobopt.solvers import atsp as S
 from mobopt.solvers.atsp.exact import _exact_result
-from mobopt.core.results import Status, Stop
-from atsp_brute import brute_force
 from shared_data import SHARED_DATA
 
 DATA = SHARED_DATA / "tsplib_atsp"
@@ -47,7 +47,14 @@ def _check_optimal(name, opt):
     assert tour_length(inst.cost, r.solution["tour"]) == opt  # recomputed here too
     assert r.solution["tour"][0] == 0
     assert r.metrics["assignment_bound"] <= r.metrics.get("subtour_lp_bound", opt) <= opt
-    assert r.metrics["closed_by"] in ("assignment", "or_opt", "root_lp", "local_search", "probe", "mip")
+    assert r.metrics["closed_by"] in (
+        "assignment",
+        "or_opt",
+        "root_lp",
+        "local_search",
+        "probe",
+        "mip",
+    )
     return r
 
 
@@ -136,8 +143,15 @@ def test_pyomo_loop_agrees_with_matrix_loop_on_tsplib():
 
 @pytest.mark.solver
 @needs_data
-@pytest.mark.parametrize("options", [{"arc_fixing": False}, {"min_cut": False}, {"mip_start": False},
-                                     {"arc_fixing": False, "mip_start": True}])
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"arc_fixing": False},
+        {"min_cut": False},
+        {"mip_start": False},
+        {"arc_fixing": False, "mip_start": True},
+    ],
+)
 def test_loop_variants_reach_the_same_optimum(options):
     inst = read_tsplib(DATA / "ftv35.atsp")
     r = api.solve(inst, "exact", **options)
@@ -202,7 +216,9 @@ def test_lower_bounds_for_students():
 def test_mtz_time_limit_and_warm_start():
     inst = instance_from_dict(generate_atsp(seed=1, n=40, family="uniform"))
     r = api.solve(inst, "mtz", time_limit=0.5)
-    assert r.status in (Status.FEASIBLE, Status.OPTIMAL) and r.verified  # the patching start is kept
+    assert (
+        r.status in (Status.FEASIBLE, Status.OPTIMAL) and r.verified
+    )  # the patching start is kept
     if r.status == Status.FEASIBLE:
         assert r.stop == Stop.TIME_LIMIT and r.bound is not None and r.bound <= r.objective
 
@@ -219,8 +235,19 @@ def test_cli_end_to_end(tmp_path, capsys):
     res = json.loads(out.read_text())
     assert res["status"] == "optimal" and res["objective"] == 39 and res["verified"] is True
     assert sorted(res["solution"]["tour"]) == list(range(17)) and res["solution"]["tour"][0] == 0
-    assert main(["compare", "atsp-br17", "--methods", "exact,fgm,patching,local-search",
-                 "--json", str(tmp_path / "c.json")]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                "atsp-br17",
+                "--methods",
+                "exact,fgm,patching,local-search",
+                "--json",
+                str(tmp_path / "c.json"),
+            ]
+        )
+        == 0
+    )
     rows = json.loads((tmp_path / "c.json").read_text())
     assert [r["method"] for r in rows] == ["exact", "fgm", "patching", "local-search"]
     assert all(r["objective"] >= 39 for r in rows)

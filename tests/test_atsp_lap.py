@@ -15,7 +15,9 @@ from scipy.optimize import linear_sum_assignment
 from mobopt.solvers.atsp.heuristics import assignment
 from mobopt.solvers.atsp.lap import linear_assignment
 
-BUNDLED = Path(__file__).resolve().parents[1] / "src" / "mobopt" / "instances" / "data" / "tsplib_atsp"
+BUNDLED = (
+    Path(__file__).resolve().parents[1] / "src" / "mobopt" / "instances" / "data" / "tsplib_atsp"
+)
 
 
 def _matrix(rng: np.random.Generator, n: int, kind: int) -> np.ndarray:
@@ -80,7 +82,9 @@ def test_rejects_what_has_no_assignment():
     with pytest.raises(ValueError, match="infeasible"):
         linear_assignment(c)
     c = np.full((4, 4), np.inf)
-    c[0, 0] = c[1, 0] = c[2, :] = c[3, :] = 1.0  # rows 0 and 1 both need column 0 (Hall's condition fails)
+    c[0, 0] = c[1, 0] = c[2, :] = c[3, :] = (
+        1.0  # rows 0 and 1 both need column 0 (Hall's condition fails)
+    )
     with pytest.raises(ValueError, match="infeasible"):
         linear_assignment(c)
     with pytest.raises(ValueError, match="square"):
@@ -108,10 +112,12 @@ def test_tsplib_cycle_covers_match_scipy(name):
 def test_a_tsplib_solve_process_imports_no_scipy_and_no_yaml(tmp_path):
     """``mobopt solve FILE.atsp`` needs numpy and highspy only: no SciPy, no Pyomo, no PyYAML."""
     out = tmp_path / "r.json"
-    code = ("import sys\nfrom mobopt.cli import main\n"
-            f"sys.argv = ['mobopt', 'solve', {str(BUNDLED / 'ftv33.atsp')!r}, '--json', {str(out)!r}]\n"
-            "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
-            "print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'pyomo', 'yaml', 'cvxpy'}))")
+    code = (
+        "import sys\nfrom mobopt.cli import main\n"
+        f"sys.argv = ['mobopt', 'solve', {str(BUNDLED / 'ftv33.atsp')!r}, '--json', {str(out)!r}]\n"
+        "try:\n    main()\nexcept SystemExit as e:\n    assert not e.code, e.code\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'scipy', 'pyomo', 'yaml', 'cvxpy'}))"
+    )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.strip().splitlines()[-1] == "[]"

@@ -20,8 +20,9 @@ def test_strong_components_equal_scipy():
         n = int(rng.integers(1, 70))
         m = int(rng.integers(0, 3 * n + 1))
         u, v = rng.integers(0, n, m), rng.integers(0, n, m)
-        k1, lab1 = connected_components(csr_array((np.ones(m), (u, v)), shape=(n, n)), directed=True,
-                                        connection="strong")
+        k1, lab1 = connected_components(
+            csr_array((np.ones(m), (u, v)), shape=(n, n)), directed=True, connection="strong"
+        )
         k2, lab2 = strong_components(n, u, v)
         assert k2 == k1
         # the same partition: labels correspond one to one
@@ -65,7 +66,9 @@ def test_separation_finds_a_violated_set_exactly_when_there_is_one(shrink):
         X = _point(rng, n)
         tails, heads, _ = arc_index(n)
         sets = separate_subtours(n, tails, heads, X[tails, heads], shrink=shrink)
-        brute = any(_violated(n, X, S) for r in range(2, n - 1) for S in itertools.combinations(range(n), r))
+        brute = any(
+            _violated(n, X, S) for r in range(2, n - 1) for S in itertools.combinations(range(n), r)
+        )
         assert all(_violated(n, X, S) for S in sets)
         assert bool(sets) == brute
         found += brute

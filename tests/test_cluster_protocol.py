@@ -12,12 +12,23 @@ from mobopt.cli import main as cli_main
 from mobopt.core.errors import InstanceError
 from mobopt.core.results import Status
 from mobopt.instances.cluster_protocol import (
-    MS, ClusterProtocolInstance, Protocol, cover_ranges, evaluate_cluster_protocol, ledger,
+    MS,
+    ClusterProtocolInstance,
+    Protocol,
+    cover_ranges,
+    evaluate_cluster_protocol,
+    ledger,
 )
 from mobopt.physics import energy
 from mobopt.problems import instance_from_dict, instance_to_dict
 from mobopt.solvers.cluster_protocol import (
-    Network, _cycle, _elect, first_cycle, frozen_lifetime, lifetime_bound, relay_counts, simulate_run,
+    Network,
+    _elect,
+    first_cycle,
+    frozen_lifetime,
+    lifetime_bound,
+    relay_counts,
+    simulate_run,
 )
 
 UJ = 1e-6
@@ -27,15 +38,28 @@ def two_nodes(**protocol):
     """A at (0, 5) is 5 m from the route (hop 1); B at (0, 15) is 15 m away, 10 m from A (hop 2)."""
     p = dict(R0=12.0, beta=0.0, alpha=0.4)
     p.update(protocol)
-    return ClusterProtocolInstance(xy=np.array([[0.0, 5.0], [0.0, 15.0]]), ids=("A", "B"), width=20.0, height=20.0,
-                                   route=np.array([[0.0, 0.0], [20.0, 0.0]]), ms_range=10.0,
-                                   protocol=Protocol(**p), name="two")
+    return ClusterProtocolInstance(
+        xy=np.array([[0.0, 5.0], [0.0, 15.0]]),
+        ids=("A", "B"),
+        width=20.0,
+        height=20.0,
+        route=np.array([[0.0, 0.0], [20.0, 0.0]]),
+        ms_range=10.0,
+        protocol=Protocol(**p),
+        name="two",
+    )
 
 
 def doc(**over):
-    d = {"problem": "cluster-protocol", "name": "t", "field": {"width": 100, "height": 100},
-         "nodes": [{"id": 1, "x": 10, "y": 10}, {"id": 2, "x": 20, "y": 30}],
-         "route": [[0, 0], [100, 0]], "ms_range": 30, "protocol": {"alpha": 0.4, "R0": 30}}
+    d = {
+        "problem": "cluster-protocol",
+        "name": "t",
+        "field": {"width": 100, "height": 100},
+        "nodes": [{"id": 1, "x": 10, "y": 10}, {"id": 2, "x": 20, "y": 30}],
+        "route": [[0, 0], [100, 0]],
+        "ms_range": 30,
+        "protocol": {"alpha": 0.4, "R0": 30},
+    }
     d.update(over)
     return d
 
@@ -43,7 +67,11 @@ def doc(**over):
 # ----------------------------------------------------------------------------------- radio model
 @pytest.mark.unit
 def test_radio_model_values_and_threshold():
-    assert energy.D0 == pytest.approx(math.sqrt(10e-12 / 0.0013e-12)) == pytest.approx(87.7058, abs=1e-4)
+    assert (
+        energy.D0
+        == pytest.approx(math.sqrt(10e-12 / 0.0013e-12))
+        == pytest.approx(87.7058, abs=1e-4)
+    )
     assert energy.D0_THESIS == 87.0
     assert float(energy.transmit(4000, 30.0)) == pytest.approx(4000 * (50e-9 + 10e-12 * 900))
     assert float(energy.transmit(4000, 100.0)) == pytest.approx(4000 * (50e-9 + 0.0013e-12 * 1e8))
@@ -61,7 +89,7 @@ def test_target_selection_keeps_its_radio_energy():
     from mobopt.instances.target_selection import radio_energy
 
     d = np.array([30.0, 87.0, 87.5, 120.0])
-    old = 4000 * (50e-9 + np.where(d <= 87.0, 10e-12 * d ** 2, 0.0013e-12 * d ** 4))
+    old = 4000 * (50e-9 + np.where(d <= 87.0, 10e-12 * d**2, 0.0013e-12 * d**4))
     assert np.allclose(radio_energy(4000, d), old, rtol=1e-12)
 
 
@@ -82,14 +110,20 @@ def test_two_node_network_computed_by_hand():
     # B has spent less in the initial stage, wins; A hears the win and quits; B goes to the MS
     assert cyc.head.tolist() == [1, 1] and cyc.next.tolist() == [-2, MS]
     txRA = 400 * (50e-9 + 10e-12 * R[0] ** 2)
-    ctrl_a = txRA + rx + rx + txRA + rx + tx10 + rx          # compete, hear B, win, quit, offer, request, confirm
+    ctrl_a = (
+        txRA + rx + rx + txRA + rx + tx10 + rx
+    )  # compete, hear B, win, quit, offer, request, confirm
     ctrl_b = rx + tx12 + tx12 + rx + tx12 + rx + tx10 + 400 * 55.76e-9
     assert cyc.ctrl[0] == pytest.approx(ctrl_a) and cyc.ctrl[1] == pytest.approx(ctrl_b)
-    assert cyc.messages == 8 == 4 * 2 + 1 - 1                  # 4n + m, less B's CH-CH confirm (B goes to the MS)
-    e_a = 4 * UJ + 4000 * 51e-9                                # sense + member packet over 10 m
-    e_b = 4 * UJ + 200 * UJ + 40 * UJ + 4000 * 52.25e-9        # sense, receive, aggregate 2, 15 m to the route
+    assert cyc.messages == 8 == 4 * 2 + 1 - 1  # 4n + m, less B's CH-CH confirm (B goes to the MS)
+    e_a = 4 * UJ + 4000 * 51e-9  # sense + member packet over 10 m
+    e_b = (
+        4 * UJ + 200 * UJ + 40 * UJ + 4000 * 52.25e-9
+    )  # sense, receive, aggregate 2, 15 m to the route
     assert cyc.e.tolist() == pytest.approx([e_a, e_b])
-    E = np.array([1 - inst.initial_energy_spent[0] - ctrl_a, 1 - inst.initial_energy_spent[1] - ctrl_b])
+    E = np.array(
+        [1 - inst.initial_energy_spent[0] - ctrl_a, 1 - inst.initial_energy_spent[1] - ctrl_b]
+    )
     assert frozen_lifetime(E, cyc.e, np.array([True, True])) == 2206 == math.floor(E[1] / e_b)
     run = simulate_run(inst, "corrected", frozen=True)
     assert run.fnd == 2206 and run.death_round.tolist() == [0, 2207]
@@ -99,7 +133,12 @@ def test_two_node_network_computed_by_hand():
 @pytest.mark.solver
 def test_exact_on_the_two_node_network_is_tight():
     res = api.solve(two_nodes(), "exact")
-    assert res.verified and res.objective == 2206 and res.bound == 2206 and res.status == Status.OPTIMAL
+    assert (
+        res.verified
+        and res.objective == 2206
+        and res.bound == 2206
+        and res.status == Status.OPTIMAL
+    )
 
 
 # ---------------------------------------------------------------------------- message count
@@ -107,8 +146,16 @@ def test_exact_on_the_two_node_network_is_tight():
 @pytest.mark.parametrize("variant", ["corrected", "thesis", "eeuc"])
 def test_message_count_is_4n_plus_m_less_what_did_not_happen(variant):
     inst = api.load("cluster-protocol-small")
-    inst = ClusterProtocolInstance(xy=inst.xy, ids=inst.ids, width=inst.width, height=inst.height, route=inst.route,
-                                   ms_range=inst.ms_range, protocol=Protocol(R0=20.0, beta=0.0), name="b0")
+    inst = ClusterProtocolInstance(
+        xy=inst.xy,
+        ids=inst.ids,
+        width=inst.width,
+        height=inst.height,
+        route=inst.route,
+        ms_range=inst.ms_range,
+        protocol=Protocol(R0=20.0, beta=0.0),
+        name="b0",
+    )
     run = simulate_run(inst, variant, seed=5, until="fnd")
     led = ledger(inst, run.solution())
     n = inst.n
@@ -122,9 +169,13 @@ def test_message_count_is_4n_plus_m_less_what_did_not_happen(variant):
         confirms = int((ch & (nxt >= 0)).sum())
         na = int(alive.sum())
         assert run.messages[k] == led["messages"][k]
-        assert run.messages[k] == 4 * na + m - (na - cand) - (na - m - quits) - (m - confirms) <= 4 * na + m
+        assert (
+            run.messages[k]
+            == 4 * na + m - (na - cand) - (na - m - quits) - (m - confirms)
+            <= 4 * na + m
+        )
         if variant == "corrected":
-            assert cand == na                       # beta = 0: everybody competes
+            assert cand == na  # beta = 0: everybody competes
 
 
 # ------------------------------------------------------------------- ledger against simulator
@@ -149,7 +200,7 @@ def test_ledger_rejects_a_tampered_run():
     inst = api.load("cluster-protocol-small")
     sol = simulate_run(inst, "corrected", seed=1, until="fnd").solution()
     bad = json.loads(json.dumps(sol))
-    bad["cycles"][0]["rounds"] += 1                    # one more round than the structure allows
+    bad["cycles"][0]["rounds"] += 1  # one more round than the structure allows
     assert not evaluate_cluster_protocol(inst, bad).feasible
     bad = json.loads(json.dumps(sol))
     bad["fnd"] += 5
@@ -157,19 +208,23 @@ def test_ledger_rejects_a_tampered_run():
     bad = json.loads(json.dumps(sol))
     h = bad["cycles"][0]["head"]
     member = next(i for i in range(inst.n) if h[i] != i)
-    h[member] = member if h[h[member]] != member else next(i for i in range(inst.n) if i != member and h[i] != i)
+    h[member] = (
+        member
+        if h[h[member]] != member
+        else next(i for i in range(inst.n) if i != member and h[i] != i)
+    )
     assert not evaluate_cluster_protocol(inst, bad).feasible
 
 
 @pytest.mark.unit
 def test_every_clustering_passes_the_checks():
     inst = api.load("cluster-protocol-uniform-250")
-    run = simulate_run(inst, "corrected", seed=3, until="fnd")   # check_clustering runs inside
+    run = simulate_run(inst, "corrected", seed=3, until="fnd")  # check_clustering runs inside
     n = inst.n
     for cyc in run.cycles:
         head, nxt = np.array(cyc["head"]), np.array(cyc["next"])
         alive = head >= 0
-        assert np.all(head[head[alive]] == head[alive])            # exactly one cluster, headed by a head
+        assert np.all(head[head[alive]] == head[alive])  # exactly one cluster, headed by a head
         for i in np.flatnonzero(alive):
             v, steps = head[i], 0
             while nxt[v] != MS:
@@ -181,8 +236,14 @@ def test_every_clustering_passes_the_checks():
 
 # -------------------------------------------------------------------------------- the LP bound
 @pytest.mark.solver
-@pytest.mark.parametrize("name,seed", [("cluster-protocol-small", 0), ("cluster-protocol-small", 7),
-                                       ("cluster-protocol-nonuniform-250", 1)])
+@pytest.mark.parametrize(
+    "name,seed",
+    [
+        ("cluster-protocol-small", 0),
+        ("cluster-protocol-small", 7),
+        ("cluster-protocol-nonuniform-250", 1),
+    ],
+)
 def test_lp_bound_is_at_least_the_eta_rule(name, seed):
     inst = api.load(name)
     cyc, E1, _ = first_cycle(inst, seed)
@@ -201,29 +262,44 @@ def test_lp_bound_is_at_least_the_eta_rule(name, seed):
 @pytest.mark.unit
 def test_thesis_cover_range_grows_with_density_and_goes_negative():
     inst = api.load("cluster-protocol-small")
-    inst = ClusterProtocolInstance(xy=inst.xy, ids=inst.ids, width=inst.width, height=inst.height, route=inst.route,
-                                   ms_range=inst.ms_range, protocol=Protocol(R0=30.0, alpha=0.6), name="e1")
+    inst = ClusterProtocolInstance(
+        xy=inst.xy,
+        ids=inst.ids,
+        width=inst.width,
+        height=inst.height,
+        route=inst.route,
+        ms_range=inst.ms_range,
+        protocol=Protocol(R0=30.0, alpha=0.6),
+        name="e1",
+    )
     i = int(np.flatnonzero(inst.hops == inst.h_min)[0])
     rho = inst.relative_density.copy()
     rho[i] = 0.25
-    inst.__dict__["relative_density"] = rho              # the erratum's example node
+    inst.__dict__["relative_density"] = rho  # the erratum's example node
     assert cover_ranges(inst, "thesis")[i] == pytest.approx(-6.0)
     assert 0.0 <= cover_ranges(inst, "corrected")[i] <= 30.0
     rho[i] = 4.0
     dense_thesis = cover_ranges(inst, "thesis")[i]
     dense_corrected = cover_ranges(inst, "corrected")[i]
     rho[i] = 1.0
-    assert dense_thesis > cover_ranges(inst, "thesis")[i]           # printed: denser, larger
-    assert dense_corrected < cover_ranges(inst, "corrected")[i]     # corrected: denser, smaller
+    assert dense_thesis > cover_ranges(inst, "thesis")[i]  # printed: denser, larger
+    assert dense_corrected < cover_ranges(inst, "corrected")[i]  # corrected: denser, smaller
 
 
 @pytest.mark.unit
 def test_strict_ties_elect_nobody_ties_by_id_elect_one():
-    inst = ClusterProtocolInstance(xy=np.array([[5.0, 5.0], [15.0, 5.0]]), ids=(0, 1), width=20.0, height=20.0,
-                                   route=np.array([[0.0, 0.0], [20.0, 0.0]]), ms_range=10.0,
-                                   protocol=Protocol(R0=12.0, beta=0.0, cover_range=12.0), name="tie")
+    inst = ClusterProtocolInstance(
+        xy=np.array([[5.0, 5.0], [15.0, 5.0]]),
+        ids=(0, 1),
+        width=20.0,
+        height=20.0,
+        route=np.array([[0.0, 0.0], [20.0, 0.0]]),
+        ms_range=10.0,
+        protocol=Protocol(R0=12.0, beta=0.0, cover_range=12.0),
+        name="tie",
+    )
     E = 1.0 - inst.initial_energy_spent
-    assert E[0] == E[1]                                   # a perfect tie after the initial stage
+    assert E[0] == E[1]  # a perfect tie after the initial stage
     net = Network.build(inst, "corrected")
     alive = np.array([True, True])
     ch, _, blocked = _elect(net, alive, alive, E, strict=True)
@@ -244,34 +320,50 @@ def test_a_routing_loop_drops_its_packets():
 @pytest.mark.unit
 def test_hop_counts_on_a_column():
     xy = np.array([[5.0, 5.0], [5.0, 15.0], [5.0, 25.0], [5.0, 35.0], [50.0, 50.0]])
-    inst = ClusterProtocolInstance(xy=xy, ids=tuple("abcde"), width=60.0, height=60.0,
-                                   route=np.array([[0.0, 0.0], [60.0, 0.0]]), ms_range=10.0,
-                                   protocol=Protocol(R0=12.0), name="col")
-    assert inst.hops.tolist() == [1, 2, 3, 4, 0] and inst.neighbour_count.tolist() == [1, 2, 2, 1, 0]
+    inst = ClusterProtocolInstance(
+        xy=xy,
+        ids=tuple("abcde"),
+        width=60.0,
+        height=60.0,
+        route=np.array([[0.0, 0.0], [60.0, 0.0]]),
+        ms_range=10.0,
+        protocol=Protocol(R0=12.0),
+        name="col",
+    )
+    assert inst.hops.tolist() == [1, 2, 3, 4, 0] and inst.neighbour_count.tolist() == [
+        1,
+        2,
+        2,
+        1,
+        0,
+    ]
     assert (inst.h_min, inst.h_max) == (1, 4) and inst.reachable.tolist() == [True] * 4 + [False]
     run = simulate_run(inst, "corrected", until="all")
-    assert run.death_round[4] == 0 and run.energy[4] == 1.0    # out of reach: never takes part
+    assert run.death_round[4] == 0 and run.energy[4] == 1.0  # out of reach: never takes part
     assert evaluate_cluster_protocol(inst, run.solution()).feasible
 
 
 # ---------------------------------------------------------------------------- input and the CLI
 @pytest.mark.unit
-@pytest.mark.parametrize("over,field", [
-    ({"nodes": [{"id": 1, "x": 10, "y": 120}]}, "nodes[0]"),
-    ({"nodes": []}, "nodes"),
-    ({"generate": {"count": 0}, "nodes": None}, "generate.count"),
-    ({"route": [[5, 5]]}, "route"),
-    ({"route": [[5, 5], [5, 5]]}, "route"),
-    ({"route": []}, "route"),
-    ({"protocol": {"alpha": 1.5}}, "protocol.alpha"),
-    ({"protocol": {"alpha": -0.1}}, "protocol.alpha"),
-    ({"protocol": {"R0": 0}}, "protocol.R0"),
-    ({"protocol": {"R0": -3}}, "protocol.R0"),
-    ({"protocol": {"cover_range": "wide"}}, "protocol.cover_range"),
-    ({"protocol": {"tie_break": "coin"}}, "protocol.tie_break"),
-    ({"radio": {"d0": -1}}, "radio.d0"),
-    ({"route": [[0, 500], [100, 500]]}, "route"),
-])
+@pytest.mark.parametrize(
+    "over,field",
+    [
+        ({"nodes": [{"id": 1, "x": 10, "y": 120}]}, "nodes[0]"),
+        ({"nodes": []}, "nodes"),
+        ({"generate": {"count": 0}, "nodes": None}, "generate.count"),
+        ({"route": [[5, 5]]}, "route"),
+        ({"route": [[5, 5], [5, 5]]}, "route"),
+        ({"route": []}, "route"),
+        ({"protocol": {"alpha": 1.5}}, "protocol.alpha"),
+        ({"protocol": {"alpha": -0.1}}, "protocol.alpha"),
+        ({"protocol": {"R0": 0}}, "protocol.R0"),
+        ({"protocol": {"R0": -3}}, "protocol.R0"),
+        ({"protocol": {"cover_range": "wide"}}, "protocol.cover_range"),
+        ({"protocol": {"tie_break": "coin"}}, "protocol.tie_break"),
+        ({"radio": {"d0": -1}}, "radio.d0"),
+        ({"route": [[0, 500], [100, 500]]}, "route"),
+    ],
+)
 def test_bad_input_names_the_field(over, field):
     d = doc(**over)
     if d.get("nodes") is None:
@@ -283,7 +375,10 @@ def test_bad_input_names_the_field(over, field):
 
 @pytest.mark.unit
 def test_yaml_round_trip_explicit_and_generated():
-    for d in (doc(radio={"d0": "thesis", "e_fs": 1.2e-11}), doc(nodes=None, generate={"count": 30, "layout": "two-blobs", "seed": 3})):
+    for d in (
+        doc(radio={"d0": "thesis", "e_fs": 1.2e-11}),
+        doc(nodes=None, generate={"count": 30, "layout": "two-blobs", "seed": 3}),
+    ):
         if d.get("nodes") is None:
             d.pop("nodes")
         inst = instance_from_dict(d)
@@ -319,8 +414,23 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
 @pytest.mark.solver
 def test_simulate_action_contract(tmp_path, capsys):
     out = tmp_path / "sim.json"
-    assert cli_main(["simulate", "cluster-protocol-small", "--trials", "2", "--lp_bound", "true",
-                     "--lp_cycles", "3", "--json", str(out)]) == 0
+    assert (
+        cli_main(
+            [
+                "simulate",
+                "cluster-protocol-small",
+                "--trials",
+                "2",
+                "--lp_bound",
+                "true",
+                "--lp_cycles",
+                "3",
+                "--json",
+                str(out),
+            ]
+        )
+        == 0
+    )
     rep = json.loads(out.read_text())
     assert {"fnd", "hnd", "alive", "clusters", "lifetime_bound"} <= set(rep)
     assert rep["fnd"] == rep["variants"]["corrected"]["fnd"][0]
@@ -346,10 +456,16 @@ def test_plot_writes_a_png(tmp_path):
 def layout_instance(count, layout, R0, alpha=0.4, seed=1, **protocol):
     from mobopt.instances.cluster_protocol import generate_layout
 
-    return ClusterProtocolInstance(xy=generate_layout(count, layout, 100.0, 100.0, seed), ids=tuple(range(count)),
-                                   width=100.0, height=100.0, route=np.array([[0.0, 0.0], [100.0, 0.0]]),
-                                   ms_range=30.0, protocol=Protocol(alpha=alpha, R0=R0, **protocol),
-                                   name=f"{layout}-{count}")
+    return ClusterProtocolInstance(
+        xy=generate_layout(count, layout, 100.0, 100.0, seed),
+        ids=tuple(range(count)),
+        width=100.0,
+        height=100.0,
+        route=np.array([[0.0, 0.0], [100.0, 0.0]]),
+        ms_range=30.0,
+        protocol=Protocol(alpha=alpha, R0=R0, **protocol),
+        name=f"{layout}-{count}",
+    )
 
 
 def assert_same_run(ref, got):
@@ -358,7 +474,7 @@ def assert_same_run(ref, got):
     assert got.clusters == ref.clusters and got.messages == ref.messages
     assert got.loops == ref.loops and got.stopped == ref.stopped
     assert got.death_round.tolist() == ref.death_round.tolist()
-    assert np.array_equal(got.energy, ref.energy)                 # bit for bit, not approximately
+    assert np.array_equal(got.energy, ref.energy)  # bit for bit, not approximately
     assert got.spent == ref.spent
 
 
@@ -375,7 +491,7 @@ def test_batch_equals_the_single_run(variant, layout, R0, alpha):
     refs = [simulate_run(inst, variant, seed=s, until="fnd", record=False, net=net) for s in seeds]
     for ref, got in zip(refs, simulate_batch(inst, variant, seeds, until="fnd", net=net)):
         assert_same_run(ref, got)
-    assert len({r.fnd for r in refs}) > 1                         # the seeds really differ
+    assert len({r.fnd for r in refs}) > 1  # the seeds really differ
 
 
 @pytest.mark.unit
@@ -398,9 +514,16 @@ def test_batch_equals_the_single_run_with_strict_ties_and_a_bundled_instance():
     from mobopt.solvers.cluster_protocol_batch import simulate_batch
 
     inst = api.load("cluster-protocol-small")
-    strict = ClusterProtocolInstance(xy=inst.xy, ids=inst.ids, width=inst.width, height=inst.height,
-                                     route=inst.route, ms_range=inst.ms_range,
-                                     protocol=Protocol(R0=20.0, tie_break="strict"), name="strict")
+    strict = ClusterProtocolInstance(
+        xy=inst.xy,
+        ids=inst.ids,
+        width=inst.width,
+        height=inst.height,
+        route=inst.route,
+        ms_range=inst.ms_range,
+        protocol=Protocol(R0=20.0, tie_break="strict"),
+        name="strict",
+    )
     for case in (inst, strict):
         seeds = [0, 1, 2]
         refs = [simulate_run(case, "corrected", seed=s, until="fnd", record=False) for s in seeds]
@@ -412,7 +535,8 @@ def test_batch_equals_the_single_run_with_strict_ties_and_a_bundled_instance():
 @pytest.mark.parametrize("strict", [False, True])
 def test_batch_election_equals_the_single_election_with_ties(strict):
     """Random candidates and energies, a third of them rounded so that equal energies occur."""
-    from mobopt.solvers.cluster_protocol_batch import BatchNetwork, _elect as batch_elect
+    from mobopt.solvers.cluster_protocol_batch import BatchNetwork
+    from mobopt.solvers.cluster_protocol_batch import _elect as batch_elect
 
     inst = layout_instance(80, "uniform", 25.0)
     B = BatchNetwork.build(inst, "thesis" if strict else "corrected")
@@ -429,7 +553,7 @@ def test_batch_election_equals_the_single_election_with_ties(strict):
             assert ch[s].tolist() == c2.tolist() and quit_[s].tolist() == q2.tolist()
             assert blocked[s].tolist() == b2.tolist()
             ties += int(b2.any())
-    assert ties > 0 or not strict                               # strict ties did block somebody
+    assert ties > 0 or not strict  # strict ties did block somebody
 
 
 @pytest.mark.unit
@@ -445,12 +569,16 @@ def test_batch_head_pairs_are_the_same_set_either_way(monkeypatch):
         ch = (rng.random((4, inst.n)) < share) & inst.reachable
         hs, hh = np.divmod(np.flatnonzero(ch), inst.n)
         got = {}
-        for route, cost in (("all pairs", 0), ("mask", 10 ** 12)):
+        for route, cost in (("all pairs", 0), ("mask", 10**12)):
             monkeypatch.setattr(cpb, "_ALL_PAIRS_COST", cost)
             ps, pa, pb, q = cpb._head_pairs(B, ch, hs, hh)
             got[route] = sorted(zip(ps.tolist(), pa.tolist(), pb.tolist(), q.tolist()))
-        want = sorted((s, a, b, i) for i, (a, b) in enumerate(zip(B.near_a.tolist(), B.net.near_b.tolist()))
-                      for s in range(4) if ch[s, a] and ch[s, b])
+        want = sorted(
+            (s, a, b, i)
+            for i, (a, b) in enumerate(zip(B.near_a.tolist(), B.net.near_b.tolist()))
+            for s in range(4)
+            if ch[s, a] and ch[s, b]
+        )
         assert got["all pairs"] == got["mask"] == want
 
 

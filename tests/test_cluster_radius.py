@@ -9,17 +9,30 @@ import pytest
 from mobopt import api
 from mobopt.cli import main as cli_main
 from mobopt.core.errors import InstanceError
+from mobopt.core.results import Status
 from mobopt.instances.cluster_radius import (
-    ClusterRadiusInstance, evaluate_cluster_radius, hop_count, inter_energy, intra_energy, ring_hop_sum,
+    ClusterRadiusInstance,
+    evaluate_cluster_radius,
+    hop_count,
+    inter_energy,
+    intra_energy,
+    ring_hop_sum,
+)
+from mobopt.models.cluster_radius import (
+    build_cluster_radius_continuous,
+    build_cluster_radius_exact_hop,
+    build_cluster_radius_lp,
 )
 from mobopt.problems import instance_from_dict, instance_to_dict
-from mobopt.models.cluster_radius import (
-    build_cluster_radius_continuous, build_cluster_radius_exact_hop, build_cluster_radius_lp,
+from mobopt.solvers.cluster_radius import (
+    cubic_real_roots,
+    solve_continuous,
+    stationary_points,
 )
-from mobopt.solvers.cluster_radius import cubic_real_roots, solve_continuous, solve_exact_hop, stationary_points
-from mobopt.core.results import Status
 
-THESIS = dict(length=20.0, width=10.0, tour_time=20.0, measurements=40, hop_range=1.0, hop_power=1.0)
+THESIS = dict(
+    length=20.0, width=10.0, tour_time=20.0, measurements=40, hop_range=1.0, hop_power=1.0
+)
 
 
 def thesis(n, model="continuous", **kw):
@@ -32,10 +45,15 @@ def thesis_energy(inst, r):
     ceil(R/R0) (exact-hop), and E_inter = M T P (2LW/(pi R0 R) - 2L/(pi R0))."""
     r = np.asarray(r, dtype=float)
     L, W, R0 = inst.length, inst.width, inst.hop_range
-    tp, mtp, rho = inst.tour_time * inst.hop_power, inst.measurements * inst.tour_time * inst.hop_power, \
-        inst.nodes / (inst.length * inst.width)
+    tp, mtp, rho = (
+        inst.tour_time * inst.hop_power,
+        inst.measurements * inst.tour_time * inst.hop_power,
+        inst.nodes / (inst.length * inst.width),
+    )
     h = np.ceil(r / R0 - 1e-12) if inst.model == "exact-hop" else r / R0
-    intra = tp * (math.pi * R0 ** 2 * rho * h * (h + 1) * (4 * h - 1) / 6 - 1) * L * W / (math.pi * r ** 2)
+    intra = (
+        tp * (math.pi * R0**2 * rho * h * (h + 1) * (4 * h - 1) / 6 - 1) * L * W / (math.pi * r**2)
+    )
     inter = mtp * (2 * L * W / (math.pi * R0 * r) - 2 * L / (math.pi * R0))
     return intra + inter
 
@@ -81,20 +99,30 @@ def test_corrected_a4_and_coefficients_match_the_ring_sums():
     for r in np.linspace(inst.r_min, inst.r_max, 37):
         phys = intra_energy(inst, r, r / r0) + inter_energy(inst, r)
         assert m.energy(r) == pytest.approx(phys, rel=1e-12)
-        assert m.energy_intra(r) == pytest.approx(intra_energy(inst, r, r / r0), rel=1e-12, abs=1e-9)
+        assert m.energy_intra(r) == pytest.approx(
+            intra_energy(inst, r, r / r0), rel=1e-12, abs=1e-9
+        )
     # the printed a4 (thesis) keeps R* and shifts E* by 2L(MTP - 1)/(pi R0)
     lit = thesis(400, model="continuous-thesis")
     r_c, r_t = api.solve(inst), api.solve(lit)
-    assert r_t.verified and r_t.solution["radius"] == pytest.approx(r_c.solution["radius"], rel=1e-12)
-    assert r_t.objective - r_c.objective == pytest.approx(2 * l_ * (mm * t * p - 1) / (math.pi * r0), rel=1e-9)
-    assert build_cluster_radius_continuous(lit).a4 == pytest.approx(n * t * p / 2 - 2 * l_ / (math.pi * r0))
+    assert r_t.verified and r_t.solution["radius"] == pytest.approx(
+        r_c.solution["radius"], rel=1e-12
+    )
+    assert r_t.objective - r_c.objective == pytest.approx(
+        2 * l_ * (mm * t * p - 1) / (math.pi * r0), rel=1e-9
+    )
+    assert build_cluster_radius_continuous(lit).a4 == pytest.approx(
+        n * t * p / 2 - 2 * l_ / (math.pi * r0)
+    )
 
 
 @pytest.mark.unit
 def test_ring_sum_is_the_layer_count():
     for h in range(1, 12):
         assert ring_hop_sum(h) == sum(k * (k * k - (k - 1) ** 2) for k in range(1, h + 1))
-    assert hop_count(3 * 0.1, 0.1) == 3 and hop_count(0.30001, 0.1) == 4 and hop_count(0.01, 1.0) == 1
+    assert (
+        hop_count(3 * 0.1, 0.1) == 3 and hop_count(0.30001, 0.1) == 4 and hop_count(0.01, 1.0) == 1
+    )
 
 
 @pytest.mark.unit
@@ -111,7 +139,7 @@ def test_closed_form_cubic_roots_match_numpy():
             assert np.allclose(ours, ref, rtol=1e-7, atol=1e-10)
         for x in ours:  # every returned root is a root
             scale = abs(a) * abs(x) ** 3 + abs(b) * abs(x) + abs(c)
-            assert abs(a * x ** 3 + b * x + c) <= 1e-12 * scale
+            assert abs(a * x**3 + b * x + c) <= 1e-12 * scale
     assert seen == {1, 3}
     # the thesis stationarity cubic (N = 400): two positive roots, one negative
     m = build_cluster_radius_continuous(thesis(400))
@@ -124,9 +152,9 @@ def test_closed_form_cubic_roots_match_numpy():
 def test_continuous_structure_local_max_then_min_and_unbounded_below():
     m = build_cluster_radius_continuous(thesis(400))
     r1, r2 = stationary_points(m)
-    assert r1 < m.r_min < r2 < m.r_max          # the local maximum lies below the domain
+    assert r1 < m.r_min < r2 < m.r_max  # the local maximum lies below the domain
     assert m.derivative(r1 / 2) > 0 > m.derivative((r1 + r2) / 2) and m.derivative(2 * r2) > 0
-    assert m.energy(1e-4) < 0                     # why a lower end R_min is needed
+    assert m.energy(1e-4) < 0  # why a lower end R_min is needed
     opt = solve_continuous(m, 1.0)
     assert {k.split(":")[0] for k, _, _ in opt.candidates} == {"r_min", "r_max", "stationary"}
 
@@ -138,7 +166,7 @@ def test_exact_hop_optimum_is_a_band_end_and_global(n):
     res = api.solve(inst)
     assert res.status == Status.OPTIMAL and res.verified
     r, h = res.solution["radius"], res.solution["hops"]
-    assert r == pytest.approx(h * inst.hop_range, rel=1e-12)          # at a multiple of R0 here
+    assert r == pytest.approx(h * inst.hop_range, rel=1e-12)  # at a multiple of R0 here
     assert res.metrics["at_multiple_of_hop_range"] is True
     r_bf, e_bf = brute_force(inst)
     assert res.objective <= e_bf * (1 + 1e-12)
@@ -155,23 +183,26 @@ def test_exact_hop_band_argument_holds():
         model = build_cluster_radius_exact_hop(inst)
         cont = build_cluster_radius_continuous(inst)
         for band in model.bands:
-            assert band.k >= -1e-9 * abs(model.k_of[1])              # K_h >= 0 on every band met
+            assert band.k >= -1e-9 * abs(model.k_of[1])  # K_h >= 0 on every band met
             lo = band.lo if band.lo_closed else band.lo + 1e-9 * max(1, band.lo)
             grid = np.linspace(lo, band.hi, 400)
             e = model.energy(grid, hops=band.hops)
-            assert np.all(np.diff(e) < 0)                             # strictly decreasing in a band
+            assert np.all(np.diff(e) < 0)  # strictly decreasing in a band
             assert np.all(e >= cont.energy(grid) - 1e-9 * np.abs(e))  # E_hop >= E_cont
-            assert model.energy(band.hi, hops=band.hops) == pytest.approx(
-                float(cont.energy(band.hi)), rel=1e-12) or band.hi == inst.r_max
+            assert (
+                model.energy(band.hi, hops=band.hops)
+                == pytest.approx(float(cont.energy(band.hi)), rel=1e-12)
+                or band.hi == inst.r_max
+            )
 
 
 @pytest.mark.unit
 def test_exact_hop_optimum_at_r_max_when_the_partial_band_wins():
-    inst = thesis(100, model="exact-hop")                            # N < 3M: one cluster is best
+    inst = thesis(100, model="exact-hop")  # N < 3M: one cluster is best
     res = api.solve(inst)
     assert res.verified and res.solution["radius"] == pytest.approx(inst.r_max)
     assert res.solution["clusters"] == pytest.approx(1.0)
-    assert not res.metrics["at_multiple_of_hop_range"]               # R_max = 7.98 is no multiple of 1
+    assert not res.metrics["at_multiple_of_hop_range"]  # R_max = 7.98 is no multiple of 1
     assert res.objective <= brute_force(inst)[1] * (1 + 1e-12)
 
 
@@ -200,7 +231,9 @@ def test_boundary_one_cluster_and_tiny_networks(model):
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("name", ["cluster-radius-n400", "cluster-radius-n400-hop", "cluster-radius-n200"])
+@pytest.mark.parametrize(
+    "name", ["cluster-radius-n400", "cluster-radius-n400-hop", "cluster-radius-n200"]
+)
 def test_heuristics_never_beat_exact(name):
     inst = api.load(name)
     exact = api.solve(inst)
@@ -217,9 +250,11 @@ def test_heuristics_never_beat_exact(name):
 def test_evaluator_checks_every_field():
     inst = thesis(400)
     ok = evaluate_cluster_radius(inst, {"radius": 4.0, "clusters": 200 / (16 * math.pi), "hops": 4})
-    assert ok.feasible and ok.objective == pytest.approx(float(build_cluster_radius_continuous(inst).energy(4.0)))
-    assert not evaluate_cluster_radius(inst, {"radius": 9.0}).feasible                 # > R_max
-    assert not evaluate_cluster_radius(inst, {"radius": 0.2}).feasible                 # < R_min
+    assert ok.feasible and ok.objective == pytest.approx(
+        float(build_cluster_radius_continuous(inst).energy(4.0))
+    )
+    assert not evaluate_cluster_radius(inst, {"radius": 9.0}).feasible  # > R_max
+    assert not evaluate_cluster_radius(inst, {"radius": 0.2}).feasible  # < R_min
     assert not evaluate_cluster_radius(inst, {"radius": 4.0, "clusters": 4}).feasible
     bad = evaluate_cluster_radius(inst, {"radius": 4.0, "hops": 5})
     assert not bad.feasible and "ring count" in bad.violations[0]
@@ -262,11 +297,29 @@ def test_cli_show_export_generate(tmp_path, capsys):
     with pytest.raises(InstanceError):
         build_cluster_radius_lp(thesis(10))
     out_yaml = tmp_path / "g.yaml"
-    assert cli_main(["generate", "cluster-radius", "--seed", "3", "--nodes", "600", "--model", "exact-hop",
-                     "-o", str(out_yaml)]) == 0
+    assert (
+        cli_main(
+            [
+                "generate",
+                "cluster-radius",
+                "--seed",
+                "3",
+                "--nodes",
+                "600",
+                "--model",
+                "exact-hop",
+                "-o",
+                str(out_yaml),
+            ]
+        )
+        == 0
+    )
     g = api.load(str(out_yaml))
     assert g.nodes == 600 and g.model == "exact-hop" and g.seed == 3
-    assert cli_main(["generate", "cluster-radius", "--nodes", "0", "-o", str(tmp_path / "bad.yaml")]) == 2
+    assert (
+        cli_main(["generate", "cluster-radius", "--nodes", "0", "-o", str(tmp_path / "bad.yaml")])
+        == 2
+    )
     assert not (tmp_path / "bad.yaml").exists()
 
 

@@ -4,8 +4,8 @@ import math
 import pytest
 
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import Fields
 from mobopt.core.results import Result, Status, Stop, json_safe, relative_gap
+from mobopt.instances.schema import Fields
 
 
 @pytest.mark.unit
@@ -17,15 +17,33 @@ def test_relative_gap_contract_definition():
 
 @pytest.mark.unit
 def test_result_json_has_contract_fields_and_no_nan():
-    r = Result("kdd", "toy", "exact", Status.FEASIBLE, Stop.TIME_LIMIT, 10.0, math.inf, {"sites": [1]}, 0.5)
+    r = Result(
+        "kdd", "toy", "exact", Status.FEASIBLE, Stop.TIME_LIMIT, 10.0, math.inf, {"sites": [1]}, 0.5
+    )
     data = r.to_json()
-    for key in ("problem", "instance", "method", "status", "stop", "objective", "bound", "gap",
-                "verified", "runtime_s", "solution", "solver"):
+    for key in (
+        "problem",
+        "instance",
+        "method",
+        "status",
+        "stop",
+        "objective",
+        "bound",
+        "gap",
+        "verified",
+        "runtime_s",
+        "solution",
+        "solver",
+    ):
         assert key in data
     text = json.dumps(data, allow_nan=False)
     assert '"bound": null' in text
     back = Result.from_json(json.loads(text))
-    assert back.status == Status.FEASIBLE and back.stop == Stop.TIME_LIMIT and back.solution == {"sites": [1]}
+    assert (
+        back.status == Status.FEASIBLE
+        and back.stop == Stop.TIME_LIMIT
+        and back.solution == {"sites": [1]}
+    )
 
 
 @pytest.mark.unit
@@ -48,7 +66,9 @@ def test_fields_name_the_field_and_catch_typos():
     with pytest.raises(InstanceError, match="expected a number"):
         Fields({"g": "abc"}).req("g", float)
     # a required key spelt wrongly: the missing key names the near one the file has
-    with pytest.raises(InstanceError, match=r"field 'k': required key is missing \(the file has 'kk'"):
+    with pytest.raises(
+        InstanceError, match=r"field 'k': required key is missing \(the file has 'kk'"
+    ):
         Fields({"kk": 3, "beta": 1.0}, "", "x.yaml").req("k", int)
     with pytest.raises(InstanceError, match=r"field 'k': required key is missing$"):
         Fields({"beta": 1.0}, "", "x.yaml").req("k", int)
@@ -68,7 +88,11 @@ def test_highs_receives_the_time_limit_we_pass():
     m.o = pyo.Objective(expr=m.x[0] + 2 * m.x[1], sense=pyo.maximize)
     out = solve_with_highs(m, time_limit=7.25, solver_options={"mip_lp_solver": "ipm"})
     assert out.highs.getOptionValue("time_limit")[1] == pytest.approx(7.25)
-    assert out.status.value == "optimal" and out.objective == pytest.approx(2.0) and out.bound == pytest.approx(2.0)
+    assert (
+        out.status.value == "optimal"
+        and out.objective == pytest.approx(2.0)
+        and out.bound == pytest.approx(2.0)
+    )
     assert pyo.value(m.x[1]) == pytest.approx(1.0)
 
 
@@ -81,7 +105,13 @@ def test_highs_start_returned_as_incumbent_is_caught():
 
     inst = api.load("mindd-campolide")
     for backend in ("pyomo", "highspy"):
-        out = cov.solve_partial_cover(inst.coverage, inst.weights(), inst.gamma, conflicts=inst.conflicts,
-                                      cliques=inst.cliques, backend=backend)
+        out = cov.solve_partial_cover(
+            inst.coverage,
+            inst.weights(),
+            inst.gamma,
+            conflicts=inst.conflicts,
+            cliques=inst.cliques,
+            backend=backend,
+        )
         assert out.status.value == "optimal", (backend, out.message)
         assert out.objective == pytest.approx(64.0) and len(out.sites) == 64

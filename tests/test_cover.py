@@ -11,10 +11,10 @@ import yaml
 from mobopt import api
 from mobopt.cli import main as cli_main
 from mobopt.core.errors import InstanceError
+from mobopt.core.results import Status, Stop
 from mobopt.instances.cover import read_orlib_scp
 from mobopt.instances.schema import BUNDLED_DIR
-from mobopt.problems import instance_from_dict, instance_to_dict, generate
-from mobopt.core.results import Status, Stop
+from mobopt.problems import generate, instance_from_dict, instance_to_dict
 from shared_data import SHARED_DATA
 
 ORLIB = SHARED_DATA / "orlib_scp"
@@ -35,7 +35,9 @@ ORLIB_FILES = sorted(p.stem for p in ORLIB.glob("scp*.txt")) if ORLIB.is_dir() e
 
 
 def orlib_param(stem):
-    marks = [pytest.mark.slow] if stem.startswith("scpa") else [pytest.mark.solver]  # scpa*: 4-13 s each
+    marks = (
+        [pytest.mark.slow] if stem.startswith("scpa") else [pytest.mark.solver]
+    )  # scpa*: 4-13 s each
     return pytest.param(stem, marks=marks, id=f"set_cover-{stem}")
 
 
@@ -48,7 +50,9 @@ def test_readme_lists_every_file():
 @needs_orlib
 @pytest.mark.parametrize("stem", [orlib_param(s) for s in ORLIB_FILES])
 def test_orlib_instance_reaches_published_optimum(stem):
-    inst = instance_from_dict({"problem": "set-cover", "orlib": str(ORLIB / f"{stem}.txt"), "name": stem})
+    inst = instance_from_dict(
+        {"problem": "set-cover", "orlib": str(ORLIB / f"{stem}.txt"), "name": stem}
+    )
     res = api.solve(inst, "exact")
     assert res.status == Status.OPTIMAL and res.verified
     assert res.objective == pytest.approx(published_optima()[stem], abs=1e-9)
@@ -64,7 +68,9 @@ def bundled(pattern="cover-*.yaml"):
     out = []
     for p in sorted(BUNDLED_DIR.glob(pattern)):
         slow = p.stem == "cover-scpa1"  # 4-13 s on this machine
-        out.append(pytest.param(p, marks=[pytest.mark.slow] if slow else [pytest.mark.solver], id=p.stem))
+        out.append(
+            pytest.param(p, marks=[pytest.mark.slow] if slow else [pytest.mark.solver], id=p.stem)
+        )
     return out
 
 
@@ -78,7 +84,12 @@ def test_bundled_instances_reach_best_known(path):
     assert res.objective == pytest.approx(best["objective"], rel=1e-6, abs=1e-9)
     for method in ("greedy", "greedy-lazy"):
         g = api.solve(inst, method)
-        assert g.verified and g.status == Status.FEASIBLE and g.stop == Stop.COMPLETED and g.bound is None
+        assert (
+            g.verified
+            and g.status == Status.FEASIBLE
+            and g.stop == Stop.COMPLETED
+            and g.bound is None
+        )
         if inst.problem == "max-cover":
             assert g.objective <= res.objective + 1e-9
         else:
@@ -159,27 +170,65 @@ def test_cli_exit_2_on_bad_file(tmp_path, capsys):
 SCHEMA_ERRORS = [
     ({"problem": "set-cover"}, None, "exactly one of"),
     ({"problem": "set-cover", "orlib": "x.txt", "columns": []}, "orlib", "exactly one of"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "gama": 0.5}, "gama", "did you mean 'gamma'"),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "gama": 0.5},
+        "gama",
+        "did you mean 'gamma'",
+    ),
     ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "gamma": 1.5}, "gamma", "<= 1"),
     ({"problem": "max-cover", "columns": [{"id": 1, "rows": [1]}]}, "k", "missing"),
     ({"problem": "max-cover", "columns": [{"id": 1, "rows": [1]}], "k": 0}, "k", ">= 1"),
-    ({"problem": "max-cover", "columns": [{"id": 1, "rows": [1]}, {"id": 1, "rows": [2]}], "k": 1},
-     "columns[1].id", "duplicate"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1], "cost": -1}]}, "columns[0].cost", ">= 0"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1], "cots": 1}]}, "columns[0].cots", "unknown key"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "row_weights": [1, 2]},
-     "row_weights", "expected 1 weights"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "row_weights": {9: 1}},
-     "row_weights.9", "unknown row"),
-    ({"problem": "max-cover", "columns": [{"id": 1, "rows": [1]}], "k": 1, "conflicts": [[1, 2]]},
-     "conflicts[0]", "unknown column id 2"),
-    ({"problem": "set-cover", "columns": [{"id": 1, "rows": [1, 3]}], "rows": [1, 2]},
-     "columns[0].rows", "row 3 is not in 'rows'"),
+    (
+        {
+            "problem": "max-cover",
+            "columns": [{"id": 1, "rows": [1]}, {"id": 1, "rows": [2]}],
+            "k": 1,
+        },
+        "columns[1].id",
+        "duplicate",
+    ),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1], "cost": -1}]},
+        "columns[0].cost",
+        ">= 0",
+    ),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1], "cots": 1}]},
+        "columns[0].cots",
+        "unknown key",
+    ),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "row_weights": [1, 2]},
+        "row_weights",
+        "expected 1 weights",
+    ),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1]}], "row_weights": {9: 1}},
+        "row_weights.9",
+        "unknown row",
+    ),
+    (
+        {
+            "problem": "max-cover",
+            "columns": [{"id": 1, "rows": [1]}],
+            "k": 1,
+            "conflicts": [[1, 2]],
+        },
+        "conflicts[0]",
+        "unknown column id 2",
+    ),
+    (
+        {"problem": "set-cover", "columns": [{"id": 1, "rows": [1, 3]}], "rows": [1, 2]},
+        "columns[0].rows",
+        "row 3 is not in 'rows'",
+    ),
 ]
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("doc,field,pattern", SCHEMA_ERRORS, ids=[str(i) for i in range(len(SCHEMA_ERRORS))])
+@pytest.mark.parametrize(
+    "doc,field,pattern", SCHEMA_ERRORS, ids=[str(i) for i in range(len(SCHEMA_ERRORS))]
+)
 def test_schema_errors_name_the_field(doc, field, pattern):
     with pytest.raises(InstanceError, match=pattern) as err:
         instance_from_dict(doc, file="x.yaml")
@@ -188,14 +237,22 @@ def test_schema_errors_name_the_field(doc, field, pattern):
 
 # ------------------------------------------------------------------------------ evaluators
 
+
 def small_inline():
-    return instance_from_dict({
-        "problem": "set-cover", "name": "tiny", "rows": ["r1", "r2", "r3", "r4"],
-        "columns": [{"id": "a", "cost": 2, "rows": ["r1", "r2"]}, {"id": "b", "cost": 3, "rows": ["r2", "r3"]},
-                    {"id": "c", "cost": 1, "rows": ["r3"]}],
-        "row_weights": {"r4": 0.0, "r1": 2.0},
-        "conflicts": [["a", "c"]],
-    })
+    return instance_from_dict(
+        {
+            "problem": "set-cover",
+            "name": "tiny",
+            "rows": ["r1", "r2", "r3", "r4"],
+            "columns": [
+                {"id": "a", "cost": 2, "rows": ["r1", "r2"]},
+                {"id": "b", "cost": 3, "rows": ["r2", "r3"]},
+                {"id": "c", "cost": 1, "rows": ["r3"]},
+            ],
+            "row_weights": {"r4": 0.0, "r1": 2.0},
+            "conflicts": [["a", "c"]],
+        }
+    )
 
 
 @pytest.mark.unit
@@ -210,15 +267,21 @@ def test_set_cover_evaluator():
     ev = evaluate_set_cover(inst, {"columns": ["b"]})
     assert not ev.feasible and "r1" in ev.violations[0]
     ev = evaluate_set_cover(inst, {"columns": ["a", "b", "a", "zz"]})
-    assert not ev.feasible and {"column 'a' listed twice", "unknown column id 'zz'"} <= set(ev.violations)
+    assert not ev.feasible and {"column 'a' listed twice", "unknown column id 'zz'"} <= set(
+        ev.violations
+    )
 
 
 @pytest.mark.unit
 def test_max_cover_evaluator_and_partial_share():
     from mobopt.instances.cover import evaluate_max_cover, evaluate_set_cover
 
-    doc = {"problem": "max-cover", "columns": [{"id": 1, "rows": [1, 2]}, {"id": 2, "rows": [3]}],
-           "row_weights": [1.0, 1.0, 3.0], "k": 1}
+    doc = {
+        "problem": "max-cover",
+        "columns": [{"id": 1, "rows": [1, 2]}, {"id": 2, "rows": [3]}],
+        "row_weights": [1.0, 1.0, 3.0],
+        "k": 1,
+    }
     inst = instance_from_dict(doc)
     ev = evaluate_max_cover(inst, {"columns": [2]})
     assert ev.feasible and ev.objective == 3.0 and ev.metrics["covered_share"] == pytest.approx(0.6)
@@ -247,6 +310,7 @@ def test_round_trip_inline_and_orlib(tmp_path):
 
 # ------------------------------------------------------------------------------ methods
 
+
 @pytest.mark.solver
 def test_generated_families_heuristic_vs_exact():
     def gen_max(**o):
@@ -256,8 +320,16 @@ def test_generated_families_heuristic_vs_exact():
         return generate("set-cover", **o)
 
     for seed in range(4):
-        mc = instance_from_dict(gen_max(seed=seed, rows=40, columns=25, density=0.1, k=4,
-                                        conflict_density=0.05 if seed % 2 else 0.0))
+        mc = instance_from_dict(
+            gen_max(
+                seed=seed,
+                rows=40,
+                columns=25,
+                density=0.1,
+                k=4,
+                conflict_density=0.05 if seed % 2 else 0.0,
+            )
+        )
         exact = api.solve(mc, "exact")
         assert exact.status == Status.OPTIMAL and exact.verified
         for m in ("greedy", "greedy-lazy", "greedy-thesis", "random"):
@@ -283,8 +355,9 @@ def test_trap_generator_ratio_tends_to_one_over_k():
 
 @pytest.mark.solver
 def test_time_limit_through_the_method():
-    inst = instance_from_dict({"problem": "max-cover", "orlib": str(BUNDLED_DIR / "orlib_scp" / "scpa1.txt"),
-                               "k": 20})
+    inst = instance_from_dict(
+        {"problem": "max-cover", "orlib": str(BUNDLED_DIR / "orlib_scp" / "scpa1.txt"), "k": 20}
+    )
     res = api.solve(inst, "exact", time_limit=1.0)
     assert res.stop == Stop.TIME_LIMIT and res.status == Status.FEASIBLE and res.verified
     assert res.bound is not None and res.bound >= res.objective
@@ -292,15 +365,21 @@ def test_time_limit_through_the_method():
 
 @pytest.mark.solver
 def test_infeasible_partial_cover_through_the_method():
-    inst = instance_from_dict({"problem": "set-cover", "rows": [1, 2, 3],
-                               "columns": [{"id": "a", "rows": [1, 2]}, {"id": "b", "rows": [3]}],
-                               "conflicts": [["a", "b"]]})
+    inst = instance_from_dict(
+        {
+            "problem": "set-cover",
+            "rows": [1, 2, 3],
+            "columns": [{"id": "a", "rows": [1, 2]}, {"id": "b", "rows": [3]}],
+            "conflicts": [["a", "b"]],
+        }
+    )
     res = api.solve(inst, "exact")
     assert res.status == Status.INFEASIBLE and res.solution is None
     g = api.solve(inst, "greedy")
     assert g.status == Status.NO_SOLUTION and g.solution is None
-    reachable = instance_from_dict({"problem": "set-cover", "rows": [1, 2, 3],
-                                    "columns": [{"id": "a", "rows": [1, 2]}]})
+    reachable = instance_from_dict(
+        {"problem": "set-cover", "rows": [1, 2, 3], "columns": [{"id": "a", "rows": [1, 2]}]}
+    )
     res = api.solve(reachable, "exact")
     assert res.status == Status.INFEASIBLE and "0.666667" in res.message
 
@@ -311,7 +390,9 @@ def test_cli_end_to_end(tmp_path, capsys):
     assert cli_main(["solve", "cover-scp41", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
     assert data["status"] == "optimal" and data["objective"] == 429 and data["verified"] is True
-    assert len(data["solution"]["columns"]) > 0 and all(isinstance(c, int) for c in data["solution"]["columns"])
+    assert len(data["solution"]["columns"]) > 0 and all(
+        isinstance(c, int) for c in data["solution"]["columns"]
+    )
     assert cli_main(["compare", "cover-max-trap", "--json", str(tmp_path / "c.json")]) == 0
     table = capsys.readouterr().out
     assert "0.5051" in table  # greedy / best = 10 / 19.8
@@ -323,7 +404,36 @@ def test_cli_end_to_end(tmp_path, capsys):
     body = lp.read_text()
     assert "conflict" in body and "budget" in body and "binary" in body
     gen = tmp_path / "g.yaml"
-    assert cli_main(["generate", "set-cover", "--seed", "3", "--rows", "20", "--columns", "40",
-                     "-o", str(gen)]) == 0
+    assert (
+        cli_main(
+            [
+                "generate",
+                "set-cover",
+                "--seed",
+                "3",
+                "--rows",
+                "20",
+                "--columns",
+                "40",
+                "-o",
+                str(gen),
+            ]
+        )
+        == 0
+    )
     assert cli_main(["solve", str(gen), "--method", "greedy-lazy"]) == 0
-    assert cli_main(["generate", "max-cover", "--family", "trap", "--k", "3", "-o", str(tmp_path / "t.yaml")]) == 0
+    assert (
+        cli_main(
+            [
+                "generate",
+                "max-cover",
+                "--family",
+                "trap",
+                "--k",
+                "3",
+                "-o",
+                str(tmp_path / "t.yaml"),
+            ]
+        )
+        == 0
+    )

@@ -7,19 +7,27 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from mobopt.core.results import Status, Stop
 from mobopt.models.coverage import build_max_cover, build_partial_cover, coverage_data
 from mobopt.solvers.coverage import (
-    greedy_max_cover, greedy_partial_cover, lp_bound_max_cover, random_max_cover, solve_max_cover,
-    solve_partial_cover, submodular_bound,
+    greedy_max_cover,
+    greedy_partial_cover,
+    lp_bound_max_cover,
+    random_max_cover,
+    solve_max_cover,
+    solve_partial_cover,
+    submodular_bound,
 )
-from mobopt.core.results import Status, Stop
 
 BACKENDS = ("pyomo", "highspy")
 
 
 # ------------------------------------------------------------------------------------ helpers
 
-def random_instance(rng, n_sites, n_points, density, *, conflict_p=0.0, eligible_p=1.0, integer=True):
+
+def random_instance(
+    rng, n_sites, n_points, density, *, conflict_p=0.0, eligible_p=1.0, integer=True
+):
     a = sp.csr_array((rng.random((n_sites, n_points)) < density).astype(float))
     w = rng.integers(0, 5, n_points).astype(float) if integer else rng.random(n_points)
     c = np.triu(rng.random((n_sites, n_sites)) < conflict_p, 1)
@@ -46,7 +54,9 @@ def covered_weight(a, w, sites):
 
 def brute_max_cover(a, w, k, conflicts, eligible):
     dense = a.toarray() > 0
-    return max(covered_weight(dense, w, s) for s in feasible_sets(a.shape[0], conflicts, eligible, k))
+    return max(
+        covered_weight(dense, w, s) for s in feasible_sets(a.shape[0], conflicts, eligible, k)
+    )
 
 
 def brute_partial_cover(a, w, gamma, costs, conflicts, eligible):
@@ -75,25 +85,34 @@ def conflicted_star():
 
 # ------------------------------------------------------------------------------------ greedy
 
+
 @pytest.mark.unit
 def test_lazy_greedy_equals_plain_greedy_including_ties():
     rng = np.random.default_rng(7)
     checked = 0
     for trial in range(40):
         n, m = int(rng.integers(5, 120)), int(rng.integers(5, 300))
-        a, w, c, elig = random_instance(rng, n, m, float(rng.uniform(0.02, 0.3)),
-                                        conflict_p=0.05 if trial % 3 else 0.0, eligible_p=0.85,
-                                        integer=trial % 2 == 0)  # small integers: many ties
+        a, w, c, elig = random_instance(
+            rng,
+            n,
+            m,
+            float(rng.uniform(0.02, 0.3)),
+            conflict_p=0.05 if trial % 3 else 0.0,
+            eligible_p=0.85,
+            integer=trial % 2 == 0,
+        )  # small integers: many ties
         k = int(rng.integers(1, 25))
         costs = rng.integers(0, 4, n).astype(float)
         for variant in ("corrected", "thesis"):
-            assert greedy_max_cover(a, w, k, conflicts=c, eligible=elig, variant=variant) == \
-                greedy_max_cover(a, w, k, conflicts=c, eligible=elig, variant=variant, lazy=True)
+            assert greedy_max_cover(
+                a, w, k, conflicts=c, eligible=elig, variant=variant
+            ) == greedy_max_cover(a, w, k, conflicts=c, eligible=elig, variant=variant, lazy=True)
             for gamma in (0.7, 1.0):
-                assert greedy_partial_cover(a, w, gamma, costs=costs, conflicts=c, eligible=elig,
-                                            variant=variant) == \
-                    greedy_partial_cover(a, w, gamma, costs=costs, conflicts=c, eligible=elig,
-                                         variant=variant, lazy=True)
+                assert greedy_partial_cover(
+                    a, w, gamma, costs=costs, conflicts=c, eligible=elig, variant=variant
+                ) == greedy_partial_cover(
+                    a, w, gamma, costs=costs, conflicts=c, eligible=elig, variant=variant, lazy=True
+                )
             checked += 1
     assert checked == 80
 
@@ -131,8 +150,9 @@ def test_thesis_counter_spends_budget_on_rejected_picks():
         assert thesis == [0] and tv == 10.0  # pick 2 was site 1, rejected, counter spent
         assert fixed == [0, 2] and fv == 15.0
         # Algorithm 2: an ineligible best site is picked, rejected and spends the counter too
-        thesis, tv = greedy_max_cover(a, w, 2, eligible=np.array([False, True, True]),
-                                      variant="thesis", lazy=lazy)
+        thesis, tv = greedy_max_cover(
+            a, w, 2, eligible=np.array([False, True, True]), variant="thesis", lazy=lazy
+        )
         fixed, fv = greedy_max_cover(a, w, 2, eligible=np.array([False, True, True]), lazy=lazy)
         assert thesis == [1] and tv == 9.0
         assert fixed == [1, 2] and fv == 14.0
@@ -143,7 +163,9 @@ def test_partial_cover_greedy_reports_unreachable_target():
     a = sp.csr_array(np.array([[1, 1, 0], [0, 1, 1]], dtype=float))
     c = sp.csr_array(np.array([[0, 1], [1, 0]], dtype=bool))
     for variant in ("corrected", "thesis"):
-        sites, cost, reached = greedy_partial_cover(a, np.ones(3), 1.0, conflicts=c, variant=variant)
+        sites, cost, reached = greedy_partial_cover(
+            a, np.ones(3), 1.0, conflicts=c, variant=variant
+        )
         assert not reached and sites == [0] and cost == 1.0
     sites, cost, reached = greedy_partial_cover(a, np.ones(3), 2 / 3)
     assert reached and sites == [0]
@@ -199,7 +221,6 @@ def test_random_placement_is_feasible_and_seeded():
 @pytest.mark.unit
 def test_docstring_examples():
     import doctest
-
     import importlib
 
     attempted = failed = 0  # the package's parts (the examples live where the functions are)
@@ -229,6 +250,7 @@ def test_bad_input_raises_value_error():
 
 # ------------------------------------------------------------------------------------ models
 
+
 @pytest.mark.solver  # no solver run, but building Pyomo models (and importing Pyomo) takes > 1 s
 def test_model_drops_useless_points_and_names_its_parts():
     # point 2 has zero weight, point 3 is covered only by the ineligible site 2
@@ -255,7 +277,9 @@ def test_model_drops_useless_points_and_names_its_parts():
 
 @pytest.mark.unit
 def test_coverage_data_normalises():
-    a = sp.coo_array((np.array([3.0, 1.0, 1.0]), (np.array([0, 0, 1]), np.array([1, 1, 0]))), shape=(2, 2))
+    a = sp.coo_array(
+        (np.array([3.0, 1.0, 1.0]), (np.array([0, 0, 1]), np.array([1, 1, 0]))), shape=(2, 2)
+    )
     d = coverage_data(a, [1.0, 2.0], conflicts=np.array([[1, 1], [0, 0]]))
     assert d.coverage.toarray().tolist() == [[0.0, 1.0], [1.0, 0.0]]
     assert d.conflicts.toarray().tolist() == [[False, True], [True, False]]
@@ -264,22 +288,27 @@ def test_coverage_data_normalises():
 
 # ------------------------------------------------------------------------------------ exact
 
+
 @pytest.mark.solver
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("reduction", ["none", "lagrangian"])
 def test_max_cover_matches_brute_force(backend, reduction):
     rng = np.random.default_rng(2024)
-    for trial in range(12):
+    for _trial in range(12):
         n, m = int(rng.integers(3, 9)), int(rng.integers(3, 12))
         a, w, c, elig = random_instance(rng, n, m, 0.35, conflict_p=0.25, eligible_p=0.85)
         k = int(rng.integers(1, 4))
         opt = brute_max_cover(a, w, k, c, elig)
-        out = solve_max_cover(a, w, k, conflicts=c, eligible=elig, backend=backend, reduction=reduction)
+        out = solve_max_cover(
+            a, w, k, conflicts=c, eligible=elig, backend=backend, reduction=reduction
+        )
         assert out.status == Status.OPTIMAL
         # the reduction may prove optimality without a MIP (backend "lagrangian")
         assert out.backend in ((backend,) if reduction == "none" else (backend, "lagrangian"))
         assert out.objective == pytest.approx(opt, abs=1e-9)
-        assert opt - 1e-9 <= out.bound <= opt + 1e-6 * max(1.0, opt)  # "optimal": a gap of at most 1e-6
+        assert (
+            opt - 1e-9 <= out.bound <= opt + 1e-6 * max(1.0, opt)
+        )  # "optimal": a gap of at most 1e-6
         assert covered_weight(a, w, out.sites) == pytest.approx(opt, abs=1e-9)
         assert len(out.sites) <= k and all(elig[v] for v in out.sites)
         _, gv = greedy_max_cover(a, w, k, conflicts=c, eligible=elig)
@@ -297,14 +326,18 @@ def test_partial_cover_matches_brute_force(backend):
         gamma = (0.5, 0.8, 1.0)[trial % 3]
         costs = rng.integers(1, 5, n).astype(float)
         opt = brute_partial_cover(a, w, gamma, costs, c, elig)
-        out = solve_partial_cover(a, w, gamma, costs=costs, conflicts=c, eligible=elig, backend=backend)
+        out = solve_partial_cover(
+            a, w, gamma, costs=costs, conflicts=c, eligible=elig, backend=backend
+        )
         if opt is None:
             assert out.status == Status.INFEASIBLE and out.sites == [] and out.objective is None
             seen_infeasible += 1
             continue
         assert out.status == Status.OPTIMAL
         assert out.objective == pytest.approx(opt, abs=1e-9)
-        sites, gcost, reached = greedy_partial_cover(a, w, gamma, costs=costs, conflicts=c, eligible=elig)
+        sites, gcost, reached = greedy_partial_cover(
+            a, w, gamma, costs=costs, conflicts=c, eligible=elig
+        )
         if reached:
             assert gcost >= out.objective - 1e-9
     assert seen_infeasible >= 1
@@ -313,15 +346,30 @@ def test_partial_cover_matches_brute_force(backend):
 @pytest.mark.solver
 def test_backends_agree_on_shared_instances():
     rng = np.random.default_rng(8)
-    a, w, c, elig = random_instance(rng, 80, 250, 0.04, conflict_p=0.03, eligible_p=0.9, integer=False)
+    a, w, c, elig = random_instance(
+        rng, 80, 250, 0.04, conflict_p=0.03, eligible_p=0.9, integer=False
+    )
     for objective, exactly_k in (("coverage", False), ("coverage", True), ("thesis-literal", True)):
-        outs = [solve_max_cover(a, w, 6, conflicts=c, eligible=elig, objective=objective,
-                                exactly_k=exactly_k, backend=b) for b in BACKENDS]
+        outs = [
+            solve_max_cover(
+                a,
+                w,
+                6,
+                conflicts=c,
+                eligible=elig,
+                objective=objective,
+                exactly_k=exactly_k,
+                backend=b,
+            )
+            for b in BACKENDS
+        ]
         assert [o.status for o in outs] == [Status.OPTIMAL, Status.OPTIMAL]
         assert outs[0].objective == pytest.approx(outs[1].objective, rel=1e-9)
     costs = rng.integers(1, 10, 80).astype(float)
     for gamma in (0.5, 0.65):
-        outs = [solve_partial_cover(a, w, gamma, costs=costs, conflicts=c, backend=b) for b in BACKENDS]
+        outs = [
+            solve_partial_cover(a, w, gamma, costs=costs, conflicts=c, backend=b) for b in BACKENDS
+        ]
         assert [o.status for o in outs] == [Status.OPTIMAL, Status.OPTIMAL]
         assert outs[0].objective == pytest.approx(outs[1].objective)
     full = np.flatnonzero(np.diff(sp.csc_array(a).indptr) > 0)  # rows that some site covers
@@ -343,7 +391,9 @@ def test_cliques_give_the_same_optimum(backend):
     cliques = sp.csr_array(dist <= 1)
     w = np.random.default_rng(1).integers(1, 9, n * n).astype(float)
     plain = solve_max_cover(a, w, 5, conflicts=conf, backend=backend, reduction="none")
-    tight = solve_max_cover(a, w, 5, conflicts=conf, cliques=cliques, backend=backend, reduction="none")
+    tight = solve_max_cover(
+        a, w, 5, conflicts=conf, cliques=cliques, backend=backend, reduction="none"
+    )
     assert plain.status == tight.status == Status.OPTIMAL
     assert plain.objective == pytest.approx(tight.objective)
     dense = conf.toarray()
@@ -355,7 +405,11 @@ def test_cliques_give_the_same_optimum(backend):
 def test_conflict_star_exact_is_19_8(backend):
     a, w, c = conflicted_star()
     out = solve_max_cover(a, w, 2, conflicts=c, backend=backend, reduction="none")
-    assert out.status == Status.OPTIMAL and out.sites == [1, 2] and out.objective == pytest.approx(19.8)
+    assert (
+        out.status == Status.OPTIMAL
+        and out.sites == [1, 2]
+        and out.objective == pytest.approx(19.8)
+    )
 
 
 @pytest.mark.solver
@@ -368,10 +422,14 @@ def test_infeasible_cases_are_reported(backend):
     assert out.status == Status.INFEASIBLE and out.backend == backend
     # eligibility makes it impossible: answered before building a model
     out = solve_partial_cover(a, np.ones(3), 0.9, eligible=np.array([True, False]), backend=backend)
-    assert out.status == Status.INFEASIBLE and out.backend == "presolve" and "2/3" not in out.message
+    assert (
+        out.status == Status.INFEASIBLE and out.backend == "presolve" and "2/3" not in out.message
+    )
     assert "0.666667" in out.message
     # exactly k with too few compatible sites
-    out = solve_max_cover(a, np.ones(3), 2, conflicts=c, exactly_k=True, backend=backend, reduction="none")
+    out = solve_max_cover(
+        a, np.ones(3), 2, conflicts=c, exactly_k=True, backend=backend, reduction="none"
+    )
     assert out.status == Status.INFEASIBLE
     # without exactly_k it is always feasible
     out = solve_max_cover(a, np.ones(3), 2, conflicts=c, backend=backend, reduction="none")
@@ -395,8 +453,9 @@ def test_tiny_time_limit_returns_incumbent_and_bound(backend):
 def test_lp_bound_is_valid_and_tight_without_conflicts():
     rng = np.random.default_rng(12)
     for trial in range(6):
-        a, w, c, elig = random_instance(rng, 9, 14, 0.3, conflict_p=0.2 if trial % 2 else 0.0,
-                                        eligible_p=0.9, integer=False)
+        a, w, c, elig = random_instance(
+            rng, 9, 14, 0.3, conflict_p=0.2 if trial % 2 else 0.0, eligible_p=0.9, integer=False
+        )
         opt = brute_max_cover(a, w, 3, c, elig)
         d = lp_bound_max_cover(a, w, 3, conflicts=c, eligible=elig, details=True)
         assert d["bound"] >= opt - 1e-9
@@ -408,6 +467,8 @@ def test_lazy_greedy_identical_at_one_million_points():
     rng = np.random.default_rng(0)
     n, m, per = 20_000, 1_000_000, 50
     cols = rng.integers(0, m, size=(n, per))
-    a = sp.csr_array((np.ones(cols.size), (np.repeat(np.arange(n), per), cols.ravel())), shape=(n, m))
+    a = sp.csr_array(
+        (np.ones(cols.size), (np.repeat(np.arange(n), per), cols.ravel())), shape=(n, m)
+    )
     w = rng.random(m)
     assert greedy_max_cover(a, w, 40, lazy=True) == greedy_max_cover(a, w, 40)

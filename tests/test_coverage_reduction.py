@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from mobopt.core.results import Status
 from mobopt.instances.drone_generators import grid_graph, random_geometric_graph, synthetic_ue
 from mobopt.instances.drones import DroneInstance
 from mobopt.instances.streets import StreetGraph
 from mobopt.solvers import coverage as cov
-from mobopt.core.results import Status
 
 
 def random_case(rng, n, m, density=0.3, conflict_p=0.0, eligible_p=1.0):
@@ -36,7 +36,9 @@ def placements(n, k, conflicts, eligible, exactly_k=False):
         if exactly_k and r != k:
             continue
         for t in itertools.combinations(sites, r):
-            if conflicts is not None and any(conflicts[u, v] for u, v in itertools.combinations(t, 2)):
+            if conflicts is not None and any(
+                conflicts[u, v] for u, v in itertools.combinations(t, 2)
+            ):
                 continue
             yield t
 
@@ -54,8 +56,13 @@ def clique_rows(n, conflicts, rng):
         rows.append([u, v] + common[:1] if rng.random() < 0.5 else [u, v])
     if not rows:
         return None
-    return sp.csr_array((np.ones(sum(map(len, rows))), (np.repeat(np.arange(len(rows)), [len(r) for r in rows]),
-                                                         np.concatenate(rows))), shape=(len(rows), n))
+    return sp.csr_array(
+        (
+            np.ones(sum(map(len, rows))),
+            (np.repeat(np.arange(len(rows)), [len(r) for r in rows]), np.concatenate(rows)),
+        ),
+        shape=(len(rows), n),
+    )
 
 
 @pytest.mark.unit
@@ -63,11 +70,15 @@ def clique_rows(n, conflicts, rng):
 def test_lagrangian_bound_starts_at_the_submodularity_bound_and_bounds_every_site(with_conflicts):
     rng = np.random.default_rng(7 + with_conflicts)
     for _ in range(15):
-        a, w, c, elig = random_case(rng, 8, 14, conflict_p=0.3 if with_conflicts else 0.0, eligible_p=0.8)
+        a, w, c, elig = random_case(
+            rng, 8, 14, conflict_p=0.3 if with_conflicts else 0.0, eligible_p=0.8
+        )
         q = clique_rows(8, c, rng) if c is not None else None
         k = int(rng.integers(1, 4))
         sites, val = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
-        lag = cov.lagrangian_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lower=val, primal=True)
+        lag = cov.lagrangian_bound(
+            a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lower=val, primal=True
+        )
         assert lag.start == pytest.approx(cov.submodular_bound(a, w, sites, k, eligible=elig))
         opt = brute(a, w, k, c, elig)
         assert val <= lag.value + 1e-9 <= opt + 2e-9 <= lag.bound + 3e-9 <= lag.start + 4e-9
@@ -105,7 +116,9 @@ def test_swap_local_search_improves_and_keeps_the_placement_feasible():
     improved = 0
     for _ in range(20):
         a, w, c, elig = random_case(rng, 10, 20, density=0.25, conflict_p=0.2, eligible_p=0.8)
-        start = cov.random_max_cover(a, w, 3, conflicts=c, eligible=elig, seed=int(rng.integers(1 << 30)))[0]
+        start = cov.random_max_cover(
+            a, w, 3, conflicts=c, eligible=elig, seed=int(rng.integers(1 << 30))
+        )[0]
         sites, val, swaps = cov.swap_local_search(a, w, start, conflicts=c, eligible=elig)
         assert len(sites) == len(start) and len(set(sites)) == len(sites)
         assert val == pytest.approx(value(a, w, sites)) and val >= value(a, w, start) - 1e-9
@@ -120,11 +133,19 @@ def test_swap_local_search_improves_and_keeps_the_placement_feasible():
 def test_reduced_exact_matches_brute_force(exactly_k):
     rng = np.random.default_rng(5 + exactly_k)
     for trial in range(25):
-        a, w, c, elig = random_case(rng, int(rng.integers(5, 11)), int(rng.integers(8, 25)), 0.25,
-                                    conflict_p=0.2 if trial % 2 else 0.0, eligible_p=0.8 if trial % 3 else 1.0)
+        a, w, c, elig = random_case(
+            rng,
+            int(rng.integers(5, 11)),
+            int(rng.integers(8, 25)),
+            0.25,
+            conflict_p=0.2 if trial % 2 else 0.0,
+            eligible_p=0.8 if trial % 3 else 1.0,
+        )
         k = int(rng.integers(1, 4))
         opt = brute(a, w, k, c, elig, exactly_k)
-        out = cov.solve_max_cover(a, w, k, conflicts=c, eligible=elig, exactly_k=exactly_k, reduction="lagrangian")
+        out = cov.solve_max_cover(
+            a, w, k, conflicts=c, eligible=elig, exactly_k=exactly_k, reduction="lagrangian"
+        )
         if opt is None:
             assert out.status == Status.INFEASIBLE
             continue
@@ -135,23 +156,30 @@ def test_reduced_exact_matches_brute_force(exactly_k):
 
 
 def graph_of(ids, xy, edges, lengths, ue):
-    return StreetGraph.build(ids, xy, [(int(a), int(b), float(ln)) for (a, b), ln in zip(edges, lengths)], ue)
+    return StreetGraph.build(
+        ids, xy, [(int(a), int(b), float(ln)) for (a, b), ln in zip(edges, lengths)], ue
+    )
 
 
 def _grid_case(side=16, k=6, beta=45.0, seed=3):
     ids, xy, edges, lengths = grid_graph(side, side, 20.0)
     w = synthetic_ue(xy, seed=seed, hotspots=3)
     g = graph_of(ids, xy, edges, lengths, w)
-    return DroneInstance(problem="kdd", name="grid", graph=g, k=k, beta_m=beta, coverage_radius_given_m=45.0)
+    return DroneInstance(
+        problem="kdd", name="grid", graph=g, k=k, beta_m=beta, coverage_radius_given_m=45.0
+    )
 
 
 @pytest.mark.solver
 def test_site_fixing_keeps_the_optimum_and_removes_sites_on_a_street_grid():
     inst = _grid_case()
     w = inst.weights()
-    full = cov.solve_max_cover(inst.coverage, w, inst.k, conflicts=inst.conflicts, cliques=inst.cliques,
-                               reduction="none")
-    red = cov.solve_max_cover(inst.coverage, w, inst.k, conflicts=inst.conflicts, cliques=inst.cliques)
+    full = cov.solve_max_cover(
+        inst.coverage, w, inst.k, conflicts=inst.conflicts, cliques=inst.cliques, reduction="none"
+    )
+    red = cov.solve_max_cover(
+        inst.coverage, w, inst.k, conflicts=inst.conflicts, cliques=inst.cliques
+    )
     assert full.status == red.status == Status.OPTIMAL
     assert red.objective == pytest.approx(full.objective, rel=1e-9)
     assert red.params["reduction"] == "lagrangian" and full.params["reduction"] == "none"
@@ -169,7 +197,9 @@ def test_exact_kdd_with_and_without_fixing_agree(seed, k, beta):
     ids, xy, edges, lengths = random_geometric_graph(120, 400.0, 55.0, seed=seed)
     w = synthetic_ue(xy, seed=seed, hotspots=3, spread=40.0)
     g = graph_of(ids, xy, edges, lengths, w)
-    inst = DroneInstance(problem="kdd", name="rgg", graph=g, k=k, beta_m=beta, coverage_radius_given_m=70.0)
+    inst = DroneInstance(
+        problem="kdd", name="rgg", graph=g, k=k, beta_m=beta, coverage_radius_given_m=70.0
+    )
     exact = REGISTRY.method("kdd", "exact").func
     ref, red = exact(inst, reduction="none"), exact(inst)
     assert ref.status == red.status == Status.OPTIMAL
@@ -211,20 +241,34 @@ def test_heuristics_certify_with_the_lagrangian_bound():
 def test_decomposed_bound_bounds_the_optimum_and_its_placement_is_feasible(with_conflicts):
     rng = np.random.default_rng(31 + with_conflicts)
     for _ in range(8):
-        a, w, c, elig = random_case(rng, 9, 16, density=0.2, conflict_p=0.25 if with_conflicts else 0.0,
-                                    eligible_p=0.85)
+        a, w, c, elig = random_case(
+            rng, 9, 16, density=0.2, conflict_p=0.25 if with_conflicts else 0.0, eligible_p=0.85
+        )
         q = clique_rows(9, c, rng) if c is not None else None
         k = int(rng.integers(1, 4))
         sites, val = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
         opt = brute(a, w, k, c, elig)
         for lam_min in (None, 2.0):
-            dec = cov.decomposed_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lam_min=lam_min,
-                                       iterations=120)
+            dec = cov.decomposed_bound(
+                a,
+                w,
+                k,
+                sites,
+                eligible=elig,
+                conflicts=c,
+                cliques=q,
+                lam_min=lam_min,
+                iterations=120,
+            )
             assert dec.bound >= opt - 1e-9
             assert dec.lam >= dec.lam_min - 1e-12
             # its placement: feasible, at most k sites, the value it claims, never below the start
             p = dec.placement
-            assert len(p) <= k and dec.value == pytest.approx(value(a, w, p)) and dec.value >= val - 1e-9
+            assert (
+                len(p) <= k
+                and dec.value == pytest.approx(value(a, w, p))
+                and dec.value >= val - 1e-9
+            )
             assert dec.value <= opt + 1e-9
             assert all(elig is None or elig[v] for v in p)
             assert c is None or not any(c[u, v] for u, v in itertools.combinations(p, 2))
@@ -241,8 +285,12 @@ def test_lagrangian_bound_on_an_active_region_stays_a_bound():
         k = int(rng.integers(1, 4))
         sites, val = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
         opt = brute(a, w, k, c, elig)
-        full = cov.lagrangian_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150)
-        part = cov.lagrangian_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150, active=2)
+        full = cov.lagrangian_bound(
+            a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150
+        )
+        part = cov.lagrangian_bound(
+            a, w, k, sites, eligible=elig, conflicts=c, cliques=q, iterations=150, active=2
+        )
         for lag in (full, part):
             assert opt <= lag.bound + 1e-9 <= lag.start + 2e-9
             for t in placements(10, k, c, elig):
@@ -260,10 +308,14 @@ def _swap_reference(a, w, sites, conflicts, eligible):
     conf = data.conflicts
 
     def clash(v):
-        return np.zeros(0, np.int64) if conf is None else conf.indices[conf.indptr[v]:conf.indptr[v + 1]]
+        return (
+            np.zeros(0, np.int64)
+            if conf is None
+            else conf.indices[conf.indptr[v] : conf.indptr[v + 1]]
+        )
 
     def pts(v):
-        return data.coverage.indices[data.coverage.indptr[v]:data.coverage.indptr[v + 1]]
+        return data.coverage.indices[data.coverage.indptr[v] : data.coverage.indptr[v + 1]]
 
     for v in S:
         count[pts(v)] += 1
@@ -294,12 +346,19 @@ def test_incremental_swap_search_equals_the_plain_one():
     rng = np.random.default_rng(17)
     for trial in range(60):
         n, m = int(rng.integers(6, 40)), int(rng.integers(6, 60))
-        a, w, c, elig = random_case(rng, n, m, density=float(rng.uniform(0.05, 0.3)),
-                                    conflict_p=float(rng.uniform(0.0, 0.2)), eligible_p=0.9)
+        a, w, c, elig = random_case(
+            rng,
+            n,
+            m,
+            density=float(rng.uniform(0.05, 0.3)),
+            conflict_p=float(rng.uniform(0.0, 0.2)),
+            eligible_p=0.9,
+        )
         k = int(rng.integers(1, 6))
         start, _ = cov.random_max_cover(a, w, k, conflicts=c, eligible=elig, seed=trial)
-        assert cov.swap_local_search(a, w, start, conflicts=c, eligible=elig) == \
-            _swap_reference(a, w, start, c, elig)
+        assert cov.swap_local_search(a, w, start, conflicts=c, eligible=elig) == _swap_reference(
+            a, w, start, c, elig
+        )
 
 
 @pytest.mark.unit
@@ -311,8 +370,17 @@ def test_decomposed_site_bounds_bound_every_placement_that_contains_the_site():
         k = int(rng.integers(1, 4))
         sites, _ = cov.greedy_max_cover(a, w, k, conflicts=c, eligible=elig, lazy=True)
         for lam_min in (None, 2.0):
-            dec = cov.decomposed_bound(a, w, k, sites, eligible=elig, conflicts=c, cliques=q, lam_min=lam_min,
-                                       iterations=120)
+            dec = cov.decomposed_bound(
+                a,
+                w,
+                k,
+                sites,
+                eligible=elig,
+                conflicts=c,
+                cliques=q,
+                lam_min=lam_min,
+                iterations=120,
+            )
             assert np.all(dec.site_bound <= dec.bound + 1e-9)
             for t in placements(9, k, c, elig):
                 for v in t:

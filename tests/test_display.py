@@ -10,15 +10,29 @@ from mobopt.core.results import Result, Results, Status, Stop
 
 
 def _result(method="greedy", objective=9.5, bound=10.0):
-    return Result("kdd", "tiny", method, Status.FEASIBLE, Stop.COMPLETED, objective, bound, {"sites": [1, 2]}, 0.01,
-                  verified=True, metrics={"served_ratio": 0.5}, message="a <b>message</b>")
+    return Result(
+        "kdd",
+        "tiny",
+        method,
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        objective,
+        bound,
+        {"sites": [1, 2]},
+        0.01,
+        verified=True,
+        metrics={"served_ratio": 0.5},
+        message="a <b>message</b>",
+    )
 
 
 @pytest.mark.unit
 def test_result_and_results_show_as_html_tables():
     r = _result()
     page = r._repr_html_()
-    assert page.startswith("<table") and "<caption" in page and "greedy" in page and "5.26 %" in page
+    assert (
+        page.startswith("<table") and "<caption" in page and "greedy" in page and "5.26 %" in page
+    )
     assert "&lt;b&gt;message&lt;/b&gt;" in page and "<b>" not in page  # escaped
     rows = Results([_result("exact", 10.0, 10.0), r])
     table = rows._repr_html_()
@@ -56,8 +70,10 @@ def test_formulation_renders_as_markdown_math_and_str_stays_text():
 
 @pytest.mark.unit
 def test_rst_to_markdown_blocks_roles_and_references():
-    text = ("Intro :math:`x_i` and :func:`~mobopt.a.b` and ``code``.\n\n.. math::\n\n   a = b\n   c = d\n\n"
-            "After.\n\nNotes\n-----\nSee [1]_.\n\n.. [1] A paper.")
+    text = (
+        "Intro :math:`x_i` and :func:`~mobopt.a.b` and ``code``.\n\n.. math::\n\n   a = b\n   c = d\n\n"
+        "After.\n\nNotes\n-----\nSee [1]_.\n\n.. [1] A paper."
+    )
     md = rst_to_markdown(text)
     assert "$x_i$" in md and "`mobopt.a.b`" in md and "`code`" in md
     assert "$$\na = b\nc = d\n$$" in md and "**Notes**" in md and "[1] A paper." in md

@@ -31,7 +31,9 @@ def grid_doc(rows=6, cols=7, slots=1):
 @pytest.mark.parametrize("slots", [1, 3])
 def test_yaml_and_npz_round_trip_to_the_same_instance(tmp_path, slots):
     doc = grid_doc(slots=slots)
-    assert dump_instance(doc, tmp_path / "plain.yaml", binary="yaml") == [str(tmp_path / "plain.yaml")]
+    assert dump_instance(doc, tmp_path / "plain.yaml", binary="yaml") == [
+        str(tmp_path / "plain.yaml")
+    ]
     written = dump_instance(doc, tmp_path / "bin.yaml", binary="npz")
     assert written == [str(tmp_path / "bin.yaml"), str(tmp_path / "bin.npz")]
     text = (tmp_path / "bin.yaml").read_text()
@@ -47,14 +49,27 @@ def test_yaml_and_npz_round_trip_to_the_same_instance(tmp_path, slots):
 
 @pytest.mark.unit
 def test_string_ids_and_auto_threshold(tmp_path):
-    doc = {"problem": "kdd", "name": "s", "k": 1, "beta": 5.0, "coverage_radius": 10.0,
-           "street_graph": {"nodes": [{"id": f"n{i}", "x": float(i), "y": 0.0, "ue": 1.0} for i in range(4)],
-                            "edges": [{"u": f"n{i}", "v": f"n{i + 1}", "length": 1.5} for i in range(3)]}}
+    doc = {
+        "problem": "kdd",
+        "name": "s",
+        "k": 1,
+        "beta": 5.0,
+        "coverage_radius": 10.0,
+        "street_graph": {
+            "nodes": [{"id": f"n{i}", "x": float(i), "y": 0.0, "ue": 1.0} for i in range(4)],
+            "edges": [{"u": f"n{i}", "v": f"n{i + 1}", "length": 1.5} for i in range(3)],
+        },
+    }
     assert len(dump_instance(doc, tmp_path / "auto.yaml")) == 1  # small: auto stays YAML
     dump_instance(doc, tmp_path / "s.yaml", binary="npz")
     same_instance(load_instance(tmp_path / "auto.yaml"), load_instance(tmp_path / "s.yaml"))
-    mixed = {**doc, "street_graph": {**doc["street_graph"], "nodes": [*doc["street_graph"]["nodes"][:3],
-                                                                     {"id": 3, "x": 3.0, "y": 0.0}]}}
+    mixed = {
+        **doc,
+        "street_graph": {
+            **doc["street_graph"],
+            "nodes": [*doc["street_graph"]["nodes"][:3], {"id": 3, "x": 3.0, "y": 0.0}],
+        },
+    }
     mixed["street_graph"]["edges"] = [{"u": "n0", "v": 3, "length": 1.0}]
     with pytest.raises(Exception, match="cannot be stored in an npz"):
         dump_instance(mixed, tmp_path / "m.yaml", binary="npz")
@@ -65,14 +80,75 @@ def test_large_generated_graph_goes_to_npz(tmp_path):
     side = int(np.ceil(np.sqrt(BINARY_THRESHOLD)))
     doc = generate("kdd", seed=1, family="grid", rows=side, cols=side, k=5)
     assert set(doc["street_graph"]) == {"arrays"}
-    assert main(["generate", "kdd", "--family", "grid", "--rows", str(side), "--cols", str(side), "--k", "5",
-                 "--seed", "1", "-o", str(tmp_path / "big.yaml")]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "kdd",
+                "--family",
+                "grid",
+                "--rows",
+                str(side),
+                "--cols",
+                str(side),
+                "--k",
+                "5",
+                "--seed",
+                "1",
+                "-o",
+                str(tmp_path / "big.yaml"),
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "big.npz").is_file()
-    assert main(["generate", "kdd", "--family", "grid", "--rows", "8", "--cols", "8", "--k", "2", "--seed", "1",
-                 "--format", "npz", "-o", str(tmp_path / "small.yaml")]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "kdd",
+                "--family",
+                "grid",
+                "--rows",
+                "8",
+                "--cols",
+                "8",
+                "--k",
+                "2",
+                "--seed",
+                "1",
+                "--format",
+                "npz",
+                "-o",
+                str(tmp_path / "small.yaml"),
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "small.npz").is_file()
-    assert main(["generate", "kdd", "--family", "grid", "--rows", "8", "--cols", "8", "--k", "2", "--seed", "1",
-                 "--format", "yaml", "-o", str(tmp_path / "plain.yaml")]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "kdd",
+                "--family",
+                "grid",
+                "--rows",
+                "8",
+                "--cols",
+                "8",
+                "--k",
+                "2",
+                "--seed",
+                "1",
+                "--format",
+                "yaml",
+                "-o",
+                str(tmp_path / "plain.yaml"),
+            ]
+        )
+        == 0
+    )
     assert not (tmp_path / "plain.npz").exists()
     same_instance(load_instance(tmp_path / "small.yaml"), load_instance(tmp_path / "plain.yaml"))
     big = load_instance(tmp_path / "big.yaml")
@@ -97,16 +173,30 @@ def _bad(arrays, name, value):
 BAD = [
     ("edges", lambda a: a["edges"][:, :1], "street_graph.npz.edges", "expected (m, 2)"),
     ("edges", lambda a: a["edges"].astype(float), "street_graph.npz.edges", "integer"),
-    ("edges", lambda a: np.vstack([a["edges"], [[0, 10_000]]]), "street_graph.npz.edges", "outside"),
+    (
+        "edges",
+        lambda a: np.vstack([a["edges"], [[0, 10_000]]]),
+        "street_graph.npz.edges",
+        "outside",
+    ),
     ("lengths", lambda a: -a["lengths"], "street_graph.npz.lengths", "must be > 0"),
     ("lengths", lambda a: a["lengths"][:-1], "street_graph.npz.lengths", "shape"),
     ("xy", lambda a: a["xy"].ravel(), "street_graph.npz.xy", "shape"),
-    ("xy", lambda a: np.where(np.arange(a["xy"].size).reshape(a["xy"].shape) == 3, np.nan, a["xy"]),
-     "street_graph.npz.xy", "not finite"),
+    (
+        "xy",
+        lambda a: np.where(np.arange(a["xy"].size).reshape(a["xy"].shape) == 3, np.nan, a["xy"]),
+        "street_graph.npz.xy",
+        "not finite",
+    ),
     ("ue", lambda a: -a["ue"] - 1, "street_graph.npz.ue", "negative"),
     ("ue", lambda a: a["ue"][:-2], "street_graph.npz.ue", "shape"),
     ("node_ids", lambda a: np.zeros_like(a["node_ids"]), "street_graph.npz.node_ids", "duplicate"),
-    ("node_ids", lambda a: a["node_ids"].astype(float), "street_graph.npz.node_ids", "integers or strings"),
+    (
+        "node_ids",
+        lambda a: a["node_ids"].astype(float),
+        "street_graph.npz.node_ids",
+        "integers or strings",
+    ),
     ("ue", lambda a: None, "street_graph.npz.ue", "missing"),
 ]
 
@@ -154,8 +244,13 @@ def _foreign_npz():
 
 def _pickled_npz():
     buf = io.BytesIO()
-    arrays = {"node_ids": np.array([object()], dtype=object), "xy": np.zeros((1, 2)),
-              "edges": np.zeros((0, 2), dtype=np.int64), "lengths": np.zeros(0), "ue": np.zeros(1)}
+    arrays = {
+        "node_ids": np.array([object()], dtype=object),
+        "xy": np.zeros((1, 2)),
+        "edges": np.zeros((0, 2), dtype=np.int64),
+        "lengths": np.zeros(0),
+        "ue": np.zeros(1),
+    }
     np.savez(buf, format=np.array("mobopt-street-graph"), version=np.array(1), **arrays)
     return buf.getvalue()
 
@@ -178,11 +273,16 @@ def test_in_memory_arrays_write_either_way(tmp_path, monkeypatch):
     doc = grid_doc()  # 42 street points: above the lowered threshold, so the graph comes as arrays
     assert set(doc["street_graph"]) == {"arrays"}
     direct = instance_from_dict(doc)
-    assert dump_instance(doc, tmp_path / "inline.yaml", binary="yaml") == [str(tmp_path / "inline.yaml")]
+    assert dump_instance(doc, tmp_path / "inline.yaml", binary="yaml") == [
+        str(tmp_path / "inline.yaml")
+    ]
     assert "nodes" in yaml.safe_load((tmp_path / "inline.yaml").read_text())["street_graph"]
     assert len(dump_instance(doc, tmp_path / "auto.yaml")) == 2
     for name in ("inline.yaml", "auto.yaml"):
         same_instance(direct, load_instance(tmp_path / name))
-    bad = {**doc, "street_graph": {"arrays": {**doc["street_graph"]["arrays"], "extra": np.zeros(3)}}}
+    bad = {
+        **doc,
+        "street_graph": {"arrays": {**doc["street_graph"]["arrays"], "extra": np.zeros(3)}},
+    }
     with pytest.raises(Exception, match="street_graph.arrays.extra"):
         instance_from_dict(bad)

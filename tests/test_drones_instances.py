@@ -11,10 +11,10 @@ import pytest
 import yaml
 
 from mobopt.cli import main
-from mobopt.problems import generate as _generate
 from mobopt.instances.drones import evaluate_drones, recharge_groups
-from mobopt.problems import instance_from_dict, instance_to_dict, load_instance
 from mobopt.physics.radio import RadioModel
+from mobopt.problems import generate as _generate
+from mobopt.problems import instance_from_dict, instance_to_dict, load_instance
 from shared_data import SHARED_DATA
 
 SHARED = SHARED_DATA
@@ -66,8 +66,17 @@ def test_recharge_groups_corrected_and_thesis():
 
 @pytest.mark.unit
 def test_coverage_and_conflicts_match_networkx_all_pairs():
-    doc = _generate("kdd", seed=3, family="rgg", n=60, side=300.0, link_radius=70.0, k=3, beta=50.0,
-                    coverage_radius=80.0)
+    doc = _generate(
+        "kdd",
+        seed=3,
+        family="rgg",
+        n=60,
+        side=300.0,
+        link_radius=70.0,
+        k=3,
+        beta=50.0,
+        coverage_radius=80.0,
+    )
     inst = instance_from_dict(doc)
     g = nx.Graph()
     g.add_nodes_from(range(inst.graph.n))
@@ -85,7 +94,7 @@ def test_coverage_and_conflicts_match_networkx_all_pairs():
     # every clique row is pairwise conflicting
     cl = inst.cliques
     for i in range(cl.shape[0]):
-        members = cl.indices[cl.indptr[i]:cl.indptr[i + 1]]
+        members = cl.indices[cl.indptr[i] : cl.indptr[i + 1]]
         for a, b in itertools.combinations(members, 2):
             assert conf[a, b]
 
@@ -116,7 +125,9 @@ def test_spectral_efficiency_drops_with_a_nearby_interferer():
     g = np.array([10.0, 0.0, 10.0])
     w = np.array([2.0, 3.0, 4.0])
     snr = r.received_power_mw(g) / r.noise_mw
-    assert one["avg_spectral_efficiency"] == pytest.approx(float((np.log2(1 + snr) * w).sum() / w.sum()))
+    assert one["avg_spectral_efficiency"] == pytest.approx(
+        float((np.log2(1 + snr) * w).sum() / w.sum())
+    )
     assert two["avg_spectral_efficiency"] < one["avg_spectral_efficiency"]
 
 
@@ -130,8 +141,11 @@ def test_yaml_round_trip_inline_and_graphml(tmp_path):
     doc = instance_to_dict(bundled)
     path = tmp_path / "copy.yaml"
     # the copy refers to the graphml relative to the bundled folder
-    doc["street_graph"]["file"] = str(Path(__file__).resolve().parents[1] / "src/mobopt/instances/data"
-                                      / doc["street_graph"]["file"])
+    doc["street_graph"]["file"] = str(
+        Path(__file__).resolve().parents[1]
+        / "src/mobopt/instances/data"
+        / doc["street_graph"]["file"]
+    )
     path.write_text(yaml.safe_dump(doc))
     again = load_instance(path)
     assert np.array_equal(again.graph.ue, bundled.graph.ue)
@@ -140,7 +154,9 @@ def test_yaml_round_trip_inline_and_graphml(tmp_path):
 
 @pytest.mark.unit
 def test_time_slots_each_slot_evaluated():
-    doc = _generate("kdd", seed=2, family="grid", rows=4, cols=4, k=1, beta=0.0, coverage_radius=25.0, slots=3)
+    doc = _generate(
+        "kdd", seed=2, family="grid", rows=4, cols=4, k=1, beta=0.0, coverage_radius=25.0, slots=3
+    )
     inst = instance_from_dict(doc)
     assert inst.slot == "all" and inst.graph.n_slots == 3
     ev = evaluate_drones(inst, {"slots": [{"slot": t, "sites": [5]} for t in range(3)]})
@@ -165,16 +181,49 @@ BAD = [
     ({"k": 6}, "k", "larger than the number of sites"),
     ({"beta": -1.0}, "beta", ">= 0"),
     ({"bta": 3.0}, "bta", "did you mean 'beta'"),
-    ({"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
-                       "edges": [{"u": 0, "v": 1, "length": -2.0}]}, "k": 1}, "street_graph.edges[0].length", "> 0"),
-    ({"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
-                       "edges": [{"u": 0, "v": 1, "length": 0.0}]}, "k": 1}, "street_graph.edges[0].length", "> 0"),
-    ({"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
-                       "edges": [{"u": 0, "v": 7, "length": 2.0}]}, "k": 1}, "street_graph.edges[0].v", "unknown node"),
-    ({"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0, "ue": "lots"}], "edges": []}, "k": 1},
-     "street_graph.nodes[0].ue", "must be a number"),
-    ({"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0, "ue": -1}], "edges": []}, "k": 1},
-     "street_graph.nodes[0].ue", ">= 0"),
+    (
+        {
+            "street_graph": {
+                "nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
+                "edges": [{"u": 0, "v": 1, "length": -2.0}],
+            },
+            "k": 1,
+        },
+        "street_graph.edges[0].length",
+        "> 0",
+    ),
+    (
+        {
+            "street_graph": {
+                "nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
+                "edges": [{"u": 0, "v": 1, "length": 0.0}],
+            },
+            "k": 1,
+        },
+        "street_graph.edges[0].length",
+        "> 0",
+    ),
+    (
+        {
+            "street_graph": {
+                "nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 0}],
+                "edges": [{"u": 0, "v": 7, "length": 2.0}],
+            },
+            "k": 1,
+        },
+        "street_graph.edges[0].v",
+        "unknown node",
+    ),
+    (
+        {"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0, "ue": "lots"}], "edges": []}, "k": 1},
+        "street_graph.nodes[0].ue",
+        "must be a number",
+    ),
+    (
+        {"street_graph": {"nodes": [{"id": 0, "x": 0, "y": 0, "ue": -1}], "edges": []}, "k": 1},
+        "street_graph.nodes[0].ue",
+        ">= 0",
+    ),
     ({"problem": "mindd", "gamma": 1.5}, "gamma", "<= 1"),
     ({"problem": "mindd", "gamma": 0.0}, "gamma", "> 0"),
     ({"street_graph": {"file": "nowhere.graphml"}}, "street_graph.file", "not found"),
@@ -222,7 +271,9 @@ def test_real_street_graph_from_shared_data(tmp_path):
         pytest.skip("../shared/data is not present in this checkout")
     doc = {"problem": "sdd", "street_graph": {"file": str(src), "ue_default": 1.0}}
     inst = instance_from_dict(doc)
-    assert inst.graph.n == 691 and len(inst.graph.edges) == 949  # README: 949 undirected simple edges
+    assert (
+        inst.graph.n == 691 and len(inst.graph.edges) == 949
+    )  # README: 949 undirected simple edges
     # projected lon/lat: the city is a few km across, not fractions of a degree
     span = inst.graph.xy.max(axis=0) - inst.graph.xy.min(axis=0)
     assert 1000 < span.max() < 10000

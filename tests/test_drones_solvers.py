@@ -9,11 +9,11 @@ import pytest
 
 from mobopt import api
 from mobopt.cli import main
-from mobopt.instances.drone_generators import drone_document, trap_graph
-from mobopt.problems import generate as _generate
-from mobopt.instances.drones import evaluate_drones
-from mobopt.problems import instance_from_dict
 from mobopt.core.results import Status, Stop
+from mobopt.instances.drone_generators import drone_document, trap_graph
+from mobopt.instances.drones import evaluate_drones
+from mobopt.problems import generate as _generate
+from mobopt.problems import instance_from_dict
 
 E = 1 - 1 / math.e
 
@@ -38,8 +38,18 @@ def brute_force(inst, slot=None):
 
 
 def small(problem, seed, **kw):
-    base = dict(family="rgg", n=11, side=260.0, link_radius=90.0, coverage_radius=70.0, beta=60.0,
-                hotspots=3, spread=60.0, counts=True, total_ue=60.0)
+    base = dict(
+        family="rgg",
+        n=11,
+        side=260.0,
+        link_radius=90.0,
+        coverage_radius=70.0,
+        beta=60.0,
+        hotspots=3,
+        spread=60.0,
+        counts=True,
+        total_ue=60.0,
+    )
     if problem in ("kdd", "ekdd"):
         base["k"] = 3
     if problem == "ekdd":
@@ -119,9 +129,19 @@ def test_greedy_thesis_spends_its_counter_on_rejected_points():
 @pytest.mark.unit
 @pytest.mark.parametrize("seed", range(6))
 def test_lazy_greedy_identical_to_greedy(seed):
-    inst = instance_from_dict(_generate("kdd", seed=seed, family="grid", rows=12, cols=12, k=7,
-                                        beta=[0.0, 40.0, 60.0][seed % 3], coverage_radius=45.0,
-                                        counts=bool(seed % 2)))
+    inst = instance_from_dict(
+        _generate(
+            "kdd",
+            seed=seed,
+            family="grid",
+            rows=12,
+            cols=12,
+            k=7,
+            beta=[0.0, 40.0, 60.0][seed % 3],
+            coverage_radius=45.0,
+            counts=bool(seed % 2),
+        )
+    )
     a = api.solve(inst, "greedy")
     b = api.solve(inst, "greedy-lazy")
     assert a.solution == b.solution and a.objective == b.objective
@@ -129,8 +149,11 @@ def test_lazy_greedy_identical_to_greedy(seed):
 
 @pytest.mark.unit
 def test_random_is_deterministic_for_a_seed():
-    inst = instance_from_dict(_generate("kdd", seed=4, family="grid", rows=10, cols=10, k=5, beta=40.0,
-                                        coverage_radius=45.0))
+    inst = instance_from_dict(
+        _generate(
+            "kdd", seed=4, family="grid", rows=10, cols=10, k=5, beta=40.0, coverage_radius=45.0
+        )
+    )
     a = api.solve(inst, "random", seed=11)
     b = api.solve(inst, "random", seed=11)
     c = api.solve(inst, "random", seed=12)
@@ -140,8 +163,21 @@ def test_random_is_deterministic_for_a_seed():
 
 @pytest.mark.solver
 def test_tiny_time_limit_returns_incumbent_and_bound():
-    inst = instance_from_dict(_generate("kdd", seed=5, family="rgg", n=900, side=1500.0, link_radius=70.0,
-                                        k=25, beta=0.0, coverage_radius=150.0, hotspots=30, spread=150.0))
+    inst = instance_from_dict(
+        _generate(
+            "kdd",
+            seed=5,
+            family="rgg",
+            n=900,
+            side=1500.0,
+            link_radius=70.0,
+            k=25,
+            beta=0.0,
+            coverage_radius=150.0,
+            hotspots=30,
+            spread=150.0,
+        )
+    )
     res = api.solve(inst, "exact", time_limit=0.05)
     assert res.stop == Stop.TIME_LIMIT or res.status == Status.OPTIMAL
     assert res.bound is not None and res.objective is not None and res.verified
@@ -152,8 +188,19 @@ def test_tiny_time_limit_returns_incumbent_and_bound():
 
 @pytest.mark.solver
 def test_every_slot_solved_and_summed():
-    inst = instance_from_dict(_generate("kdd", seed=6, family="grid", rows=6, cols=6, k=2, beta=40.0,
-                                        coverage_radius=25.0, slots=3))
+    inst = instance_from_dict(
+        _generate(
+            "kdd",
+            seed=6,
+            family="grid",
+            rows=6,
+            cols=6,
+            k=2,
+            beta=40.0,
+            coverage_radius=25.0,
+            slots=3,
+        )
+    )
     res = api.solve(inst, "exact")
     assert res.status == Status.OPTIMAL and res.verified
     per = [api.solve(inst.with_changes(slot=t), "exact").objective for t in range(3)]
@@ -164,8 +211,17 @@ def test_every_slot_solved_and_summed():
 @pytest.mark.solver
 def test_mindd_unreachable_gamma_is_infeasible_and_greedy_stops():
     # two UE points 30 m apart, each needs its own drone, but beta = 50 forbids two drones
-    doc = drone_document("mindd", ["a", "b"], np.array([[0.0, 0.0], [30.0, 0.0]]), np.array([[0, 1]]),
-                         np.array([30.0]), np.array([1.0, 1.0]), coverage_radius=10.0, beta=50.0, gamma=1.0)
+    doc = drone_document(
+        "mindd",
+        ["a", "b"],
+        np.array([[0.0, 0.0], [30.0, 0.0]]),
+        np.array([[0, 1]]),
+        np.array([30.0]),
+        np.array([1.0, 1.0]),
+        coverage_radius=10.0,
+        beta=50.0,
+        gamma=1.0,
+    )
     inst = instance_from_dict(doc)
     ex = api.solve(inst, "exact")
     assert ex.status == Status.INFEASIBLE
@@ -181,10 +237,20 @@ def test_cli_compare_json_export_and_formulation(tmp_path, capsys):
     table = capsys.readouterr().out
     assert "0.5051" in table  # greedy / optimum shown
     rows = json.loads(out.read_text())
-    assert {r["method"] for r in rows} >= {"exact", "greedy", "greedy-thesis", "greedy-lazy", "maxkcover"}
+    assert {r["method"] for r in rows} >= {
+        "exact",
+        "greedy",
+        "greedy-thesis",
+        "greedy-lazy",
+        "maxkcover",
+    }
     exact = next(r for r in rows if r["method"] == "exact")
     # HiGHS, or mobopt itself when the Lagrangian bound already meets the incumbent
-    assert exact["status"] == "optimal" and exact["gap"] == 0 and exact["solver"]["name"] in ("highs", "mobopt")
+    assert (
+        exact["status"] == "optimal"
+        and exact["gap"] == 0
+        and exact["solver"]["name"] in ("highs", "mobopt")
+    )
     lp = tmp_path / "m.lp"
     assert main(["export", "kdd-campolide", "--lp", str(lp)]) == 0
     text = lp.read_text()
@@ -203,13 +269,18 @@ def test_trap_search_finds_an_instance_below_the_claimed_ratio():
     inst = instance_from_dict(doc)
     exact = api.solve(inst, "exact")
     greedy = api.solve(inst, "greedy")
-    assert exact.status == Status.OPTIMAL and exact.objective == pytest.approx(doc["best_known"]["objective"])
+    assert exact.status == Status.OPTIMAL and exact.objective == pytest.approx(
+        doc["best_known"]["objective"]
+    )
     assert greedy.verified and greedy.objective < E * exact.objective
 
 
 def _midsize(seed=3, side=32, k=5):
-    return instance_from_dict(_generate("kdd", seed=seed, family="grid", rows=side, cols=side, k=k,
-                                        hotspots=4, total_ue=300.0))
+    return instance_from_dict(
+        _generate(
+            "kdd", seed=seed, family="grid", rows=side, cols=side, k=k, hotspots=4, total_ue=300.0
+        )
+    )
 
 
 @pytest.mark.solver

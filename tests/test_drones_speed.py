@@ -4,8 +4,8 @@ implementations, and the benchmark script runs end to end on a small grid."""
 import networkx as nx
 import numpy as np
 import pytest
-from dijkstra_oracle import heap_bounded_distances
 
+from dijkstra_oracle import heap_bounded_distances
 from mobopt.instances.drone_generators import grid_graph, random_geometric_graph, street_graph
 from mobopt.instances.drones import DroneInstance, _first_distinct_rows
 from mobopt.instances.streets import DIST_TOL, StreetGraph, bounded_distances
@@ -15,7 +15,7 @@ def reference_distinct_rows(m):
     """The dict-of-bytes loop ``_first_distinct_rows`` replaced."""
     keys, uniq = set(), []
     for i in range(m.shape[0]):
-        key = m.indices[m.indptr[i]:m.indptr[i + 1]].tobytes()
+        key = m.indices[m.indptr[i] : m.indptr[i + 1]].tobytes()
         if key not in keys:
             keys.add(key)
             uniq.append(i)
@@ -24,7 +24,9 @@ def reference_distinct_rows(m):
 
 def graph_of(ids, xy, edges, lengths, ue=None):
     ue = np.zeros(len(ids)) if ue is None else ue
-    return StreetGraph.build(ids, xy, [(int(a), int(b), float(ln)) for (a, b), ln in zip(edges, lengths)], ue)
+    return StreetGraph.build(
+        ids, xy, [(int(a), int(b), float(ln)) for (a, b), ln in zip(edges, lengths)], ue
+    )
 
 
 def assert_same(a, b):
@@ -42,11 +44,21 @@ def test_bounded_distances_identical_to_heap_dijkstra(seed):
         lengths = np.round(lengths / 10.0) * 10.0 + 10.0
     g = graph_of(ids, xy, edges, lengths)
     for cutoff in (0.0, 30.0, 94.585, 250.0):
-        assert_same(bounded_distances(g.adjacency, cutoff), heap_bounded_distances(g.adjacency, cutoff))
-        srcs = [int(s) for s in rng.choice(g.n, 9)] + [3, 3]  # repeated sources give repeated blocks
-        assert_same(bounded_distances(g.adjacency, cutoff, srcs), heap_bounded_distances(g.adjacency, cutoff, srcs))
+        assert_same(
+            bounded_distances(g.adjacency, cutoff), heap_bounded_distances(g.adjacency, cutoff)
+        )
+        srcs = [int(s) for s in rng.choice(g.n, 9)] + [
+            3,
+            3,
+        ]  # repeated sources give repeated blocks
+        assert_same(
+            bounded_distances(g.adjacency, cutoff, srcs),
+            heap_bounded_distances(g.adjacency, cutoff, srcs),
+        )
     # the block size changes nothing
-    assert_same(bounded_distances(g.adjacency, 120.0, chunk_pairs=7), bounded_distances(g.adjacency, 120.0))
+    assert_same(
+        bounded_distances(g.adjacency, 120.0, chunk_pairs=7), bounded_distances(g.adjacency, 120.0)
+    )
 
 
 @pytest.mark.unit
@@ -57,7 +69,9 @@ def test_bounded_distances_match_networkx_on_a_real_street_graph():
     assert_same((r, c, d), heap_bounded_distances(g.adjacency, 320.0))
     nxg = nx.Graph()
     nxg.add_nodes_from(range(g.n))
-    nxg.add_weighted_edges_from((int(a), int(b), float(ln)) for (a, b), ln in zip(g.edges, g.lengths))
+    nxg.add_weighted_edges_from(
+        (int(a), int(b), float(ln)) for (a, b), ln in zip(g.edges, g.lengths)
+    )
     limit = 320.0 * (1 + DIST_TOL) + DIST_TOL
     for s in range(0, g.n, 7):
         ref = nx.single_source_dijkstra_path_length(nxg, s, cutoff=limit)
@@ -89,7 +103,9 @@ def test_clique_rows_dedup_identical_to_the_loop():
             edges.append((i - 1, i))
             lengths.append(10.0 if i % 3 else 1.0)
     g = graph_of(ids, np.array(xy), np.array(edges), np.array(lengths), np.ones(30))
-    inst = DroneInstance(problem="kdd", name="comb", graph=g, k=3, beta_m=24.0, coverage_radius_given_m=20.0)
+    inst = DroneInstance(
+        problem="kdd", name="comb", graph=g, k=3, beta_m=24.0, coverage_radius_given_m=20.0
+    )
     r, c, d = inst._pairs
     import scipy.sparse as sp
 
@@ -104,8 +120,13 @@ def test_clique_rows_dedup_identical_to_the_loop():
     rng = np.random.default_rng(1)
     base = [np.sort(rng.choice(40, size=rng.integers(0, 6), replace=False)) for _ in range(25)]
     rows = [base[i] for i in rng.integers(0, 25, 200)]
-    data = sp.csr_array((np.ones(sum(map(len, rows)), dtype=bool),
-                         (np.repeat(np.arange(200), [len(x) for x in rows]), np.concatenate(rows))), shape=(200, 40))
+    data = sp.csr_array(
+        (
+            np.ones(sum(map(len, rows)), dtype=bool),
+            (np.repeat(np.arange(200), [len(x) for x in rows]), np.concatenate(rows)),
+        ),
+        shape=(200, 40),
+    )
     np.testing.assert_array_equal(_first_distinct_rows(data), reference_distinct_rows(data))
 
 
@@ -115,22 +136,35 @@ def test_speed_script_smoke_inline(tmp_path, monkeypatch):
 
     # importing PuLP (through spopt) in this process makes OSQP 1.1 segfault in later tests;
     # the spopt peer is measured by the benchmark itself, in its own processes
-    monkeypatch.setattr(ds, "_run_spopt", lambda *a, **k: {"skipped": "not run inline in the test process"})
+    monkeypatch.setattr(
+        ds, "_run_spopt", lambda *a, **k: {"skipped": "not run inline in the test process"}
+    )
 
     out = tmp_path / "drones.md"
-    out.write_text("# title\n\nhand-written analysis\n\n" + ds.BEGIN + "\nold\n" + ds.END + "\n\ntail text\n")
+    out.write_text(
+        "# title\n\nhand-written analysis\n\n" + ds.BEGIN + "\nold\n" + ds.END + "\n\ntail text\n"
+    )
     rows = ds.run_cases(["smoke"], 1, inline=True, log=lambda *_: None)
     by = {r["label"]: r for r in rows}
     exact, exact0 = by["exact, beta = g_max"], by["exact, beta = 0"]
-    assert exact["status"] == exact0["status"] == "optimal" and exact["feasible"] and exact0["feasible"]
+    assert (
+        exact["status"] == exact0["status"] == "optimal"
+        and exact["feasible"]
+        and exact0["feasible"]
+    )
     assert exact["evaluated_objective"] == pytest.approx(exact["objective"])
     assert exact0["objective"] >= exact["objective"] - 1e-9  # beta only removes placements
     spopt = by["spopt MCLP, CBC"]
     if not spopt.get("skipped"):
-        assert spopt["objective"] == pytest.approx(exact0["objective"], rel=1e-9)  # same model as beta = 0
+        assert spopt["objective"] == pytest.approx(
+            exact0["objective"], rel=1e-9
+        )  # same model as beta = 0
     lazy, plain = by["greedy-lazy"], by["greedy"]
     assert lazy["objective"] == plain["objective"] <= exact["objective"] + 1e-9
-    assert lazy["check"]["covered_weight"] == pytest.approx(lazy["objective"]) and lazy["check"]["pairs_within_beta"] == 0
+    assert (
+        lazy["check"]["covered_weight"] == pytest.approx(lazy["objective"])
+        and lazy["check"]["pairs_within_beta"] == 0
+    )
     assert exact["objective"] <= lazy["lagrangian_bound"] + 1e-9 <= lazy["submodular_bound"] + 2e-9
     full = by["exact, beta = g_max, reduction = none"]
     assert full["status"] == "optimal" and full["feasible"] and full["reduction"] == "none"
@@ -138,11 +172,16 @@ def test_speed_script_smoke_inline(tmp_path, monkeypatch):
     assert exact["reduction"] == "lagrangian"
     assert exact["kept_sites"] < exact["n"]  # the fixing removed sites and still found the optimum
     prof = by["profile"]
-    assert prof["mip_objective"] == pytest.approx(exact["objective"]) and prof["lp_ipx_objective"] >= exact["objective"] - 1e-6
+    assert (
+        prof["mip_objective"] == pytest.approx(exact["objective"])
+        and prof["lp_ipx_objective"] >= exact["objective"] - 1e-6
+    )
     block = ds.render(rows, ds.environment(), 1)
     ds.write_report(out, block)
     text = out.read_text()
-    assert text.startswith("# title\n\nhand-written analysis") and text.rstrip().endswith("tail text")
+    assert text.startswith("# title\n\nhand-written analysis") and text.rstrip().endswith(
+        "tail text"
+    )
     assert "old" not in text and "| exact, beta = 0 | 1 | optimal |" in text
 
 

@@ -17,8 +17,9 @@ def test_notebook_committed_without_outputs(path):
     book = json.loads(path.read_text())
     for cell in book["cells"]:
         if cell["cell_type"] == "code":
-            assert cell.get("outputs") == [] and cell.get("execution_count") is None, \
+            assert cell.get("outputs") == [] and cell.get("execution_count") is None, (
                 f"{path.name}: strip the outputs before committing (jupyter nbconvert --clear-output --inplace)"
+            )
 
 
 @pytest.mark.solver
@@ -32,13 +33,24 @@ def test_notebook_runs(path, tmp_path):
     shutil.copy(path, work)
     book = nbformat.read(work, as_version=4)
     t = time.perf_counter()
-    nbclient.NotebookClient(book, timeout=120, kernel_name="python3",
-                            resources={"metadata": {"path": str(tmp_path)}}).execute()
+    nbclient.NotebookClient(
+        book, timeout=120, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    ).execute()
     seconds = time.perf_counter() - t
-    errors = [o for c in book.cells if c.cell_type == "code" for o in c.get("outputs", [])
-              if o.get("output_type") == "error"]
+    errors = [
+        o
+        for c in book.cells
+        if c.cell_type == "code"
+        for o in c.get("outputs", [])
+        if o.get("output_type") == "error"
+    ]
     assert not errors
-    rich = [o for c in book.cells if c.cell_type == "code" for o in c.get("outputs", [])
-            if o.get("output_type") in ("execute_result", "display_data")]
+    rich = [
+        o
+        for c in book.cells
+        if c.cell_type == "code"
+        for o in c.get("outputs", [])
+        if o.get("output_type") in ("execute_result", "display_data")
+    ]
     assert rich, "the notebook displays nothing"
     print(f"{path.name}: {seconds:.1f} s")

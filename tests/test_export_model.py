@@ -22,8 +22,8 @@ CASES = [
     ("cover-scp41", {"backend": "highspy"}),
     ("cover-max-trap", {"backend": "highspy", "reduction": "none"}),
     ("target-selection-small", {"backend": "highspy"}),
-    ("atsp-tiny6", {}),     # the exact method is the DFJ cut loop on highspy; export writes MTZ
-    ("l1-tiny-dct", {}),    # bp-highs solves column by column on one highspy model
+    ("atsp-tiny6", {}),  # the exact method is the DFJ cut loop on highspy; export writes MTZ
+    ("l1-tiny-dct", {}),  # bp-highs solves column by column on one highspy model
 ]
 
 

@@ -7,13 +7,43 @@ import numpy as np
 import pytest
 
 from mobopt.geometry import (
-    Arc, Line, Pose, RoundedPolygon, all_circle_tangents, angle_diff, angle_of, arc_hits_disk,
-    arc_hits_polygon, arc_length, arc_segment_distance, arc_sweep, build_tangent_graph, circle_point_tangent,
-    circle_polygon_tangents, circle_tangent, heading_gaps, heading_on_circle, is_smooth, path_from_json,
-    path_length, path_to_json, piece_from_json, piece_to_json, point_arc_distance, point_circle_tangent,
-    point_segment_distance, polygon_circle_tangents, polygon_polygon_tangents, pose_circles,
-    reading_arc_length, segment_hits_disk, segment_hits_polygon, segment_segment_distance, shortest_path,
-    tangent_matrix, wrap_angle,
+    Arc,
+    Line,
+    Pose,
+    RoundedPolygon,
+    all_circle_tangents,
+    angle_diff,
+    angle_of,
+    arc_hits_disk,
+    arc_hits_polygon,
+    arc_length,
+    arc_segment_distance,
+    arc_sweep,
+    build_tangent_graph,
+    circle_point_tangent,
+    circle_polygon_tangents,
+    circle_tangent,
+    heading_gaps,
+    heading_on_circle,
+    is_smooth,
+    path_from_json,
+    path_length,
+    path_to_json,
+    piece_from_json,
+    piece_to_json,
+    point_arc_distance,
+    point_circle_tangent,
+    point_segment_distance,
+    polygon_circle_tangents,
+    polygon_polygon_tangents,
+    pose_circles,
+    reading_arc_length,
+    segment_hits_disk,
+    segment_hits_polygon,
+    segment_segment_distance,
+    shortest_path,
+    tangent_matrix,
+    wrap_angle,
 )
 
 pytestmark = pytest.mark.unit
@@ -123,7 +153,9 @@ def test_reading_rule_exact_multiples_and_just_above():
         for a in (0.0, 0.1, 1.7, 5.0):
             ell = a + m * loop  # exact multiple (in floating point, up to rounding)
             assert reading_arc_length(a, ell, r) == pytest.approx(a + m * loop, rel=1e-12)
-            assert reading_arc_length(a, ell * (1 + 1e-7), r) == pytest.approx(a + (m + 1) * loop, rel=1e-12)
+            assert reading_arc_length(a, ell * (1 + 1e-7), r) == pytest.approx(
+                a + (m + 1) * loop, rel=1e-12
+            )
     assert reading_arc_length(1.0, 1.0 + 1e-6, r) == pytest.approx(1.0 + loop)
     # the rounding trap: 0.1 + 3 * (2 pi 0.7) computed in floating point
     rr = 0.7
@@ -194,8 +226,13 @@ def test_heading_consistency_random_pairs():
                 assert _dist_line(c, t) == pytest.approx(r, abs=1e-9)
                 assert not segment_hits_disk(t.start, t.end, c, r)
                 assert segment_hits_disk(t.start, t.end, c, r * 1.001 + 1e-3) or t.length < 1e-6
-            assert t.end == pytest.approx(tuple(np.asarray(t.start) + t.length * np.array(
-                [math.cos(t.heading), math.sin(t.heading)])), abs=1e-9)
+            assert t.end == pytest.approx(
+                tuple(
+                    np.asarray(t.start)
+                    + t.length * np.array([math.cos(t.heading), math.sin(t.heading)])
+                ),
+                abs=1e-9,
+            )
     assert checked > 200
 
 
@@ -208,6 +245,7 @@ def test_tangent_matrix_matches_scalar():
     tm = tangent_matrix(cs, rs)
     assert tm.length.shape == (4, n, n) and tm.start.shape == (4, n, n, 2)
     from mobopt.geometry import DIRECTION_PAIRS
+
     for q, (s1, s2) in enumerate(DIRECTION_PAIRS):
         for i in range(n):
             assert np.isnan(tm.length[q, i, i])
@@ -311,12 +349,16 @@ def test_circle_polygon_tangents_support_and_count():
                 if poly.offset > 0:
                     assert side == sp
                     v = poly.vertices[i]
-                    assert math.hypot(tg.end[0] - v[0], tg.end[1] - v[1]) == pytest.approx(poly.offset)
-                    assert angle_diff(tg.heading, heading_on_circle(v, angle_of(v, tg.end), sp)) < 1e-9
+                    assert math.hypot(tg.end[0] - v[0], tg.end[1] - v[1]) == pytest.approx(
+                        poly.offset
+                    )
+                    assert (
+                        angle_diff(tg.heading, heading_on_circle(v, angle_of(v, tg.end), sp)) < 1e-9
+                    )
                 assert math.hypot(tg.start[0] - c[0], tg.start[1] - c[1]) == pytest.approx(r)
             back = polygon_circle_tangents(poly, c, r, s)
             assert len(back) == 2
-            for i, sp, tg in back:
+            for _i, _sp, tg in back:
                 _check_support(tg, poly)
                 assert math.hypot(tg.end[0] - c[0], tg.end[1] - c[1]) == pytest.approx(r)
 
@@ -342,7 +384,7 @@ def test_polygon_polygon_tangents():
         p2 = RoundedPolygon(_random_convex_polygon(rng, (6, 1), 2.5), rng.uniform(0, 0.8))
         out = polygon_polygon_tangents(p1, p2)
         assert len(out) == 4  # two outer, two inner support lines
-        for i, s1, j, s2, tg in out:
+        for _i, _s1, _j, _s2, tg in out:
             _check_support(tg, p1)
             _check_support(tg, p2)
 
@@ -356,7 +398,9 @@ def test_distances_against_sampling():
         p = rng.uniform(-5, 5, 2)
         a, b, c, d = rng.uniform(-5, 5, (4, 2))
         sa = _sample_segment(a, b)
-        assert point_segment_distance(p, a, b) == pytest.approx(np.hypot(*(sa - p).T).min(), abs=5e-3)
+        assert point_segment_distance(p, a, b) == pytest.approx(
+            np.hypot(*(sa - p).T).min(), abs=5e-3
+        )
         assert point_segment_distance(p, a, b) <= np.hypot(*(sa - p).T).min() + 1e-12
         # pair oracles: dense samples of one piece against the (separately checked) exact
         # point-segment distance to the other; the sampled minimum is >= the true one and
@@ -364,8 +408,12 @@ def test_distances_against_sampling():
         brute = point_segment_distance(_sample_segment(c, d), a, b).min()
         assert segment_segment_distance(a, b, c, d) == pytest.approx(brute, abs=5e-3)
         assert segment_segment_distance(a, b, c, d) <= brute + 1e-12
-        arc = Arc(tuple(rng.uniform(-3, 3, 2)), rng.uniform(0.2, 3), rng.uniform(0, TAU),
-                  rng.choice([-1, 1]) * rng.uniform(0.1, 8.0))  # includes loops beyond 2 pi
+        arc = Arc(
+            tuple(rng.uniform(-3, 3, 2)),
+            rng.uniform(0.2, 3),
+            rng.uniform(0, TAU),
+            rng.choice([-1, 1]) * rng.uniform(0.1, 8.0),
+        )  # includes loops beyond 2 pi
         sarc = _sample_arc(arc)
         assert point_arc_distance(p, arc) == pytest.approx(np.hypot(*(sarc - p).T).min(), abs=5e-3)
         assert point_arc_distance(p, arc) <= np.hypot(*(sarc - p).T).min() + 1e-12
@@ -376,13 +424,17 @@ def test_distances_against_sampling():
 
 def test_distance_special_cases():
     assert segment_segment_distance((0, 0), (2, 2), (0, 2), (2, 0)) == 0.0  # crossing
-    assert segment_segment_distance((0, 0), (1, 0), (2, 0), (3, 0)) == pytest.approx(1.0)  # collinear
+    assert segment_segment_distance((0, 0), (1, 0), (2, 0), (3, 0)) == pytest.approx(
+        1.0
+    )  # collinear
     full = Arc((0, 0), 1.0, 0.3, -TAU)
     assert point_arc_distance((3, 0), full) == pytest.approx(2.0)
     half = Arc((0, 0), 1.0, 0.0, math.pi)  # upper half
     assert point_arc_distance((0, -3), half) == pytest.approx(math.hypot(1, 3))
     assert point_arc_distance((0, 0), half) == pytest.approx(1.0)
-    assert arc_segment_distance(half, (-2, 2), (2, 2)) == pytest.approx(1.0)  # interior critical point
+    assert arc_segment_distance(half, (-2, 2), (2, 2)) == pytest.approx(
+        1.0
+    )  # interior critical point
     assert arc_segment_distance(half, (-2, -0.5), (2, -0.5)) == pytest.approx(0.5)  # end points
     assert arc_segment_distance(half, (0, 0), (0, 5)) == 0.0  # crosses
 
@@ -410,8 +462,12 @@ def test_disk_hits_against_sampling():
         if v is not None:
             decided += 1
             assert segment_hits_disk(a, b, c, r) == v
-        arc = Arc(tuple(rng.uniform(-3, 3, 2)), rng.uniform(0.2, 3), rng.uniform(0, TAU),
-                  rng.choice([-1, 1]) * rng.uniform(0.1, 7.0))
+        arc = Arc(
+            tuple(rng.uniform(-3, 3, 2)),
+            rng.uniform(0.2, 3),
+            rng.uniform(0, TAU),
+            rng.choice([-1, 1]) * rng.uniform(0.1, 7.0),
+        )
         pts = _sample_arc(arc)
         h = arc.length / 4000
         v = _sampled_hit_verdict(np.hypot(*(pts - c).T) - r, h + 1e-9)
@@ -457,8 +513,12 @@ def test_polygon_hits_against_sampling():
         if v is not None:
             decided += 1
             assert segment_hits_polygon(a, b, poly) == v
-        arc = Arc(tuple(rng.uniform(-4, 4, 2)), rng.uniform(0.3, 4), rng.uniform(0, TAU),
-                  rng.choice([-1, 1]) * rng.uniform(0.1, 7.0))
+        arc = Arc(
+            tuple(rng.uniform(-4, 4, 2)),
+            rng.uniform(0.3, 4),
+            rng.uniform(0, TAU),
+            rng.choice([-1, 1]) * rng.uniform(0.1, 7.0),
+        )
         pts = _sample_arc(arc, 2000)
         v = _sampled_hit_verdict(poly.distance(pts), arc.length / 2000 + 1e-9)
         if v is not None:
@@ -472,8 +532,12 @@ def test_polygon_hits_against_sampling():
 
 def test_path_length_gaps_and_smoothness():
     # a stadium: two half circles of radius 1 joined by straight segments of length 4
-    p = [Line((0, -1), (4, -1)), Arc((4, 0), 1.0, -math.pi / 2, math.pi), Line((4, 1), (0, 1)),
-         Arc((0, 0), 1.0, math.pi / 2, math.pi)]
+    p = [
+        Line((0, -1), (4, -1)),
+        Arc((4, 0), 1.0, -math.pi / 2, math.pi),
+        Line((4, 1), (0, 1)),
+        Arc((0, 0), 1.0, math.pi / 2, math.pi),
+    ]
     assert path_length(p) == pytest.approx(8 + TAU)
     assert is_smooth(p, closed=True)
     gaps = heading_gaps(p, closed=True)
@@ -491,10 +555,19 @@ def test_json_roundtrip_and_errors():
     p = [Line((0, 0), (1, 2)), Arc((3, 4), 2.0, 0.5, -9.0)]
     data = path_to_json(p)
     assert data[0] == {"type": "line", "from": [0.0, 0.0], "to": [1.0, 2.0]}
-    assert data[1] == {"type": "arc", "center": [3.0, 4.0], "radius": 2.0, "start_angle": 0.5, "sweep": -9.0}
+    assert data[1] == {
+        "type": "arc",
+        "center": [3.0, 4.0],
+        "radius": 2.0,
+        "start_angle": 0.5,
+        "sweep": -9.0,
+    }
     assert path_from_json(data) == p
     assert piece_from_json(piece_to_json(p[1])) == p[1]
-    bad = [dict(data[0]), {"type": "arc", "center": [0, 0], "radius": -1, "start_angle": 0, "sweep": 1}]
+    bad = [
+        dict(data[0]),
+        {"type": "arc", "center": [0, 0], "radius": -1, "start_angle": 0, "sweep": 1},
+    ]
     with pytest.raises(ValueError, match=r"piece 1: field 'radius'"):
         path_from_json(bad)
     with pytest.raises(ValueError, match=r"piece 0: field 'to'"):
@@ -504,7 +577,9 @@ def test_json_roundtrip_and_errors():
     with pytest.raises(ValueError, match=r"piece 0: field 'type'"):
         path_from_json([{"type": "spline"}])
     with pytest.raises(ValueError, match=r"piece 0: field 'start_angle' must be a number"):
-        path_from_json([{"type": "arc", "center": [0, 0], "radius": 1, "start_angle": "x", "sweep": 1}])
+        path_from_json(
+            [{"type": "arc", "center": [0, 0], "radius": 1, "start_angle": "x", "sweep": 1}]
+        )
 
 
 # ---------------------------------------------------------------- tangent graph
@@ -512,7 +587,9 @@ def test_json_roundtrip_and_errors():
 
 def _assert_clear(pieces, disks=(), polys=(), tol=1e-7):
     for pc in pieces:
-        pts = _sample_segment(pc.start, pc.end, 500) if isinstance(pc, Line) else _sample_arc(pc, 500)
+        pts = (
+            _sample_segment(pc.start, pc.end, 500) if isinstance(pc, Line) else _sample_arc(pc, 500)
+        )
         for c, r in disks:
             assert np.hypot(*(pts - np.asarray(c)).T).min() >= r - tol
         for poly in polys:
@@ -540,13 +617,17 @@ def test_graph_detour_around_one_disk_closed_form(a, r):
     expect = 2 * math.sqrt(a * a - r * r) + r * (math.pi - 2 * math.acos(r / a))
     c = (1.0, -2.0)
     for obstacles, circles in (([(c, r)], []), ([], [(c, r)])):
-        g = build_tangent_graph(circles, obstacles=obstacles, start=(c[0] - a, c[1]), goal=(c[0] + a, c[1]))
+        g = build_tangent_graph(
+            circles, obstacles=obstacles, start=(c[0] - a, c[1]), goal=(c[0] + a, c[1])
+        )
         L, pcs = shortest_path(g)
         assert L == pytest.approx(expect, rel=1e-12)
         _check_path(g, L, pcs, disks=[(c, r)])
         assert [type(p).__name__ for p in pcs] == ["Line", "Arc", "Line"]
     # with the circle not forbidden the straight segment is allowed
-    g = build_tangent_graph([(c, r)], start=(c[0] - a, c[1]), goal=(c[0] + a, c[1]), forbidden="none")
+    g = build_tangent_graph(
+        [(c, r)], start=(c[0] - a, c[1]), goal=(c[0] + a, c[1]), forbidden="none"
+    )
     assert shortest_path(g)[0] == pytest.approx(2 * a)
 
 
@@ -581,8 +662,9 @@ def test_graph_random_fields_clear_smooth_and_consistent():
         circles = [c for c in circles if poly.distance(c[0]) > R + 0.5]
         start = Pose(-5.0, -5.0, rng.uniform(0, TAU))
         goal = Pose(65.0, 65.0, rng.uniform(0, TAU)) if k % 2 else (65.0, 65.0)
-        g = build_tangent_graph(circles, obstacles=[poly, ((30.0, 5.0), 3.0)], start=start, goal=goal,
-                                turning_radius=R)
+        g = build_tangent_graph(
+            circles, obstacles=[poly, ((30.0, 5.0), 3.0)], start=start, goal=goal, turning_radius=R
+        )
         L, pcs = shortest_path(g)
         _check_path(g, L, pcs, disks=circles + [((30.0, 5.0), 3.0)], polys=[poly])
         first = pcs[0]
@@ -633,7 +715,9 @@ def test_graph_build_speed_50_circles():
         if all(np.hypot(*(p - q)) > 8.0 for q in cs):
             cs.append(p)
     circles = [(tuple(p), 3.0) for p in cs]
-    build_tangent_graph(circles[:5], start=Pose(-10, -10, 0.0), goal=(210, 210), turning_radius=3.0)  # warm-up
+    build_tangent_graph(
+        circles[:5], start=Pose(-10, -10, 0.0), goal=(210, 210), turning_radius=3.0
+    )  # warm-up
     t0 = time.perf_counter()
     g = build_tangent_graph(circles, start=Pose(-10, -10, 0.0), goal=(210, 210), turning_radius=3.0)
     elapsed = time.perf_counter() - t0
@@ -648,8 +732,12 @@ def test_graph_pose_on_a_visiting_circle():
     R = 2.0
     circles = [((0.0, 0.0), R), ((12.0, 3.0), R), ((6.0, 1.0), R)]
     start = Pose(R, 0.0, math.pi / 2)  # on circle 0, counter-clockwise
-    g = build_tangent_graph(circles, start=start, goal=Pose(14.0, 3.0, math.pi / 2), turning_radius=R)
-    assert sum(lab[0] == "start" for lab in g.labels) == 1  # only the right turning circle was added
+    g = build_tangent_graph(
+        circles, start=start, goal=Pose(14.0, 3.0, math.pi / 2), turning_radius=R
+    )
+    assert (
+        sum(lab[0] == "start" for lab in g.labels) == 1
+    )  # only the right turning circle was added
     assert g.node_element[g.start_nodes].tolist().count(0) == 1
     L, pcs = shortest_path(g)
     _check_path(g, L, pcs, disks=circles)

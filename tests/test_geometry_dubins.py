@@ -6,8 +6,15 @@ import numpy as np
 import pytest
 
 from mobopt.geometry import (
-    Pose, all_circle_tangents, angle_of, arc_sweep, build_tangent_graph, is_smooth, path_length,
-    pose_circles, shortest_path,
+    Pose,
+    all_circle_tangents,
+    angle_of,
+    arc_sweep,
+    build_tangent_graph,
+    is_smooth,
+    path_length,
+    pose_circles,
+    shortest_path,
 )
 
 ob = pytest.importorskip("ompl.base")
@@ -64,7 +71,7 @@ def test_straight_tangent_is_a_dubins_optimum():
     checked = 0
     for _ in range(60):
         c1, c2 = rng.uniform(-15, 15, (2, 2))
-        for (s1, s2), t in all_circle_tangents(c1, R, c2, R).items():
+        for (_s1, _s2), t in all_circle_tangents(c1, R, c2, R).items():
             if t.length < 1e-6:
                 continue
             d = _dubins(space, (*t.start, t.heading), (*t.end, t.heading))

@@ -45,18 +45,45 @@ def _bundled(name: str) -> dict:
 # ------------------------------------------------------------------ 1. output paths, safe writes
 
 _OUTPUT_CASES = {
-    "json-is-a-folder": (["solve", "kdd-grid5", "--method", "greedy", "--json", "{d}/outdir"], "{d}/outdir"),
-    "json-under-a-file": (["solve", "kdd-grid5", "--json", "{d}/afile/out.json"], "{d}/afile/out.json"),
-    "export-lp-ok-mps-bad": (["export", "kdd-grid5", "--lp", "{d}/m.lp", "--mps", "{d}/afile/m.mps"],
-                             "{d}/afile/m.mps"),
+    "json-is-a-folder": (
+        ["solve", "kdd-grid5", "--method", "greedy", "--json", "{d}/outdir"],
+        "{d}/outdir",
+    ),
+    "json-under-a-file": (
+        ["solve", "kdd-grid5", "--json", "{d}/afile/out.json"],
+        "{d}/afile/out.json",
+    ),
+    "export-lp-ok-mps-bad": (
+        ["export", "kdd-grid5", "--lp", "{d}/m.lp", "--mps", "{d}/afile/m.mps"],
+        "{d}/afile/m.mps",
+    ),
     "export-lp-folder": (["export", "kdd-grid5", "--lp", "{d}/outdir"], "{d}/outdir"),
     "plot-o-folder": (["plot", "kdd-grid5", "-o", "{d}/outdir"], "{d}/outdir"),
-    "compare-plot-bad-json-ok": (["compare", "kdd-grid5", "--plot", "{d}/afile/x.png", "--json", "{d}/c.json"],
-                                 "{d}/afile/x.png"),
-    "generate-o-folder": (["generate", "kdd", "--family", "grid", "--rows", "3", "--cols", "3", "--k", "1",
-                           "-o", "{d}/outdir"], "{d}/outdir"),
-    "simulate-json-folder": (["simulate", "target-selection-small", "--trials", "10", "--json", "{d}/outdir"],
-                             "{d}/outdir"),
+    "compare-plot-bad-json-ok": (
+        ["compare", "kdd-grid5", "--plot", "{d}/afile/x.png", "--json", "{d}/c.json"],
+        "{d}/afile/x.png",
+    ),
+    "generate-o-folder": (
+        [
+            "generate",
+            "kdd",
+            "--family",
+            "grid",
+            "--rows",
+            "3",
+            "--cols",
+            "3",
+            "--k",
+            "1",
+            "-o",
+            "{d}/outdir",
+        ],
+        "{d}/outdir",
+    ),
+    "simulate-json-folder": (
+        ["simulate", "target-selection-small", "--trials", "10", "--json", "{d}/outdir"],
+        "{d}/outdir",
+    ),
     "bench-o-a-file": (["bench", "covers", "-o", "{d}/afile"], "{d}/afile"),
 }
 
@@ -117,14 +144,20 @@ def test_json_through_a_symlink_and_a_fifo(tmp_path, capsys):
 
 
 @pytest.mark.unit
-@pytest.mark.skipif(not (os.path.exists("/dev/null") and os.path.exists("/dev/full")),
-                    reason="needs the /dev/null and /dev/full character devices")
+@pytest.mark.skipif(
+    not (os.path.exists("/dev/null") and os.path.exists("/dev/full")),
+    reason="needs the /dev/null and /dev/full character devices",
+)
 def test_json_to_a_device_writes_through_and_never_replaces_it(capsys):
     """A device node is written to, not renamed over (as root a rename would replace it): /dev/null
     takes the JSON, /dev/full's "no space left" is exit 2 naming the option; both stay devices."""
-    code, _, err = _run(capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/null"])
+    code, _, err = _run(
+        capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/null"]
+    )
     assert code == 0, err
-    code, _, err = _run(capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/full"])
+    code, _, err = _run(
+        capsys, ["solve", "atsp-br17", "--method", "patching", "--json", "/dev/full"]
+    )
     assert code == 2 and "--json" in err and "/dev/full" in err and "Traceback" not in err
     for dev in ("/dev/null", "/dev/full"):
         assert stat.S_ISCHR(os.stat(dev).st_mode), dev
@@ -133,14 +166,30 @@ def test_json_to_a_device_writes_through_and_never_replaces_it(capsys):
 @pytest.mark.unit
 def test_read_only_folder_is_refused(tmp_path, capsys):
     if hasattr(os, "geteuid") and os.geteuid() == 0:
-        pytest.skip("root ignores folder permissions (the is-a-folder and under-a-file cases run as root)")
+        pytest.skip(
+            "root ignores folder permissions (the is-a-folder and under-a-file cases run as root)"
+        )
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
     try:
-        for argv in (["solve", "kdd-grid5", "--json", ro / "out.json"],
-                     ["generate", "kdd", "--family", "grid", "--rows", "3", "--cols", "3", "--k", "1",
-                      "-o", ro / "g.yaml"]):
+        for argv in (
+            ["solve", "kdd-grid5", "--json", ro / "out.json"],
+            [
+                "generate",
+                "kdd",
+                "--family",
+                "grid",
+                "--rows",
+                "3",
+                "--cols",
+                "3",
+                "--k",
+                "1",
+                "-o",
+                ro / "g.yaml",
+            ],
+        ):
             code, _, err = _run(capsys, argv)
             _assert_refused(code, err, ro)
             assert list(ro.iterdir()) == []
@@ -150,17 +199,31 @@ def test_read_only_folder_is_refused(tmp_path, capsys):
 
 # ------------------------------------------------------------------ 7. time limits end to end
 
-_EXACT = [("cover-scpa1", "exact"), ("cover-scp41-gamma90", "exact"), ("cover-max-scp41-k10", "exact"),
-          ("kdd-campolide", "exact"), ("ekdd-campolide", "exact"), ("mindd-campolide", "exact"),
-          ("atsp-ftv70", "exact"), ("atsp-ftv70", "dfj-pyomo"), ("atsp-ftv70", "mtz"),
-          ("target-selection-thesis", "exact"), ("cluster-radius-n400", "exact"), ("sdd-campolide", "exact")]
+_EXACT = [
+    ("cover-scpa1", "exact"),
+    ("cover-scp41-gamma90", "exact"),
+    ("cover-max-scp41-k10", "exact"),
+    ("kdd-campolide", "exact"),
+    ("ekdd-campolide", "exact"),
+    ("mindd-campolide", "exact"),
+    ("atsp-ftv70", "exact"),
+    ("atsp-ftv70", "dfj-pyomo"),
+    ("atsp-ftv70", "mtz"),
+    ("target-selection-thesis", "exact"),
+    ("cluster-radius-n400", "exact"),
+    ("sdd-campolide", "exact"),
+]
 
 
 @pytest.mark.solver
 @pytest.mark.parametrize("instance,method", _EXACT, ids=[f"{i}-{m}" for i, m in _EXACT])
-def test_exact_methods_keep_a_tiny_time_limit_with_a_valid_bound(tmp_path, capsys, instance, method):
+def test_exact_methods_keep_a_tiny_time_limit_with_a_valid_bound(
+    tmp_path, capsys, instance, method
+):
     out = tmp_path / "r.json"
-    code, _, err = _run(capsys, ["solve", instance, "--method", method, "--time-limit", "0.01", "--json", out])
+    code, _, err = _run(
+        capsys, ["solve", instance, "--method", method, "--time-limit", "0.01", "--json", out]
+    )
     assert code == 0, err
     res = json.loads(out.read_text())
     assert res["status"] in ("optimal", "feasible"), res["message"]
@@ -177,27 +240,63 @@ def test_exact_methods_keep_a_tiny_time_limit_with_a_valid_bound(tmp_path, capsy
 
 # ------------------------------------------------------------------ 5. result files as input
 
+
 def _result(problem="target-selection", status="feasible", solution=None, **extra):
-    doc = {"problem": problem, "instance": "x", "method": "exact", "status": status, "stop": "completed",
-           "objective": 1.0, "bound": None, "solution": solution, "sense": "min"}
+    doc = {
+        "problem": problem,
+        "instance": "x",
+        "method": "exact",
+        "status": status,
+        "stop": "completed",
+        "objective": 1.0,
+        "bound": None,
+        "solution": solution,
+        "sense": "min",
+    }
     doc.update(extra)
     return doc
 
 
 _RESULT_CASES = {
     "not-a-result": ("simulate", "target-selection-small", {"foo": 1}, "foo"),
-    "missing-status": ("simulate", "target-selection-small",
-                       {"problem": "target-selection", "stop": "completed"}, "status"),
+    "missing-status": (
+        "simulate",
+        "target-selection-small",
+        {"problem": "target-selection", "stop": "completed"},
+        "status",
+    ),
     "bogus-status": ("simulate", "target-selection-small", _result(status="bogus"), "status"),
-    "another-problem": ("simulate", "target-selection-small", _result(problem="kdd", solution={"sites": [0]}),
-                        "problem"),
-    "unknown-stop": ("simulate", "target-selection-small", _result(solution={"selected": ["no-such-stop"]}),
-                     "solution"),
+    "another-problem": (
+        "simulate",
+        "target-selection-small",
+        _result(problem="kdd", solution={"sites": [0]}),
+        "problem",
+    ),
+    "unknown-stop": (
+        "simulate",
+        "target-selection-small",
+        _result(solution={"selected": ["no-such-stop"]}),
+        "solution",
+    ),
     "wrong-type": ("simulate", "target-selection-small", _result(objective="high"), "objective"),
-    "plot-another-problem": ("plot", "kdd-grid5", _result(solution={"selected": ["A1"]}), "problem"),
-    "plot-unknown-site": ("plot", "kdd-grid5", _result(problem="kdd", sense="max", solution={"sites": [10 ** 6]}),
-                          "solution"),
-    "list-item": ("plot", "kdd-grid5", [_result(problem="kdd", sense="max", solution=None), {"x": 1}], "[1].x"),
+    "plot-another-problem": (
+        "plot",
+        "kdd-grid5",
+        _result(solution={"selected": ["A1"]}),
+        "problem",
+    ),
+    "plot-unknown-site": (
+        "plot",
+        "kdd-grid5",
+        _result(problem="kdd", sense="max", solution={"sites": [10**6]}),
+        "solution",
+    ),
+    "list-item": (
+        "plot",
+        "kdd-grid5",
+        [_result(problem="kdd", sense="max", solution=None), {"x": 1}],
+        "[1].x",
+    ),
 }
 
 
@@ -216,6 +315,7 @@ def test_result_files_are_validated_like_instances(tmp_path, capsys, case):
 
 # ------------------------------------------------------------------ 2. duplicate YAML keys
 
+
 @pytest.mark.unit
 @pytest.mark.parametrize("where", ["top", "nested", "same-line-flow"])
 def test_duplicate_yaml_keys_are_refused_with_key_and_line(tmp_path, capsys, where):
@@ -231,8 +331,11 @@ def test_duplicate_yaml_keys_are_refused_with_key_and_line(tmp_path, capsys, whe
         key = "a"
     bad = tmp_path / "dup.yaml"
     bad.write_text(text)
-    line = next(i + 1 for i, ln in reversed(list(enumerate(text.splitlines())))
-                if f"{key}:" in ln or f"{key} :" in ln)
+    line = next(
+        i + 1
+        for i, ln in reversed(list(enumerate(text.splitlines())))
+        if f"{key}:" in ln or f"{key} :" in ln
+    )
     code, _, err = _run(capsys, ["solve", bad, "--json", tmp_path / "r.json"])
     _assert_refused(code, err, bad, f"'{key}'", f"line {line}")
     assert not (tmp_path / "r.json").exists()
@@ -248,6 +351,7 @@ def test_yaml_merge_keys_are_not_duplicates(tmp_path):
 
 
 # ------------------------------------------------------------------ 3. radio overrides, numbers
+
 
 def _kdd_radio(**radio):
     d = _bundled("kdd-grid5")
@@ -274,8 +378,8 @@ _NUMBER_CASES = {
     "altitude-negative": (_kdd_radio(altitude_m=-100), "radio.altitude_m", ">= 0"),
     "bandwidth-negative": (_kdd_radio(bandwidth_mhz=-100), "radio.bandwidth_mhz", "> 0"),
     "reach-overflows": (_kdd_radio(b_nlos=1, p_tx_dbm=60, noise_dbm=-200), "radio", "1000 km"),
-    "max-cover-k-huge": (_max_cover_k(10 ** 12), "k", "number of columns"),
-    "cluster-nodes-huge": (_cluster(nodes=10 ** 12), "nodes", "holds up to N ="),
+    "max-cover-k-huge": (_max_cover_k(10**12), "k", "number of columns"),
+    "cluster-nodes-huge": (_cluster(nodes=10**12), "nodes", "holds up to N ="),
     "cluster-field-huge": (_cluster(field={"length": 1e300, "width": 1e300}), "field", "finite"),
     "cluster-hop-range-tiny": (_cluster(hop_range=1e-9), "hop_range", "at most 100,000"),
 }
@@ -295,15 +399,25 @@ def test_out_of_range_numbers_are_refused_with_the_limit(tmp_path, capsys, case)
 def test_graphml_without_nodes_is_refused(tmp_path, capsys):
     (tmp_path / "empty.graphml").write_text(
         "<?xml version='1.0' encoding='utf-8'?>\n<graphml xmlns=\"http://graphml.graphdrawing.org/xmlns\">"
-        "<graph edgedefault=\"undirected\"></graph></graphml>\n")
+        '<graph edgedefault="undirected"></graph></graphml>\n'
+    )
     bad = tmp_path / "g.yaml"
-    bad.write_text(yaml.safe_dump({"problem": "kdd", "k": 1, "coverage_radius": 10,
-                                   "street_graph": {"file": "empty.graphml"}}))
+    bad.write_text(
+        yaml.safe_dump(
+            {
+                "problem": "kdd",
+                "k": 1,
+                "coverage_radius": 10,
+                "street_graph": {"file": "empty.graphml"},
+            }
+        )
+    )
     code, _, err = _run(capsys, ["show", bad])
     _assert_refused(code, err, bad, "street_graph.file", "no nodes")
 
 
 # ------------------------------------------------------------------ 6. bench
+
 
 def _suite(tmp_path, run: dict) -> Path:
     p = tmp_path / "s.yaml"
@@ -316,10 +430,26 @@ def _bench_case(tmp_path, case):
     bad_k["k"] = -1
     (tmp_path / "badk.yaml").write_text(yaml.safe_dump(bad_k))
     runs = {
-        "bad-instance": ({"problem": "max-cover", "name": "r", "instances": ["badk.yaml"], "methods": ["greedy"]},
-                         [], ["badk.yaml", "field 'k'"]),
-        "unknown-generator-option": ({"problem": "set-cover", "name": "r", "generate": {"bogus": [1]},
-                                      "methods": ["greedy"]}, [], ["bogus"]),
+        "bad-instance": (
+            {
+                "problem": "max-cover",
+                "name": "r",
+                "instances": ["badk.yaml"],
+                "methods": ["greedy"],
+            },
+            [],
+            ["badk.yaml", "field 'k'"],
+        ),
+        "unknown-generator-option": (
+            {
+                "problem": "set-cover",
+                "name": "r",
+                "generate": {"bogus": [1]},
+                "methods": ["greedy"],
+            },
+            [],
+            ["bogus"],
+        ),
         "workers-0": (None, ["--workers", "0"], ["--workers"]),
         "scale-0": (None, ["--scale", "0"], ["--scale"]),
         "scale-nan": (None, ["--scale", "nan"], ["--scale"]),
@@ -328,14 +458,28 @@ def _bench_case(tmp_path, case):
     }
     run, extra, named = runs[case]
     if run is None:
-        run = {"problem": "max-cover", "name": "r", "instances": ["bundled:cover-max-trap.yaml"],
-               "methods": ["greedy"]}
+        run = {
+            "problem": "max-cover",
+            "name": "r",
+            "instances": ["bundled:cover-max-trap.yaml"],
+            "methods": ["greedy"],
+        }
     return _suite(tmp_path, run), extra, named
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("case", ["bad-instance", "unknown-generator-option", "workers-0", "scale-0",
-                                  "scale-nan", "scheduler-unreachable", "scheduler-refused"])
+@pytest.mark.parametrize(
+    "case",
+    [
+        "bad-instance",
+        "unknown-generator-option",
+        "workers-0",
+        "scale-0",
+        "scale-nan",
+        "scheduler-unreachable",
+        "scheduler-refused",
+    ],
+)
 def test_bench_refuses_bad_options_and_suites_before_the_first_task(tmp_path, capsys, case):
     import time
 
@@ -363,16 +507,39 @@ def test_stale_bench_lock_does_not_block(tmp_path):
 # ------------------------------------------------------------------ 4. sizes that cannot fit
 
 _SIZE_CASES = {
-    "kdd-grid-1e9-points": (["generate", "kdd", "--family", "grid", "--rows", "31623", "--cols", "31623",
-                             "-o", "{d}/g.yaml"], "rows"),
+    "kdd-grid-1e9-points": (
+        [
+            "generate",
+            "kdd",
+            "--family",
+            "grid",
+            "--rows",
+            "31623",
+            "--cols",
+            "31623",
+            "-o",
+            "{d}/g.yaml",
+        ],
+        "rows",
+    ),
     "atsp-1e5-cities": (["generate", "atsp", "--n", "100000", "-o", "{d}/a.yaml"], "n"),
     "l1-yaml-1e9-nodes": (["show", "{d}/l1.yaml"], "nodes"),
-    "simulate-1e12-trials": (["simulate", "target-selection-thesis", "--trials", str(10 ** 12)], "--trials"),
-    "simulate-cluster-radius-1e9-trials": (["simulate", "cluster-radius-n400", "--trials", str(10 ** 9)],
-                                           "--trials"),
-    "simulate-cluster-protocol-1e9-trials": (["simulate", "cluster-protocol-small", "--trials", str(10 ** 9)],
-                                             "--trials"),
-    "simulate-tracking-1e9-trials": (["simulate", "tracking-small", "--trials", str(10 ** 9)], "--trials"),
+    "simulate-1e12-trials": (
+        ["simulate", "target-selection-thesis", "--trials", str(10**12)],
+        "--trials",
+    ),
+    "simulate-cluster-radius-1e9-trials": (
+        ["simulate", "cluster-radius-n400", "--trials", str(10**9)],
+        "--trials",
+    ),
+    "simulate-cluster-protocol-1e9-trials": (
+        ["simulate", "cluster-protocol-small", "--trials", str(10**9)],
+        "--trials",
+    ),
+    "simulate-tracking-1e9-trials": (
+        ["simulate", "tracking-small", "--trials", str(10**9)],
+        "--trials",
+    ),
 }
 
 
@@ -385,16 +552,28 @@ def test_every_simulation_can_estimate_its_time():
     sims = [p.actions["simulate"] for p in REGISTRY if "simulate" in p.actions]
     assert len(sims) >= 4
     for sim in sims:
-        assert getattr(sim, "trials_per_second", None) or getattr(sim, "estimate_seconds", None), sim.__name__
+        assert getattr(sim, "trials_per_second", None) or getattr(sim, "estimate_seconds", None), (
+            sim.__name__
+        )
 
 
 @pytest.mark.unit
 @pytest.mark.parametrize("case", sorted(_SIZE_CASES))
-def test_requests_that_cannot_fit_are_refused_with_the_estimate(tmp_path, capsys, monkeypatch, case):
+def test_requests_that_cannot_fit_are_refused_with_the_estimate(
+    tmp_path, capsys, monkeypatch, case
+):
     monkeypatch.delenv("MOBOPT_MAX_MEMORY_GB", raising=False)
     monkeypatch.delenv("MOBOPT_MAX_SECONDS", raising=False)
-    (tmp_path / "l1.yaml").write_text(yaml.safe_dump({"problem": "l1-recovery", "nodes": 10 ** 9,
-                                                      "measurements": 10, "signal": {"sparsity": 1}}))
+    (tmp_path / "l1.yaml").write_text(
+        yaml.safe_dump(
+            {
+                "problem": "l1-recovery",
+                "nodes": 10**9,
+                "measurements": 10,
+                "signal": {"sparsity": 1},
+            }
+        )
+    )
     argv, field = _SIZE_CASES[case]
     before = _listing(tmp_path)
     code, _, err = _run(capsys, [a.format(d=tmp_path) for a in argv])
@@ -406,10 +585,38 @@ def test_requests_that_cannot_fit_are_refused_with_the_estimate(tmp_path, capsys
 @pytest.mark.unit
 def test_memory_cap_can_be_set_explicitly(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("MOBOPT_MAX_MEMORY_GB", "0.001")
-    code, _, err = _run(capsys, ["generate", "kdd", "--family", "grid", "--rows", "30", "--cols", "30",
-                                 "-o", tmp_path / "g.yaml"])
+    code, _, err = _run(
+        capsys,
+        [
+            "generate",
+            "kdd",
+            "--family",
+            "grid",
+            "--rows",
+            "30",
+            "--cols",
+            "30",
+            "-o",
+            tmp_path / "g.yaml",
+        ],
+    )
     _assert_refused(code, err, "MOBOPT_MAX_MEMORY_GB is 0.001 GiB")
     monkeypatch.setenv("MOBOPT_MAX_MEMORY_GB", "64")
-    code, _, err = _run(capsys, ["generate", "kdd", "--family", "grid", "--rows", "4", "--cols", "4", "--k", "2",
-                                 "-o", tmp_path / "g.yaml"])
+    code, _, err = _run(
+        capsys,
+        [
+            "generate",
+            "kdd",
+            "--family",
+            "grid",
+            "--rows",
+            "4",
+            "--cols",
+            "4",
+            "--k",
+            "2",
+            "-o",
+            tmp_path / "g.yaml",
+        ],
+    )
     assert code == 0, err

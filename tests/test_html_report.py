@@ -52,36 +52,77 @@ def test_report_rebuilds_summary_and_refuses_a_non_results_folder(tmp_path, caps
 
 @pytest.mark.unit
 def test_markdown_subset(tmp_path):
-    md = ("# Title `x`\n\ntext with **bold** and *em* and [file](results.csv) and [web](https://example.org)\n\n"
-          "- one\n  continued\n- two\n\n| a | b |\n| --- | ---: |\n| `m` | 1.5 % |\n\n![cap](missing.png)\n")
+    md = (
+        "# Title `x`\n\ntext with **bold** and *em* and [file](results.csv) and [web](https://example.org)\n\n"
+        "- one\n  continued\n- two\n\n| a | b |\n| --- | ---: |\n| `m` | 1.5 % |\n\n![cap](missing.png)\n"
+    )
     out = markdown_to_html(md, tmp_path)
-    assert "<h1>Title <code>x</code></h1>" in out and "<strong>bold</strong>" in out and "<em>em</em>" in out
+    assert (
+        "<h1>Title <code>x</code></h1>" in out
+        and "<strong>bold</strong>" in out
+        and "<em>em</em>" in out
+    )
     assert "<li>one continued</li>" in out and '<td class="num">1.5 %</td>' in out
-    assert 'href' not in out and "https://example.org" in out and "[figure missing.png not found]" in out
+    assert (
+        "href" not in out
+        and "https://example.org" in out
+        and "[figure missing.png not found]" in out
+    )
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
 @pytest.mark.solver
-@pytest.mark.skipif(CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)")
+@pytest.mark.skipif(
+    CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)"
+)
 def test_report_renders_in_headless_chromium(tmp_path):
     if not (RUN_DIR / "summary.md").exists():
         pytest.skip("the bundled drones report is absent")
     page = tmp_path / "report.html"
     assert main(["report", str(RUN_DIR), "-o", str(page)]) == 0
-    flags = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0"]
-    dom = subprocess.run([*flags, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120)
+    flags = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--enable-logging=stderr",
+        "--v=0",
+    ]
+    dom = subprocess.run(
+        [*flags, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120
+    )
     assert dom.returncode == 0, dom.stderr[-2000:]
     assert "<table" in dom.stdout and "data:image/png;base64," in dom.stdout
-    console = [ln for ln in dom.stderr.splitlines() if "CONSOLE" in ln and ("Uncaught" in ln or "Error" in ln)]
+    console = [
+        ln
+        for ln in dom.stderr.splitlines()
+        if "CONSOLE" in ln and ("Uncaught" in ln or "Error" in ln)
+    ]
     assert not console, console
     shot = tmp_path / "report.png"
-    run = subprocess.run([*flags, "--hide-scrollbars", "--window-size=1280,2400", f"--screenshot={shot}",
-                          page.as_uri()], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0 and shot.exists() and shot.stat().st_size > 10_000, run.stderr[-2000:]
+    run = subprocess.run(
+        [
+            *flags,
+            "--hide-scrollbars",
+            "--window-size=1280,2400",
+            f"--screenshot={shot}",
+            page.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0 and shot.exists() and shot.stat().st_size > 10_000, run.stderr[
+        -2000:
+    ]
 
 
 @pytest.mark.solver
@@ -92,7 +133,11 @@ def test_bench_html_writes_the_page(tmp_path, capsys, toy_problem_module):
     page = tmp_path / "bench.html"
     assert main(["bench", str(path), "-o", str(tmp_path / "out"), "--html", str(page)]) == 0
     text = page.read_text()
-    assert "<table" in text and not _outside_refs(text) and "one-page report" in capsys.readouterr().out
+    assert (
+        "<table" in text
+        and not _outside_refs(text)
+        and "one-page report" in capsys.readouterr().out
+    )
     assert main(["bench", "--all", "--html", str(tmp_path / "x.html")]) == 2
 
 
@@ -103,7 +148,10 @@ def test_bench_html_writes_the_page(tmp_path, capsys, toy_problem_module):
 def _png_uris(page: str) -> list[bytes]:
     import base64
 
-    return [base64.b64decode(m) for m in re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)]
+    return [
+        base64.b64decode(m)
+        for m in re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', page)
+    ]
 
 
 def _table_rows(page: str, first_header: str = "method") -> list[list[str]]:
@@ -112,14 +160,19 @@ def _table_rows(page: str, first_header: str = "method") -> list[list[str]]:
         head = re.findall(r"<th(?:\s[^>]*)?>(.*?)</th>", table)
         if head and head[0] == first_header:
             body = re.search(r"<tbody>(.*)</tbody>", table, flags=re.S).group(1)
-            return [[re.sub(r"<[^>]+>", "", c) for c in re.findall(r"<td[^>]*>(.*?)</td>", tr)]
-                    for tr in re.findall(r"<tr>(.*?)</tr>", body)]
+            return [
+                [re.sub(r"<[^>]+>", "", c) for c in re.findall(r"<td[^>]*>(.*?)</td>", tr)]
+                for tr in re.findall(r"<tr>(.*?)</tr>", body)
+            ]
     return []
 
 
 def _compare_page(tmp_path, instance="svpp-tiny6", methods="thesis,held-karp"):
     page, js = tmp_path / "compare.html", tmp_path / "compare.json"
-    assert main(["compare", instance, "--methods", methods, "--json", str(js), "--html", str(page)]) == 0
+    assert (
+        main(["compare", instance, "--methods", methods, "--json", str(js), "--html", str(page)])
+        == 0
+    )
     import json
 
     return page, json.loads(js.read_text())
@@ -174,14 +227,20 @@ def test_compare_page_says_why_there_is_no_picture(tmp_path, monkeypatch, toy_pr
 
     toy = api.load(str(_toy_instance(tmp_path)))
     res = api.compare(toy, ["exact", "first"])
-    text = html_lib.unescape(render_compare_html(toy, res))  # a problem without a plot, and without a model
+    text = html_lib.unescape(
+        render_compare_html(toy, res)
+    )  # a problem without a plot, and without a model
     assert "no picture: problem 'bench-toy' has no plot" in text and "<img" not in text
     assert "no formulation" in text and [r[0] for r in _table_rows(text)] == ["exact", "first"]
     inst = api.load("svpp-tiny6")
     one = [api.solve(inst, "thesis")]
-    drawn = b"\x89PNG\r\n\x1a\n" + bytes(range(256))  # a picture handed over (compare --plot's file)
+    drawn = b"\x89PNG\r\n\x1a\n" + bytes(
+        range(256)
+    )  # a picture handed over (compare --plot's file)
     assert _png_uris(render_compare_html(inst, one, picture=drawn)) == [drawn]
-    monkeypatch.setitem(__import__("sys").modules, "matplotlib", None)  # as if it were not installed
+    monkeypatch.setitem(
+        __import__("sys").modules, "matplotlib", None
+    )  # as if it were not installed
     text = render_compare_html(inst, one)
     assert "matplotlib is not installed" in text and "<img" not in text
     assert _table_rows(text)[0][4] == f"{one[0].objective:.6g}"
@@ -191,28 +250,61 @@ def _toy_instance(tmp_path):
     import yaml
 
     path = tmp_path / "toy.yaml"
-    path.write_text(yaml.safe_dump({"problem": "bench-toy", "name": "toy", "values": [5, 3, 9, 1], "k": 2}))
+    path.write_text(
+        yaml.safe_dump({"problem": "bench-toy", "name": "toy", "values": [5, 3, 9, 1], "k": 2})
+    )
     return path
 
 
 def _chromium(tmp_path, page, name):
     """Load ``page`` in headless Chromium: its DOM, console errors, and a screenshot in tmp_path."""
-    flags = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={tmp_path / ('profile-' + name)}", "--enable-logging=stderr", "--v=0"]
-    dom = subprocess.run([*flags, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120)
+    flags = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp_path / ('profile-' + name)}",
+        "--enable-logging=stderr",
+        "--v=0",
+    ]
+    dom = subprocess.run(
+        [*flags, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120
+    )
     assert dom.returncode == 0, dom.stderr[-2000:]
-    console = [ln for ln in dom.stderr.splitlines() if "CONSOLE" in ln and ("Uncaught" in ln or "Error" in ln)]
+    console = [
+        ln
+        for ln in dom.stderr.splitlines()
+        if "CONSOLE" in ln and ("Uncaught" in ln or "Error" in ln)
+    ]
     assert not console, console
     shot = tmp_path / f"{name}.png"
-    run = subprocess.run([*flags, "--hide-scrollbars", "--window-size=1280,2400", f"--screenshot={shot}",
-                          page.as_uri()], capture_output=True, text=True, timeout=120)
-    assert run.returncode == 0 and shot.exists() and shot.stat().st_size > 10_000, run.stderr[-2000:]
+    run = subprocess.run(
+        [
+            *flags,
+            "--hide-scrollbars",
+            "--window-size=1280,2400",
+            f"--screenshot={shot}",
+            page.as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0 and shot.exists() and shot.stat().st_size > 10_000, run.stderr[
+        -2000:
+    ]
     return dom.stdout
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)")
+@pytest.mark.skipif(
+    CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)"
+)
 def test_compare_page_renders_in_headless_chromium(tmp_path):
     pytest.importorskip("matplotlib")
     page, results = _compare_page(tmp_path)
@@ -233,19 +325,27 @@ def _picture_suite(tmp_path, runs) -> Path:
     return path
 
 
-_SVPP_RUN = {"problem": "svpp", "name": "paths", "instances": ["bundled:svpp-tiny6", "bundled:svpp-fixed7",
-                                                                 "bundled:svpp-obstacles8"],
-             "methods": ["held-karp", "thesis"], "time_limit": 10.0}
+_SVPP_RUN = {
+    "problem": "svpp",
+    "name": "paths",
+    "instances": ["bundled:svpp-tiny6", "bundled:svpp-fixed7", "bundled:svpp-obstacles8"],
+    "methods": ["held-karp", "thesis"],
+    "time_limit": 10.0,
+}
 
 
 @pytest.mark.unit
 def test_solutions_are_saved_for_the_first_instances_of_each_run(tmp_path, toy_problem_module):
-    from test_bench import _suite
-
     from mobopt.benchmarks.runner import load_suite, plan_tasks
     from mobopt.benchmarks.solution_pictures import DEFAULT_INSTANCES, PICTURED, mark_tasks
+    from test_bench import _suite
 
-    toy = {"problem": "bench-toy", "name": "toy", "generate": {"n": [4, 5, 6], "k": 2}, "methods": ["exact"]}
+    toy = {
+        "problem": "bench-toy",
+        "name": "toy",
+        "generate": {"n": [4, 5, 6], "k": 2},
+        "methods": ["exact"],
+    }
     suite = load_suite(_picture_suite(tmp_path, [_SVPP_RUN, toy]))
 
     def marked(n):
@@ -260,7 +360,9 @@ def test_solutions_are_saved_for_the_first_instances_of_each_run(tmp_path, toy_p
     saved = [t for t in tasks if t.get("save_result")]
     assert len(saved) == DEFAULT_INSTANCES * len(_SVPP_RUN["methods"])
     assert len({t["save_result"] for t in saved}) == len(saved)
-    assert all(Path(t["save_result"]).parent == (tmp_path / "out" / "solutions").resolve() for t in saved)
+    assert all(
+        Path(t["save_result"]).parent == (tmp_path / "out" / "solutions").resolve() for t in saved
+    )
     assert marked(0)[1] == set()
     assert marked(1)[1] == {("paths", svpp_ids[0])}  # bench-toy has no plot: never saved
     path = _suite(tmp_path, ["exact"], seeds=(1,), n=(5,))
@@ -277,7 +379,9 @@ def test_report_draws_the_saved_solutions(tmp_path):
 
     run = dict(_SVPP_RUN, instances=["bundled:svpp-tiny6"])
     out = tmp_path / "out"
-    res = run_suite(_picture_suite(tmp_path, [run]), out, isolation="inline", progress=False, solutions=1)
+    res = run_suite(
+        _picture_suite(tmp_path, [run]), out, isolation="inline", progress=False, solutions=1
+    )
     saved = [json.loads(p.read_text()) for p in sorted((out / "solutions").glob("*.json"))]
     by_label = {d["task"]["method"]: d["result"] for d in saved}
     rows = {r["method"]: r for r in res["rows"]}
@@ -294,20 +398,50 @@ def test_report_draws_the_saved_solutions(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)")
+@pytest.mark.skipif(
+    CHROMIUM is None, reason="no headless Chromium installed (Debian package chromium)"
+)
 def test_report_with_pictures_of_drones_atsp_and_paths_renders_in_chromium(tmp_path):
     pytest.importorskip("matplotlib")
     runs = [
-        {"problem": "kdd", "name": "grid", "generate": {"family": "grid", "rows": [6, 7], "cols": 6, "k": 2,
-                                                         "beta": 0.0, "seeds": [1]},
-         "methods": ["exact", "greedy"], "time_limit": 10.0},
-        {"problem": "atsp", "name": "random", "generate": {"n": [10], "family": "wind", "seeds": [1]},
-         "methods": ["exact", "fgm"], "time_limit": 10.0},
+        {
+            "problem": "kdd",
+            "name": "grid",
+            "generate": {
+                "family": "grid",
+                "rows": [6, 7],
+                "cols": 6,
+                "k": 2,
+                "beta": 0.0,
+                "seeds": [1],
+            },
+            "methods": ["exact", "greedy"],
+            "time_limit": 10.0,
+        },
+        {
+            "problem": "atsp",
+            "name": "random",
+            "generate": {"n": [10], "family": "wind", "seeds": [1]},
+            "methods": ["exact", "fgm"],
+            "time_limit": 10.0,
+        },
         dict(_SVPP_RUN, instances=["bundled:svpp-tiny6"]),
     ]
     out, page = tmp_path / "out", tmp_path / "report.html"
-    assert main(["bench", str(_picture_suite(tmp_path, runs)), "-o", str(out), "--html", str(page),
-                 "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "bench",
+                str(_picture_suite(tmp_path, runs)),
+                "-o",
+                str(out),
+                "--html",
+                str(page),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     pictures = sorted(out.glob("solution-*.png"))
     assert {p.name.split("-")[2] for p in pictures} == {"grid", "random", "paths"}
     assert len(pictures) == 2 + 1 + 1  # the default: two instances per run at most

@@ -2,16 +2,16 @@
 certificates, agreement of the three LP declarations, greedy pursuits, noise, limits, CLI."""
 
 import json
-from pathlib import Path
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from mobopt import api
+from mobopt.core.results import Status, Stop
 from mobopt.instances.l1_recovery import read_matrix_csv, weak_threshold
 from mobopt.problems import instance_from_dict, load_instance
-from mobopt.core.results import Status, Stop
 
 EXACT = ["bp-highs", "bp-clarabel", "socp", "lasso"]
 
@@ -19,8 +19,15 @@ EXACT = ["bp-highs", "bp-clarabel", "socp", "lasso"]
 def make(n=128, m=64, k=None, slots=4, amplitudes="sign", seed=1, **kw):
     if k is None:
         k = int(0.5 * weak_threshold(m / n) * m)
-    doc = {"problem": "l1-recovery", "name": f"t-n{n}-m{m}-k{k}-s{seed}", "nodes": n, "measurements": m,
-           "seed": seed, "matrix_seed": seed, "signal": {"sparsity": k, "slots": slots, "amplitudes": amplitudes}}
+    doc = {
+        "problem": "l1-recovery",
+        "name": f"t-n{n}-m{m}-k{k}-s{seed}",
+        "nodes": n,
+        "measurements": m,
+        "seed": seed,
+        "matrix_seed": seed,
+        "signal": {"sparsity": k, "slots": slots, "amplitudes": amplitudes},
+    }
     doc.update(kw)
     return instance_from_dict(doc)
 
@@ -57,7 +64,9 @@ def test_failure_well_outside_the_transition_is_reported(tmp_path):
     assert res.solution["relative_error"] > 0.1
     assert res.solution["support_recall"] < 1.0
     assert "recovery failed in 4 of 4 columns" in res.message
-    assert res.objective < np.abs(inst.true_coefficients).sum()  # BP found a smaller l1 norm than the truth
+    assert (
+        res.objective < np.abs(inst.true_coefficients).sum()
+    )  # BP found a smaller l1 norm than the truth
     omp = api.solve(inst, "omp", output=str(tmp_path))
     assert omp.status == Status.NO_SOLUTION and omp.verified is False
     assert omp.solution["relative_error"] > 0.1 and "no data-consistent estimate" in omp.message
@@ -80,7 +89,9 @@ def test_dual_certificate_is_valid(method, tmp_path):
 
     write_matrix_csv(res.solution["dual_file"], 2 * z)
     assert evaluate_l1_recovery(inst, res.solution).feasible
-    write_matrix_csv(res.solution["dual_file"], z + 0.3 * np.random.default_rng(0).standard_normal(z.shape))
+    write_matrix_csv(
+        res.solution["dual_file"], z + 0.3 * np.random.default_rng(0).standard_normal(z.shape)
+    )
     ev = evaluate_l1_recovery(inst, res.solution)
     assert not ev.feasible and any("dual_bound" in v for v in ev.violations)
 
@@ -105,8 +116,10 @@ def test_pyomo_matrix_and_conic_declarations_agree(tmp_path):
 @pytest.mark.solver
 def test_warm_start_modes_reach_the_same_optimum(tmp_path):
     inst = make(n=120, m=48, k=8, slots=6, seed=4)
-    objs = {w: api.solve(inst, "bp-highs", warm=w, output=str(tmp_path)).objective
-            for w in ("auto", "logical", "previous", "cold")}
+    objs = {
+        w: api.solve(inst, "bp-highs", warm=w, output=str(tmp_path)).objective
+        for w in ("auto", "logical", "previous", "cold")
+    }
     assert max(objs.values()) - min(objs.values()) <= 1e-8 * objs["cold"]
     with pytest.raises(ValueError):
         from mobopt.solvers.l1_recovery import bp_highs_columns
@@ -127,7 +140,9 @@ def test_greedy_pursuits_recover_sparse_signals_and_never_beat_basis_pursuit(tmp
                 assert r.objective >= bp.objective - 1e-7 * bp.objective
             assert r.bound is None
         omp = api.solve(inst, "omp", output=str(tmp_path))
-        assert omp.status == Status.FEASIBLE and omp.solution["relative_error"] < 1e-9  # k = 5: OMP succeeds
+        assert (
+            omp.status == Status.FEASIBLE and omp.solution["relative_error"] < 1e-9
+        )  # k = 5: OMP succeeds
         cos = api.solve(inst, "cosamp", sparsity=5, output=str(tmp_path))
         assert cos.status == Status.FEASIBLE and cos.solution["relative_error"] < 1e-9
 
@@ -156,10 +171,18 @@ def test_noisy_data_socp_lasso_and_bp(tmp_path):
     assert socp.status == Status.OPTIMAL and socp.verified
     assert socp.metrics["max_residual"] <= eps * (1 + 1e-6)
     for r in (lasso, bp):
-        assert r.verified and r.status == Status.FEASIBLE and r.metrics["max_residual"] <= eps * (1 + 1e-6)
-        assert r.objective >= socp.bound - 1e-7 * socp.bound  # nothing beats the certified SOCP bound
+        assert (
+            r.verified
+            and r.status == Status.FEASIBLE
+            and r.metrics["max_residual"] <= eps * (1 + 1e-6)
+        )
+        assert (
+            r.objective >= socp.bound - 1e-7 * socp.bound
+        )  # nothing beats the certified SOCP bound
         assert r.bound <= socp.objective + 1e-7 * socp.objective
-    assert lasso.objective <= socp.objective * 1.01  # the lambda search lands on the Pareto curve near eps
+    assert (
+        lasso.objective <= socp.objective * 1.01
+    )  # the lambda search lands on the Pareto curve near eps
     assert bp.mip_gap > 0.01  # interpolating the noise costs l1 norm, and the certificate shows it
     assert socp.solution["relative_error"] < 0.1 and socp.solution["support_recall"] >= 0.95
 
@@ -176,8 +199,14 @@ def test_time_limit_returns_incumbent_and_bound(method, tmp_path):
 
 @pytest.mark.solver
 def test_real_readings_error_against_best_k_and_m_term(tmp_path):
-    doc = {"problem": "l1-recovery", "name": "intel-24", "readings": ["l1-intelTemperatureTrain.csv"],
-           "slots": 24, "measurements": 25, "basis": "dct"}
+    doc = {
+        "problem": "l1-recovery",
+        "name": "intel-24",
+        "readings": ["l1-intelTemperatureTrain.csv"],
+        "slots": 24,
+        "measurements": 25,
+        "basis": "dct",
+    }
     from mobopt.instances.schema import BUNDLED_DIR
 
     inst = instance_from_dict(doc, base_dir=BUNDLED_DIR)
@@ -185,7 +214,7 @@ def test_real_readings_error_against_best_k_and_m_term(tmp_path):
     assert res.status == Status.OPTIMAL and res.verified
     s_true = inst.true_coefficients
     mask = np.zeros_like(s_true, dtype=bool)
-    np.put_along_axis(mask, np.argsort(-np.abs(s_true), axis=0)[:inst.measurements], True, axis=0)
+    np.put_along_axis(mask, np.argsort(-np.abs(s_true), axis=0)[: inst.measurements], True, axis=0)
     best_m = np.linalg.norm(np.where(mask, 0, s_true)) / np.linalg.norm(s_true)
     # a simplex vertex has at most M nonzeros, so it cannot beat the best M-term approximation
     assert res.solution["relative_error"] >= best_m - 1e-9
@@ -205,7 +234,9 @@ def test_phase_transition_single_point_margins(tmp_path):
     for factor in (0.75, 1.25):
         inst = make(n=n, m=m, k=int(round(factor * rho * m)), slots=20, basis="identity", seed=21)
         run = bp_highs_columns(inst.sensing, inst.recovery_data)
-        err = np.linalg.norm(run.s - inst.true_coefficients, axis=0) / np.linalg.norm(inst.true_coefficients, axis=0)
+        err = np.linalg.norm(run.s - inst.true_coefficients, axis=0) / np.linalg.norm(
+            inst.true_coefficients, axis=0
+        )
         rates[factor] = float(np.mean(err <= 1e-3))
     assert rates[0.75] >= 0.8 and rates[1.25] <= 0.2
 
@@ -215,16 +246,48 @@ def test_cli_end_to_end(tmp_path, monkeypatch, capsys):
     from mobopt.cli import main
 
     monkeypatch.chdir(tmp_path)
-    assert main(["generate", "l1-recovery", "--seed", "3", "--nodes", "48", "--measurements", "24", "--slots", "3",
-                 "-o", "g.yaml"]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "l1-recovery",
+                "--seed",
+                "3",
+                "--nodes",
+                "48",
+                "--measurements",
+                "24",
+                "--slots",
+                "3",
+                "-o",
+                "g.yaml",
+            ]
+        )
+        == 0
+    )
     assert main(["solve", "g.yaml", "--json", "r.json"]) == 0
     data = json.loads((tmp_path / "r.json").read_text())
     assert data["status"] == "optimal" and data["verified"] is True and data["method"] == "bp-highs"
     assert set(("relative_error", "support_recall", "recovered_file")) <= set(data["solution"])
     # nothing asked: the recovered matrix goes to a temporary folder, never the working directory
     assert not list(tmp_path.glob("*.csv")) and Path(data["solution"]["recovered_file"]).exists()
-    assert main(["compare", "g.yaml", "--methods", "bp-highs,omp,cosamp", "--option", "output=out/",
-                 "--json", "c.json", "--plot", "c.png"]) == 0
+    assert (
+        main(
+            [
+                "compare",
+                "g.yaml",
+                "--methods",
+                "bp-highs,omp,cosamp",
+                "--option",
+                "output=out/",
+                "--json",
+                "c.json",
+                "--plot",
+                "c.png",
+            ]
+        )
+        == 0
+    )
     assert len(json.loads((tmp_path / "c.json").read_text())) == 3 and (tmp_path / "c.png").exists()
     assert len(list((tmp_path / "out").glob("*.csv"))) == 4  # three estimates and one certificate
     assert main(["plot", "g.yaml", "--result", "r.json", "-o", "p.png"]) == 0
@@ -244,7 +307,9 @@ def test_phase_transition_fifty_percent_point_near_rho_w():
     (PROBLEMS.md measured 1-2.5 % above rho_W at this N; 60 signals per k)."""
     from mobopt.benchmarks.l1_speed import run_phase
 
-    res = run_phase(scale=0.3, deltas=[0.5], methods=["bp-highs"], amplitudes=["sign"], bootstrap=50)
+    res = run_phase(
+        scale=0.3, deltas=[0.5], methods=["bp-highs"], amplitudes=["sign"], bootstrap=50
+    )
     (fit,) = res["fits"]
     assert 0.97 <= fit["ratio"] <= 1.07
 
@@ -259,7 +324,9 @@ def test_conic_helper_solves_and_maps_to_a_result():
     prob = cp.Problem(cp.Minimize(cp.sum(x)), [x >= 1, x[0] + 2 * x[1] >= 4])
     out = solve_conic(prob, solver="clarabel")
     assert out.status == Status.OPTIMAL and out.objective == pytest.approx(2.5, rel=1e-7)
-    res = conic_result(out, problem_id="toy", instance="lp", method="clarabel", solution={"x": list(x.value)})
+    res = conic_result(
+        out, problem_id="toy", instance="lp", method="clarabel", solution={"x": list(x.value)}
+    )
     assert res.status == Status.OPTIMAL and res.bound == res.objective and res.solver == "clarabel"
     assert res.solver_version not in ("", "unavailable")
     infeasible = cp.Problem(cp.Minimize(cp.sum(x)), [x >= 1, cp.sum(x) <= 1])

@@ -8,8 +8,16 @@ import pytest
 
 from mobopt.core.errors import InstanceError
 from mobopt.instances.l1_recovery import (
-    RHO_W_TABLE, basis_matrix, certificate_bound, evaluate_l1_recovery, haar_basis, measurement_matrix,
-    node_column, read_readings_csv, weak_threshold, write_matrix_csv,
+    RHO_W_TABLE,
+    basis_matrix,
+    certificate_bound,
+    evaluate_l1_recovery,
+    haar_basis,
+    measurement_matrix,
+    node_column,
+    read_readings_csv,
+    weak_threshold,
+    write_matrix_csv,
 )
 from mobopt.problems import instance_from_dict, instance_to_dict, load_instance
 from shared_data import SHARED_DATA
@@ -18,8 +26,13 @@ SHARED = SHARED_DATA / "wsn_readings"
 
 
 def synthetic(**kw):
-    doc = {"problem": "l1-recovery", "nodes": 64, "measurements": 32, "seed": 5,
-           "signal": {"sparsity": 4, "slots": 3}}
+    doc = {
+        "problem": "l1-recovery",
+        "nodes": 64,
+        "measurements": 32,
+        "seed": 5,
+        "signal": {"sparsity": 4, "slots": 3},
+    }
     sig = kw.pop("signal", {})
     doc["signal"].update(sig)
     doc.update(kw)
@@ -63,12 +76,16 @@ def test_phi_column_is_generated_from_the_node_id_alone():
     for j, nid in enumerate(ids):
         assert np.array_equal(phi[:, j], node_column(nid, 20, "gaussian", 9))
     # adding measurements keeps the earlier rows (a node can be asked for more)
-    assert np.allclose(node_column(17, 30, "gaussian", 9)[:20] * math.sqrt(30) / math.sqrt(20), phi[:, 1])
+    assert np.allclose(
+        node_column(17, 30, "gaussian", 9)[:20] * math.sqrt(30) / math.sqrt(20), phi[:, 1]
+    )
     assert not np.allclose(node_column(17, 20, "gaussian", 10), phi[:, 1])  # network key matters
     rad = measurement_matrix(range(1, 301), 40, "rademacher")
     assert set(np.unique(np.round(rad * math.sqrt(40), 12))) == {-1.0, 1.0}
     gau = measurement_matrix(range(1, 301), 40, "gaussian")
-    assert np.mean(np.sum(gau ** 2, axis=0)) == pytest.approx(1.0, abs=0.05)  # columns of unit norm on average
+    assert np.mean(np.sum(gau**2, axis=0)) == pytest.approx(
+        1.0, abs=0.05
+    )  # columns of unit norm on average
     assert abs(gau.mean()) < 0.01
 
 
@@ -81,7 +98,9 @@ def test_cluster_sum_equals_phi_x():
     assert sorted(np.bincount(labels)) in ([8, 8, 8, 9, 9, 9, 9],)
     for c in range(7):
         members = np.flatnonzero(labels == c)
-        local = measurement_matrix([inst.node_ids[j] for j in members], 24, inst.matrix, inst.matrix_seed)
+        local = measurement_matrix(
+            [inst.node_ids[j] for j in members], 24, inst.matrix, inst.matrix_seed
+        )
         assert np.array_equal(local, inst.phi[:, members])  # heads regenerate their block of Phi
         assert np.allclose(parts[c], inst.phi[:, members] @ inst.signal[members])
     assert np.allclose(inst.measurements_matrix, inst.phi @ inst.signal, rtol=0, atol=1e-12)
@@ -114,9 +133,17 @@ def test_centering_and_two_dimensional_basis():
 
 @pytest.mark.unit
 def test_yaml_round_trip(tmp_path):
-    for inst in (synthetic(noise=0.01, clusters=3, time_basis="haar", basis="haar", matrix="rademacher",
-                           signal={"amplitudes": "sign"}),
-                 load_instance("l1-intel-temperature")):
+    for inst in (
+        synthetic(
+            noise=0.01,
+            clusters=3,
+            time_basis="haar",
+            basis="haar",
+            matrix="rademacher",
+            signal={"amplitudes": "sign"},
+        ),
+        load_instance("l1-intel-temperature"),
+    ):
         doc = instance_to_dict(inst)
         back = instance_from_dict(doc, base_dir=tmp_path)
         assert instance_to_dict(back) == doc
@@ -138,16 +165,23 @@ def test_bad_input_names_the_field(tmp_path):
     _write(tmp_path, "nan.csv", "1.0,2.0\nnan,4.0\n")
     _write(tmp_path, "ragged.csv", "1.0,2.0\n3.0\n")
     base = {"problem": "l1-recovery", "measurements": 1}
-    with pytest.raises(InstanceError, match=r"field 'readings'.*line 2, column 2: 'abc' is not a number"):
+    with pytest.raises(
+        InstanceError, match=r"field 'readings'.*line 2, column 2: 'abc' is not a number"
+    ):
         instance_from_dict({**base, "readings": "bad.csv"}, base_dir=tmp_path)
-    with pytest.raises(InstanceError, match=r"field 'readings'.*line 2, column 1: 'nan' is not finite"):
+    with pytest.raises(
+        InstanceError, match=r"field 'readings'.*line 2, column 1: 'nan' is not finite"
+    ):
         instance_from_dict({**base, "readings": "nan.csv"}, base_dir=tmp_path)
     with pytest.raises(InstanceError, match=r"field 'readings'.*1 columns, expected 2"):
         instance_from_dict({**base, "readings": "ragged.csv"}, base_dir=tmp_path)
     with pytest.raises(InstanceError, match=r"field 'readings'.*not found"):
         instance_from_dict({**base, "readings": "missing.csv"}, base_dir=tmp_path)
     with pytest.raises(InstanceError, match="exactly one of"):
-        instance_from_dict({**base, "nodes": 4, "readings": "nan.csv", "signal": {"sparsity": 1}}, base_dir=tmp_path)
+        instance_from_dict(
+            {**base, "nodes": 4, "readings": "nan.csv", "signal": {"sparsity": 1}},
+            base_dir=tmp_path,
+        )
     with pytest.raises(InstanceError, match=r"field 'basis'.*did you mean 'haar'"):
         synthetic(basis="haarr")
     with pytest.raises(InstanceError, match=r"field 'signal.sparsity'"):
@@ -155,8 +189,15 @@ def test_bad_input_names_the_field(tmp_path):
     with pytest.raises(InstanceError, match=r"field 'noise'"):
         synthetic(noise=-1)
     with pytest.raises(InstanceError, match=r"field 'measuremnts'.*did you mean 'measurements'"):
-        instance_from_dict({"problem": "l1-recovery", "nodes": 8, "measurements": 4, "measuremnts": 3,
-                            "signal": {"sparsity": 1}})
+        instance_from_dict(
+            {
+                "problem": "l1-recovery",
+                "nodes": 8,
+                "measurements": 4,
+                "measuremnts": 3,
+                "signal": {"sparsity": 1},
+            }
+        )
 
 
 @pytest.mark.unit
@@ -175,7 +216,10 @@ def test_cli_bad_input_exits_2_without_output(tmp_path, capsys, case):
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert "inst.yaml" in err and ("measurements" in err if case == "m_gt_n" else "readings" in err)
     assert not out.exists()
-    assert not list(tmp_path.glob("*.csv.*")) and sorted(p.name for p in tmp_path.iterdir()) == ["inst.yaml", "r.csv"]
+    assert not list(tmp_path.glob("*.csv.*")) and sorted(p.name for p in tmp_path.iterdir()) == [
+        "inst.yaml",
+        "r.csv",
+    ]
 
 
 @pytest.mark.unit
@@ -216,27 +260,45 @@ def test_certificate_bound_is_weak_duality():
 
 @pytest.mark.unit
 def test_conic_status_mapping():
-    from mobopt.solvers.conic import map_cvxpy_status
     from mobopt.core.results import Status, Stop
+    from mobopt.solvers.conic import map_cvxpy_status
 
-    assert map_cvxpy_status("optimal", has_values=True, used_time=0.1, time_limit=None)[:2] == (Status.OPTIMAL,
-                                                                                                Stop.CONVERGED)
-    st, stop, msg = map_cvxpy_status("optimal_inaccurate", has_values=True, used_time=0.1, time_limit=None)
+    assert map_cvxpy_status("optimal", has_values=True, used_time=0.1, time_limit=None)[:2] == (
+        Status.OPTIMAL,
+        Stop.CONVERGED,
+    )
+    st, stop, msg = map_cvxpy_status(
+        "optimal_inaccurate", has_values=True, used_time=0.1, time_limit=None
+    )
     assert st == Status.FEASIBLE and "inaccurate" in msg
-    assert map_cvxpy_status("user_limit", has_values=True, used_time=0.95, time_limit=1.0)[:2] == (Status.FEASIBLE,
-                                                                                                   Stop.TIME_LIMIT)
+    assert map_cvxpy_status("user_limit", has_values=True, used_time=0.95, time_limit=1.0)[:2] == (
+        Status.FEASIBLE,
+        Stop.TIME_LIMIT,
+    )
     assert map_cvxpy_status("user_limit", has_values=False, used_time=0.01, time_limit=1.0)[:2] == (
-        Status.NO_SOLUTION, Stop.ITERATION_LIMIT)
-    assert map_cvxpy_status("infeasible", has_values=False, used_time=0, time_limit=None)[0] == Status.INFEASIBLE
-    assert map_cvxpy_status("solver_error", has_values=False, used_time=0, time_limit=None)[0] == Status.ERROR
+        Status.NO_SOLUTION,
+        Stop.ITERATION_LIMIT,
+    )
+    assert (
+        map_cvxpy_status("infeasible", has_values=False, used_time=0, time_limit=None)[0]
+        == Status.INFEASIBLE
+    )
+    assert (
+        map_cvxpy_status("solver_error", has_values=False, used_time=0, time_limit=None)[0]
+        == Status.ERROR
+    )
 
 
 @pytest.mark.unit
 def test_shared_readings_and_bundled_copy_agree():
     if not SHARED.exists():
         pytest.skip(f"shared data folder {SHARED} is absent")
-    shared = np.hstack([read_readings_csv(SHARED / "intelTemperatureTrain.csv"),
-                        read_readings_csv(SHARED / "intelTemperatureTest.csv")])
+    shared = np.hstack(
+        [
+            read_readings_csv(SHARED / "intelTemperatureTrain.csv"),
+            read_readings_csv(SHARED / "intelTemperatureTest.csv"),
+        ]
+    )
     assert shared.shape == (50, 240)
     assert np.array_equal(load_instance("l1-intel-temperature").signal, shared)
 
@@ -262,7 +324,9 @@ def test_output_paths(tmp_path, monkeypatch):
     assert rec.parent == tmp_path.resolve() and rec.name == "my_inst.omp.csv"
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("MOBOPT_OUTPUT_DIR", raising=False)
-    scratch = output_paths(inst, "omp", None)[0]  # nothing asked: a temporary folder, not the working one
+    scratch = output_paths(inst, "omp", None)[
+        0
+    ]  # nothing asked: a temporary folder, not the working one
     assert scratch.name == "my_inst.omp.csv" and scratch.parent != tmp_path.resolve()
     monkeypatch.setenv("MOBOPT_OUTPUT_DIR", str(tmp_path / "runs"))
     assert output_paths(inst, "omp", None)[0] == (tmp_path / "runs" / "my_inst.omp.csv").resolve()

@@ -33,7 +33,9 @@ def test_paired_run_outcomes_agree_and_match_the_exact_probability():
         assert lo <= strict["sign"]["p"] <= hi
         p = bp_success_probability(40, 10, row["k"])
         assert abs(strict["sign"]["p"] - p) < 4 * math.sqrt(p * (1 - p) / row["trials"]) + 1e-3
-        if strict["sign"]["successes"]:  # recovered columns are exact to round-off, failures far off
+        if strict["sign"][
+            "successes"
+        ]:  # recovered columns are exact to round-off, failures far off
             assert strict["sign"]["max_error_success"] < 1e-9
     assert res["rows"][0]["strict"]["sign"]["p"] > res["rows"][1]["strict"]["sign"]["p"]
     lat = paired_lattice(res)

@@ -21,12 +21,19 @@ from mobopt.problems import instance_from_dict, instance_to_dict
 from mobopt.solvers.min_threat import critical_levels, min_threat_level, thesis_levels
 
 SIMS = {  # bundled settings: thesis value of theta (the coordinates are ours, see each description)
-    "min-threat-sim1": 0.00, "min-threat-sim2": 0.06, "min-threat-sim3": 0.07, "min-threat-sim4": 0.08,
-    "min-threat-sim5": 0.10, "min-threat-sim4-unequal": 0.03, "min-threat-sim5-unequal": 0.05,
+    "min-threat-sim1": 0.00,
+    "min-threat-sim2": 0.06,
+    "min-threat-sim3": 0.07,
+    "min-threat-sim4": 0.08,
+    "min-threat-sim5": 0.10,
+    "min-threat-sim4-unequal": 0.03,
+    "min-threat-sim5-unequal": 0.05,
 }
 
 
-def corridor(agents, *, height=20.0, heading=math.pi, start=(125.0, None), dest=(25.0, None), turn=3.0):
+def corridor(
+    agents, *, height=20.0, heading=math.pi, start=(125.0, None), dest=(25.0, None), turn=3.0
+):
     reg = ConvexRegion.rectangle(0, 0, 150, height)
     s = (start[0], height / 2 if start[1] is None else start[1])
     f = (dest[0], height / 2 if dest[1] is None else dest[1])
@@ -35,6 +42,7 @@ def corridor(agents, *, height=20.0, heading=math.pi, start=(125.0, None), dest=
 
 # ------------------------------------------------------------------------------ geometry of regions
 
+
 @pytest.mark.unit
 def test_region_containment_and_arcs():
     sq = ConvexRegion.rectangle(0, 0, 10, 10)
@@ -42,11 +50,13 @@ def test_region_containment_and_arcs():
     # a circle of radius 2 around (5, 8): the upper arc (angle pi/2) reaches y = 10, inside; around (5, 9) not
     assert sq.arcs_inside([(5, 8)], [2.0], [0.0], [math.pi])[0]
     assert not sq.arcs_inside([(5, 9)], [2.0], [0.0], [math.pi])[0]
-    assert sq.arcs_inside([(5, 9)], [2.0], [math.pi + 0.1], [math.pi - 0.2])[0]  # the lower half only
+    assert sq.arcs_inside([(5, 9)], [2.0], [math.pi + 0.1], [math.pi - 0.2])[
+        0
+    ]  # the lower half only
     disk = ConvexRegion.circle(0, 0, 10)
-    assert disk.arcs_inside([(5, 0)], [5.0], [-1.0], [2.0])[0]          # touches at (10, 0)
+    assert disk.arcs_inside([(5, 0)], [5.0], [-1.0], [2.0])[0]  # touches at (10, 0)
     assert not disk.arcs_inside([(5.5, 0)], [5.0], [-1.0], [2.0])[0]
-    assert disk.arcs_inside([(5.5, 0)], [5.0], [2.0], [2.0])[0]         # the far side only
+    assert disk.arcs_inside([(5.5, 0)], [5.0], [2.0], [2.0])[0]  # the far side only
     Q, d = sq.edge_closest_points([(2, 3)])
     assert sorted(d[0].tolist()) == pytest.approx([2, 3, 7, 8])
     p, q = sq.clip_segment((-5, 5), (15, 5))
@@ -55,12 +65,15 @@ def test_region_containment_and_arcs():
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("pts,needle", [
-    ([(0, 0), (2, 0), (1, 0.2), (2, 2), (0, 2)], "not convex"),
-    ([(0, 0), (1, 0), (2, 0), (1, 1)], "collinear"),
-    ([(0, 0), (1, 1)], "at least 3"),
-    ([(0, 0), (0, 0), (1, 1)], "coincide"),
-])
+@pytest.mark.parametrize(
+    "pts,needle",
+    [
+        ([(0, 0), (2, 0), (1, 0.2), (2, 2), (0, 2)], "not convex"),
+        ([(0, 0), (1, 0), (2, 0), (1, 1)], "collinear"),
+        ([(0, 0), (1, 1)], "at least 3"),
+        ([(0, 0), (0, 0), (1, 1)], "coincide"),
+    ],
+)
 def test_convexity_defects(pts, needle):
     assert needle in convexity_defect(pts)
     assert convexity_defect([(0, 0), (1, 0), (1, 1), (0, 1)]) is None
@@ -76,6 +89,7 @@ def test_crossings_are_signed_and_collinear_pieces_do_not_cross():
 
 
 # ------------------------------------------------------------------------------ instances
+
 
 @pytest.mark.unit
 @pytest.mark.parametrize("name", sorted(SIMS) + ["min-threat-far-wall", "min-threat-goal-in-disk"])
@@ -97,27 +111,50 @@ def test_generator_is_seeded_and_valid():
     inst = instance_from_dict(a)
     assert inst.n == 12 and inst.heading == pytest.approx(math.pi)
     assert generate_min_threat(8, agents=12) != a
-    free = instance_from_dict(generate_min_threat(1, agents=3, free_heading=True, radius_spread=0.3))
+    free = instance_from_dict(
+        generate_min_threat(1, agents=3, free_heading=True, radius_spread=0.3)
+    )
     assert free.heading is None and not free.identical_radii
 
 
-BASE = {"problem": "min-threat", "region": {"rectangle": [0, 0, 100, 40]}, "start": {"x": 90, "y": 20, "heading": 3.14},
-        "destination": {"x": 10, "y": 20}, "turn_radius": 3.0, "agents": [{"x": 50, "y": 20, "radius": 12}]}
+BASE = {
+    "problem": "min-threat",
+    "region": {"rectangle": [0, 0, 100, 40]},
+    "start": {"x": 90, "y": 20, "heading": 3.14},
+    "destination": {"x": 10, "y": 20},
+    "turn_radius": 3.0,
+    "agents": [{"x": 50, "y": 20, "radius": 12}],
+}
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("change,field,needle", [
-    ({"start": {"x": 120, "y": 20}}, "start", "outside the region"),
-    ({"destination": {"x": 10, "y": -1}}, "destination", "outside the region"),
-    ({"agents": [{"x": 50, "y": 20, "radius": 3.0}]}, "agents[0].radius", "must exceed the turn radius"),
-    ({"region": {"polygon": [[0, 0], [100, 0], [50, 10], [100, 40], [0, 40]]}}, "region.polygon", "convex"),
-    ({"region": {"rectangle": [0, 0, 100]}}, "region.rectangle", "4 numbers"),
-    ({"region": {"circle": [0, 0, -1]}}, "region.circle", "radius"),
-    ({"region": {"ellipse": [0, 0, 1]}}, "region", "unknown region kind"),
-    ({"threat": "gaussian"}, "threat", "must be one of"),
-    ({"agents": [{"x": 50, "y": 20, "radius": 12, "colour": 1}]}, "agents[0].colour", "unknown key"),
-    ({"destination": {"x": 90, "y": 20}}, "destination", "coincides"),
-])
+@pytest.mark.parametrize(
+    "change,field,needle",
+    [
+        ({"start": {"x": 120, "y": 20}}, "start", "outside the region"),
+        ({"destination": {"x": 10, "y": -1}}, "destination", "outside the region"),
+        (
+            {"agents": [{"x": 50, "y": 20, "radius": 3.0}]},
+            "agents[0].radius",
+            "must exceed the turn radius",
+        ),
+        (
+            {"region": {"polygon": [[0, 0], [100, 0], [50, 10], [100, 40], [0, 40]]}},
+            "region.polygon",
+            "convex",
+        ),
+        ({"region": {"rectangle": [0, 0, 100]}}, "region.rectangle", "4 numbers"),
+        ({"region": {"circle": [0, 0, -1]}}, "region.circle", "radius"),
+        ({"region": {"ellipse": [0, 0, 1]}}, "region", "unknown region kind"),
+        ({"threat": "gaussian"}, "threat", "must be one of"),
+        (
+            {"agents": [{"x": 50, "y": 20, "radius": 12, "colour": 1}]},
+            "agents[0].colour",
+            "unknown key",
+        ),
+        ({"destination": {"x": 90, "y": 20}}, "destination", "coincides"),
+    ],
+)
 def test_bad_instances_name_the_field(change, field, needle):
     doc = dict(BASE, **change)
     with pytest.raises(InstanceError) as err:
@@ -135,11 +172,17 @@ def test_speed_and_turn_rate_give_the_radius():
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("change,needle", [
-    ({"start": {"x": 120, "y": 20}}, "field 'start'"),
-    ({"agents": [{"x": 50, "y": 20, "radius": 2.0}]}, "field 'agents[0].radius'"),
-    ({"region": {"polygon": [[0, 0], [100, 0], [50, 10], [100, 40], [0, 40]]}}, "field 'region.polygon'"),
-])
+@pytest.mark.parametrize(
+    "change,needle",
+    [
+        ({"start": {"x": 120, "y": 20}}, "field 'start'"),
+        ({"agents": [{"x": 50, "y": 20, "radius": 2.0}]}, "field 'agents[0].radius'"),
+        (
+            {"region": {"polygon": [[0, 0], [100, 0], [50, 10], [100, 40], [0, 40]]}},
+            "field 'region.polygon'",
+        ),
+    ],
+)
 def test_cli_bad_input_exits_2_naming_the_field(change, needle, tmp_path, capsys):
     import yaml
 
@@ -166,25 +209,37 @@ def test_cli_show_formulation_and_no_export(tmp_path, capsys):
 
 # ------------------------------------------------------------------------------ evaluator
 
+
 @pytest.mark.unit
 def test_evaluator_threat_is_exact_on_lines_and_arcs():
     inst = corridor([(75.0, 14.0, 12.0)], height=40.0, start=(125.0, 2.0), dest=(25.0, 2.0))
     line = [Line((125.0, 2.0), (25.0, 2.0))]
     ev = evaluate_min_threat(inst, {"path": path_to_json(line)})
-    assert ev.feasible and ev.objective == pytest.approx(1 - 12.0 / 12.0 + 0.0, abs=1e-12)  # d = 12: threat 0
+    assert ev.feasible and ev.objective == pytest.approx(
+        1 - 12.0 / 12.0 + 0.0, abs=1e-12
+    )  # d = 12: threat 0
     inst2 = corridor([(75.0, 8.0, 12.0)], height=40.0, start=(125.0, 2.0), dest=(25.0, 2.0))
     ev = evaluate_min_threat(inst2, {"path": path_to_json(line)})
     assert ev.objective == pytest.approx(0.5) and ev.metrics["length"] == pytest.approx(100.0)
     # an arc: the agent at the centre of a circle of radius 5 -> distance 5 everywhere on it
-    inst3 = MinThreatInstance(ConvexRegion.circle(0, 0, 50), (5.0, 0.0), math.pi / 2, (-5.0, 0.0), 3.0,
-                              ((0.0, 0.0, 10.0),))
+    inst3 = MinThreatInstance(
+        ConvexRegion.circle(0, 0, 50),
+        (5.0, 0.0),
+        math.pi / 2,
+        (-5.0, 0.0),
+        3.0,
+        ((0.0, 0.0, 10.0),),
+    )
     arc = [Arc((0.0, 0.0), 5.0, 0.0, math.pi)]
     ev = evaluate_min_threat(inst3, {"path": path_to_json(arc), "length": 5 * math.pi})
     assert ev.feasible and ev.objective == pytest.approx(0.5)
     # the agent off centre: the nearest point of the half circle is its middle (0, 5)
-    inst4 = MinThreatInstance(ConvexRegion.circle(0, 0, 50), (5.0, 0.0), math.pi / 2, (-5.0, 0.0), 3.0,
-                              ((0.0, 9.0, 8.0),))
-    assert evaluate_min_threat(inst4, {"path": path_to_json(arc)}).objective == pytest.approx(1 - 4 / 8)
+    inst4 = MinThreatInstance(
+        ConvexRegion.circle(0, 0, 50), (5.0, 0.0), math.pi / 2, (-5.0, 0.0), 3.0, ((0.0, 9.0, 8.0),)
+    )
+    assert evaluate_min_threat(inst4, {"path": path_to_json(arc)}).objective == pytest.approx(
+        1 - 4 / 8
+    )
 
 
 @pytest.mark.unit
@@ -196,12 +251,21 @@ def test_evaluator_rejects_bad_paths():
         "not at the start": [Line((120.0, 20.0), (25.0, 20.0))],
         "not at the destination": [Line((125.0, 20.0), (30.0, 20.0))],
         "initial heading": [Line((125.0, 20.0), (125.0, 30.0)), Line((125.0, 30.0), (25.0, 20.0))],
-        "not smooth": [Line((125.0, 20.0), (75.0, 20.0)), Line((75.0, 20.0), (25.0, 10.0)),
-                       Line((25.0, 10.0), (25.0, 20.0))],
-        "leaves the region": [Line((125.0, 20.0), (75.0, 20.0)), Arc((75.0, 32.0), 12.0, -math.pi / 2, -2 * math.pi),
-                              Line((75.0, 20.0), (25.0, 20.0))],
-        "curvature": [Line((125.0, 20.0), (75.0, 20.0)), Arc((75.0, 21.0), 1.0, -math.pi / 2, -2 * math.pi),
-                      Line((75.0, 20.0), (25.0, 20.0))],
+        "not smooth": [
+            Line((125.0, 20.0), (75.0, 20.0)),
+            Line((75.0, 20.0), (25.0, 10.0)),
+            Line((25.0, 10.0), (25.0, 20.0)),
+        ],
+        "leaves the region": [
+            Line((125.0, 20.0), (75.0, 20.0)),
+            Arc((75.0, 32.0), 12.0, -math.pi / 2, -2 * math.pi),
+            Line((75.0, 20.0), (25.0, 20.0)),
+        ],
+        "curvature": [
+            Line((125.0, 20.0), (75.0, 20.0)),
+            Arc((75.0, 21.0), 1.0, -math.pi / 2, -2 * math.pi),
+            Line((75.0, 20.0), (25.0, 20.0)),
+        ],
     }
     for needle, path in cases.items():
         ev = evaluate_min_threat(inst, {"path": path_to_json(path)})
@@ -213,12 +277,17 @@ def test_evaluator_rejects_bad_paths():
 
 # ------------------------------------------------------------------------------ levels and the sweep
 
+
 @pytest.mark.unit
 def test_one_agent_in_a_corridor_binds_at_the_far_wall():
     # nearest wall at 8.72 m (level 0.273), far wall at 11.28 m: the corridor opens at 0.06
     inst = corridor([(75.0, 11.28, 12.0)])
     lvl = min_threat_level(inst)
-    assert lvl.theta == pytest.approx(0.06) and lvl.kind == "boundary" and lvl.point == pytest.approx((75.0, 0.0))
+    assert (
+        lvl.theta == pytest.approx(0.06)
+        and lvl.kind == "boundary"
+        and lvl.point == pytest.approx((75.0, 0.0))
+    )
     assert 0.06 == pytest.approx(min(critical_levels(inst)[critical_levels(inst) > 0]))
 
 
@@ -236,12 +305,19 @@ def test_levels_of_pairs_follow_appendix_b():
 
 @pytest.mark.unit
 def test_a_ring_of_disks_around_the_start_blocks():
-    ring = [(60 + 15 * math.cos(a), 50 + 15 * math.sin(a), 6.0) for a in np.linspace(0, 2 * math.pi, 12, endpoint=False)]
-    inst = MinThreatInstance(ConvexRegion.rectangle(0, 0, 120, 100), (60.0, 50.0), None, (10.0, 50.0), 3.0, tuple(ring))
+    ring = [
+        (60 + 15 * math.cos(a), 50 + 15 * math.sin(a), 6.0)
+        for a in np.linspace(0, 2 * math.pi, 12, endpoint=False)
+    ]
+    inst = MinThreatInstance(
+        ConvexRegion.rectangle(0, 0, 120, 100), (60.0, 50.0), None, (10.0, 50.0), 3.0, tuple(ring)
+    )
     D = 2 * 15 * math.sin(math.pi / 12)
     assert min_threat_level(inst).theta == pytest.approx(1 - D / 12)  # the ring's links, not a wall
     # the same ring around neither point does not block
-    far = MinThreatInstance(ConvexRegion.rectangle(0, 0, 120, 100), (110.0, 50.0), None, (10.0, 50.0), 3.0, tuple(ring))
+    far = MinThreatInstance(
+        ConvexRegion.rectangle(0, 0, 120, 100), (110.0, 50.0), None, (10.0, 50.0), 3.0, tuple(ring)
+    )
     assert min_threat_level(far).theta == 0.0
 
 
@@ -251,7 +327,9 @@ def test_agents_outside_the_region_still_block():
     inst = corridor([(75.0, -6.0, 16.0), (75.0, 24.0, 16.0)], height=20.0)
     lvl = min_threat_level(inst)
     assert lvl.theta == pytest.approx(1 - 30 / 32) and lvl.kind == "pair"
-    apart = corridor([(75.0, -6.0, 16.0), (75.0, 27.0, 16.0)], height=20.0)  # D = 33 > 32: a gap at 0
+    apart = corridor(
+        [(75.0, -6.0, 16.0), (75.0, 27.0, 16.0)], height=20.0
+    )  # D = 33 > 32: a gap at 0
     assert min_threat_level(apart).theta == 0.0
 
 
@@ -270,18 +348,23 @@ def test_theta_for_a_thousand_agents_is_fast():
 
 # ------------------------------------------------------------------------------ methods on the bundled settings
 
+
 @pytest.mark.solver
 @pytest.mark.parametrize("name", sorted(SIMS))
 def test_exact_reproduces_the_thesis_levels(name):
     inst = api.load(name)
     r = api.solve(inst, "exact")
     assert r.status == Status.OPTIMAL and r.verified, r.message
-    assert r.objective == pytest.approx(SIMS[name], abs=1e-9) and r.bound == pytest.approx(SIMS[name], abs=1e-9)
+    assert r.objective == pytest.approx(SIMS[name], abs=1e-9) and r.bound == pytest.approx(
+        SIMS[name], abs=1e-9
+    )
     assert r.solution["length"] == pytest.approx(r.metrics["length"])
     if name == "min-threat-sim4":
         # Fig. 15a's caption says R(theta) = 9.2 m; with R = 12 and theta = 0.08 it is 11.04 m
         assert r.metrics["radius_at_theta"][0] == pytest.approx(11.04)
-        assert 12 * (1 - 0.08) == pytest.approx(11.04) and 1 - 9.2 / 12 == pytest.approx(0.2333, abs=1e-4)
+        assert 12 * (1 - 0.08) == pytest.approx(11.04) and 1 - 9.2 / 12 == pytest.approx(
+            0.2333, abs=1e-4
+        )
 
 
 @pytest.mark.solver
@@ -289,14 +372,20 @@ def test_far_wall_erratum():
     inst = api.load("min-threat-far-wall")
     exact = api.solve(inst, "exact")
     assert exact.status == Status.OPTIMAL and exact.objective == pytest.approx(0.06)
-    assert exact.metrics["binding"] == "boundary" and exact.metrics["critical_point"][1] == pytest.approx(0.0)
+    assert exact.metrics["binding"] == "boundary" and exact.metrics["critical_point"][
+        1
+    ] == pytest.approx(0.0)
     lv = thesis_levels(inst)
     assert not np.any(np.isclose(lv, 0.06)) and np.any(np.isclose(lv, 1 - 13.08 / 18))
     literal = api.solve(inst, "thesis")  # BFS + heading check: no viable path at any level it has
     assert literal.status == Status.NO_SOLUTION
     assert literal.metrics["first_connected_level"] == pytest.approx(1 - 13.08 / 18)
     bfs = api.solve(inst, "thesis", search="viable-bfs")
-    assert bfs.status == Status.FEASIBLE and bfs.verified and bfs.objective == pytest.approx(1 - 13.08 / 18)
+    assert (
+        bfs.status == Status.FEASIBLE
+        and bfs.verified
+        and bfs.objective == pytest.approx(1 - 13.08 / 18)
+    )
 
 
 @pytest.mark.solver
@@ -320,14 +409,26 @@ def test_bfs_is_not_the_shortest():
 
 @pytest.mark.solver
 def test_free_heading_circle_and_polygon_regions():
-    circ = MinThreatInstance(ConvexRegion.circle(50, 50, 50), (90.0, 50.0), None, (10.0, 50.0), 3.0,
-                             ((50.0, 70.0, 35.0), (50.0, 30.0, 35.0)))
+    circ = MinThreatInstance(
+        ConvexRegion.circle(50, 50, 50),
+        (90.0, 50.0),
+        None,
+        (10.0, 50.0),
+        3.0,
+        ((50.0, 70.0, 35.0), (50.0, 30.0, 35.0)),
+    )
     r = api.solve(circ, "exact")
     # wall links 1 - 30/35 are weaker than the pair link 1 - 40/70: the barrier opens at the wall
     assert r.status == Status.OPTIMAL and r.verified and r.objective == pytest.approx(1 - 30 / 35)
     assert api.solve(circ, "voronoi").objective == pytest.approx(r.objective)
-    poly = MinThreatInstance(ConvexRegion.polygon([(0, 0), (100, -10), (110, 40), (-5, 45)]), (90.0, 20.0), math.pi,
-                             (10.0, 20.0), 3.0, ((50.0, 5.0, 20.0), (52.0, 32.0, 20.0)))
+    poly = MinThreatInstance(
+        ConvexRegion.polygon([(0, 0), (100, -10), (110, 40), (-5, 45)]),
+        (90.0, 20.0),
+        math.pi,
+        (10.0, 20.0),
+        3.0,
+        ((50.0, 5.0, 20.0), (52.0, 32.0, 20.0)),
+    )
     r = api.solve(poly, "exact")
     assert r.status == Status.OPTIMAL and r.verified and r.objective > 0
     assert api.solve(poly, "voronoi").objective == pytest.approx(r.objective)
@@ -362,16 +463,26 @@ def test_restrict_to_region_drops_pieces_outside():
     assert inside.n_edges < g.n_edges and length >= free_len - 1e-9
     assert all(p.center[1] + p.radius <= 30 + 1e-9 for p in pieces if isinstance(p, Arc))
     below = [p for p in free_path if isinstance(p, Arc)]
-    if below and below[0].sweep > 0:  # the free graph went round below (y < 0): the region forbids it
+    if (
+        below and below[0].sweep > 0
+    ):  # the free graph went round below (y < 0): the region forbids it
         assert length > free_len
     tight = restrict_to_region(g, ConvexRegion.rectangle(-10, -10, 110, 30), min_arc_radius=9.0)
-    assert shortest_path(tight)[1] is None or all(not isinstance(p, Arc) for p in shortest_path(tight)[1])
+    assert shortest_path(tight)[1] is None or all(
+        not isinstance(p, Arc) for p in shortest_path(tight)[1]
+    )
 
 
 @pytest.mark.solver
 def test_a_start_heading_into_a_disk_is_feasible_with_the_bound():
-    inst = MinThreatInstance(ConvexRegion.rectangle(0, 0, 100, 40), (80.0, 20.0), math.pi, (10.0, 20.0), 3.0,
-                             ((75.0, 20.0, 12.0),))
+    inst = MinThreatInstance(
+        ConvexRegion.rectangle(0, 0, 100, 40),
+        (80.0, 20.0),
+        math.pi,
+        (10.0, 20.0),
+        3.0,
+        ((75.0, 20.0, 12.0),),
+    )
     r = api.solve(inst, "exact")
     assert r.status == Status.FEASIBLE and r.verified and r.bound == pytest.approx(1 - 5 / 12)
     assert r.objective > r.bound and "turning circle" in r.message

@@ -11,8 +11,17 @@ from mobopt.benchmarks.min_threat_oracles import grid_threat, random_instances, 
 from mobopt.core.results import Status
 from mobopt.solvers.min_threat import min_threat_level, voronoi_threat_level
 
-BUNDLED = ["min-threat-sim1", "min-threat-sim2", "min-threat-sim3", "min-threat-sim4", "min-threat-sim5",
-           "min-threat-sim4-unequal", "min-threat-sim5-unequal", "min-threat-far-wall", "min-threat-goal-in-disk"]
+BUNDLED = [
+    "min-threat-sim1",
+    "min-threat-sim2",
+    "min-threat-sim3",
+    "min-threat-sim4",
+    "min-threat-sim5",
+    "min-threat-sim4-unequal",
+    "min-threat-sim5-unequal",
+    "min-threat-far-wall",
+    "min-threat-goal-in-disk",
+]
 
 
 def _h_slack(inst, h):
@@ -67,7 +76,9 @@ def test_random_instances_against_grid_and_shapely():
 @pytest.mark.solver
 def test_voronoi_agrees_on_identical_radii():
     for inst in random_instances(15, identical=True, seed0=300):
-        assert voronoi_threat_level(inst) == pytest.approx(min_threat_level(inst).theta, abs=1e-9), inst.name
+        assert voronoi_threat_level(inst) == pytest.approx(
+            min_threat_level(inst).theta, abs=1e-9
+        ), inst.name
 
 
 @pytest.mark.solver
@@ -94,12 +105,36 @@ def test_path_length_is_bracketed_by_polygon_visibility():
     from mobopt.solvers.min_threat import viable_path
 
     cases = [
-        MinThreatInstance(ConvexRegion.rectangle(0, 0, 150, 60), (125.0, 30.0), None, (15.0, 30.0), 3.0,
-                          ((45, 11.64, 12.0), (45, 32.64, 12.0), (45, 53.64, 12.0), (80, 9.0, 12.0), (80, 30.0, 12.0))),
-        MinThreatInstance(ConvexRegion.circle(50, 50, 50), (90.0, 50.0), None, (10.0, 50.0), 3.0,
-                          ((50.0, 72.0, 30.0), (50.0, 28.0, 30.0), (70.0, 50.0, 8.0))),
-        MinThreatInstance(ConvexRegion.polygon([(0, 0), (110, -5), (120, 60), (40, 95), (-10, 60)]), (95.0, 40.0),
-                          None, (10.0, 40.0), 3.0, ((50.0, 20.0, 22.0), (52.0, 62.0, 22.0), (30.0, 40.0, 6.0))),
+        MinThreatInstance(
+            ConvexRegion.rectangle(0, 0, 150, 60),
+            (125.0, 30.0),
+            None,
+            (15.0, 30.0),
+            3.0,
+            (
+                (45, 11.64, 12.0),
+                (45, 32.64, 12.0),
+                (45, 53.64, 12.0),
+                (80, 9.0, 12.0),
+                (80, 30.0, 12.0),
+            ),
+        ),
+        MinThreatInstance(
+            ConvexRegion.circle(50, 50, 50),
+            (90.0, 50.0),
+            None,
+            (10.0, 50.0),
+            3.0,
+            ((50.0, 72.0, 30.0), (50.0, 28.0, 30.0), (70.0, 50.0, 8.0)),
+        ),
+        MinThreatInstance(
+            ConvexRegion.polygon([(0, 0), (110, -5), (120, 60), (40, 95), (-10, 60)]),
+            (95.0, 40.0),
+            None,
+            (10.0, 40.0),
+            3.0,
+            ((50.0, 20.0, 22.0), (52.0, 62.0, 22.0), (30.0, 40.0, 6.0)),
+        ),
     ]
     for inst in cases:
         theta = min(0.99, min_threat_level(inst).theta + 0.02)

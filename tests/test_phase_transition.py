@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from mobopt.physics.phase_transition import (
-    bp_success_probability, crosspolytope_external_angle, l1_descent_cone_intrinsic_volumes,
+    bp_success_probability,
+    crosspolytope_external_angle,
+    l1_descent_cone_intrinsic_volumes,
     simplex_internal_angle,
 )
 
@@ -45,7 +47,9 @@ def test_external_angles_of_the_cross_polytope():
     for dim in (2, 7, 200):  # vertex: the normal cones of the 2N vertices tile the space
         assert crosspolytope_external_angle(1, dim) == pytest.approx(1 / (2 * dim), rel=1e-12)
     # edge of the octahedron: (pi - dihedral angle) / (2 pi), dihedral angle arccos(-1/3)
-    assert crosspolytope_external_angle(2, 3) == pytest.approx((math.pi - math.acos(-1 / 3)) / (2 * math.pi), rel=1e-12)
+    assert crosspolytope_external_angle(2, 3) == pytest.approx(
+        (math.pi - math.acos(-1 / 3)) / (2 * math.pi), rel=1e-12
+    )
     with pytest.raises(ValueError):
         crosspolytope_external_angle(0, 3)
 
@@ -61,7 +65,9 @@ def test_double_precision_agrees_with_mpmath():
 @pytest.mark.unit
 def test_intrinsic_volumes_are_a_distribution_with_zero_alternating_sum():
     vols, residual = l1_descent_cone_intrinsic_volumes(200, 4)
-    assert len(vols) == 201 and all(v == 0.0 for v in vols[:3])  # lineality space of dimension k - 1 = 3
+    assert len(vols) == 201 and all(
+        v == 0.0 for v in vols[:3]
+    )  # lineality space of dimension k - 1 = 3
     assert min(vols) >= -1e-12 and math.fsum(vols) == pytest.approx(1.0, abs=1e-14)
     assert abs(residual) < 1e-11
     # the statistical dimension sum_j j v_j is close to its asymptotic value rho_W(delta) ~ 0.1894 at M = 20
@@ -75,10 +81,14 @@ def test_success_probability_known_values():
     assert bp_success_probability(50, 50, 20) == 1.0 and bp_success_probability(50, 10, 0) == 1.0
     for n in (5, 30):  # one measurement recovers e_1 iff |a_1| is the largest entry: 1/N
         assert bp_success_probability(n, 1, 1) == pytest.approx(1 / n, rel=1e-10)
-    assert bp_success_probability(30, 8, 9) == pytest.approx(0.0, abs=1e-12)  # more nonzeros than rows
+    assert bp_success_probability(30, 8, 9) == pytest.approx(
+        0.0, abs=1e-12
+    )  # more nonzeros than rows
     p = [bp_success_probability(200, 20, k) for k in (3, 4, 5)]
     assert p[0] > p[1] > p[2]  # falls with k
-    assert p[1] == pytest.approx(0.48, abs=0.005)  # k = 4 at M = 20, N = 200 (measured 0.4804 +- 0.01)
+    assert p[1] == pytest.approx(
+        0.48, abs=0.005
+    )  # k = 4 at M = 20, N = 200 (measured 0.4804 +- 0.01)
     with pytest.raises(ValueError):
         bp_success_probability(10, 5, 11)
 

@@ -12,7 +12,7 @@ import inspect
 import re
 import subprocess
 import sys
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -34,7 +34,7 @@ def _keyword_parameters(func) -> tuple[set[str], bool]:
     return names, any(p.kind == p.VAR_KEYWORD for p in params)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _known_optima() -> tuple[tuple[str, str, bool], ...]:
     """(file, method, slow) of every bundled instance with a best_known objective, read once.
 
@@ -54,6 +54,7 @@ def _known_optima() -> tuple[tuple[str, str, bool], ...]:
 
 # ------------------------------------------------------------------------------ declarations
 
+
 @pytest.mark.unit
 @pytest.mark.parametrize("pid", PROBLEMS)
 def test_declaration_is_complete(pid):
@@ -63,8 +64,12 @@ def test_declaration_is_complete(pid):
     exact = p.method("exact")
     assert exact.kind == "exact", "`--method exact` must name an exact method"
     for piece in ("model", "generator", "plot"):
-        assert getattr(p, piece) is not None or piece in p.absent, f"{piece} is missing without a reason"
-        assert not (getattr(p, piece) is not None and piece in p.absent), f"{piece} given and declared absent"
+        assert getattr(p, piece) is not None or piece in p.absent, (
+            f"{piece} is missing without a reason"
+        )
+        assert not (getattr(p, piece) is not None and piece in p.absent), (
+            f"{piece} given and declared absent"
+        )
     assert p.examples, "at least one bundled example (the conformance tests run on it)"
     for name in p.examples:
         assert (BUNDLED_DIR / f"{name}.yaml").exists(), f"example {name} is not bundled"
@@ -77,9 +82,13 @@ def test_declared_options_match_the_functions(pid):
     for m in p.methods:
         params, var_kw = _keyword_parameters(m.func)
         declared = set(m.options.names)
-        assert not declared & RUN_OPTIONS, f"{m.name}: time_limit / seed are run options, not declared ones"
+        assert not declared & RUN_OPTIONS, (
+            f"{m.name}: time_limit / seed are run options, not declared ones"
+        )
         assert declared <= params, f"{m.name}: declared but not taken: {declared - params}"
-        assert var_kw or params - RUN_OPTIONS <= declared, f"{m.name}: taken but not declared: {params - RUN_OPTIONS - declared}"
+        assert var_kw or params - RUN_OPTIONS <= declared, (
+            f"{m.name}: taken but not declared: {params - RUN_OPTIONS - declared}"
+        )
         for o in m.options:
             assert o.doc, f"{m.name}: option {o.name} has no description"
     if p.generator is not None:
@@ -89,7 +98,9 @@ def test_declared_options_match_the_functions(pid):
             assert o.doc, f"generator option {o.name} has no description"
         sig = inspect.signature(inspect.unwrap(p.generator.func))
         if not any(q.kind == q.VAR_KEYWORD for q in sig.parameters.values()):
-            assert names <= set(sig.parameters), f"generator options not taken: {names - set(sig.parameters)}"
+            assert names <= set(sig.parameters), (
+                f"generator options not taken: {names - set(sig.parameters)}"
+            )
 
 
 @pytest.mark.unit
@@ -106,9 +117,14 @@ def test_examples_load_and_round_trip(pid):
 
 # ------------------------------------------------------------------------------ known optima
 
-@pytest.mark.parametrize("name,method,slow", [
-    pytest.param(n, m, s, id=n[:-5], marks=[pytest.mark.slow if s else pytest.mark.solver])
-    for n, m, s in _known_optima()])
+
+@pytest.mark.parametrize(
+    "name,method,slow",
+    [
+        pytest.param(n, m, s, id=n[:-5], marks=[pytest.mark.slow if s else pytest.mark.solver])
+        for n, m, s in _known_optima()
+    ],
+)
 def test_bundled_known_optimum(name, method, slow, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     doc = read_yaml(BUNDLED_DIR / name)
@@ -122,7 +138,9 @@ def test_bundled_known_optimum(name, method, slow, tmp_path, monkeypatch):
 
 # ------------------------------------------------------------------------------ method conformance
 
-CONFORMANCE = [pytest.param(p.id, m.name, id=f"{p.id}/{m.name}") for p in REGISTRY for m in p.methods]
+CONFORMANCE = [
+    pytest.param(p.id, m.name, id=f"{p.id}/{m.name}") for p in REGISTRY for m in p.methods
+]
 
 
 @pytest.mark.solver
@@ -132,7 +150,9 @@ def test_method_conformance(pid, method, tmp_path, monkeypatch):
     p = REGISTRY.get(pid)
     spec = p.method(method)
     if spec.requires:
-        pytest.importorskip(spec.requires, reason=f"optional benchmark peer {spec.requires} not installed")
+        pytest.importorskip(
+            spec.requires, reason=f"optional benchmark peer {spec.requires} not installed"
+        )
     inst = api.load(p.examples[0])
     a = api.solve(inst, method, time_limit=20.0, seed=3)
     assert isinstance(a, Result) and a.problem == pid and a.method == method
@@ -167,24 +187,30 @@ def test_a_relaxed_method_is_reported_invalid_not_feasible():
 
 # ------------------------------------------------------------------------------ typed options
 
+
 @pytest.mark.unit
 def test_unknown_option_is_named_with_the_known_ones():
     inst = api.load("kdd-grid5")
-    with pytest.raises(InstanceError, match=r"unknown option 'mipgap' \(did you mean 'mip_gap'\?\)") as err:
+    with pytest.raises(
+        InstanceError, match=r"unknown option 'mipgap' \(did you mean 'mip_gap'\?\)"
+    ) as err:
         api.solve(inst, "exact", mipgap=0.1)
     assert "reduction_iterations" in str(err.value) and err.value.field == "option mipgap"
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("method,options,pattern", [
-    ("exact", {"threads": -3}, "'threads' must be >= 1"),
-    ("exact", {"mip_gap": -1}, "'mip_gap' must be >= 0"),
-    ("exact", {"reduction_iterations": -5}, "'reduction_iterations' must be >= 0"),
-    ("exact", {"reduction_iterations": 2.5}, "expects an integer"),
-    ("exact", {"warm_start": [1, 2]}, "expects true or false"),
-    ("exact", {"reduction": "lagrangain"}, "did you mean 'lagrangian'"),
-    ("greedy", {"certify": "maybe"}, "expects true or false"),
-])
+@pytest.mark.parametrize(
+    "method,options,pattern",
+    [
+        ("exact", {"threads": -3}, "'threads' must be >= 1"),
+        ("exact", {"mip_gap": -1}, "'mip_gap' must be >= 0"),
+        ("exact", {"reduction_iterations": -5}, "'reduction_iterations' must be >= 0"),
+        ("exact", {"reduction_iterations": 2.5}, "expects an integer"),
+        ("exact", {"warm_start": [1, 2]}, "expects true or false"),
+        ("exact", {"reduction": "lagrangain"}, "did you mean 'lagrangian'"),
+        ("greedy", {"certify": "maybe"}, "expects true or false"),
+    ],
+)
 def test_bad_option_values_are_refused(method, options, pattern):
     inst = api.load("kdd-grid5")
     with pytest.raises(InstanceError, match=pattern):
@@ -192,13 +218,16 @@ def test_bad_option_values_are_refused(method, options, pattern):
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("kwargs,pattern", [
-    ({"time_limit": -1}, "'time_limit' must be > 0"),
-    ({"time_limit": float("nan")}, "finite"),
-    ({"time_limit": 0}, "must be > 0"),
-    ({"seed": -1}, "'seed' must be >= 0"),
-    ({"seed": 1.5}, "expects an integer"),
-])
+@pytest.mark.parametrize(
+    "kwargs,pattern",
+    [
+        ({"time_limit": -1}, "'time_limit' must be > 0"),
+        ({"time_limit": float("nan")}, "finite"),
+        ({"time_limit": 0}, "must be > 0"),
+        ({"seed": -1}, "'seed' must be >= 0"),
+        ({"seed": 1.5}, "expects an integer"),
+    ],
+)
 def test_run_options_are_validated_for_every_method(kwargs, pattern):
     inst = api.load("atsp-tiny6")
     for method in ("exact", "fgm"):
@@ -221,20 +250,26 @@ def test_every_problem_answers_to_exact():
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("argv,needle", [
-    (["solve", "kdd-grid5", "--option", "mipgap=0.1"], "unknown option 'mipgap'"),
-    (["solve", "kdd-grid5", "--time-limit", "-1"], "time_limit"),
-    (["solve", "kdd-grid5", "--time-limit", "nan"], "finite"),
-    (["solve", "kdd-grid5", "--seed", "-1"], "seed"),
-    (["compare", "atsp-tiny6", "--option", "threads=-3"], "threads"),
-    (["generate", "kdd", "--rows", "abc", "-o", "x.yaml"], "'rows' expects an integer"),
-    (["generate", "kdd", "--hotspots", "-3", "-o", "x.yaml"], "'hotspots' must be >= 0"),
-    (["generate", "kdd", "--k", "2.7", "-o", "x.yaml"], "'k' expects an integer"),
-    (["generate", "kdd", "--spacing", "nan", "-o", "x.yaml"], "option 'spacing'"),
-    (["generate", "kdd", "--option", "rowz=4", "-o", "x.yaml"], "did you mean 'rows'"),
-    (["generate", "atsp", "--seed", "-2", "-o", "x.yaml"], "seed"),
-    (["generate", "ekdd", "--rows", "3", "--cols", "3", "--recharge", "100", "-o", "x.yaml"], "field 'recharge'"),
-])
+@pytest.mark.parametrize(
+    "argv,needle",
+    [
+        (["solve", "kdd-grid5", "--option", "mipgap=0.1"], "unknown option 'mipgap'"),
+        (["solve", "kdd-grid5", "--time-limit", "-1"], "time_limit"),
+        (["solve", "kdd-grid5", "--time-limit", "nan"], "finite"),
+        (["solve", "kdd-grid5", "--seed", "-1"], "seed"),
+        (["compare", "atsp-tiny6", "--option", "threads=-3"], "threads"),
+        (["generate", "kdd", "--rows", "abc", "-o", "x.yaml"], "'rows' expects an integer"),
+        (["generate", "kdd", "--hotspots", "-3", "-o", "x.yaml"], "'hotspots' must be >= 0"),
+        (["generate", "kdd", "--k", "2.7", "-o", "x.yaml"], "'k' expects an integer"),
+        (["generate", "kdd", "--spacing", "nan", "-o", "x.yaml"], "option 'spacing'"),
+        (["generate", "kdd", "--option", "rowz=4", "-o", "x.yaml"], "did you mean 'rows'"),
+        (["generate", "atsp", "--seed", "-2", "-o", "x.yaml"], "seed"),
+        (
+            ["generate", "ekdd", "--rows", "3", "--cols", "3", "--recharge", "100", "-o", "x.yaml"],
+            "field 'recharge'",
+        ),
+    ],
+)
 def test_cli_option_errors_exit_2(argv, needle, capsys, tmp_path, monkeypatch):
     from mobopt.cli import main
 
@@ -250,7 +285,12 @@ def test_generate_option_spellings_and_help(capsys, tmp_path, monkeypatch):
     from mobopt.cli import main
 
     monkeypatch.chdir(tmp_path)
-    assert main(["generate", "kdd", "--option", "rows=4", "--cols", "3", "--seed", "2", "-o", "a.yaml"]) == 0
+    assert (
+        main(
+            ["generate", "kdd", "--option", "rows=4", "--cols", "3", "--seed", "2", "-o", "a.yaml"]
+        )
+        == 0
+    )
     inst = api.load(tmp_path / "a.yaml")
     assert inst.graph.n == 12
     capsys.readouterr()
@@ -272,18 +312,29 @@ def test_methods_lists_options(capsys):
 
 # ------------------------------------------------------------------------------ layers
 
+
 @pytest.mark.unit
 def test_import_layers_point_down():
     """The import-linter layers contract of pyproject.toml holds, with no exceptions."""
     pytest.importorskip("importlinter")
     root = Path(__file__).resolve().parents[1]
-    run = subprocess.run([sys.executable, "-c", "from importlinter.cli import lint_imports_command; "
-                          "lint_imports_command()"], cwd=root, capture_output=True, text=True, timeout=120)
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from importlinter.cli import lint_imports_command; lint_imports_command()",
+        ],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
     assert "BROKEN" not in run.stdout
 
 
 # ------------------------------------------------------------------------------ the lazy table
+
 
 @pytest.mark.unit
 def test_the_family_table_names_every_declaring_module_and_every_id():
@@ -309,7 +360,9 @@ def test_the_family_table_names_every_declaring_module_and_every_id():
 def test_a_registry_loads_a_family_only_when_asked():
     from mobopt.core.problem import Registry
 
-    reg = Registry(lazy={"atsp": "mobopt.problems.atsp"}, suffixes={".atsp": "mobopt.problems.atsp"})
+    reg = Registry(
+        lazy={"atsp": "mobopt.problems.atsp"}, suffixes={".atsp": "mobopt.problems.atsp"}
+    )
     assert "atsp" in reg and reg.ids() == ["atsp"]
     assert reg.file_reader(".yaml") is None and reg.ids() == ["atsp"]
     assert reg.file_reader(".ATSP") is not None
@@ -325,9 +378,11 @@ def test_a_registry_loads_a_family_only_when_asked():
 def test_solving_one_problem_imports_no_other_family():
     """A command on one problem imports its own declaration, not the other families' (nor Pyomo,
     which the ATSP's exact method does not need)."""
-    code = ("import sys; from mobopt import api; "
-            "from mobopt.problems import load_instance; r = api.solve(load_instance('atsp-br17'), method='exact'); assert r.status.value == 'optimal'; "
-            "print(sorted(m for m in sys.modules if m.startswith('mobopt.problems.') or m == 'pyomo'))")
+    code = (
+        "import sys; from mobopt import api; "
+        "from mobopt.problems import load_instance; r = api.solve(load_instance('atsp-br17'), method='exact'); assert r.status.value == 'optimal'; "
+        "print(sorted(m for m in sys.modules if m.startswith('mobopt.problems.') or m == 'pyomo'))"
+    )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.strip() == "['mobopt.problems.atsp']"
@@ -337,14 +392,16 @@ def test_solving_one_problem_imports_no_other_family():
 def test_declared_libraries_are_imported_before_the_method_starts():
     """A method's ``preload`` libraries are imported by api.solve before its clock starts (the
     spy sees Pyomo already loaded although nothing imported it before the call)."""
-    code = ("import sys; from mobopt import api; from mobopt.problems import REGISTRY, load_instance\n"
-            "inst = load_instance('atsp-br17'); m = REGISTRY.method('atsp', 'mtz'); orig = m.func; seen = []\n"
-            "def spy(inst, **kw):\n"
-            "    seen.append('pyomo.environ' in sys.modules); return orig(inst, **kw)\n"
-            "object.__setattr__(m, 'func', spy)\n"
-            "before = 'pyomo' in sys.modules\n"
-            "r = api.solve(inst, method='mtz')\n"
-            "print(before, seen, r.status.value)")
+    code = (
+        "import sys; from mobopt import api; from mobopt.problems import REGISTRY, load_instance\n"
+        "inst = load_instance('atsp-br17'); m = REGISTRY.method('atsp', 'mtz'); orig = m.func; seen = []\n"
+        "def spy(inst, **kw):\n"
+        "    seen.append('pyomo.environ' in sys.modules); return orig(inst, **kw)\n"
+        "object.__setattr__(m, 'func', spy)\n"
+        "before = 'pyomo' in sys.modules\n"
+        "r = api.solve(inst, method='mtz')\n"
+        "print(before, seen, r.status.value)"
+    )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.split() == ["False", "[True]", "optimal"]

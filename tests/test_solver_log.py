@@ -26,7 +26,9 @@ def test_log_file_keeps_highs_log_of_every_method(tmp_path, capsys):
     text = log.read_text()
     assert "==== mobopt: method exact (1/1)" in text and "MIP has" in text
     # compare appends: one header per method, HiGHS's lines under the exact ones
-    code, _, err = _run(capsys, ["compare", "atsp-br17", "--methods", "exact,mtz,fgm", "--log", log])
+    code, _, err = _run(
+        capsys, ["compare", "atsp-br17", "--methods", "exact,mtz,fgm", "--log", log]
+    )
     assert code == 0, err
     text = log.read_text()
     for i, name in enumerate(("exact", "mtz", "fgm")):

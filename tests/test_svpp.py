@@ -11,11 +11,16 @@ import pytest
 import yaml
 
 from mobopt import api
-from mobopt.core.errors import InstanceError
 from mobopt.core.results import Status
 from mobopt.geometry import circle_tangent, reading_arc_length
 from mobopt.instances.svpp import (
-    evaluate_ksvpp, evaluate_svpp, generate_ksvpp, generate_svpp, pair_tangents, reading_length_of, reading_vec,
+    evaluate_ksvpp,
+    evaluate_svpp,
+    generate_ksvpp,
+    generate_svpp,
+    pair_tangents,
+    reading_length_of,
+    reading_vec,
 )
 from mobopt.models.svpp import fixed_order_dp
 from mobopt.problems import instance_from_dict, instance_to_dict
@@ -41,6 +46,7 @@ def _brute_dirs(inst, order):
 
 # ----------------------------------------------------------------------------------- geometry glue
 
+
 @pytest.mark.unit
 def test_pair_tangents_match_the_geometry_closed_form():
     rng = np.random.default_rng(1)
@@ -65,13 +71,16 @@ def test_vectorised_reading_rule_matches_the_scalar_one():
 
 @pytest.mark.unit
 def test_reading_length_from_data_uses_the_thesis_staircase():
-    assert reading_length_of(1.0, 3.0, 3.0) == pytest.approx(1000 * 3 / 250)      # 250 KB/s within 20 m
-    assert reading_length_of(0.5, 30.0, 30.0) == pytest.approx(500 * 30 / 19.2)   # 19.2 KB/s up to 50 m
+    assert reading_length_of(1.0, 3.0, 3.0) == pytest.approx(1000 * 3 / 250)  # 250 KB/s within 20 m
+    assert reading_length_of(0.5, 30.0, 30.0) == pytest.approx(
+        500 * 30 / 19.2
+    )  # 19.2 KB/s up to 50 m
     with pytest.raises(ValueError):
         reading_length_of(0.5, 60.0, 60.0)
 
 
 # ----------------------------------------------------------------------------------- the DP
+
 
 @pytest.mark.unit
 @pytest.mark.parametrize("start", ["periodic", "south", "north"])
@@ -108,8 +117,15 @@ def test_dp_on_a_long_order_uses_the_leg_path_and_gives_a_viable_tour():
     rng = np.random.default_rng(3)
     ang = np.linspace(0, 2 * math.pi, 700, endpoint=False)
     rad = 1114.0 + rng.uniform(-3, 3, size=700)
-    pts = [{"id": k, "x": float(rad[k] * math.cos(a)), "y": float(rad[k] * math.sin(a)),
-            "reading_length": float(rng.uniform(0, 5))} for k, a in enumerate(ang)]
+    pts = [
+        {
+            "id": k,
+            "x": float(rad[k] * math.cos(a)),
+            "y": float(rad[k] * math.sin(a)),
+            "reading_length": float(rng.uniform(0, 5)),
+        }
+        for k, a in enumerate(ang)
+    ]
     inst = instance_from_dict({"problem": "svpp", "turn_radius": 2.0, "sensors": pts})
     cost, dirs = S.dp_order(inst, list(range(inst.n)))
     assert math.isfinite(cost)
@@ -119,6 +135,7 @@ def test_dp_on_a_long_order_uses_the_leg_path_and_gives_a_viable_tour():
 
 
 # ----------------------------------------------------------------------------------- exact enumerations
+
 
 @pytest.mark.unit
 @pytest.mark.parametrize("start", ["periodic", "north"])
@@ -188,6 +205,7 @@ def test_milp_tour_values_satisfy_the_model():
 
 # ----------------------------------------------------------------------------------- evaluator
 
+
 def _solved(seed=50, **kw):
     inst = _inst(seed, n=6, **kw)
     cost, order, dirs, _ = S.held_karp(inst)
@@ -210,8 +228,9 @@ def test_evaluator_rejects_a_heading_jump():
 def test_evaluator_rejects_a_piece_entering_a_circle():
     inst, sol = _solved()
     doc = instance_to_dict(inst)
-    line = max((p for p in sol["path"] if p["type"] == "line"),
-               key=lambda p: math.dist(p["from"], p["to"]))
+    line = max(
+        (p for p in sol["path"] if p["type"] == "line"), key=lambda p: math.dist(p["from"], p["to"])
+    )
     mid = [(a + b) / 2 for a, b in zip(line["from"], line["to"])]
     far = 2 * inst.R + 1
     if all(math.dist(mid, c) > far for c in inst.centers.tolist()):
@@ -251,7 +270,9 @@ def test_evaluator_checks_the_fixed_start():
 def test_evaluator_rejects_an_obstacle_crossing():
     inst, sol = _solved()
     doc = instance_to_dict(inst)
-    line = max((p for p in sol["path"] if p["type"] == "line"), key=lambda p: math.dist(p["from"], p["to"]))
+    line = max(
+        (p for p in sol["path"] if p["type"] == "line"), key=lambda p: math.dist(p["from"], p["to"])
+    )
     mid = [(a + b) / 2 for a, b in zip(line["from"], line["to"])]
     if all(math.dist(mid, c) > 3.5 * inst.R for c in inst.centers.tolist()):
         doc["obstacles"] = [{"x": mid[0], "y": mid[1], "radius": 1.2 * inst.R}]
@@ -261,6 +282,7 @@ def test_evaluator_rejects_an_obstacle_crossing():
 
 # ----------------------------------------------------------------------------------- instances
 
+
 @pytest.mark.unit
 @pytest.mark.parametrize("kw", [{}, {"start": "south", "obstacles": 2}, {"load": "southwest"}])
 def test_yaml_round_trip(kw, tmp_path):
@@ -269,11 +291,19 @@ def test_yaml_round_trip(kw, tmp_path):
     again = instance_from_dict(instance_to_dict(inst))
     assert instance_to_dict(again) == instance_to_dict(inst)
     assert np.array_equal(again.ell, inst.ell) and again.R == inst.R
-    hand = {"problem": "k-svpp", "turn_radius": 2.0, "k": 2, "safety_distance": 2.0,
-            "sensors": [{"id": "base", "x": 0, "y": 0}, {"id": "a", "x": 20, "y": 0, "reading_length": 3.5},
-                        {"id": 7, "x": 0, "y": 30}],
-            "obstacles": [{"points": [[10, 10], [10, 14], [14, 12]]}],   # clockwise: accepted
-            "start": {"x": -2.0, "y": 0.0, "heading": 1.5 * math.pi}}
+    hand = {
+        "problem": "k-svpp",
+        "turn_radius": 2.0,
+        "k": 2,
+        "safety_distance": 2.0,
+        "sensors": [
+            {"id": "base", "x": 0, "y": 0},
+            {"id": "a", "x": 20, "y": 0, "reading_length": 3.5},
+            {"id": 7, "x": 0, "y": 30},
+        ],
+        "obstacles": [{"points": [[10, 10], [10, 14], [14, 12]]}],  # clockwise: accepted
+        "start": {"x": -2.0, "y": 0.0, "heading": 1.5 * math.pi},
+    }
     inst = instance_from_dict(hand)
     assert inst.start_direction == 1 and inst.k == 2 and inst.ids == ("base", "a", 7)
     out = instance_to_dict(inst)
@@ -300,20 +330,37 @@ def test_generator_follows_the_thesis_rules():
 BAD = [
     ({"turn_radius": 0.0}, "turn_radius", "must be > 0"),
     ({"turn_radius": -1.0}, "turn_radius", "must be > 0"),
-    ({"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 3, "y": 0}]}, "sensors[1]", "closer than 2R"),
+    (
+        {"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 3, "y": 0}]},
+        "sensors[1]",
+        "closer than 2R",
+    ),
     ({"obstacles": [{"x": 40, "y": 0, "radius": 5}]}, "sensors[1]", "inside obstacle 0"),
-    ({"obstacles": [{"points": [[100, 100], [110, 100], [102, 102], [100, 110]]}]}, "obstacles[0].points",
-     "not convex"),
+    (
+        {"obstacles": [{"points": [[100, 100], [110, 100], [102, 102], [100, 110]]}]},
+        "obstacles[0].points",
+        "not convex",
+    ),
     ({"obstacles": [{"x": 100, "y": 100, "radius": 1.0}]}, "obstacles[0]", "turning radius"),
-    ({"safety_distance": 1.0, "obstacles": [{"points": [[100, 100], [110, 100], [100, 110]]}]}, "obstacles[0]",
-     "Assumption 1"),
+    (
+        {"safety_distance": 1.0, "obstacles": [{"points": [[100, 100], [110, 100], [100, 110]]}]},
+        "obstacles[0]",
+        "Assumption 1",
+    ),
     ({"start": "random"}, "start", "periodic"),
     ({"start": [1, 2, 3]}, "start", "periodic"),
     ({"start": {"x": 0, "y": 0, "heading": 0}}, "start", "base's visiting circle"),
     ({"start": {"x": 2, "y": 0, "heading": 0.0}}, "start.heading", "tangent"),
-    ({"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 0, "x": 30, "y": 0}]}, "sensors[1].id", "repeats"),
-    ({"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 30, "y": 0, "data": 0.1}]}, "sensors[1].data",
-     "speed"),
+    (
+        {"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 0, "x": 30, "y": 0}]},
+        "sensors[1].id",
+        "repeats",
+    ),
+    (
+        {"sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 30, "y": 0, "data": 0.1}]},
+        "sensors[1].data",
+        "speed",
+    ),
 ]
 
 
@@ -325,8 +372,15 @@ def _exit_code(main, argv):
 
 
 def _base_doc():
-    return {"problem": "svpp", "turn_radius": 2.0,
-            "sensors": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 40, "y": 0}, {"id": 2, "x": 0, "y": 40}]}
+    return {
+        "problem": "svpp",
+        "turn_radius": 2.0,
+        "sensors": [
+            {"id": 0, "x": 0, "y": 0},
+            {"id": 1, "x": 40, "y": 0},
+            {"id": 2, "x": 0, "y": 40},
+        ],
+    }
 
 
 @pytest.mark.unit
@@ -357,6 +411,7 @@ def test_bad_k_exits_2(k, needle, tmp_path, capsys):
 
 # ----------------------------------------------------------------------------------- k-SVPP
 
+
 @pytest.mark.unit
 @pytest.mark.parametrize("seed", range(3))
 def test_ksvpp_methods_are_viable_and_ordered(seed):
@@ -372,7 +427,7 @@ def test_ksvpp_methods_are_viable_and_ordered(seed):
         assert ev.objective == pytest.approx(r.objective)
         assert lb <= ev.objective + 1e-6
         assert ex.objective <= ev.objective + 1e-6
-    assert fixed.objective <= split.objective + 1e-9   # the corrected rule is never worse
+    assert fixed.objective <= split.objective + 1e-9  # the corrected rule is never worse
 
 
 @pytest.mark.unit
@@ -395,9 +450,18 @@ def test_partitions_count_stirling_numbers():
 def test_blocked_legs_ride_round_the_blocking_circle():
     # 0 and 2 with 1 exactly between them: both inner tangents 0 -> 2 cross C_1 (the outer ones
     # only touch it), so those direction pairs are routed round C_1
-    inst = instance_from_dict({"problem": "svpp", "turn_radius": 2.0, "sensors": [
-        {"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 20, "y": 0, "reading_length": 3.0},
-        {"id": 2, "x": 40, "y": 0, "reading_length": 1.0}, {"id": 3, "x": 20, "y": 30}]})
+    inst = instance_from_dict(
+        {
+            "problem": "svpp",
+            "turn_radius": 2.0,
+            "sensors": [
+                {"id": 0, "x": 0, "y": 0},
+                {"id": 1, "x": 20, "y": 0, "reading_length": 3.0},
+                {"id": 2, "x": 40, "y": 0, "reading_length": 1.0},
+                {"id": 3, "x": 20, "y": 30},
+            ],
+        }
+    )
     assert (1, 0, 2) in inst.routes and (2, 0, 2) in inst.routes
     assert (0, 0, 2) not in inst.routes and (3, 0, 2) not in inst.routes
     assert inst.tangents.length[1, 0, 2] >= inst.shortest_tangent[0, 2]
@@ -425,11 +489,18 @@ def test_cli_show_export_generate_and_plot(tmp_path, capsys):
     assert "mtz_order" in (tmp_path / "m.lp").read_text()
     assert _exit_code(main, ["export", "k-svpp-tiny7", "--lp", str(tmp_path / "k.lp")]) == 2
     g = tmp_path / "g.yaml"
-    assert _exit_code(main, ["generate", "k-svpp", "--n", "8", "--k", "2", "--seed", "4", "-o", str(g)]) == 0
+    assert (
+        _exit_code(
+            main, ["generate", "k-svpp", "--n", "8", "--k", "2", "--seed", "4", "-o", str(g)]
+        )
+        == 0
+    )
     res = tmp_path / "r.json"
     assert _exit_code(main, ["solve", str(g), "--method", "k-svpp", "--json", str(res)]) == 0
     pytest.importorskip("matplotlib")
-    assert _exit_code(main, ["plot", str(g), "--result", str(res), "-o", str(tmp_path / "k.png")]) == 0
+    assert (
+        _exit_code(main, ["plot", str(g), "--result", str(res), "-o", str(tmp_path / "k.png")]) == 0
+    )
     assert (tmp_path / "k.png").stat().st_size > 1000
 
 
@@ -471,7 +542,10 @@ def _reference_legs(inst):
             for p, (si, sj) in enumerate(pairs):
                 t = circle_tangent(c[i], R, si, c[j], R, sj)
                 clear = t is not None and all(
-                    point_segment_distance(c[k], t.start, t.end) >= R - inst.tol for k in range(n) if k not in (i, j))
+                    point_segment_distance(c[k], t.start, t.end) >= R - inst.tol
+                    for k in range(n)
+                    if k not in (i, j)
+                )
                 if clear:
                     a, b = np.array(t.start)[None], np.array(t.end)[None]
                     clear = not any(bool(o.segments_hit(a, b, inst.tol)[0]) for o in inst.obstacles)
@@ -485,7 +559,9 @@ def _reference_legs(inst):
 
 
 @pytest.mark.solver  # no solver is called, but the leg-by-leg reference takes 1-2 s per instance
-@pytest.mark.parametrize("seed, n, v, obstacles", [(0, 14, 3.0, 0), (3, 16, 6.0, 0), (5, 12, 2.0, 3)])
+@pytest.mark.parametrize(
+    "seed, n, v, obstacles", [(0, 14, 3.0, 0), (3, 16, 6.0, 0), (5, 12, 2.0, 3)]
+)
 def test_leg_lengths_match_a_leg_by_leg_reference(seed, n, v, obstacles):
     inst = instance_from_dict(generate_svpp(seed, n=n, speed=v, side=90.0, obstacles=obstacles))
     L_ref, routed_ref = _reference_legs(inst)
@@ -499,7 +575,9 @@ def test_leg_lengths_match_a_leg_by_leg_reference(seed, n, v, obstacles):
         pieces = inst.route_pieces(key)
         p, i, j = key
         assert sum(pc.length for pc in pieces) == pytest.approx(t.length[p, i, j], rel=1e-9)
-        assert np.allclose(pieces[0].start, t.start[p, i, j]) and np.allclose(pieces[-1].end, t.end[p, i, j])
+        assert np.allclose(pieces[0].start, t.start[p, i, j]) and np.allclose(
+            pieces[-1].end, t.end[p, i, j]
+        )
 
 
 @pytest.mark.unit

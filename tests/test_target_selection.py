@@ -10,19 +10,32 @@ from scipy import integrate, stats
 
 from mobopt import api
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import BUNDLED_DIR, read_yaml
-from mobopt.problems import instance_from_dict, instance_to_dict
-from mobopt.instances.target_selection import (
-    FEASIBILITY_RTOL, Distribution, bvn_cdf, evaluate_target_selection, gaussian_delivery, general_delivery,
-    generate_target_selection, radio_energy, simulate_delivery,
-)
 from mobopt.core.results import Status
+from mobopt.instances.schema import BUNDLED_DIR, read_yaml
+from mobopt.instances.target_selection import (
+    FEASIBILITY_RTOL,
+    Distribution,
+    bvn_cdf,
+    evaluate_target_selection,
+    gaussian_delivery,
+    general_delivery,
+    generate_target_selection,
+    radio_energy,
+    simulate_delivery,
+)
+from mobopt.problems import instance_from_dict, instance_to_dict
 from mobopt.solvers.target_selection import greedy_cover, simulate_target_selection
 
 
 def _doc(cands, **kw):
-    doc = {"problem": "target-selection", "name": kw.pop("name", "t"), "delta": 90.0, "alpha": 0.99,
-           "beta": 1.0, "candidates": cands}
+    doc = {
+        "problem": "target-selection",
+        "name": kw.pop("name", "t"),
+        "delta": 90.0,
+        "alpha": 0.99,
+        "beta": 1.0,
+        "candidates": cands,
+    }
     doc.update(kw)
     return doc
 
@@ -30,14 +43,22 @@ def _doc(cands, **kw):
 def _random_doc(rng, n, model="exact"):
     cands = []
     for i in range(n):
-        cands.append({
-            "id": f"S{i}", "cost": float(np.round(rng.uniform(0.002, 0.03), 5)), "hops": int(rng.integers(1, 34)),
-            "line": str(int(rng.integers(0, 3))),
-            "arrival": {"mean": float(rng.uniform(-10, 120)), "std": float(rng.uniform(1, 40))},
-            "stop": {"mean": float(rng.uniform(5, 40)), "std": float(rng.uniform(0.5, 10))},
-        })
-    return _doc(cands, alpha=float(rng.choice([0.9, 0.97, 0.99, 0.997])), probability_model=model,
-                name=f"rand{n}-{model}")
+        cands.append(
+            {
+                "id": f"S{i}",
+                "cost": float(np.round(rng.uniform(0.002, 0.03), 5)),
+                "hops": int(rng.integers(1, 34)),
+                "line": str(int(rng.integers(0, 3))),
+                "arrival": {"mean": float(rng.uniform(-10, 120)), "std": float(rng.uniform(1, 40))},
+                "stop": {"mean": float(rng.uniform(5, 40)), "std": float(rng.uniform(0.5, 10))},
+            }
+        )
+    return _doc(
+        cands,
+        alpha=float(rng.choice([0.9, 0.97, 0.99, 0.997])),
+        probability_model=model,
+        name=f"rand{n}-{model}",
+    )
 
 
 def brute_force(inst):
@@ -59,6 +80,7 @@ def brute_force(inst):
 
 # ---------------------------------------------------------------------------------- probabilities
 
+
 @pytest.mark.unit
 def test_bivariate_normal_against_quadrature_including_tails_and_zeros():
     rng = np.random.default_rng(7)
@@ -68,8 +90,14 @@ def test_bivariate_normal_against_quadrature_including_tails_and_zeros():
     got = bvn_cdf(hs, ks, rs)
     for h, k, r, g in zip(hs, ks, rs, got):
         s = math.sqrt(1 - r * r)
-        ref = integrate.quad(lambda u: stats.norm.pdf(u) * stats.norm.cdf((k - r * u) / s), -np.inf, h,
-                             epsabs=0, epsrel=1e-12, limit=200)[0]
+        ref = integrate.quad(
+            lambda u: stats.norm.pdf(u) * stats.norm.cdf((k - r * u) / s),
+            -np.inf,
+            h,
+            epsabs=0,
+            epsrel=1e-12,
+            limit=200,
+        )[0]
         assert g == pytest.approx(ref, rel=1e-6, abs=1e-16)
     assert bvn_cdf(0.0, 0.0, 0.5)[0] == pytest.approx(0.25 + math.asin(0.5) / (2 * math.pi))
     assert bvn_cdf(1.0, 2.0, 1.0)[0] == pytest.approx(stats.norm.cdf(1.0))
@@ -79,11 +107,22 @@ def test_bivariate_normal_against_quadrature_including_tails_and_zeros():
 def test_exact_gaussian_probability_equals_the_defining_integral():
     rng = np.random.default_rng(11)
     for _ in range(8):
-        mx, sx, my, sy = rng.uniform(-20, 150), rng.uniform(0.5, 60), rng.uniform(0, 40), rng.uniform(0.1, 10)
+        mx, sx, my, sy = (
+            rng.uniform(-20, 150),
+            rng.uniform(0.5, 60),
+            rng.uniform(0, 40),
+            rng.uniform(0.1, 10),
+        )
         tau, D = rng.uniform(0, 90), 90.0
         p, q = gaussian_delivery(mx, sx, my, sy, tau, D)
-        ref = integrate.quad(lambda x: stats.norm.pdf(x, mx, sx) * stats.norm.sf(tau - x, my, sy), -np.inf, D,
-                             epsabs=1e-15, epsrel=1e-12, limit=200)[0]
+        ref = integrate.quad(
+            lambda x: stats.norm.pdf(x, mx, sx) * stats.norm.sf(tau - x, my, sy),
+            -np.inf,
+            D,
+            epsabs=1e-15,
+            epsrel=1e-12,
+            limit=200,
+        )[0]
         assert p[0] == pytest.approx(ref, rel=1e-8, abs=1e-14)
         assert p[0] + q[0] == pytest.approx(1.0, abs=1e-14)
         # the generic quadrature path agrees with the closed form
@@ -115,8 +154,14 @@ def test_thesis_formula_is_provably_off_when_the_bus_cannot_be_caught():
 def test_thesis_formula_never_below_exact_for_gaussians():
     rng = np.random.default_rng(5)
     n = 2000
-    args = (rng.uniform(-30, 200, n), rng.uniform(0.5, 60, n), rng.uniform(0, 40, n), rng.uniform(0.1, 10, n),
-            rng.uniform(0, 90, n), 90.0)
+    args = (
+        rng.uniform(-30, 200, n),
+        rng.uniform(0.5, 60, n),
+        rng.uniform(0, 40, n),
+        rng.uniform(0.1, 10, n),
+        rng.uniform(0, 90, n),
+        90.0,
+    )
     pe, _ = gaussian_delivery(*args, "exact")
     pt, _ = gaussian_delivery(*args, "thesis")
     assert np.all(pt >= pe - 1e-12)
@@ -145,10 +190,26 @@ def test_degenerate_probabilities_are_finite_and_capped():
 
 @pytest.mark.unit
 def test_stops_beyond_the_deadline_are_ineligible():
-    inst = instance_from_dict(_doc([
-        {"id": "near", "cost": 1.0, "hops": 30, "arrival": {"mean": 60, "std": 10}, "stop": {"mean": 40, "std": 5}},
-        {"id": "far", "cost": 0.1, "hops": 31, "arrival": {"mean": 10, "std": 1}, "stop": {"mean": 300, "std": 1}},
-    ]))
+    inst = instance_from_dict(
+        _doc(
+            [
+                {
+                    "id": "near",
+                    "cost": 1.0,
+                    "hops": 30,
+                    "arrival": {"mean": 60, "std": 10},
+                    "stop": {"mean": 40, "std": 5},
+                },
+                {
+                    "id": "far",
+                    "cost": 0.1,
+                    "hops": 31,
+                    "arrival": {"mean": 10, "std": 1},
+                    "stop": {"mean": 300, "std": 1},
+                },
+            ]
+        )
+    )
     assert list(inst.eligible) == [True, False]
     assert inst.success("exact")[0][1] == 0.0 and inst.success("thesis")[0][1] == 0.0
     ev = evaluate_target_selection(inst, {"selected": ["far"]})
@@ -157,12 +218,13 @@ def test_stops_beyond_the_deadline_are_ineligible():
 
 # ---------------------------------------------------------------------------------- exact model
 
+
 @pytest.mark.solver
 @pytest.mark.parametrize("model", ["exact", "thesis"])
 def test_exact_matches_brute_force_on_random_small_instances(model):
     rng = np.random.default_rng(2024 if model == "exact" else 2025)
     seen_feasible = seen_infeasible = 0
-    for t in range(10):
+    for _t in range(10):
         inst = instance_from_dict(_random_doc(rng, int(rng.integers(6, 13)), model))
         best = brute_force(inst)
         res = api.solve(inst, "exact")
@@ -221,7 +283,9 @@ def _best_achievable_by_quadrature(path) -> float:
             continue
         x = stats.norm(c["arrival"]["mean"], c["arrival"]["std"])
         y = stats.norm(c["stop"]["mean"], c["stop"]["std"])
-        p, _ = integrate.quad(lambda s: x.pdf(s) * y.sf(tau - s), -np.inf, delta, epsabs=1e-13, epsrel=1e-12)
+        p, _ = integrate.quad(
+            lambda s: x.pdf(s) * y.sf(tau - s), -np.inf, delta, epsabs=1e-13, epsrel=1e-12
+        )
         miss *= 1.0 - p
     return 1.0 - miss
 
@@ -271,7 +335,11 @@ def test_baselines_on_the_thesis_setting():
     assert sorted(lines) == sorted({c.line for c in inst.candidates})
     for s in st.solution["selected"]:
         i = inst.index[s]
-        same = [j for j, c in enumerate(inst.candidates) if c.line == inst.candidates[i].line and inst.eligible[j]]
+        same = [
+            j
+            for j, c in enumerate(inst.candidates)
+            if c.line == inst.candidates[i].line and inst.eligible[j]
+        ]
         assert inst.costs[i] == min(inst.costs[same])
     assert st.metrics["probability_exact"] < inst.alpha
     um = api.solve(inst, "umdpc")
@@ -283,18 +351,23 @@ def test_baselines_on_the_thesis_setting():
 
 # ---------------------------------------------------------------------------------- simulation
 
+
 @pytest.mark.solver
 def test_simulation_matches_exact_probability_not_the_thesis_formula():
     inst = api.load("target-selection-small-thesis")
     th = api.solve(inst)  # the thesis model's own choice: {A1}
-    sim = simulate_delivery(inst, th.solution["selected"], trials=200_000, seed=12, confidence=0.999)
+    sim = simulate_delivery(
+        inst, th.solution["selected"], trials=200_000, seed=12, confidence=0.999
+    )
     assert sim["exact_in_ci"], sim
     assert not sim["thesis_in_ci"], sim
     assert sim["rsd"] < inst.alpha  # the thesis's promise fails in simulation
     assert sim["rpu_exact_in_ci"]
     ex_inst = api.load("target-selection-small")
     ex = api.solve(ex_inst)
-    sim2 = simulate_delivery(ex_inst, ex.solution["selected"], trials=200_000, seed=13, confidence=0.999)
+    sim2 = simulate_delivery(
+        ex_inst, ex.solution["selected"], trials=200_000, seed=13, confidence=0.999
+    )
     assert sim2["exact_in_ci"] and sim2["rpu_exact_in_ci"]
     assert sim2["predicted_rsd_exact"] == pytest.approx(ex.solution["probability"])
 
@@ -302,8 +375,13 @@ def test_simulation_matches_exact_probability_not_the_thesis_formula():
 @pytest.mark.solver
 def test_simulation_with_non_gaussian_and_fixed_times():
     inst = api.load("target-selection-degenerate")
-    sim = simulate_delivery(inst, ["plain", "skewed", "uniform", "at-deadline"], trials=100_000, seed=1,
-                            confidence=0.999)
+    sim = simulate_delivery(
+        inst,
+        ["plain", "skewed", "uniform", "at-deadline"],
+        trials=100_000,
+        seed=1,
+        confidence=0.999,
+    )
     assert sim["rpu_exact_in_ci"]
     for sid in ("skewed", "uniform", "at-deadline"):
         p = inst.success("exact")[0][inst.index[sid]]
@@ -329,6 +407,7 @@ def test_simulate_action_runs_all_methods_and_is_seeded():
 
 
 # ---------------------------------------------------------------------------------- data, generator
+
 
 @pytest.mark.unit
 def test_round_trip_and_generator_setting():
@@ -356,27 +435,124 @@ def test_radio_model_regimes():
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("patch,field,msg", [
-    ({"candidates": [{"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": 1, "std": -1}, "stop": {"mean": 1, "std": 1}}]},
-     "candidates[0].arrival.std", "must be >= 0"),
-    ({"alpha": 1.0}, "alpha", "must be < 1"),
-    ({"alpha": 0.0}, "alpha", "must be > 0"),
-    ({"probability_model": "thesys"}, "probability_model", "did you mean 'thesis'"),
-    ({"deltta": 3}, "deltta", "unknown key"),
-    ({"candidates": [{"id": 1, "cost": 1, "hops": 1, "arival": {"mean": 1, "std": 1}, "stop": {"mean": 1, "std": 1}}]},
-     "candidates[0].arival", "unknown key"),
-    ({"candidates": [{"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": 1, "std": 1, "dist": "cauchy"},
-                      "stop": {"mean": 1, "std": 1}}]}, "candidates[0].arrival.dist", "must be one of"),
-    ({"candidates": [{"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": -1, "std": 1, "dist": "gamma"},
-                      "stop": {"mean": 1, "std": 1}}]}, "candidates[0].arrival.mean", "must be > 0"),
-    ({"candidates": [{"id": 1, "cost": -1, "hops": 1, "arrival": {"mean": 1, "std": 1}, "stop": {"mean": 1, "std": 1}}]},
-     "candidates[0].cost", "must be >= 0"),
-    ({"candidates": [{"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": 1, "std": 1}, "stop": {"mean": 1, "std": 1}},
-                     {"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": 1, "std": 1}, "stop": {"mean": 1, "std": 1}}]},
-     "candidates[1].id", "duplicate"),
-])
+@pytest.mark.parametrize(
+    "patch,field,msg",
+    [
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arrival": {"mean": 1, "std": -1},
+                        "stop": {"mean": 1, "std": 1},
+                    }
+                ]
+            },
+            "candidates[0].arrival.std",
+            "must be >= 0",
+        ),
+        ({"alpha": 1.0}, "alpha", "must be < 1"),
+        ({"alpha": 0.0}, "alpha", "must be > 0"),
+        ({"probability_model": "thesys"}, "probability_model", "did you mean 'thesis'"),
+        ({"deltta": 3}, "deltta", "unknown key"),
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arival": {"mean": 1, "std": 1},
+                        "stop": {"mean": 1, "std": 1},
+                    }
+                ]
+            },
+            "candidates[0].arival",
+            "unknown key",
+        ),
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arrival": {"mean": 1, "std": 1, "dist": "cauchy"},
+                        "stop": {"mean": 1, "std": 1},
+                    }
+                ]
+            },
+            "candidates[0].arrival.dist",
+            "must be one of",
+        ),
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arrival": {"mean": -1, "std": 1, "dist": "gamma"},
+                        "stop": {"mean": 1, "std": 1},
+                    }
+                ]
+            },
+            "candidates[0].arrival.mean",
+            "must be > 0",
+        ),
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": -1,
+                        "hops": 1,
+                        "arrival": {"mean": 1, "std": 1},
+                        "stop": {"mean": 1, "std": 1},
+                    }
+                ]
+            },
+            "candidates[0].cost",
+            "must be >= 0",
+        ),
+        (
+            {
+                "candidates": [
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arrival": {"mean": 1, "std": 1},
+                        "stop": {"mean": 1, "std": 1},
+                    },
+                    {
+                        "id": 1,
+                        "cost": 1,
+                        "hops": 1,
+                        "arrival": {"mean": 1, "std": 1},
+                        "stop": {"mean": 1, "std": 1},
+                    },
+                ]
+            },
+            "candidates[1].id",
+            "duplicate",
+        ),
+    ],
+)
 def test_bad_input_names_the_field(patch, field, msg):
-    doc = _doc([{"id": 1, "cost": 1, "hops": 1, "arrival": {"mean": 1, "std": 1}, "stop": {"mean": 1, "std": 1}}])
+    doc = _doc(
+        [
+            {
+                "id": 1,
+                "cost": 1,
+                "hops": 1,
+                "arrival": {"mean": 1, "std": 1},
+                "stop": {"mean": 1, "std": 1},
+            }
+        ]
+    )
     doc.update(patch)
     with pytest.raises(InstanceError) as err:
         instance_from_dict(doc, file="bad.yaml")
@@ -416,9 +592,15 @@ def test_tiny_time_limit_returns_a_result(backend):
     for i in range(300):
         p = rng.uniform(0.05, 0.3)
         w = -math.log1p(-p)
-        cands.append({"id": i, "cost": float(round(w * (1 + rng.uniform(0, 0.05)), 6)), "hops": 1,
-                      "arrival": {"mean": float(90 - 10 * stats.norm.ppf(p)), "std": 10.0},
-                      "stop": {"mean": 1000.0, "std": 0.0}})
+        cands.append(
+            {
+                "id": i,
+                "cost": float(round(w * (1 + rng.uniform(0, 0.05)), 6)),
+                "hops": 1,
+                "arrival": {"mean": float(90 - 10 * stats.norm.ppf(p)), "std": 10.0},
+                "stop": {"mean": 1000.0, "std": 0.0},
+            }
+        )
     inst = instance_from_dict(_doc(cands, alpha=0.9999999, name="hard"))
     res = api.solve(inst, "exact", time_limit=0.02, backend=backend)
     assert res.stop.value == "time_limit"
@@ -429,10 +611,27 @@ def test_tiny_time_limit_returns_a_result(backend):
 
 @pytest.mark.solver
 def test_no_stop_can_deliver_is_infeasible_for_every_method(tmp_path):
-    inst = instance_from_dict(_doc([
-        {"id": "late", "cost": 1.0, "hops": 40, "arrival": {"mean": 5, "std": 1}, "stop": {"mean": 5, "std": 1}},
-        {"id": "never", "cost": 1.0, "hops": 1, "arrival": {"mean": 500, "std": 0}, "stop": {"mean": 5, "std": 1}},
-    ], delta=10.0))
+    inst = instance_from_dict(
+        _doc(
+            [
+                {
+                    "id": "late",
+                    "cost": 1.0,
+                    "hops": 40,
+                    "arrival": {"mean": 5, "std": 1},
+                    "stop": {"mean": 5, "std": 1},
+                },
+                {
+                    "id": "never",
+                    "cost": 1.0,
+                    "hops": 1,
+                    "arrival": {"mean": 500, "std": 0},
+                    "stop": {"mean": 5, "std": 1},
+                },
+            ],
+            delta=10.0,
+        )
+    )
     assert np.all(inst.weights() == 0)
     for backend in ("pyomo", "highspy"):
         res = api.solve(inst, "exact", backend=backend)

@@ -9,11 +9,17 @@ from mobopt.instances.schema import BUNDLED_DIR
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("edit,field", [
-    (("arrival: {mean: 35.0, std: 20.0}", "arrival: {mean: 35.0, std: -20.0}"), "candidates[0].arrival.std"),
-    (("alpha: 0.99", "alpha: 1.5"), "alpha"),
-    (("beta: 1.0", "beta: 1.0\nbogus_key: 3"), "bogus_key"),
-])
+@pytest.mark.parametrize(
+    "edit,field",
+    [
+        (
+            ("arrival: {mean: 35.0, std: 20.0}", "arrival: {mean: 35.0, std: -20.0}"),
+            "candidates[0].arrival.std",
+        ),
+        (("alpha: 0.99", "alpha: 1.5"), "alpha"),
+        (("beta: 1.0", "beta: 1.0\nbogus_key: 3"), "bogus_key"),
+    ],
+)
 def test_bad_input_exits_2_naming_the_field_and_writes_nothing(tmp_path, capsys, edit, field):
     text = (BUNDLED_DIR / "target-selection-small.yaml").read_text()
     old, new = edit
@@ -32,7 +38,9 @@ def test_bad_input_exits_2_naming_the_field_and_writes_nothing(tmp_path, capsys,
 @pytest.mark.solver
 def test_generate_solve_simulate_plot_export(tmp_path, capsys):
     inst = tmp_path / "g.yaml"
-    assert main(["generate", "target-selection", "--seed", "5", "--stops", "20", "-o", str(inst)]) == 0
+    assert (
+        main(["generate", "target-selection", "--seed", "5", "--stops", "20", "-o", str(inst)]) == 0
+    )
     res = tmp_path / "r.json"
     assert main(["compare", str(inst), "--json", str(res)]) == 0
     data = json.loads(res.read_text())
@@ -42,8 +50,23 @@ def test_generate_solve_simulate_plot_export(tmp_path, capsys):
             assert set(d["solution"]) == {"selected", "probability"}
             assert 0.0 <= d["solution"]["probability"] <= 1.0
     sim = tmp_path / "sim.json"
-    assert main(["simulate", str(inst), "--result", str(res), "--trials", "2000", "--seed", "3",
-                 "--json", str(sim)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(inst),
+                "--result",
+                str(res),
+                "--trials",
+                "2000",
+                "--seed",
+                "3",
+                "--json",
+                str(sim),
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "RSD sim" in out
     report = json.loads(sim.read_text())

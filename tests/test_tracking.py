@@ -12,13 +12,24 @@ from scipy.linalg import solve_continuous_are
 
 from mobopt import api
 from mobopt.core.errors import InstanceError
-from mobopt.instances.tracking import constant_acceleration_position, evaluate_tracking, motion_truth
+from mobopt.instances.tracking import (
+    constant_acceleration_position,
+    evaluate_tracking,
+    motion_truth,
+)
 from mobopt.physics.sensing import (
-    receive_gradient, receive_probability, receive_probability_uncertain, receive_slope,
+    receive_gradient,
+    receive_probability,
+    receive_probability_uncertain,
+    receive_slope,
 )
 from mobopt.physics.tpm import build_tpm, ens_anchors, radio_graph, sink_virtual_coordinates
 from mobopt.solvers.tracking import (
-    _config, discretise, integrate_riccati, run_filter, state_matrices,
+    _config,
+    discretise,
+    integrate_riccati,
+    run_filter,
+    state_matrices,
 )
 
 D0, A = 1.5, 0.75
@@ -33,10 +44,12 @@ def test_receive_probability_passes_through_the_three_points():
     assert receive_probability(D0 + 1e-9, D0, A) == 0.0
     d = np.linspace(0, 3, 3001)
     c = receive_probability(d, D0, A)
-    assert np.all(np.diff(c) <= 1e-15) and c.min() >= 0 and c.max() <= 1      # eq. 5
+    assert np.all(np.diff(c) <= 1e-15) and c.min() >= 0 and c.max() <= 1  # eq. 5
     # the two pieces of eq. 7 written out
     assert receive_probability(0.3, D0, A) == pytest.approx((1 / D0 - 1 / A) * 0.3 + 1)
-    assert receive_probability(1.2, D0, A) == pytest.approx(A / (D0 * (A - D0)) * 1.2 - A / (A - D0))
+    assert receive_probability(1.2, D0, A) == pytest.approx(
+        A / (D0 * (A - D0)) * 1.2 - A / (A - D0)
+    )
 
 
 @pytest.mark.unit
@@ -52,15 +65,21 @@ def test_slope_and_gradient_match_finite_differences():
     for axis in range(2):
         e = np.zeros(2)
         e[axis] = 1e-7
-        fd = (receive_gradient(p + e, nodes, D0, A)[0] - receive_gradient(p - e, nodes, D0, A)[0]) / 2e-7
+        fd = (
+            receive_gradient(p + e, nodes, D0, A)[0] - receive_gradient(p - e, nodes, D0, A)[0]
+        ) / 2e-7
         assert np.allclose(g[:, axis], fd, atol=1e-5)
 
 
 @pytest.mark.unit
 def test_uncertain_model_is_silent_outside_the_disc_and_exact_without_uncertainty():
     d = np.linspace(0, 3, 301)
-    assert np.allclose(receive_probability_uncertain(d, D0, A, eta=0.0), receive_probability(d, D0, A))
-    y = receive_probability_uncertain(d, D0, A, eta=0.05, xi=10, noise_std=0.1, rng=np.random.default_rng(0))
+    assert np.allclose(
+        receive_probability_uncertain(d, D0, A, eta=0.0), receive_probability(d, D0, A)
+    )
+    y = receive_probability_uncertain(
+        d, D0, A, eta=0.05, xi=10, noise_std=0.1, rng=np.random.default_rng(0)
+    )
     assert np.all(y[d > D0] == 0) and y.min() >= 0 and y.max() <= 1
     raw = receive_probability_uncertain(0.4, D0, A, eta=0.05, xi=10.0, clip=False)
     assert raw == pytest.approx(receive_probability(0.4, D0, A) + 0.05 * math.sin(4.0))
@@ -91,9 +110,9 @@ def test_tpm_of_a_grid_with_corner_anchors_has_a_closed_form(n):
     xy = _grid(n, spacing=1.3)
     L = n - 1
     corners = [0, n - 1, n * (n - 1), n * n - 1]
-    tpm = build_tpm(xy, 1.3 * 1.2, corners, scale="raw")       # 4-neighbour radio graph
+    tpm = build_tpm(xy, 1.3 * 1.2, corners, scale="raw")  # 4-neighbour radio graph
     ij = np.round(xy / 1.3).astype(int)
-    assert np.allclose(tpm.vc[:, 0], ij[:, 0] + ij[:, 1])        # hop count = Manhattan distance
+    assert np.allclose(tpm.vc[:, 0], ij[:, 0] + ij[:, 1])  # hop count = Manhattan distance
     assert np.allclose(tpm.singular_values, [4 * L, 2 * L, 2 * L, 0], atol=1e-9)
     rng = np.random.default_rng(n)
     a, b = rng.integers(0, n * n, size=(2, 200))
@@ -109,8 +128,8 @@ def test_tpm_scale_links_and_back_map():
     xy = _grid(8, spacing=1.0)
     corners = [0, 7, 56, 63]
     tpm = build_tpm(xy, 1.2, corners, scale="links")
-    assert tpm.scale == pytest.approx(1.2 / 2.0)                 # raw link length is 2 on a grid
-    assert np.allclose(tpm.back_map(tpm.tc, k=1), xy)            # a node maps back onto itself
+    assert tpm.scale == pytest.approx(1.2 / 2.0)  # raw link length is 2 on a grid
+    assert np.allclose(tpm.back_map(tpm.tc, k=1), xy)  # a node maps back onto itself
     # the sink's VC between two neighbours is their mean (eq. 8)
     vc = sink_virtual_coordinates(tpm.vc, [9, 10])
     assert np.allclose(tpm.tc_of_vc(vc), 0.5 * (tpm.tc[9] + tpm.tc[10]))
@@ -122,7 +141,7 @@ def test_extreme_node_rule_starts_at_opposite_corners():
     g = radio_graph(xy, 1.2)
     anchors = ens_anchors(g, 4, start=44)
     corners = {0, 9, 90, 99}
-    assert set(anchors.tolist()) == corners                      # the four extremes of a square grid
+    assert set(anchors.tolist()) == corners  # the four extremes of a square grid
     # the first two are a diametrically opposite pair
     i, j = anchors[:2]
     assert abs(xy[i] - xy[j]).sum() == 18.0
@@ -133,27 +152,40 @@ def test_extreme_node_rule_starts_at_opposite_corners():
 def test_constant_acceleration_truth_is_the_thesis_u_turn():
     """Start (1, 1), v0 = (1.2, 0.48) m/s, a = (-0.04, 0) m/s^2: the x-speed is 0 at 30 s (x = 19)
     and the sink is back at x = 1 (y = 29.8, the top left) at 60 s."""
-    spec = {"model": "ca", "start": (1.0, 1.0), "velocity": (1.2, 0.48), "acceleration": (-0.04, 0.0),
-            "duration": 60.0}
+    spec = {
+        "model": "ca",
+        "start": (1.0, 1.0),
+        "velocity": (1.2, 0.48),
+        "acceleration": (-0.04, 0.0),
+        "duration": 60.0,
+    }
     tr = motion_truth(spec, 30.0, 30.0, 1.0, 0)
     assert np.allclose(tr.pos[30], [19.0, 15.4]) and np.allclose(tr.vel[30], [0.0, 0.48])
     assert np.allclose(tr.pos[60], [1.0, 29.8])
     t = np.array([0.0, 7.5, 42.0])
-    assert np.allclose(constant_acceleration_position(t, (1, 1), (1.2, 0.48), (-0.04, 0)),
-                       np.column_stack([1 + 1.2 * t - 0.02 * t * t, 1 + 0.48 * t]))
+    assert np.allclose(
+        constant_acceleration_position(t, (1, 1), (1.2, 0.48), (-0.04, 0)),
+        np.column_stack([1 + 1.2 * t - 0.02 * t * t, 1 + 0.48 * t]),
+    )
 
 
 @pytest.mark.unit
 def test_random_motion_is_seeded_and_stays_in_the_field():
-    spec = {"model": "random", "start": (15.0, 15.0), "duration": 300.0, "speed": (0.5, 1.5),
-            "segment": (5.0, 15.0), "varying": True}
+    spec = {
+        "model": "random",
+        "start": (15.0, 15.0),
+        "duration": 300.0,
+        "speed": (0.5, 1.5),
+        "segment": (5.0, 15.0),
+        "varying": True,
+    }
     a = motion_truth(spec, 30.0, 30.0, 1.0, 4)
     b = motion_truth(spec, 30.0, 30.0, 1.0, 4)
     c = motion_truth(spec, 30.0, 30.0, 1.0, 5)
     assert np.array_equal(a.pos, b.pos) and not np.array_equal(a.pos, c.pos)
     assert a.pos.min() >= 0 and a.pos.max() <= 30
     step = np.hypot(*np.diff(a.pos, axis=0).T)
-    assert step.max() <= 1.5 + 1e-9                       # never faster than the top speed
+    assert step.max() <= 1.5 + 1e-9  # never faster than the top speed
     assert len(a.turns) >= 300 / 15
 
 
@@ -173,7 +205,7 @@ def test_corrected_riccati_converges_to_the_algebraic_riccati_solution(eps):
     'measurement' with the negative weight -1/eps^2."""
     a, h = _cv_position_model()
     g = np.eye(4)
-    t, p = integrate_riccati(0.1 * np.eye(4), a, g, eps ** 2 * np.eye(4), h.T @ h, 300.0)
+    t, p = integrate_riccati(0.1 * np.eye(4), a, g, eps**2 * np.eye(4), h.T @ h, 300.0)
     assert t == 300.0
     if eps == 0:
         x = solve_continuous_are(a.T, h.T, g, np.eye(2))
@@ -181,7 +213,7 @@ def test_corrected_riccati_converges_to_the_algebraic_riccati_solution(eps):
         b = np.hstack([h.T, np.eye(4)])
         r = np.zeros((6, 6))
         r[:2, :2] = np.eye(2)
-        r[2:, 2:] = -np.eye(4) / eps ** 2
+        r[2:, 2:] = -np.eye(4) / eps**2
         x = solve_continuous_are(a.T, b, g, r)
     assert np.allclose(p, x, rtol=1e-6, atol=1e-8)
     if eps == 0:  # the double integrator's filter ARE per axis: [[sqrt 3, 1], [1, sqrt 3]]
@@ -191,15 +223,15 @@ def test_corrected_riccati_converges_to_the_algebraic_riccati_solution(eps):
 @pytest.mark.unit
 def test_no_steady_state_beyond_epsilon_0_7():
     a, h = _cv_position_model()
-    t, _ = integrate_riccati(0.1 * np.eye(4), a, np.eye(4), 0.75 ** 2 * np.eye(4), h.T @ h, 300.0)
-    assert t < 10.0                                                  # finite escape
+    t, _ = integrate_riccati(0.1 * np.eye(4), a, np.eye(4), 0.75**2 * np.eye(4), h.T @ h, 300.0)
+    assert t < 10.0  # finite escape
 
 
 @pytest.mark.unit
 @pytest.mark.parametrize("eps", [0.0, 0.1])
 def test_printed_riccati_diverges_where_the_corrected_one_converges(eps):
     a, h = _cv_position_model()
-    g, kk = np.eye(4), eps ** 2 * np.eye(4)
+    g, kk = np.eye(4), eps**2 * np.eye(4)
     t1, p1 = integrate_riccati(10 * np.eye(4), a, g, kk, h.T @ h, 200.0)
     t2, p2 = integrate_riccati(10 * np.eye(4), a, g, kk, h.T @ h, 200.0, form="thesis")
     assert t1 == 200.0 and np.max(np.abs(p1)) < 3
@@ -210,14 +242,16 @@ def test_printed_riccati_diverges_where_the_corrected_one_converges(eps):
         _, p3 = integrate_riccati(10 * np.eye(4), a, g, kk, h.T @ h, 400.0, form="thesis")
         assert p3[1, 1] > 1.9 * p2[1, 1]
     else:
-        assert t2 < 10.0                                             # finite escape
+        assert t2 < 10.0  # finite escape
 
 
 @pytest.mark.unit
 def test_without_detection_the_robust_riccati_escapes_within_seconds():
     a, _ = _cv_position_model()
-    t, _ = integrate_riccati(10 * np.eye(4), a, np.eye(4), 0.01 * np.eye(4), np.zeros((4, 4)), 100.0)
-    assert t < 3.0                                                   # eps = 0.1, P(0) = N^-1 = 10 I
+    t, _ = integrate_riccati(
+        10 * np.eye(4), a, np.eye(4), 0.01 * np.eye(4), np.zeros((4, 4)), 100.0
+    )
+    assert t < 3.0  # eps = 0.1, P(0) = N^-1 = 10 I
 
 
 @pytest.mark.unit
@@ -249,14 +283,19 @@ def _filterpy_replay(inst, run, domain):
             ekf.predict()
         idx, y = run.records.get(k, (np.zeros(0, int), np.zeros(0)))
         if idx.size:
+
             def hjac(x, idx=idx):
                 hp = meas.model(x[[ix, iy]], idx)[1]
                 h = np.zeros((idx.size, 4))
                 h[:, ix], h[:, iy] = hp[:, 0], hp[:, 1]
                 return h
 
-            ekf.update(y, hjac, lambda x, idx=idx: meas.model(x[[ix, iy]], idx)[0],
-                       R=np.eye(idx.size) / inst.weight_r)
+            ekf.update(
+                y,
+                hjac,
+                lambda x, idx=idx: meas.model(x[[ix, iy]], idx)[0],
+                R=np.eye(idx.size) / inst.weight_r,
+            )
         out.append(ekf.x[[ix, iy]].copy())
     return np.array(out)
 
@@ -272,7 +311,9 @@ def test_epsilon_zero_is_filterpys_extended_kalman_filter(domain):
     """The information-form filter with eps = 0 and filterpy's EKF (covariance form, Joseph
     update), fed the same nodes and readings, give the same estimates."""
     inst = dataclasses.replace(api.load("tracking-small"), reacquire=False, p_guard="none")
-    run = run_filter(inst, _config(inst, domain=domain, epsilon=0.0, integrator="discrete"), seed=5, record=True)
+    run = run_filter(
+        inst, _config(inst, domain=domain, epsilon=0.0, integrator="discrete"), seed=5, record=True
+    )
     ref = _filterpy_replay(inst, run, domain)
     assert np.all(np.isfinite(run.estimates))
     assert np.allclose(run.estimates, ref, atol=1e-8)
@@ -280,8 +321,12 @@ def test_epsilon_zero_is_filterpys_extended_kalman_filter(domain):
 
 @pytest.mark.solver
 def test_epsilon_zero_with_probability_readings_in_the_physical_domain_is_filterpys_ekf():
-    inst = dataclasses.replace(api.load("tracking-small"), reacquire=False, p_guard="none",
-                               physical_measurement="probability")
+    inst = dataclasses.replace(
+        api.load("tracking-small"),
+        reacquire=False,
+        p_guard="none",
+        physical_measurement="probability",
+    )
     run = run_filter(inst, _config(inst, domain="physical", epsilon=0.0), seed=2, record=True)
     assert np.allclose(run.estimates, _filterpy_replay(inst, run, "physical"), atol=1e-8)
 
@@ -307,10 +352,17 @@ def test_methods_verify_and_the_printed_riccati_needs_the_guard():
     printed = api.solve(inst, "rekf-thesis", seed=1)
     assert good.verified and printed.verified
     assert good.metrics["guard_events"] == 0 and good.objective < 0.2
-    assert printed.metrics["guard_events"] > 10 and printed.metrics["p_trace_max"] >= 0.5 * inst.p_limit
+    assert (
+        printed.metrics["guard_events"] > 10
+        and printed.metrics["p_trace_max"] >= 0.5 * inst.p_limit
+    )
     assert printed.objective > 5 * good.objective
     ex = api.solve(inst, "exact", seed=1)
-    assert ex.bound == 0.0 and ex.status.value == "feasible" and ex.objective == pytest.approx(good.objective)
+    assert (
+        ex.bound == 0.0
+        and ex.status.value == "feasible"
+        and ex.objective == pytest.approx(good.objective)
+    )
 
 
 @pytest.mark.solver
@@ -324,7 +376,9 @@ def test_evaluator_recomputes_and_rejects():
     perfect = dict(sol, domain="physical", estimates=truth.tolist(), predictions=truth[1:].tolist())
     assert evaluate_tracking(inst, perfect).objective == 0.0
     moved = dict(sol, estimates=(np.asarray(sol["estimates"]) + [0.5, 0.0]).tolist())
-    assert not evaluate_tracking(inst, moved).feasible           # no longer the back-map of the TPM estimates
+    assert not evaluate_tracking(
+        inst, moved
+    ).feasible  # no longer the back-map of the TPM estimates
     short = dict(sol, estimates=sol["estimates"][:-1])
     assert not evaluate_tracking(inst, short).feasible
 
@@ -332,24 +386,31 @@ def test_evaluator_recomputes_and_rejects():
 @pytest.mark.solver
 def test_a_sink_leaving_the_field_triggers_the_guard_and_it_is_reported():
     inst = api.load("tracking-small")
-    away = dataclasses.replace(inst, motion={"model": "cv", "start": (9.0, 5.0), "velocity": (0.6, 0.0),
-                                             "duration": 30.0})
+    away = dataclasses.replace(
+        inst, motion={"model": "cv", "start": (9.0, 5.0), "velocity": (0.6, 0.0), "duration": 30.0}
+    )
     res = api.solve(away, "rekf", seed=0)
     assert res.metrics["no_detection_samples"] > 10
     assert res.metrics["guard_events"] > 0 and res.metrics["p_trace_max"] <= 4 * inst.p_limit + 1e-6
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("change,field", [
-    ({"epsilon": -0.1}, "epsilon"),
-    ({"sensing": {"d0": 1.5, "a": 1.5}}, "sensing.a"),
-    ({"sensing": {"d0": 1.0, "a": 1.2}}, "sensing.a"),
-    ({"horizon": 0}, "horizon"),
-    ({"radio_range": 0.5}, "anchors"),
-    ({"anchors": [0, 11, 999]}, "anchors"),
-    ({"motion": {"model": "cv", "start": [1, 1], "velocity": [0, 0], "duration": 0}}, "motion.duration"),
-    ({"domain": "topology"}, "domain"),
-])
+@pytest.mark.parametrize(
+    "change,field",
+    [
+        ({"epsilon": -0.1}, "epsilon"),
+        ({"sensing": {"d0": 1.5, "a": 1.5}}, "sensing.a"),
+        ({"sensing": {"d0": 1.0, "a": 1.2}}, "sensing.a"),
+        ({"horizon": 0}, "horizon"),
+        ({"radio_range": 0.5}, "anchors"),
+        ({"anchors": [0, 11, 999]}, "anchors"),
+        (
+            {"motion": {"model": "cv", "start": [1, 1], "velocity": [0, 0], "duration": 0}},
+            "motion.duration",
+        ),
+        ({"domain": "topology"}, "domain"),
+    ],
+)
 def test_bad_input_names_the_field(change, field):
     from mobopt.instances.schema import BUNDLED_DIR, read_yaml
     from mobopt.problems import instance_from_dict

@@ -46,19 +46,43 @@ def test_plot_and_generate(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["plot", "tracking-small", "-o", "t.png"]) == 0
     assert (tmp_path / "t.png").stat().st_size > 10_000
-    assert main(["generate", "tracking", "--seed", "3", "--rows", "10", "--cols", "10", "--width", "12",
-                 "--height", "12", "--duration", "20", "-o", "g.yaml"]) == 0
+    assert (
+        main(
+            [
+                "generate",
+                "tracking",
+                "--seed",
+                "3",
+                "--rows",
+                "10",
+                "--cols",
+                "10",
+                "--width",
+                "12",
+                "--height",
+                "12",
+                "--duration",
+                "20",
+                "-o",
+                "g.yaml",
+            ]
+        )
+        == 0
+    )
     inst = api.load(tmp_path / "g.yaml")
     assert inst.n == 100 and inst.motion["model"] == "random" and len(inst.anchors) == 5
 
 
 @pytest.mark.unit
-@pytest.mark.parametrize("change,field", [
-    ({"epsilon": -1.0}, "epsilon"),
-    ({"sensing": {"d0": 1.0, "a": 1.0}}, "sensing.a"),
-    ({"horizon": 0}, "horizon"),
-    ({"radio_range": 0.6}, "anchors"),
-])
+@pytest.mark.parametrize(
+    "change,field",
+    [
+        ({"epsilon": -1.0}, "epsilon"),
+        ({"sensing": {"d0": 1.0, "a": 1.0}}, "sensing.a"),
+        ({"horizon": 0}, "horizon"),
+        ({"radio_range": 0.6}, "anchors"),
+    ],
+)
 def test_bad_input_exits_2_naming_the_field(change, field, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     doc = read_yaml(BUNDLED_DIR / "tracking-small.yaml")

@@ -12,7 +12,8 @@ import inspect
 import math
 import time
 import traceback
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 from mobopt.core.errors import InstanceError, SolverUnavailableError
 from mobopt.core.options import validate_run_options
@@ -20,9 +21,22 @@ from mobopt.core.problem import Method
 from mobopt.core.results import Result, Results, Status, Stop
 from mobopt.problems import REGISTRY, get_problem, load_instance
 
-__all__ = ["load", "solve", "compare", "verify", "formulation", "Formulation", "formulation_display",
-           "build_model", "export_model", "method_options", "methods", "comparison_rows", "format_value",
-           "COMPARISON_HEADER"]
+__all__ = [
+    "load",
+    "solve",
+    "compare",
+    "verify",
+    "formulation",
+    "Formulation",
+    "formulation_display",
+    "build_model",
+    "export_model",
+    "method_options",
+    "methods",
+    "comparison_rows",
+    "format_value",
+    "COMPARISON_HEADER",
+]
 
 load = load_instance
 
@@ -79,7 +93,9 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
     if not ev.feasible:
         msg = (msg + "; " if msg else "") + "evaluator: " + "; ".join(ev.violations[:3])
     elif not ok:
-        msg = (msg + "; " if msg else "") + f"evaluator objective {ev.objective} differs from claimed {claimed}"
+        msg = (
+            msg + "; " if msg else ""
+        ) + f"evaluator objective {ev.objective} differs from claimed {claimed}"
     status = result.status
     if not ev.feasible:
         status = Status.INVALID  # a solution the evaluator rejects is never reported as feasible
@@ -87,8 +103,14 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
         status = Status.FEASIBLE
     metrics = dict(result.metrics)
     metrics.update(ev.metrics)
-    return result.replace(objective=ev.objective, verified=ok, metrics=metrics, message=msg,
-                          sense=spec.sense, status=status)
+    return result.replace(
+        objective=ev.objective,
+        verified=ok,
+        metrics=metrics,
+        message=msg,
+        sense=spec.sense,
+        status=status,
+    )
 
 
 def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
@@ -98,8 +120,15 @@ def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
     return tuple(m.preload) + extra
 
 
-def solve(inst, method: str | None = None, *, time_limit: float | None = None, seed: int | None = None,
-          check: bool = True, **options: Any) -> Result:
+def solve(
+    inst,
+    method: str | None = None,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    check: bool = True,
+    **options: Any,
+) -> Result:
     """Run one method on an instance and return its verified :class:`Result`.
 
     Parameters
@@ -121,8 +150,9 @@ def solve(inst, method: str | None = None, *, time_limit: float | None = None, s
     kwargs = m.options.validate(options, where=f"{inst.problem}/{m.name}")
     missing = _missing_requirement(m)
     if missing:
-        raise SolverUnavailableError(f"method {m.name!r} needs the package {missing!r} "
-                                     "(pip install 'mobopt[bench]')")
+        raise SolverUnavailableError(
+            f"method {m.name!r} needs the package {missing!r} (pip install 'mobopt[bench]')"
+        )
     if time_limit is not None and _accepts(m.func, "time_limit"):
         kwargs["time_limit"] = time_limit
     if seed is not None and _accepts(m.func, "seed"):
@@ -138,9 +168,20 @@ def solve(inst, method: str | None = None, *, time_limit: float | None = None, s
     except SolverUnavailableError:
         raise
     except Exception as exc:  # a method failing must not take `compare` down with it
-        result = Result(inst.problem, inst.name, m.name, Status.ERROR, Stop.ERROR, None, None, None,
-                        time.perf_counter() - t0, sense=spec.sense, seed=seed,
-                        message=f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}")
+        result = Result(
+            inst.problem,
+            inst.name,
+            m.name,
+            Status.ERROR,
+            Stop.ERROR,
+            None,
+            None,
+            None,
+            time.perf_counter() - t0,
+            sense=spec.sense,
+            seed=seed,
+            message=f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
+        )
     if result.method != m.name:
         result = result.replace(method=m.name)
     if result.seed is None and seed is not None:
@@ -148,16 +189,26 @@ def solve(inst, method: str | None = None, *, time_limit: float | None = None, s
     return verify(inst, result) if check else result
 
 
-def compare(inst, methods: Iterable[str] | None = None, *, time_limit: float | None = None,
-            seed: int | None = None, progress=None, **options: Any) -> list[Result]:
+def compare(
+    inst,
+    methods: Iterable[str] | None = None,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    progress=None,
+    **options: Any,
+) -> list[Result]:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
 
     ``options`` go to every method that declares them; an option that no chosen method declares is
     an error (nothing is silently dropped).
     """
     spec = get_problem(inst.problem)
-    names = list(methods) if methods else [m.name for m in spec.methods
-                                             if m.in_compare and not _missing_requirement(m)]
+    names = (
+        list(methods)
+        if methods
+        else [m.name for m in spec.methods if m.in_compare and not _missing_requirement(m)]
+    )
     chosen = [spec.method(n) for n in names]  # fail early on a typo
     validate_run_options(time_limit, seed, inst.problem)
     for key in options:
@@ -180,8 +231,11 @@ def compare(inst, methods: Iterable[str] | None = None, *, time_limit: float | N
 def _model(inst):
     spec = get_problem(inst.problem)
     if spec.model is None:
-        raise InstanceError(f"problem {inst.problem!r} has no declared exact model to show or export"
-                            + (f" ({spec.absent['model']})" if "model" in spec.absent else ""), "problem")
+        raise InstanceError(
+            f"problem {inst.problem!r} has no declared exact model to show or export"
+            + (f" ({spec.absent['model']})" if "model" in spec.absent else ""),
+            "problem",
+        )
     return spec.model
 
 
@@ -204,9 +258,13 @@ class Formulation:
         self.parts = parts  # (builder's qualified name, docstring)
 
     @classmethod
-    def of(cls, inst) -> "Formulation":
-        return cls([(f"{f.__module__}.{f.__name__}", inspect.getdoc(f) or "(no formulation text)")
-                    for f in _model(inst).builders(inst)])
+    def of(cls, inst) -> Formulation:
+        return cls(
+            [
+                (f"{f.__module__}.{f.__name__}", inspect.getdoc(f) or "(no formulation text)")
+                for f in _model(inst).builders(inst)
+            ]
+        )
 
     def __str__(self) -> str:
         return "\n\n".join(f"{name}\n\n{doc}" for name, doc in self.parts)
@@ -232,13 +290,25 @@ def export_model(inst, path: str) -> None:
     check_output(path, "path")
     model = build_model(inst)
     fmt = "mps" if str(path).lower().endswith(".mps") else "lp"
-    with output_path(path, "path", suffix=f".{fmt}") as tmp:  # temp + rename; symlinks/FIFOs written through
+    with output_path(
+        path, "path", suffix=f".{fmt}"
+    ) as tmp:  # temp + rename; symlinks/FIFOs written through
         model.write(tmp, io_options={"symbolic_solver_labels": True})  # format from the extension
 
 
 #: The columns of a comparison table (``compare``'s text table, its HTML page, notebooks).
-COMPARISON_HEADER = ("method", "kind", "status", "stop", "objective", "bound", "gap", "vs best", "verified",
-                     "time (s)")
+COMPARISON_HEADER = (
+    "method",
+    "kind",
+    "status",
+    "stop",
+    "objective",
+    "bound",
+    "gap",
+    "vs best",
+    "verified",
+    "time (s)",
+)
 
 
 def format_value(v: Any, digits: int = 6) -> str:
@@ -269,15 +339,28 @@ def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
     rows = []
     for r in results:
         ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
-        rows.append([r.method, kinds.get(r.method, "?"), r.status.value, r.stop.value, format_value(r.objective),
-                     format_value(r.bound), format_value(r.mip_gap, 3), format_value(ratio, 4),
-                     format_value(r.verified), f"{r.runtime_s:.3f}"])
+        rows.append(
+            [
+                r.method,
+                kinds.get(r.method, "?"),
+                r.status.value,
+                r.stop.value,
+                format_value(r.objective),
+                format_value(r.bound),
+                format_value(r.mip_gap, 3),
+                format_value(ratio, 4),
+                format_value(r.verified),
+                f"{r.runtime_s:.3f}",
+            ]
+        )
     notes = []
     if best is not None:
         notes.append(f"best verified objective: {format_value(best)}")
     if best_bound is not None:
         notes.append(f"best proven bound: {format_value(best_bound)}")
     for r in results:
-        if r.message and (r.status.value in ("error", "no_solution", "infeasible") or r.verified is False):
+        if r.message and (
+            r.status.value in ("error", "no_solution", "infeasible") or r.verified is False
+        ):
             notes.append(f"{r.method}: {r.message.splitlines()[0]}")
     return rows, notes

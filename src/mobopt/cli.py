@@ -12,7 +12,8 @@ import argparse
 import json
 import os
 import sys
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from mobopt import __version__
 from mobopt.core.errors import InstanceError, SolverUnavailableError
@@ -102,19 +103,28 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
             raise InstanceError("no result in the file", None, path)
         for i, d in enumerate(items):
             where = f"[{i}]" if isinstance(data, list) else ""
-            res = Result.from_json(d, strict=True, problem=inst.problem, file=str(path), field=where)
+            res = Result.from_json(
+                d, strict=True, problem=inst.problem, file=str(path), field=where
+            )
             if res.solution is not None:
                 field = f"{where}.solution" if where else "solution"
                 try:
                     ev = _evaluator(inst.problem)(inst, res.solution)
                 except InstanceError as exc:
-                    raise InstanceError(exc.message, f"{field}.{exc.field}" if exc.field else field, str(path)) from None
+                    raise InstanceError(
+                        exc.message, f"{field}.{exc.field}" if exc.field else field, str(path)
+                    ) from None
                 except Exception as exc:  # a malformed solution the evaluator cannot read
-                    raise InstanceError(f"does not fit this instance ({exc.__class__.__name__}: {exc})", field,
-                                        str(path)) from None
+                    raise InstanceError(
+                        f"does not fit this instance ({exc.__class__.__name__}: {exc})",
+                        field,
+                        str(path),
+                    ) from None
                 unknown = [v for v in ev.violations if "unknown" in v]
                 if unknown:
-                    raise InstanceError(f"{unknown[0]} (a result of another instance?)", field, str(path))
+                    raise InstanceError(
+                        f"{unknown[0]} (a result of another instance?)", field, str(path)
+                    )
             results.append(res)
     return results
 
@@ -155,7 +165,9 @@ class _Watch:
         self.log = open(log_path, "a", encoding="utf-8") if log_path else None
         self.tty = bool(getattr(sys.stderr, "isatty", lambda: False)())
         self.total, self.bar, self.stream = total, None, None
-        if self.tty:  # a copy of the terminal's descriptor: Pyomo's solve redirects fd 2 while HiGHS runs
+        if (
+            self.tty
+        ):  # a copy of the terminal's descriptor: Pyomo's solve redirects fd 2 while HiGHS runs
             try:
                 self.stream = os.fdopen(os.dup(sys.stderr.fileno()), "w", buffering=1)
             except (OSError, ValueError, AttributeError):
@@ -194,8 +206,14 @@ class _Watch:
             return
         from tqdm import tqdm
 
-        self.bar = tqdm(total=None, desc=f"[{i + 1}/{n}] {name}", file=self.stream, leave=False,
-                        bar_format="{desc}{postfix}  {elapsed}", dynamic_ncols=True)
+        self.bar = tqdm(
+            total=None,
+            desc=f"[{i + 1}/{n}] {name}",
+            file=self.stream,
+            leave=False,
+            bar_format="{desc}{postfix}  {elapsed}",
+            dynamic_ncols=True,
+        )
 
     def _mip(self, p: dict) -> None:
         if self.bar is not None:
@@ -212,19 +230,29 @@ def cmd_solve(args) -> int:
     inst = api.load(args.instance)
     with _Watch(args.log, 1) as watch:
         watch.method(0, 1, args.method or "exact", lines=False)
-        res = api.solve(inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option))
+        res = api.solve(
+            inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option)
+        )
     if args.json:  # written before anything is printed, so a closed pipe cannot lose it
         _write_json(args.json, res.to_json())
     print(format_table([res]))
     if res.metrics:
-        print("metrics: " + ", ".join(f"{k}={_fmt(v, 5)}" for k, v in res.metrics.items()
-                                      if not isinstance(v, (list, dict))))
+        print(
+            "metrics: "
+            + ", ".join(
+                f"{k}={_fmt(v, 5)}"
+                for k, v in res.metrics.items()
+                if not isinstance(v, (list, dict))
+            )
+        )
     per_slot = res.metrics.get("per_slot") if res.metrics else None
     if per_slot:
         keys = [k for k in per_slot[0] if k != "slot"]
         print("per slot: " + "  ".join(["slot", *keys]))
         for row in per_slot:
-            print("          " + "  ".join([str(row["slot"]), *(_fmt(row.get(k), 5) for k in keys)]))
+            print(
+                "          " + "  ".join([str(row["slot"]), *(_fmt(row.get(k), 5) for k in keys)])
+            )
     return 1 if res.status.value == "error" else 0
 
 
@@ -236,7 +264,9 @@ def cmd_compare(args) -> int:
     from mobopt import api
     from mobopt.core.files import OutputGroup
 
-    _check_outputs((args.json, "--json"), (args.plot, "--plot"), (args.html, "--html"), (args.log, "--log"))
+    _check_outputs(
+        (args.json, "--json"), (args.plot, "--plot"), (args.html, "--html"), (args.log, "--log")
+    )
     if args.plot:
         from mobopt.plotting import pyplot
 
@@ -249,11 +279,19 @@ def cmd_compare(args) -> int:
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
     with _Watch(args.log, len(names or ())) as watch:
-        results = api.compare(inst, names, time_limit=args.time_limit, seed=args.seed, progress=watch.method,
-                              **_kv(args.option))
+        results = api.compare(
+            inst,
+            names,
+            time_limit=args.time_limit,
+            seed=args.seed,
+            progress=watch.method,
+            **_kv(args.option),
+        )
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
-            out.write_text(args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json")
+            out.write_text(
+                args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json"
+            )
         picture = None
         if args.plot:
             from mobopt.problems import plot
@@ -264,7 +302,9 @@ def cmd_compare(args) -> int:
                 picture = fh.read()
         if args.html:
             run = {"time_limit": args.time_limit, "seed": args.seed, "options": _kv(args.option)}
-            out.write_text(args.html, render_compare_html(inst, results, picture=picture, run=run), "--html")
+            out.write_text(
+                args.html, render_compare_html(inst, results, picture=picture, run=run), "--html"
+            )
     print(format_table(results))
     if args.plot:
         print(f"plot written to {args.plot}")
@@ -286,13 +326,17 @@ def cmd_methods(args) -> int:
             print(f"  {m.name:<18} {m.kind:<9} {m.summary}{star}{needs}")
             if args.options:
                 lines = m.options.describe(indent="      ")
-                print("\n".join(lines) if lines else "      (no options besides time_limit and seed)")
+                print(
+                    "\n".join(lines) if lines else "      (no options besides time_limit and seed)"
+                )
         if args.options and spec.generator is not None:
             print(f"  generator: {spec.generator.summary}")
             print("\n".join(spec.generator.options.describe(indent="      ")))
     if args.options:
-        print("\nevery method also takes time_limit (seconds, > 0) and seed (integer >= 0); "
-              "give options as --option NAME=VALUE")
+        print(
+            "\nevery method also takes time_limit (seconds, > 0) and seed (integer >= 0); "
+            "give options as --option NAME=VALUE"
+        )
     return 0
 
 
@@ -302,7 +346,9 @@ def cmd_show(args) -> int:
 
     inst = api.load(args.instance)
     spec = get_problem(inst.problem)
-    print(f"problem: {inst.problem}   name: {inst.name}   sense: {'maximise' if spec.sense == 'max' else 'minimise'}")
+    print(
+        f"problem: {inst.problem}   name: {inst.name}   sense: {'maximise' if spec.sense == 'max' else 'minimise'}"
+    )
     if spec.summary:
         print(spec.summary(inst))
     if args.formulation:
@@ -313,7 +359,6 @@ def cmd_show(args) -> int:
 
 def cmd_export(args) -> int:
     from mobopt import api
-
     from mobopt.core.files import OutputGroup
 
     if not (args.lp or args.mps):
@@ -334,11 +379,17 @@ def _generator_help(problem: str) -> str:
     from mobopt.problems import REGISTRY
 
     g = REGISTRY.generator(problem)
-    lines = [f"usage: mobopt generate {problem} [--NAME VALUE | --option NAME=VALUE ...] --seed N -o OUT.yaml",
-             "", g.summary, "", "options:", "  --seed N                 seed of every random choice (default 0)",
-             "  -o, --output OUT.yaml    where the instance is written",
-             "  --format auto|yaml|npz   street graphs of 20,000 points or more (auto), or always (npz), go to",
-             "                           OUT.npz beside OUT.yaml; yaml: everything inline"]
+    lines = [
+        f"usage: mobopt generate {problem} [--NAME VALUE | --option NAME=VALUE ...] --seed N -o OUT.yaml",
+        "",
+        g.summary,
+        "",
+        "options:",
+        "  --seed N                 seed of every random choice (default 0)",
+        "  -o, --output OUT.yaml    where the instance is written",
+        "  --format auto|yaml|npz   street graphs of 20,000 points or more (auto), or always (npz), go to",
+        "                           OUT.npz beside OUT.yaml; yaml: everything inline",
+    ]
     lines += g.options.describe(indent="  --")
     return "\n".join(lines)
 
@@ -349,14 +400,18 @@ def cmd_generate(args, extra) -> int:
 
     if args.help:
         if not args.problem:
-            print("usage: mobopt generate PROBLEM [options] --seed N -o OUT.yaml\n\nproblems with a generator: "
-                  + ", ".join(p.id for p in REGISTRY if p.generator is not None))
+            print(
+                "usage: mobopt generate PROBLEM [options] --seed N -o OUT.yaml\n\nproblems with a generator: "
+                + ", ".join(p.id for p in REGISTRY if p.generator is not None)
+            )
         else:
             print(_generator_help(args.problem))
         return 0
     if not args.problem:
-        raise InstanceError("name the problem to generate (mobopt generate PROBLEM --help lists its options)",
-                            "generate")
+        raise InstanceError(
+            "name the problem to generate (mobopt generate PROBLEM --help lists its options)",
+            "generate",
+        )
     if not args.output:
         raise InstanceError("give -o OUT.yaml", "generate")
     gen = REGISTRY.generator(args.problem)
@@ -406,7 +461,11 @@ def cmd_simulate(args, extra) -> int:
 
         runs = max(len(results), 5)  # without --result the action simulates its default methods
         need = estimate(inst, trials, runs) if estimate else trials * runs / rate
-        check_time(need, f"simulating {trials:,} trials" + ("" if estimate else f" x {runs} runs"), "--trials")
+        check_time(
+            need,
+            f"simulating {trials:,} trials" + ("" if estimate else f" x {runs} runs"),
+            "--trials",
+        )
     report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))
     text = report.get("text") if isinstance(report, dict) else None
     print(text or json.dumps(report, indent=2, default=str))
@@ -421,7 +480,9 @@ def cmd_bench(args, extra) -> int:
     try:
         from mobopt.benchmarks.runner import main as bench_main
     except ImportError:
-        raise InstanceError("the benchmark harness is not available in this build", "bench") from None
+        raise InstanceError(
+            "the benchmark harness is not available in this build", "bench"
+        ) from None
     return bench_main(args, _extra_options(extra, "bench"))
 
 
@@ -433,7 +494,10 @@ def cmd_report(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="mobopt", description="Exact models and heuristics for mobility problems in wireless networks.")
+    p = _Parser(
+        prog="mobopt",
+        description="Exact models and heuristics for mobility problems in wireless networks.",
+    )
     p.add_argument("--version", action="version", version=f"mobopt {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
@@ -441,12 +505,22 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("instance", help="instance YAML file (or the name of a bundled instance)")
         if limit:
             sp.add_argument("--time-limit", type=float, default=None, metavar="SECONDS")
-            sp.add_argument("--seed", type=int, default=0, help="seed of every random choice (default 0)")
+            sp.add_argument(
+                "--seed", type=int, default=0, help="seed of every random choice (default 0)"
+            )
             sp.add_argument("--json", default=None, metavar="OUT.json")
-            sp.add_argument("--option", action="append", metavar="KEY=VALUE",
-                            help="method option (mobopt methods PROBLEM --options lists them), e.g. --option reduction=none")
-            sp.add_argument("--log", default=None, metavar="FILE",
-                            help="append HiGHS's log of every solve to FILE")
+            sp.add_argument(
+                "--option",
+                action="append",
+                metavar="KEY=VALUE",
+                help="method option (mobopt methods PROBLEM --options lists them), e.g. --option reduction=none",
+            )
+            sp.add_argument(
+                "--log",
+                default=None,
+                metavar="FILE",
+                help="append HiGHS's log of every solve to FILE",
+            )
 
     s = sub.add_parser("solve", help="solve an instance with one method")
     common(s)
@@ -455,11 +529,17 @@ def build_parser() -> argparse.ArgumentParser:
     common(c)
     c.add_argument("--methods", default=None, help="comma-separated method names (default: all)")
     c.add_argument("--plot", default=None, metavar="OUT.png")
-    c.add_argument("--html", default=None, metavar="OUT.html",
-                   help="also write one self-contained HTML page: the table, the instance, the model, the picture")
+    c.add_argument(
+        "--html",
+        default=None,
+        metavar="OUT.html",
+        help="also write one self-contained HTML page: the table, the instance, the model, the picture",
+    )
     m = sub.add_parser("methods", help="list problems and their methods")
     m.add_argument("problem", nargs="?")
-    m.add_argument("--options", action="store_true", help="also list every method's and generator's options")
+    m.add_argument(
+        "--options", action="store_true", help="also list every method's and generator's options"
+    )
     sh = sub.add_parser("show", help="summary of an instance; the model in math")
     common(sh, limit=False)
     sh.add_argument("--formulation", action="store_true")
@@ -467,24 +547,39 @@ def build_parser() -> argparse.ArgumentParser:
     common(e, limit=False)
     e.add_argument("--lp", default=None)
     e.add_argument("--mps", default=None)
-    g = sub.add_parser("generate", help="generate a seeded instance (mobopt generate PROBLEM --help lists options)",
-                       add_help=False)
+    g = sub.add_parser(
+        "generate",
+        help="generate a seeded instance (mobopt generate PROBLEM --help lists options)",
+        add_help=False,
+    )
     g.add_argument("problem", nargs="?")
     g.add_argument("-h", "--help", action="store_true")
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("-o", "--output", default=None)
-    g.add_argument("--format", choices=("auto", "yaml", "npz"), default="auto",
-                   help="auto: large street graphs go to OUT.npz beside OUT.yaml (mobopt.instances.binary)")
-    g.add_argument("--option", action="append", metavar="KEY=VALUE", help="generator option (or --KEY VALUE)")
+    g.add_argument(
+        "--format",
+        choices=("auto", "yaml", "npz"),
+        default="auto",
+        help="auto: large street graphs go to OUT.npz beside OUT.yaml (mobopt.instances.binary)",
+    )
+    g.add_argument(
+        "--option", action="append", metavar="KEY=VALUE", help="generator option (or --KEY VALUE)"
+    )
     pl = sub.add_parser("plot", help="draw an instance and solutions")
     common(pl, limit=False)
     pl.add_argument("--result", action="append", metavar="RESULT.json")
     pl.add_argument("-o", "--output", required=True)
-    si = sub.add_parser("simulate", help="Monte-Carlo check of solutions (where the problem has one)")
+    si = sub.add_parser(
+        "simulate", help="Monte-Carlo check of solutions (where the problem has one)"
+    )
     common(si, limit=False)
     si.add_argument("--result", action="append", metavar="RESULT.json")
-    si.add_argument("--trials", type=int, default=None,
-                    help="Monte-Carlo trials (default: the action's own, 10000 unless it says otherwise)")
+    si.add_argument(
+        "--trials",
+        type=int,
+        default=None,
+        help="Monte-Carlo trials (default: the action's own, 10000 unless it says otherwise)",
+    )
     si.add_argument("--seed", type=int, default=0)
     si.add_argument("--json", default=None)
     b = sub.add_parser("bench", help="run a benchmark suite")
@@ -494,11 +589,23 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--scheduler", default=None, metavar="ADDRESS")
     b.add_argument("--dask", action="store_true", help="run on a local Dask cluster")
     b.add_argument("--scale", type=float, default=1.0)
-    b.add_argument("--all", action="store_true", help="run every bundled suite (reports in -o, default docs/benchmarks/suites)")
-    b.add_argument("--fresh", action="store_true", help="discard earlier results in the output directory")
-    b.add_argument("--html", default=None, metavar="REPORT.html", help="also write the one-page HTML report")
-    r = sub.add_parser("report", help="one self-contained HTML page of a benchmark results directory")
-    r.add_argument("run_dir", metavar="RUN_DIR", help="a results directory (summary.md / results.csv)")
+    b.add_argument(
+        "--all",
+        action="store_true",
+        help="run every bundled suite (reports in -o, default docs/benchmarks/suites)",
+    )
+    b.add_argument(
+        "--fresh", action="store_true", help="discard earlier results in the output directory"
+    )
+    b.add_argument(
+        "--html", default=None, metavar="REPORT.html", help="also write the one-page HTML report"
+    )
+    r = sub.add_parser(
+        "report", help="one self-contained HTML page of a benchmark results directory"
+    )
+    r.add_argument(
+        "run_dir", metavar="RUN_DIR", help="a results directory (summary.md / results.csv)"
+    )
     r.add_argument("-o", "--output", required=True, metavar="REPORT.html")
     return p
 
@@ -509,18 +616,40 @@ def main(argv: Sequence[str] | None = None) -> int:
     args, extra = parser.parse_known_args(argv)
     try:
         # every output destination is checked before anything is imported, read or solved
-        _check_outputs(*((getattr(args, attr, None), opt) for attr, opt in
-                         (("json", "--json"), ("plot", "--plot"), ("lp", "--lp"), ("mps", "--mps"),
-                                           ("html", "--html"))),
-                       (getattr(args, "output", None) if args.command in ("plot", "generate", "report") else None,
-                        "-o"))
+        _check_outputs(
+            *(
+                (getattr(args, attr, None), opt)
+                for attr, opt in (
+                    ("json", "--json"),
+                    ("plot", "--plot"),
+                    ("lp", "--lp"),
+                    ("mps", "--mps"),
+                    ("html", "--html"),
+                )
+            ),
+            (
+                getattr(args, "output", None)
+                if args.command in ("plot", "generate", "report")
+                else None,
+                "-o",
+            ),
+        )
         if args.command in ("generate", "simulate", "bench"):
-            handler = {"generate": cmd_generate, "simulate": cmd_simulate, "bench": cmd_bench}[args.command]
+            handler = {"generate": cmd_generate, "simulate": cmd_simulate, "bench": cmd_bench}[
+                args.command
+            ]
             return handler(args, extra)
         if extra:
             parser.error(f"unrecognized arguments: {' '.join(extra)}")
-        return {"solve": cmd_solve, "compare": cmd_compare, "methods": cmd_methods, "show": cmd_show,
-                "export": cmd_export, "plot": cmd_plot, "report": cmd_report}[args.command](args)
+        return {
+            "solve": cmd_solve,
+            "compare": cmd_compare,
+            "methods": cmd_methods,
+            "show": cmd_show,
+            "export": cmd_export,
+            "plot": cmd_plot,
+            "report": cmd_report,
+        }[args.command](args)
     except InstanceError as exc:
         print(f"mobopt: error: {exc}", file=sys.stderr)
         return 2
@@ -539,8 +668,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Exception as exc:  # internal error
         if os.environ.get("MOBOPT_DEBUG"):
             raise
-        print(f"mobopt: internal error: {exc.__class__.__name__}: {exc} (set MOBOPT_DEBUG=1 for a traceback)",
-              file=sys.stderr)
+        print(
+            f"mobopt: internal error: {exc.__class__.__name__}: {exc} (set MOBOPT_DEBUG=1 for a traceback)",
+            file=sys.stderr,
+        )
         return 1
 
 

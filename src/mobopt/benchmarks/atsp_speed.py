@@ -58,13 +58,32 @@ def _time_v(stderr: str) -> tuple[float, float]:
     return (int(h or 0) * 3600 + int(m) * 60 + float(s)), int(rss.group(1)) / 1024.0
 
 
-def solve_process(path: Path, method: str, *, time_limit: float | None = None, seed: int = 0,
-                  options: dict[str, Any] | None = None) -> dict[str, Any]:
+def solve_process(
+    path: Path,
+    method: str,
+    *,
+    time_limit: float | None = None,
+    seed: int = 0,
+    options: dict[str, Any] | None = None,
+) -> dict[str, Any]:
     """One ``mobopt solve`` process under ``/usr/bin/time -v``: its wall time, peak memory and result."""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "r.json"
-        cmd = ["/usr/bin/time", "-v", sys.executable, "-m", "mobopt", "solve", str(path), "--method", method,
-               "--seed", str(seed), "--json", str(out)]
+        cmd = [
+            "/usr/bin/time",
+            "-v",
+            sys.executable,
+            "-m",
+            "mobopt",
+            "solve",
+            str(path),
+            "--method",
+            method,
+            "--seed",
+            str(seed),
+            "--json",
+            str(out),
+        ]
         if time_limit is not None:
             cmd += ["--time-limit", str(time_limit)]
         for k, v in (options or {}).items():
@@ -77,10 +96,18 @@ def solve_process(path: Path, method: str, *, time_limit: float | None = None, s
         except AttributeError:
             wall, rss = outer, float("nan")
         res = json.loads(out.read_text()) if out.is_file() else {}
-    return {"method": method, "process_s": wall, "peak_mb": rss, "returncode": proc.returncode,
-            "status": res.get("status"), "objective": res.get("objective"), "bound": res.get("bound"),
-            "runtime_s": res.get("runtime_s"), "metrics": res.get("metrics", {}),
-            "error": "" if proc.returncode == 0 else proc.stderr[-500:]}
+    return {
+        "method": method,
+        "process_s": wall,
+        "peak_mb": rss,
+        "returncode": proc.returncode,
+        "status": res.get("status"),
+        "objective": res.get("objective"),
+        "bound": res.get("bound"),
+        "runtime_s": res.get("runtime_s"),
+        "metrics": res.get("metrics", {}),
+        "error": "" if proc.returncode == 0 else proc.stderr[-500:],
+    }
 
 
 #: elkai alone in a bare Python process (no mobopt import): read the matrix, solve, print the tour
@@ -105,20 +132,34 @@ print(json.dumps({"objective": sum(m[tour[k - 1]][tour[k]] for k in range(n)), "
 
 def bare_elkai_process(path: Path, runs: int = 10) -> dict[str, Any]:
     """elkai (LKH-3, ``runs`` runs, as the ``elkai`` method) in a bare Python process under ``/usr/bin/time -v``."""
-    proc = subprocess.run(["/usr/bin/time", "-v", sys.executable, "-c", _BARE_ELKAI, str(path), str(runs)],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        ["/usr/bin/time", "-v", sys.executable, "-c", _BARE_ELKAI, str(path), str(runs)],
+        capture_output=True,
+        text=True,
+    )
     wall, rss = _time_v(proc.stderr)
     res = json.loads(proc.stdout.strip().splitlines()[-1]) if proc.returncode == 0 else {}
-    return {"method": "elkai", "process_s": wall, "peak_mb": rss, "returncode": proc.returncode,
-            "status": "feasible" if res else None, "objective": res.get("objective"), "bound": None,
-            "runtime_s": res.get("runtime_s"), "metrics": {},
-            "error": "" if proc.returncode == 0 else proc.stderr[-500:]}
+    return {
+        "method": "elkai",
+        "process_s": wall,
+        "peak_mb": rss,
+        "returncode": proc.returncode,
+        "status": "feasible" if res else None,
+        "objective": res.get("objective"),
+        "bound": None,
+        "runtime_s": res.get("runtime_s"),
+        "metrics": {},
+        "error": "" if proc.returncode == 0 else proc.stderr[-500:],
+    }
 
 
 def floor_process() -> dict[str, Any]:
     """The interpreter with numpy and highspy and nothing else: what no ``mobopt solve`` can go below."""
-    proc = subprocess.run(["/usr/bin/time", "-v", sys.executable, "-c", "import numpy, highspy"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        ["/usr/bin/time", "-v", sys.executable, "-c", "import numpy, highspy"],
+        capture_output=True,
+        text=True,
+    )
     wall, rss = _time_v(proc.stderr)
     return {"process_s": wall, "peak_mb": rss}
 
@@ -138,13 +179,27 @@ def _peer_available(mod: str) -> bool:
     return importlib.util.find_spec(mod) is not None
 
 
-def run(folder: Path, names: list[str] | None = None, *, repeats: int = 3, ortools_time: float = 30.0,
-        ls_time: float = 10.0, ls_seeds=(0, 1), peers: bool = True, log=print) -> dict[str, Any]:
+def run(
+    folder: Path,
+    names: list[str] | None = None,
+    *,
+    repeats: int = 3,
+    ortools_time: float = 30.0,
+    ls_time: float = 10.0,
+    ls_seeds=(0, 1),
+    peers: bool = True,
+    log=print,
+) -> dict[str, Any]:
     opt = optima(folder)
     names = [n for n in opt if names is None or n in names]
-    have = {"ortools": peers and _peer_available("ortools"), "elkai": peers and _peer_available("elkai")}
-    rows: dict[str, Any] = {name: {"opt": opt[name], "exact": [], "elkai": [], "ortools": None, "local-search": {}}
-                            for name in names}
+    have = {
+        "ortools": peers and _peer_available("ortools"),
+        "elkai": peers and _peer_available("elkai"),
+    }
+    rows: dict[str, Any] = {
+        name: {"opt": opt[name], "exact": [], "elkai": [], "ortools": None, "local-search": {}}
+        for name in names
+    }
     compiled = byte_compile()
     load = [os.getloadavg()]
     floor = []
@@ -156,20 +211,36 @@ def run(folder: Path, names: list[str] | None = None, *, repeats: int = 3, ortoo
             for m in order:
                 if m == "elkai" and not have["elkai"]:
                     continue
-                rows[name][m].append(solve_process(path, m) if m == "exact" else bare_elkai_process(path))
+                rows[name][m].append(
+                    solve_process(path, m) if m == "exact" else bare_elkai_process(path)
+                )
             if r == 0:
                 if have["ortools"] and ortools_time > 0:
                     rows[name]["ortools"] = solve_process(path, "ortools", time_limit=ortools_time)
                 for s in ls_seeds:
-                    rows[name]["local-search"][str(s)] = solve_process(path, "local-search", time_limit=ls_time, seed=s)
+                    rows[name]["local-search"][str(s)] = solve_process(
+                        path, "local-search", time_limit=ls_time, seed=s
+                    )
             e = rows[name]["exact"][-1]
             k = rows[name]["elkai"][-1] if rows[name]["elkai"] else None
-            log(f"repeat {r + 1} {name:8s} exact {e['process_s']:.2f} s {e['status']} {e['objective']}"
-                + (f" | elkai {k['process_s']:.2f} s {k['objective']}" if k else ""))
+            log(
+                f"repeat {r + 1} {name:8s} exact {e['process_s']:.2f} s {e['status']} {e['objective']}"
+                + (f" | elkai {k['process_s']:.2f} s {k['objective']}" if k else "")
+            )
         load.append(os.getloadavg())
-    return {"folder": str(folder), "rows": rows, "peers": have, "repeats": repeats, "ortools_time": ortools_time,
-            "ls_time": ls_time, "ls_seeds": list(ls_seeds), "loadavg": load, "cpus": os.cpu_count(),
-            "floor": floor, "byte_compiled": compiled}
+    return {
+        "folder": str(folder),
+        "rows": rows,
+        "peers": have,
+        "repeats": repeats,
+        "ortools_time": ortools_time,
+        "ls_time": ls_time,
+        "ls_seeds": list(ls_seeds),
+        "loadavg": load,
+        "cpus": os.cpu_count(),
+        "floor": floor,
+        "byte_compiled": compiled,
+    }
 
 
 def _gap(run: dict[str, Any] | None, opt: float) -> float | None:
@@ -185,26 +256,38 @@ def summary(res: dict[str, Any]) -> dict[str, Any]:
         ex, lk = r["exact"], r["elkai"]
         m = ex[0]["metrics"] if ex else {}
         row = {
-            "n": m.get("n"), "opt": opt,
+            "n": m.get("n"),
+            "opt": opt,
             "exact_s": statistics.median(x["process_s"] for x in ex),
             "exact_runs": [x["process_s"] for x in ex],
             "exact_in_method_s": statistics.median(x["runtime_s"] or 0.0 for x in ex),
             "exact_peak_mb": max(x["peak_mb"] for x in ex),
             "all_optimal": all(x["status"] == "optimal" and x["objective"] == opt for x in ex),
             "closed_by": sorted({x["metrics"].get("closed_by") for x in ex}, key=str),
-            "mip_solves": m.get("mip_solves"), "assignment_bound": m.get("assignment_bound"),
+            "mip_solves": m.get("mip_solves"),
+            "assignment_bound": m.get("assignment_bound"),
             "subtour_lp_bound": m.get("subtour_lp_bound"),
         }
         if lk:
-            row.update(elkai_s=statistics.median(x["process_s"] for x in lk), elkai_runs=[x["process_s"] for x in lk],
-                       elkai_solve_s=statistics.median(x["runtime_s"] for x in lk),
-                       elkai_peak_mb=max(x["peak_mb"] for x in lk),
-                       elkai_gap=max(_gap(x, opt) for x in lk))
+            row.update(
+                elkai_s=statistics.median(x["process_s"] for x in lk),
+                elkai_runs=[x["process_s"] for x in lk],
+                elkai_solve_s=statistics.median(x["runtime_s"] for x in lk),
+                elkai_peak_mb=max(x["peak_mb"] for x in lk),
+                elkai_gap=max(_gap(x, opt) for x in lk),
+            )
             row["ratio"] = row["exact_s"] / row["elkai_s"]
         if r["ortools"]:
             row.update(ortools_gap=_gap(r["ortools"], opt), ortools_peak_mb=r["ortools"]["peak_mb"])
-        row["ls"] = {s: {"gap": _gap(x, opt), "s": x["runtime_s"], "process_s": x["process_s"],
-                         "stopped": x["metrics"].get("stopped")} for s, x in r["local-search"].items()}
+        row["ls"] = {
+            s: {
+                "gap": _gap(x, opt),
+                "s": x["runtime_s"],
+                "process_s": x["process_s"],
+                "stopped": x["metrics"].get("stopped"),
+            }
+            for s, x in r["local-search"].items()
+        }
         out[name] = row
     return out
 
@@ -212,10 +295,24 @@ def summary(res: dict[str, Any]) -> dict[str, Any]:
 def markdown(res: dict[str, Any]) -> str:
     rows = summary(res)
     seeds = res["ls_seeds"]
-    head = ["instance", "n", "optimum", "assignment bound", "subtour LP", "closed by", "MIP solves",
-            f"exact process s (median of {res['repeats']})", "exact in-method s", "elkai process s", "elkai solve s",
-            "exact / elkai (processes)", "exact peak MB", "elkai peak MB",
-            f"OR-Tools gap % ({res['ortools_time']:.0f} s)", "elkai gap %"]
+    head = [
+        "instance",
+        "n",
+        "optimum",
+        "assignment bound",
+        "subtour LP",
+        "closed by",
+        "MIP solves",
+        f"exact process s (median of {res['repeats']})",
+        "exact in-method s",
+        "elkai process s",
+        "elkai solve s",
+        "exact / elkai (processes)",
+        "exact peak MB",
+        "elkai peak MB",
+        f"OR-Tools gap % ({res['ortools_time']:.0f} s)",
+        "elkai gap %",
+    ]
     head += [f"local-search gap % seed {s} ({res['ls_time']:.0f} s)" for s in seeds]
     out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
 
@@ -223,26 +320,51 @@ def markdown(res: dict[str, Any]) -> str:
         return "—" if v is None else format(v, fmt)
 
     for name, r in rows.items():
-        cells = [name, f(r["n"], "d"), f"{r['opt']}", f(r["assignment_bound"], ".0f"), f(r["subtour_lp_bound"], ".2f"),
-                 ", ".join(str(c) for c in r["closed_by"]) + ("" if r["all_optimal"] else " (NOT all optimal)"),
-                 f(r["mip_solves"], "d"), f"{r['exact_s']:.2f}", f"{r['exact_in_method_s']:.2f}", f(r.get("elkai_s"), ".2f"),
-                 f(r.get("elkai_solve_s"), ".2f"), f(r.get("ratio"), ".2f"),
-                 f"{r['exact_peak_mb']:.0f}", f(r.get("elkai_peak_mb"), ".0f"),
-                 f(None if r.get("ortools_gap") is None else 100 * r["ortools_gap"], ".2f"),
-                 f(None if r.get("elkai_gap") is None else 100 * r["elkai_gap"], ".2f")]
-        cells += [f(None if r["ls"].get(str(s), {}).get("gap") is None else 100 * r["ls"][str(s)]["gap"], ".3f")
-                  for s in seeds]
+        cells = [
+            name,
+            f(r["n"], "d"),
+            f"{r['opt']}",
+            f(r["assignment_bound"], ".0f"),
+            f(r["subtour_lp_bound"], ".2f"),
+            ", ".join(str(c) for c in r["closed_by"])
+            + ("" if r["all_optimal"] else " (NOT all optimal)"),
+            f(r["mip_solves"], "d"),
+            f"{r['exact_s']:.2f}",
+            f"{r['exact_in_method_s']:.2f}",
+            f(r.get("elkai_s"), ".2f"),
+            f(r.get("elkai_solve_s"), ".2f"),
+            f(r.get("ratio"), ".2f"),
+            f"{r['exact_peak_mb']:.0f}",
+            f(r.get("elkai_peak_mb"), ".0f"),
+            f(None if r.get("ortools_gap") is None else 100 * r["ortools_gap"], ".2f"),
+            f(None if r.get("elkai_gap") is None else 100 * r["elkai_gap"], ".2f"),
+        ]
+        cells += [
+            f(
+                None
+                if r["ls"].get(str(s), {}).get("gap") is None
+                else 100 * r["ls"][str(s)]["gap"],
+                ".3f",
+            )
+            for s in seeds
+        ]
         out.append("| " + " | ".join(cells) + " |")
     floor = [x["process_s"] for x in res.get("floor", [])]
     if floor:
-        out.append(f"\nFloor, `python -c \"import numpy, highspy\"`: {statistics.median(floor):.2f} s (median of "
-                   f"{len(floor)}, one per repeat).")
+        out.append(
+            f'\nFloor, `python -c "import numpy, highspy"`: {statistics.median(floor):.2f} s (median of '
+            f"{len(floor)}, one per repeat)."
+        )
     return "\n".join(out) + "\n"
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--tsplib", default=str(DEFAULT_DIR), help="folder of .atsp files with a README table of optima")
+    p.add_argument(
+        "--tsplib",
+        default=str(DEFAULT_DIR),
+        help="folder of .atsp files with a README table of optima",
+    )
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--ortools-time", type=float, default=30.0, help="0: no OR-Tools")
     p.add_argument("--ls-time", type=float, default=10.0)
@@ -254,9 +376,16 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     names = [n.strip() for n in a.only.split(",")] if a.only else None
     t0 = time.perf_counter()
-    res = run(Path(a.tsplib), names, repeats=a.repeats, ortools_time=a.ortools_time, ls_time=a.ls_time,
-              ls_seeds=[int(s) for s in a.ls_seeds.split(",") if s.strip()], peers=not a.no_peers,
-              log=lambda s: print(s, file=sys.stderr, flush=True))
+    res = run(
+        Path(a.tsplib),
+        names,
+        repeats=a.repeats,
+        ortools_time=a.ortools_time,
+        ls_time=a.ls_time,
+        ls_seeds=[int(s) for s in a.ls_seeds.split(",") if s.strip()],
+        peers=not a.no_peers,
+        log=lambda s: print(s, file=sys.stderr, flush=True),
+    )
     res["wall_s"] = time.perf_counter() - t0
     res["summary"] = summary(res)
     text = markdown(res)

@@ -38,24 +38,49 @@ from mobopt.instances.cluster_protocol import ClusterProtocolInstance, Protocol,
 VARIANTS = ("corrected", "thesis", "eeuc", "leach")
 
 
-def make(count=250, layout="uniform", seed=1, alpha=0.4, R0=30.0, width=100.0, height=100.0, ms_range=30.0):
+def make(
+    count=250,
+    layout="uniform",
+    seed=1,
+    alpha=0.4,
+    R0=30.0,
+    width=100.0,
+    height=100.0,
+    ms_range=30.0,
+):
     xy = generate_layout(count, layout, width, height, seed)
-    return ClusterProtocolInstance(xy=xy, ids=tuple(range(count)), width=width, height=height,
-                                   route=np.array([[0.0, 0.0], [width, 0.0]]), ms_range=ms_range,
-                                   protocol=Protocol(alpha=alpha, R0=R0), name=f"{layout}-{count}")
+    return ClusterProtocolInstance(
+        xy=xy,
+        ids=tuple(range(count)),
+        width=width,
+        height=height,
+        route=np.array([[0.0, 0.0], [width, 0.0]]),
+        ms_range=ms_range,
+        protocol=Protocol(alpha=alpha, R0=R0),
+        name=f"{layout}-{count}",
+    )
 
 
 def _runs(inst, variant, seeds, until):
     from mobopt.solvers.cluster_protocol import Network, simulate_run
 
     net = Network.build(inst, variant)
-    return [simulate_run(inst, variant, seed=s, until=until, record=False, net=net) for s in range(seeds)]
+    return [
+        simulate_run(inst, variant, seed=s, until=until, record=False, net=net)
+        for s in range(seeds)
+    ]
 
 
 def part_compare(seeds: int) -> dict:
     out = {}
-    cases = [("uniform", 250), ("non-uniform", 250), ("uniform", 200), ("non-uniform", 200), ("uniform", 300),
-             ("non-uniform", 300)]
+    cases = [
+        ("uniform", 250),
+        ("non-uniform", 250),
+        ("uniform", 200),
+        ("non-uniform", 200),
+        ("uniform", 300),
+        ("non-uniform", 300),
+    ]
     for layout, count in cases:
         inst = make(count, layout)
         row = {}
@@ -63,9 +88,14 @@ def part_compare(seeds: int) -> dict:
             runs = _runs(inst, v, seeds, "hnd")
             f = [r.fnd for r in runs]
             h = [r.hnd for r in runs]
-            row[v] = {"fnd_mean": float(np.mean(f)), "fnd_std": float(np.std(f)), "fnd_min": int(min(f)),
-                      "hnd_mean": float(np.mean(h)), "hnd_std": float(np.std(h)),
-                      "clusters": float(np.mean([np.mean(r.clusters) for r in runs]))}
+            row[v] = {
+                "fnd_mean": float(np.mean(f)),
+                "fnd_std": float(np.std(f)),
+                "fnd_min": int(min(f)),
+                "hnd_mean": float(np.mean(h)),
+                "hnd_std": float(np.std(h)),
+                "clusters": float(np.mean([np.mean(r.clusters) for r in runs])),
+            }
         out[f"{layout}-{count}"] = row
         print(layout, count, {v: round(row[v]["fnd_mean"]) for v in VARIANTS}, flush=True)
     return out
@@ -109,8 +139,12 @@ def part_lp(seeds: int) -> dict:
                 etas.append(eta)
                 lps.append(lp)
                 gaps.append((np.floor(lp + 1e-9) - eta) / max(np.floor(lp + 1e-9), 1))
-            out[f"{layout}/{v}"] = {"own_routing_fnd": float(np.mean(etas)), "lp_bound": float(np.mean(lps)),
-                                    "mean_gap": float(np.mean(gaps)), "max_gap": float(np.max(gaps))}
+            out[f"{layout}/{v}"] = {
+                "own_routing_fnd": float(np.mean(etas)),
+                "lp_bound": float(np.mean(lps)),
+                "mean_gap": float(np.mean(gaps)),
+                "max_gap": float(np.max(gaps)),
+            }
             print(layout, v, out[f"{layout}/{v}"], flush=True)
     return out
 
@@ -129,13 +163,21 @@ def _sweep_cell(args):
     layout, alpha, R0, variant, seeds = args
     t0 = time.perf_counter()
     inst = make(250, layout, alpha=alpha, R0=R0)
-    runs = simulate_runs(inst, variant, list(range(seeds)), until="fnd", checks=True, energy_by_role=False)
+    runs = simulate_runs(
+        inst, variant, list(range(seeds)), until="fnd", checks=True, energy_by_role=False
+    )
     f = [r.fnd for r in runs]
-    row = {"fnd": float(np.mean(f)), "fnd_std": float(np.std(f)), "fnd_min": int(min(f)),
-           "clusters": float(np.mean([r.clusters[0] for r in runs if r.clusters] or [0])),
-           "cycles": float(np.mean([len(r.clusters) for r in runs])), "stopped": sum(bool(r.stopped) for r in runs),
-           "reachable": int(inst.reachable.sum()), "cell_s": time.perf_counter() - t0,
-           "worker_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    row = {
+        "fnd": float(np.mean(f)),
+        "fnd_std": float(np.std(f)),
+        "fnd_min": int(min(f)),
+        "clusters": float(np.mean([r.clusters[0] for r in runs if r.clusters] or [0])),
+        "cycles": float(np.mean([len(r.clusters) for r in runs])),
+        "stopped": sum(bool(r.stopped) for r in runs),
+        "reachable": int(inst.reachable.sum()),
+        "cell_s": time.perf_counter() - t0,
+        "worker_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
     return (layout, alpha, R0, variant), row
 
 
@@ -152,8 +194,10 @@ def part_sweep(seeds: int, workers: int, variants=("corrected", "thesis")) -> di
 
     out = {"seeds": seeds, "workers": workers, "wall_s": {}, "runs": {}, "cells": {}}
     for v in variants:
-        cells = [(lay, a, r, v, seeds) for lay in SWEEP_LAYOUTS for a in SWEEP_ALPHAS for r in SWEEP_R0]
-        cells.sort(key=lambda c: abs(c[2] - 30.0))       # the slowest settings (R0 near 30 m) first
+        cells = [
+            (lay, a, r, v, seeds) for lay in SWEEP_LAYOUTS for a in SWEEP_ALPHAS for r in SWEEP_R0
+        ]
+        cells.sort(key=lambda c: abs(c[2] - 30.0))  # the slowest settings (R0 near 30 m) first
         t0 = time.perf_counter()
         with ProcessPoolExecutor(max_workers=workers) as ex:
             list(ex.map(_warm, range(workers)))
@@ -162,12 +206,17 @@ def part_sweep(seeds: int, workers: int, variants=("corrected", "thesis")) -> di
         out["wall_s"][v] = wall
         out["runs"][v] = len(cells) * seeds
         for (lay, a, r, _), row in rows:
-            cell = out["cells"].setdefault(f"{lay}/alpha={a}/R0={r:g}", {"reachable": row["reachable"]})
+            cell = out["cells"].setdefault(
+                f"{lay}/alpha={a}/R0={r:g}", {"reachable": row["reachable"]}
+            )
             cell[v] = row
         out.setdefault("cpu_s", {})[v] = sum(row["cell_s"] for _, row in rows)
         out.setdefault("worker_peak_mb", {})[v] = max(row["worker_peak_mb"] for _, row in rows)
-        print(f"sweep {v}: {len(cells) * seeds} runs in {wall:.1f} s on {workers} workers "
-              f"({wall / (len(cells) * seeds) * 1e3:.2f} ms per run)", flush=True)
+        print(
+            f"sweep {v}: {len(cells) * seeds} runs in {wall:.1f} s on {workers} workers "
+            f"({wall / (len(cells) * seeds) * 1e3:.2f} ms per run)",
+            flush=True,
+        )
     return out
 
 
@@ -180,9 +229,17 @@ def part_large(nodes: int) -> dict:
     _ = inst.hops
     setup = time.perf_counter() - t0
     run = simulate_run(inst, "corrected", seed=0, until="fnd", record=False)
-    out = {"nodes": nodes, "side_m": side, "reachable": int(inst.reachable.sum()), "h_max": inst.h_max,
-           "setup_s": setup, "run_s": run.wall_time, "fnd": run.fnd, "cycles": len(run.clusters),
-           "mean_clusters": float(np.mean(run.clusters))}
+    out = {
+        "nodes": nodes,
+        "side_m": side,
+        "reachable": int(inst.reachable.sum()),
+        "h_max": inst.h_max,
+        "setup_s": setup,
+        "run_s": run.wall_time,
+        "fnd": run.fnd,
+        "cycles": len(run.clusters),
+        "mean_clusters": float(np.mean(run.clusters)),
+    }
     print(out, flush=True)
     return out
 
@@ -219,8 +276,12 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--nodes", type=int, default=10_000)
     ap.add_argument("--json", default=None)
-    ap.add_argument("--variants", default="corrected,thesis", help="sweep: the variants, each timed on its own")
-    ap.add_argument("--plot", default=None, metavar="PNG", help="sweep: draw FND and clusters against R0")
+    ap.add_argument(
+        "--variants", default="corrected,thesis", help="sweep: the variants, each timed on its own"
+    )
+    ap.add_argument(
+        "--plot", default=None, metavar="PNG", help="sweep: draw FND and clusters against R0"
+    )
     a = ap.parse_args(argv)
     parts = ["compare", "timing", "lp", "sweep", "large"] if a.part == "all" else [a.part]
     out = {}
@@ -233,7 +294,9 @@ def main(argv=None) -> int:
         elif p == "lp":
             out[p] = part_lp(a.seeds)
         elif p == "sweep":
-            out[p] = part_sweep(a.seeds, a.workers, tuple(v.strip() for v in a.variants.split(",") if v.strip()))
+            out[p] = part_sweep(
+                a.seeds, a.workers, tuple(v.strip() for v in a.variants.split(",") if v.strip())
+            )
             if a.plot:
                 plot_sweep(out[p], a.plot)
         else:

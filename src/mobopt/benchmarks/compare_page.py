@@ -17,9 +17,11 @@ import html
 import os
 import re
 import tempfile
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
-from mobopt.api import COMPARISON_HEADER, comparison_rows, format_value as _fmt
+from mobopt.api import COMPARISON_HEADER, comparison_rows
+from mobopt.api import format_value as _fmt
 from mobopt.benchmarks.html_report import CSS, SCRIPT, _table
 
 __all__ = ["comparison_rows", "render_compare_html", "draw_png", "formulation_html"]
@@ -80,7 +82,9 @@ def formulation_html(parts: Sequence[tuple[str, str]]) -> str:
     for name, doc in parts:
         out.append(f"<h3><code>{html.escape(name)}</code></h3>")
         # an inline :math:`...` that runs over a line break: on one line, so that it converts too
-        doc = re.sub(r":math:`([^`]*)`", lambda m: ":math:`" + " ".join(m.group(1).split()) + "`", doc)
+        doc = re.sub(
+            r":math:`([^`]*)`", lambda m: ":math:`" + " ".join(m.group(1).split()) + "`", doc
+        )
         md = rst_to_markdown(doc)
         blocks = re.split(r"\n\s*\n", md)
         i = 0
@@ -100,8 +104,9 @@ def formulation_html(parts: Sequence[tuple[str, str]]) -> str:
                 out.append(f'<pre class="math">{html.escape(text.strip())}</pre>')
                 continue
             lines = b.splitlines()
-            if all(re.match(r"^\s*[-*]\s+", ln) or ln.startswith("  ") for ln in lines) \
-                    and re.match(r"^\s*[-*]\s+", lines[0]):
+            if all(
+                re.match(r"^\s*[-*]\s+", ln) or ln.startswith("  ") for ln in lines
+            ) and re.match(r"^\s*[-*]\s+", lines[0]):
                 items: list[str] = []
                 for ln in lines:
                     if re.match(r"^\s*[-*]\s+", ln):
@@ -119,9 +124,15 @@ def _facts_table(rows: Sequence[tuple[str, str]]) -> str:
     return f'<table class="facts"><tbody>{body}</tbody></table>'
 
 
-def render_compare_html(inst, results: Sequence[Any], *, picture: bytes | None = None,
-                        picture_note: str | None = None, run: Mapping[str, Any] | None = None,
-                        draw: bool = True) -> str:
+def render_compare_html(
+    inst,
+    results: Sequence[Any],
+    *,
+    picture: bytes | None = None,
+    picture_note: str | None = None,
+    run: Mapping[str, Any] | None = None,
+    draw: bool = True,
+) -> str:
     """The compare page of ``inst`` and ``results`` (see the module docstring) as one HTML string.
 
     ``picture``: PNG bytes already drawn (``compare --plot`` hands over its file); without it the
@@ -138,31 +149,50 @@ def render_compare_html(inst, results: Sequence[Any], *, picture: bytes | None =
     title = f"mobopt compare: {inst.problem} / {name}"
     rows, notes = comparison_rows(results)
 
-    parts = [f"<h1>{html.escape(title)}</h1>",
-             f"<p>{len(results)} method{'s' if len(results) != 1 else ''} on one instance, "
-             f"{'maximise' if spec.sense == 'max' else 'minimise'}; every objective is the independent "
-             "evaluator's value (<code>verified</code>). <code>vs best</code> is the objective divided by the "
-             "best verified objective.</p>"]
+    parts = [
+        f"<h1>{html.escape(title)}</h1>",
+        f"<p>{len(results)} method{'s' if len(results) != 1 else ''} on one instance, "
+        f"{'maximise' if spec.sense == 'max' else 'minimise'}; every objective is the independent "
+        "evaluator's value (<code>verified</code>). <code>vs best</code> is the objective divided by the "
+        "best verified objective.</p>",
+    ]
     parts.append('<section id="comparison"><h2>Comparison</h2>')
     parts.append(_table(list(HEADER), rows, None) if rows else '<p class="note">no results</p>')
     if notes:
-        parts.append('<ul class="notes">' + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>")
+        parts.append(
+            '<ul class="notes">' + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>"
+        )
     parts.append("</section>")
 
-    facts = [("problem", f"{spec.id}" + (f": {spec.description}" if spec.description else "")),
-             ("instance", name), ("sense", "maximise" if spec.sense == "max" else "minimise")]
-    for key, label in (("time_limit", "time limit (s)"), ("seed", "seed"), ("options", "method options")):
+    facts = [
+        ("problem", f"{spec.id}" + (f": {spec.description}" if spec.description else "")),
+        ("instance", name),
+        ("sense", "maximise" if spec.sense == "max" else "minimise"),
+    ]
+    for key, label in (
+        ("time_limit", "time limit (s)"),
+        ("seed", "seed"),
+        ("options", "method options"),
+    ):
         v = (run or {}).get(key)
         if v not in (None, {}, ""):
-            facts.append((label, ", ".join(f"{k}={val}" for k, val in v.items()) if isinstance(v, Mapping)
-                          else _fmt(v)))
+            facts.append(
+                (
+                    label,
+                    ", ".join(f"{k}={val}" for k, val in v.items())
+                    if isinstance(v, Mapping)
+                    else _fmt(v),
+                )
+            )
     parts.append('<section id="instance"><h2>Instance</h2>' + _facts_table(facts))
     if spec.summary is not None:
         try:
             parts.append(f'<pre class="summary">{html.escape(str(spec.summary(inst)))}</pre>')
         except Exception as exc:  # pragma: no cover - a summary must never cost the page
-            parts.append(f'<p class="note">no summary ({html.escape(exc.__class__.__name__)}: '
-                         f"{html.escape(str(exc))})</p>")
+            parts.append(
+                f'<p class="note">no summary ({html.escape(exc.__class__.__name__)}: '
+                f"{html.escape(str(exc))})</p>"
+            )
     parts.append("</section>")
 
     parts.append('<section id="formulation"><h2>Formulation</h2>')
@@ -171,8 +201,10 @@ def render_compare_html(inst, results: Sequence[Any], *, picture: bytes | None =
     except InstanceError as exc:
         parts.append(f'<p class="note">no formulation: {html.escape(exc.message)}</p>')
     else:
-        parts.append('<p>The exact model mobopt solves for this instance (what <code>mobopt show '
-                     '--formulation</code> prints); display math is LaTeX source.</p>')
+        parts.append(
+            "<p>The exact model mobopt solves for this instance (what <code>mobopt show "
+            "--formulation</code> prints); display math is LaTeX source.</p>"
+        )
         parts.append(formulation_html(form.parts))
     parts.append("</section>")
 
@@ -182,16 +214,20 @@ def render_compare_html(inst, results: Sequence[Any], *, picture: bytes | None =
     if picture is not None:
         uri = "data:image/png;base64," + base64.b64encode(picture).decode("ascii")
         cap = f"{inst.problem} / {name}: the solutions of {', '.join(r.method for r in results)}"
-        parts.append(f'<figure><img src="{uri}" alt="{html.escape(cap)}">'
-                     f"<figcaption>{html.escape(cap)}</figcaption></figure>")
+        parts.append(
+            f'<figure><img src="{uri}" alt="{html.escape(cap)}">'
+            f"<figcaption>{html.escape(cap)}</figcaption></figure>"
+        )
     else:
         parts.append(f'<p class="note missing">{html.escape(picture_note or "no picture")}</p>')
     parts.append("</section>")
 
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-            f"<title>{html.escape(title)}</title><style>{CSS}{_EXTRA_CSS}</style></head><body>\n"
-            + "\n".join(parts)
-            + "\n<footer>Written by <code>mobopt compare --html</code>: one self-contained page (styles, script "
-              "and picture inline). Click a column header to sort the table.</footer>\n"
-              f"<script>{SCRIPT}</script></body></html>\n")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{html.escape(title)}</title><style>{CSS}{_EXTRA_CSS}</style></head><body>\n"
+        + "\n".join(parts)
+        + "\n<footer>Written by <code>mobopt compare --html</code>: one self-contained page (styles, script "
+        "and picture inline). Click a column header to sort the table.</footer>\n"
+        f"<script>{SCRIPT}</script></body></html>\n"
+    )

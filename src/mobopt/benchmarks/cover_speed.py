@@ -46,9 +46,12 @@ DEFAULT_ORLIB = Path(__file__).resolve().parents[1] / "instances" / "data" / "or
 
 # ------------------------------------------------------------------------------ instances
 
+
 def grid_coverage(rows: int, cols: int, hops: int, *, site_step: int = 1) -> sp.csr_array:
     """Sites on every ``site_step``-th grid point; each covers the points within ``hops`` (Manhattan)."""
-    sr, sc = np.meshgrid(np.arange(0, rows, site_step), np.arange(0, cols, site_step), indexing="ij")
+    sr, sc = np.meshgrid(
+        np.arange(0, rows, site_step), np.arange(0, cols, site_step), indexing="ij"
+    )
     sr, sc = sr.ravel(), sc.ravel()
     n_sites = sr.size
     R, C = [], []
@@ -72,6 +75,7 @@ def grid_instance(side: int, *, hops: int = 4, beta_hops: int = 4, seed: int = 1
 
 # ------------------------------------------------------------------------------ one measurement
 
+
 def one(spec: dict) -> dict:
     import pyomo.environ  # noqa: F401  (import cost is not part of any measurement)
 
@@ -82,14 +86,22 @@ def one(spec: dict) -> dict:
         from mobopt import api
         from mobopt.problems import instance_from_dict
 
-        inst = instance_from_dict({"problem": "set-cover", "orlib": spec["file"], "name": Path(spec["file"]).stem})
+        inst = instance_from_dict(
+            {"problem": "set-cover", "orlib": spec["file"], "name": Path(spec["file"]).stem}
+        )
         out: dict = {}
         t = time.perf_counter()
         r = api.solve(inst, "exact")
-        out.update(exact_s=time.perf_counter() - t, exact=r.objective, status=r.status.value,
-                   backend=r.metrics.get("backend"))
+        out.update(
+            exact_s=time.perf_counter() - t,
+            exact=r.objective,
+            status=r.status.value,
+            backend=r.metrics.get("backend"),
+        )
         t = time.perf_counter()
-        o = cov.solve_partial_cover(inst.coverage, inst.row_weights, 1.0, costs=inst.costs, backend="highspy")
+        o = cov.solve_partial_cover(
+            inst.coverage, inst.row_weights, 1.0, costs=inst.costs, backend="highspy"
+        )
         out.update(highspy_s=time.perf_counter() - t, highspy=o.objective)
         t = time.perf_counter()
         g = api.solve(inst, "greedy")
@@ -102,20 +114,45 @@ def one(spec: dict) -> dict:
         a, w, conf = grid_instance(spec["side"], beta_hops=spec.get("beta_hops", 4))
         opts = {"mip_lp_solver": spec["lp"]}
         t = time.perf_counter()
-        o = cov.solve_max_cover(a, w, spec["k"], conflicts=conf, exactly_k=True, backend=spec["backend"],
-                                solver_options=opts, time_limit=spec.get("time_limit"))
-        return dict(total_s=time.perf_counter() - t, build_s=o.build_time, highs_s=o.highs_time,
-                    objective=o.objective, bound=o.bound, status=o.status.value, nnz=int(a.nnz),
-                    conflict_nnz=int(conf.nnz) if conf is not None else 0)
+        o = cov.solve_max_cover(
+            a,
+            w,
+            spec["k"],
+            conflicts=conf,
+            exactly_k=True,
+            backend=spec["backend"],
+            solver_options=opts,
+            time_limit=spec.get("time_limit"),
+        )
+        return dict(
+            total_s=time.perf_counter() - t,
+            build_s=o.build_time,
+            highs_s=o.highs_time,
+            objective=o.objective,
+            bound=o.bound,
+            status=o.status.value,
+            nnz=int(a.nnz),
+            conflict_nnz=int(conf.nnz) if conf is not None else 0,
+        )
     if kind == "setcover-lp":
         from mobopt.instances.cover import read_orlib_scp
 
         d = read_orlib_scp(spec["file"])
         t = time.perf_counter()
-        o = cov.solve_partial_cover(d.coverage, np.ones(d.n_rows), 1.0, costs=d.costs, backend="highspy",
-                                    solver_options={"mip_lp_solver": spec["lp"]})
-        return dict(total_s=time.perf_counter() - t, highs_s=o.highs_time, objective=o.objective,
-                    status=o.status.value)
+        o = cov.solve_partial_cover(
+            d.coverage,
+            np.ones(d.n_rows),
+            1.0,
+            costs=d.costs,
+            backend="highspy",
+            solver_options={"mip_lp_solver": spec["lp"]},
+        )
+        return dict(
+            total_s=time.perf_counter() - t,
+            highs_s=o.highs_time,
+            objective=o.objective,
+            status=o.status.value,
+        )
     if kind == "lpbound":
         side = spec["side"]
         a = grid_coverage(side, side, 4, site_step=2)
@@ -128,16 +165,30 @@ def one(spec: dict) -> dict:
         sub_s = time.perf_counter() - t
         t = time.perf_counter()
         lp = cov.lp_bound_max_cover(a, w, spec["k"], details=True)
-        return dict(greedy=v, greedy_s=greedy_s, submodular=sb, submodular_s=sub_s, lp_bound=lp["bound"],
-                    lp_objective=lp["lp_objective"], lp_status=lp["status"], lp_s=time.perf_counter() - t)
+        return dict(
+            greedy=v,
+            greedy_s=greedy_s,
+            submodular=sb,
+            submodular_s=sub_s,
+            lp_bound=lp["bound"],
+            lp_objective=lp["lp_objective"],
+            lp_status=lp["status"],
+            lp_s=time.perf_counter() - t,
+        )
     if kind == "greedy":
         side = spec["side"]
         a = grid_coverage(side, side, 4, site_step=2)
         w = np.random.default_rng(3).gamma(0.5, 2.0, side * side)
         t = time.perf_counter()
         s, v = cov.greedy_max_cover(a, w, spec["k"], lazy=spec["lazy"])
-        return dict(greedy_s=time.perf_counter() - t, value=v, sites=s[:5], n_sites=a.shape[0],
-                    n_points=a.shape[1], nnz=int(a.nnz))
+        return dict(
+            greedy_s=time.perf_counter() - t,
+            value=v,
+            sites=s[:5],
+            n_sites=a.shape[0],
+            n_points=a.shape[1],
+            nnz=int(a.nnz),
+        )
     raise ValueError(kind)
 
 
@@ -145,9 +196,18 @@ def measure(spec: dict, repeats: int) -> dict:
     """Run ``spec`` ``repeats`` times in fresh processes; medians and peak RSS (MB)."""
     runs, rss = [], []
     for _ in range(repeats):
-        cmd = ["/usr/bin/time", "-v", sys.executable, "-m", "mobopt.benchmarks.cover_speed", "one",
-               json.dumps(spec)]
-        p = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+        cmd = [
+            "/usr/bin/time",
+            "-v",
+            sys.executable,
+            "-m",
+            "mobopt.benchmarks.cover_speed",
+            "one",
+            json.dumps(spec),
+        ]
+        p = subprocess.run(
+            cmd, capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"}
+        )
         if p.returncode != 0:
             raise RuntimeError(p.stderr[-2000:])
         line = [ln for ln in p.stdout.splitlines() if ln.startswith("{")][-1]
@@ -168,9 +228,12 @@ def part_orlib(repeats: int, folder: Path) -> list[dict]:
     for f in sorted(folder.glob("scp*.txt")):
         r = measure({"kind": "orlib", "file": str(f)}, repeats)
         r["name"] = f.stem
-        print(f"{f.stem}: exact {r['exact']} ({r['exact_s']:.2f} s, {r['backend']}), highspy {r['highspy_s']:.2f} s, "
-              f"greedy {r['greedy']} ratio {r['greedy'] / r['exact']:.3f} ({r['greedy_s']:.3f} s), "
-              f"lazy {r['lazy_s']:.3f} s, peak {r['peak_mb']:.0f} MB", flush=True)
+        print(
+            f"{f.stem}: exact {r['exact']} ({r['exact_s']:.2f} s, {r['backend']}), highspy {r['highspy_s']:.2f} s, "
+            f"greedy {r['greedy']} ratio {r['greedy'] / r['exact']:.3f} ({r['greedy_s']:.3f} s), "
+            f"lazy {r['lazy_s']:.3f} s, peak {r['peak_mb']:.0f} MB",
+            flush=True,
+        )
         rows.append(r)
     return rows
 
@@ -180,11 +243,23 @@ def part_backends(repeats: int, sides=(30, 60), k: int = 8) -> list[dict]:
     for side in sides:
         for backend in ("pyomo", "highspy"):
             for lp in ("choose", "ipm"):
-                r = measure({"kind": "backend", "side": side, "k": k, "backend": backend, "lp": lp,
-                             "time_limit": 300.0}, repeats)
-                print(f"grid {side}x{side} k={k} {backend:8s} {lp:6s}: total {r['total_s']:.2f} s "
-                      f"(build {r['build_s']:.2f}, HiGHS {r['highs_s']:.2f}) obj {r['objective']:.4f} "
-                      f"{r['status']} peak {r['peak_mb']:.0f} MB", flush=True)
+                r = measure(
+                    {
+                        "kind": "backend",
+                        "side": side,
+                        "k": k,
+                        "backend": backend,
+                        "lp": lp,
+                        "time_limit": 300.0,
+                    },
+                    repeats,
+                )
+                print(
+                    f"grid {side}x{side} k={k} {backend:8s} {lp:6s}: total {r['total_s']:.2f} s "
+                    f"(build {r['build_s']:.2f}, HiGHS {r['highs_s']:.2f}) obj {r['objective']:.4f} "
+                    f"{r['status']} peak {r['peak_mb']:.0f} MB",
+                    flush=True,
+                )
                 rows.append(r)
     return rows
 
@@ -197,11 +272,16 @@ def part_greedy(repeats: int, sides=(316, 548, 1000), ks=(50, 200)) -> list[dict
             for lazy in (False, True):
                 r = measure({"kind": "greedy", "side": side, "k": k, "lazy": lazy}, repeats)
                 pair[lazy] = r
-                print(f"greedy {side}^2={side * side} points, {r['n_sites']} sites, nnz {r['nnz']}, k={k} "
-                      f"{'lazy ' if lazy else 'plain'}: {r['greedy_s']:.3f} s, peak {r['peak_mb']:.0f} MB",
-                      flush=True)
+                print(
+                    f"greedy {side}^2={side * side} points, {r['n_sites']} sites, nnz {r['nnz']}, k={k} "
+                    f"{'lazy ' if lazy else 'plain'}: {r['greedy_s']:.3f} s, peak {r['peak_mb']:.0f} MB",
+                    flush=True,
+                )
                 rows.append(r)
-            assert pair[False]["value"] == pair[True]["value"] and pair[False]["sites"] == pair[True]["sites"]
+            assert (
+                pair[False]["value"] == pair[True]["value"]
+                and pair[False]["sites"] == pair[True]["sites"]
+            )
     return rows
 
 
@@ -211,8 +291,11 @@ def part_setcover_lp(repeats: int, folder: Path) -> list[dict]:
         for lp in ("choose", "ipm"):
             r = measure({"kind": "setcover-lp", "file": str(f), "lp": lp}, repeats)
             r["name"] = f.stem
-            print(f"{f.stem} set cover highspy {lp:6s}: total {r['total_s']:.2f} s (HiGHS {r['highs_s']:.2f}) "
-                  f"obj {r['objective']} {r['status']} peak {r['peak_mb']:.0f} MB", flush=True)
+            print(
+                f"{f.stem} set cover highspy {lp:6s}: total {r['total_s']:.2f} s (HiGHS {r['highs_s']:.2f}) "
+                f"obj {r['objective']} {r['status']} peak {r['peak_mb']:.0f} MB",
+                flush=True,
+            )
             rows.append(r)
     return rows
 
@@ -221,32 +304,42 @@ def part_lpbound(repeats: int, sides=(100, 316, 548), k: int = 200) -> list[dict
     rows = []
     for side in sides:
         r = measure({"kind": "lpbound", "side": side, "k": k}, repeats)
-        print(f"lpbound {side}^2 points k={k}: greedy {r['greedy']:.2f} ({r['greedy_s']:.3f} s), submodular "
-              f"{r['submodular']:.2f} ({r['submodular_s']:.3f} s), LP {r['lp_bound']:.2f} "
-              f"[{r['lp_status']}] ({r['lp_s']:.2f} s), peak {r['peak_mb']:.0f} MB", flush=True)
+        print(
+            f"lpbound {side}^2 points k={k}: greedy {r['greedy']:.2f} ({r['greedy_s']:.3f} s), submodular "
+            f"{r['submodular']:.2f} ({r['submodular_s']:.3f} s), LP {r['lp_bound']:.2f} "
+            f"[{r['lp_status']}] ({r['lp_s']:.2f} s), peak {r['peak_mb']:.0f} MB",
+            flush=True,
+        )
         rows.append(r)
     return rows
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("part", choices=["all", "orlib", "backends", "greedy", "setcover-lp", "lpbound", "one"])
+    ap.add_argument(
+        "part", choices=["all", "orlib", "backends", "greedy", "setcover-lp", "lpbound", "one"]
+    )
     ap.add_argument("spec", nargs="?")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--orlib", default=str(DEFAULT_ORLIB))
     ap.add_argument("--json", default=None)
-    ap.add_argument("--sides", default=None, help="comma-separated grid sides for 'backends' / 'greedy'")
+    ap.add_argument(
+        "--sides", default=None, help="comma-separated grid sides for 'backends' / 'greedy'"
+    )
     args = ap.parse_args(argv)
     if args.part == "one":
         print(json.dumps(one(json.loads(args.spec)), default=float))
         return 0
-    report: dict = {"machine": os.uname().nodename, "cpus": os.cpu_count(),
-                    "load_before": os.getloadavg()}
+    report: dict = {
+        "machine": os.uname().nodename,
+        "cpus": os.cpu_count(),
+        "load_before": os.getloadavg(),
+    }
     sides = tuple(int(s) for s in args.sides.split(",")) if args.sides else None
     if args.part in ("all", "orlib"):
         report["orlib"] = part_orlib(args.repeats, Path(args.orlib))
     if args.part in ("all", "backends"):
-        report["backends"] = part_backends(args.repeats, *( (sides,) if sides else ()))
+        report["backends"] = part_backends(args.repeats, *((sides,) if sides else ()))
     if args.part in ("all", "greedy"):
         report["greedy"] = part_greedy(args.repeats, *((sides,) if sides else ()))
     if args.part in ("all", "setcover-lp"):

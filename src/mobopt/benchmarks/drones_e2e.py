@@ -45,8 +45,16 @@ def write_instance(side: int, k: int, folder: Path) -> Path:
     from mobopt.problems import dump_instance, generate, instance_from_dict
 
     n = side * side
-    doc = generate("kdd", seed=UE_SEED, family="grid", rows=side, cols=side, k=k,
-                   hotspots=max(1, round(n / POINTS_PER_HOTSPOT)), total_ue=n * UE_PER_POINT)
+    doc = generate(
+        "kdd",
+        seed=UE_SEED,
+        family="grid",
+        rows=side,
+        cols=side,
+        k=k,
+        hotspots=max(1, round(n / POINTS_PER_HOTSPOT)),
+        total_ue=n * UE_PER_POINT,
+    )
     instance_from_dict(doc, file=str(path), base_dir=folder)  # validated as `mobopt generate` does
     dump_instance(doc, path)
     return path
@@ -62,27 +70,53 @@ def run(path: str, method: str = "greedy-lazy") -> dict:
     out["imports_cpu_s"] = time.process_time() - c0
     t, c = time.perf_counter(), time.process_time()
     inst = api.load(path)
-    out.update(n=inst.graph.n, k=inst.k, load_s=time.perf_counter() - t, load_cpu_s=time.process_time() - c,
-               peak_gib_load=_peak_gib())
+    out.update(
+        n=inst.graph.n,
+        k=inst.k,
+        load_s=time.perf_counter() - t,
+        load_cpu_s=time.process_time() - c,
+        peak_gib_load=_peak_gib(),
+    )
     t, c = time.perf_counter(), time.process_time()
-    inst.coverage, inst.conflicts, inst.cliques
-    out.update(build_s=time.perf_counter() - t, build_cpu_s=time.process_time() - c, peak_gib_build=_peak_gib())
+    _ = inst.coverage, inst.conflicts, inst.cliques
+    out.update(
+        build_s=time.perf_counter() - t,
+        build_cpu_s=time.process_time() - c,
+        peak_gib_build=_peak_gib(),
+    )
     t, c = time.perf_counter(), time.process_time()
     res = api.solve(inst, method)
     out["solve_verify_cpu_s"] = time.process_time() - c
-    out.update(method=method, method_s=res.runtime_s, solve_verify_s=time.perf_counter() - t,
-               bound_s=res.metrics.get("bound_s"), peak_gib=_peak_gib(),
-               local_search_s=res.metrics.get("local_search_s"), greedy_s=res.metrics.get("greedy_s"),
-               objective=res.objective, bound=res.bound, verified=res.verified, status=str(res.status.value),
-               gap_pct=None if res.bound is None else 100.0 * (res.bound - res.objective) / res.objective,
-               cliques=0 if inst.cliques is None else int(inst.cliques.shape[0]),
-               coverage_nnz=int(inst.coverage.nnz))
+    out.update(
+        method=method,
+        method_s=res.runtime_s,
+        solve_verify_s=time.perf_counter() - t,
+        bound_s=res.metrics.get("bound_s"),
+        peak_gib=_peak_gib(),
+        local_search_s=res.metrics.get("local_search_s"),
+        greedy_s=res.metrics.get("greedy_s"),
+        objective=res.objective,
+        bound=res.bound,
+        verified=res.verified,
+        status=str(res.status.value),
+        gap_pct=None if res.bound is None else 100.0 * (res.bound - res.objective) / res.objective,
+        cliques=0 if inst.cliques is None else int(inst.cliques.shape[0]),
+        coverage_nnz=int(inst.coverage.nnz),
+    )
     out.update(total_s=time.perf_counter() - t0, cpu_s=time.process_time() - c0)
     return out
 
 
 def measure(path: Path, method: str = "greedy-lazy") -> dict:
-    cmd = [sys.executable, "-m", "mobopt.benchmarks.drones_e2e", "--child", str(path), "--method", method]
+    cmd = [
+        sys.executable,
+        "-m",
+        "mobopt.benchmarks.drones_e2e",
+        "--child",
+        str(path),
+        "--method",
+        method,
+    ]
     if Path("/usr/bin/time").exists():
         cmd = ["/usr/bin/time", "-v", *cmd]
     t = time.perf_counter()
@@ -107,9 +141,13 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m mobopt.benchmarks.drones_e2e")
     p.add_argument("--side", type=int, default=1000)
     p.add_argument("--k", type=int, default=500)
-    p.add_argument("--dir", default=None, help="folder for the instance files (default: a temporary one)")
+    p.add_argument(
+        "--dir", default=None, help="folder for the instance files (default: a temporary one)"
+    )
     p.add_argument("--repeats", type=int, default=1)
-    p.add_argument("--method", default="greedy-lazy", help="kdd method to run (greedy-lazy, lagrangian, ...)")
+    p.add_argument(
+        "--method", default="greedy-lazy", help="kdd method to run (greedy-lazy, lagrangian, ...)"
+    )
     p.add_argument("--child", default=None, help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:

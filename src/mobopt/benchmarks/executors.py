@@ -41,23 +41,41 @@ import tempfile
 import threading
 import time
 import traceback
+from collections.abc import Callable, Iterable, Mapping
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from hashlib import sha1
 from pathlib import Path
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any
 
 __all__ = [
-    "execute_task", "run_isolated", "LocalExecutor", "DaskExecutor", "make_executor",
-    "preload_modules", "ROW_TIME_FIELDS",
+    "execute_task",
+    "run_isolated",
+    "LocalExecutor",
+    "DaskExecutor",
+    "make_executor",
+    "preload_modules",
+    "ROW_TIME_FIELDS",
 ]
 
 #: Row fields that legitimately differ between two runs of the same task.
 ROW_TIME_FIELDS = ("runtime_s", "task_time_s", "peak_memory_mb", "memory_base_mb")
 
 _MESSAGE_LIMIT = 4000
-_HEAVY_DEPS = ("numpy", "scipy", "scipy.sparse", "scipy.sparse.csgraph", "scipy.stats", "networkx",
-               "yaml", "pyomo.environ", "pyomo.contrib.solver.solvers.highs", "highspy", "cvxpy",
-               "clarabel", "osqp")
+_HEAVY_DEPS = (
+    "numpy",
+    "scipy",
+    "scipy.sparse",
+    "scipy.sparse.csgraph",
+    "scipy.stats",
+    "networkx",
+    "yaml",
+    "pyomo.environ",
+    "pyomo.contrib.solver.solvers.highs",
+    "highspy",
+    "cvxpy",
+    "clarabel",
+    "osqp",
+)
 
 
 def _maxrss_mb() -> float:
@@ -110,7 +128,9 @@ def _scalar_metrics(metrics: Mapping[str, Any]) -> dict[str, Any]:
     data = json_safe(metrics) if metrics is not None else {}
     if not isinstance(data, dict):
         return {}
-    return {str(k): v for k, v in data.items() if v is None or isinstance(v, (bool, int, float, str))}
+    return {
+        str(k): v for k, v in data.items() if v is None or isinstance(v, (bool, int, float, str))
+    }
 
 
 def _dumps(value: Any) -> str:
@@ -155,8 +175,19 @@ def _instance_size(inst, size_key: str | None, params: Mapping[str, Any]) -> flo
             if obj is None:
                 return None
         return as_number(obj)
-    for attr in ("size", "n", "num_nodes", "n_nodes", "n_columns", "dimension", "nodes", "graph", "matrix",
-                 "candidates", "columns"):
+    for attr in (
+        "size",
+        "n",
+        "num_nodes",
+        "n_nodes",
+        "n_columns",
+        "dimension",
+        "nodes",
+        "graph",
+        "matrix",
+        "candidates",
+        "columns",
+    ):
         v = getattr(inst, attr, None)
         if v is not None:
             got = as_number(v)
@@ -228,8 +259,13 @@ def _cached_document(task: Mapping[str, Any], gen) -> dict:
     params = dict(src.get("params") or {})
     if not cache_dir:
         return dict(gen.func(seed=src.get("seed"), **gen.options.validate(params)))
-    key = sha1(json.dumps([src["generator"], params, src.get("seed"), _generator_digest(gen.func)],
-                          sort_keys=True, default=str).encode()).hexdigest()[:20]
+    key = sha1(
+        json.dumps(
+            [src["generator"], params, src.get("seed"), _generator_digest(gen.func)],
+            sort_keys=True,
+            default=str,
+        ).encode()
+    ).hexdigest()[:20]
     path = Path(cache_dir) / f"{key}.pickle"
     try:
         with open(path, "rb") as fh:
@@ -286,37 +322,51 @@ def execute_task(task: Mapping[str, Any]) -> dict[str, Any]:
         row["sense"] = get_problem(inst.problem).sense
         row["size"] = _instance_size(inst, task.get("size_key"), task.get("instance_params") or {})
         stage = "method"
-        res = api.solve(inst, task["method_name"], time_limit=task.get("time_limit"),
-                        seed=task.get("seed"), **dict(task.get("options") or {}))
-        row.update({
-            "instance": res.instance or row["instance"],
-            "status": res.status.value,
-            "stop": res.stop.value,
-            "objective": res.objective,
-            "bound": res.bound,
-            "gap": res.mip_gap,
-            "verified": res.verified,
-            "runtime_s": res.runtime_s,
-            "solver": res.solver,
-            "solver_version": res.solver_version,
-            "sense": res.sense,
-            "params": _dumps(res.params),
-            "metrics": _dumps(_scalar_metrics(res.metrics)),
-            "solution": _dumps(_scalar_metrics(res.solution or {})),
-            "message": (res.message or "")[:_MESSAGE_LIMIT],
-        })
+        res = api.solve(
+            inst,
+            task["method_name"],
+            time_limit=task.get("time_limit"),
+            seed=task.get("seed"),
+            **dict(task.get("options") or {}),
+        )
+        row.update(
+            {
+                "instance": res.instance or row["instance"],
+                "status": res.status.value,
+                "stop": res.stop.value,
+                "objective": res.objective,
+                "bound": res.bound,
+                "gap": res.mip_gap,
+                "verified": res.verified,
+                "runtime_s": res.runtime_s,
+                "solver": res.solver,
+                "solver_version": res.solver_version,
+                "sense": res.sense,
+                "params": _dumps(res.params),
+                "metrics": _dumps(_scalar_metrics(res.metrics)),
+                "solution": _dumps(_scalar_metrics(res.solution or {})),
+                "message": (res.message or "")[:_MESSAGE_LIMIT],
+            }
+        )
         if task.get("save_result"):  # the solution, for the pictures of the report
             from mobopt.benchmarks.solution_pictures import save_result
 
             save_result(task, res)
     except KeyboardInterrupt:
         raise
-    except BaseException as exc:  # a bad instance or plugin becomes an error row, like a failing method
-        row.update({
-            "status": "error", "stop": "error", "runtime_s": time.perf_counter() - t0,
-            "message": (f"{stage}: {exc.__class__.__name__}: {exc}\n"
-                        + traceback.format_exc(limit=4))[:_MESSAGE_LIMIT],
-        })
+    except (
+        BaseException
+    ) as exc:  # a bad instance or plugin becomes an error row, like a failing method
+        row.update(
+            {
+                "status": "error",
+                "stop": "error",
+                "runtime_s": time.perf_counter() - t0,
+                "message": (
+                    f"{stage}: {exc.__class__.__name__}: {exc}\n" + traceback.format_exc(limit=4)
+                )[:_MESSAGE_LIMIT],
+            }
+        )
     row["peak_memory_mb"] = _maxrss_mb()
     return row
 
@@ -380,6 +430,7 @@ def _warm_up(task) -> None:
     """Imports done before the hard timeout starts: mobopt's registries and the suite's plugins."""
     try:
         import mobopt.api  # noqa: F401  (imports every problem declaration)
+
         import_plugins(task.get("plugins") or ())
     except Exception:  # execute_task reports the same failure in its row
         pass
@@ -421,7 +472,14 @@ def _describe_exit(code: int | None) -> str:
 
 def _failed_row(task, *, stop: str, message: str, task_time: float) -> dict[str, Any]:
     row = base_row(task)
-    row.update({"status": "error", "stop": stop, "message": message[:_MESSAGE_LIMIT], "task_time_s": task_time})
+    row.update(
+        {
+            "status": "error",
+            "stop": stop,
+            "message": message[:_MESSAGE_LIMIT],
+            "task_time_s": task_time,
+        }
+    )
     return row
 
 
@@ -430,8 +488,10 @@ def hard_timeout(task: Mapping[str, Any]) -> float:
 
 
 def _timeout_message(task) -> str:
-    return (f"killed: no result within the hard timeout of {hard_timeout(task):g} s "
-            f"({task.get('hard_timeout_rule', 'time_limit x factor + margin')})")
+    return (
+        f"killed: no result within the hard timeout of {hard_timeout(task):g} s "
+        f"({task.get('hard_timeout_rule', 'time_limit x factor + margin')})"
+    )
 
 
 def _isolation_for(requested: str) -> str:
@@ -463,8 +523,9 @@ def _start(proc) -> None:
             config["daemon"] = True
 
 
-def run_isolated(task: Mapping[str, Any], *, isolation: str = "auto",
-                 cancel: threading.Event | None = None) -> dict[str, Any] | None:
+def run_isolated(
+    task: Mapping[str, Any], *, isolation: str = "auto", cancel: threading.Event | None = None
+) -> dict[str, Any] | None:
     """Run ``task`` in a process of its own; kill it at its hard timeout.
 
     Returns the row, or ``None`` when ``cancel`` was set before the task ended (the task is then
@@ -511,9 +572,13 @@ def _run_forkserver(task, log_path, cancel) -> dict[str, Any] | None:
                 except EOFError:  # the process died without sending
                     proc.join(5)
                     tail = _tail(log_path)
-                    return _failed_row(task, stop="error", task_time=time.monotonic() - (t0 or t_start),
-                                       message=f"crashed: task process {_describe_exit(proc.exitcode)}"
-                                               + (f"\n{tail}" if tail else ""))
+                    return _failed_row(
+                        task,
+                        stop="error",
+                        task_time=time.monotonic() - (t0 or t_start),
+                        message=f"crashed: task process {_describe_exit(proc.exitcode)}"
+                        + (f"\n{tail}" if tail else ""),
+                    )
                 if msg == "started":
                     t0 = time.monotonic()
                     deadline = t0 + hard_timeout(task)
@@ -529,10 +594,18 @@ def _run_forkserver(task, log_path, cancel) -> dict[str, Any] | None:
                 proc.kill()
                 proc.join(5)
                 if t0 is None:
-                    return _failed_row(task, stop="error", task_time=time.monotonic() - t_start,
-                                       message=f"crashed: the task process did not start within {STARTUP_TIMEOUT:g} s")
-                return _failed_row(task, stop="time_limit", message=_timeout_message(task),
-                                   task_time=time.monotonic() - t0)
+                    return _failed_row(
+                        task,
+                        stop="error",
+                        task_time=time.monotonic() - t_start,
+                        message=f"crashed: the task process did not start within {STARTUP_TIMEOUT:g} s",
+                    )
+                return _failed_row(
+                    task,
+                    stop="time_limit",
+                    message=_timeout_message(task),
+                    task_time=time.monotonic() - t0,
+                )
     finally:
         recv.close()
         if proc.is_alive():  # pragma: no cover - defensive
@@ -544,13 +617,19 @@ def _run_subprocess(task, log_path, cancel) -> dict[str, Any] | None:
     fd, out_path = tempfile.mkstemp(prefix="mobopt-row-", suffix=".json")
     os.close(fd)
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([p for p in sys.path if p] + [env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [p for p in sys.path if p] + [env.get("PYTHONPATH", "")]
+    ).rstrip(os.pathsep)
     t_start = time.monotonic()
     started = out_path + ".started"
     with open(log_path, "ab") as log:
         proc = subprocess.Popen(
             [sys.executable, "-m", "mobopt.benchmarks.executors", out_path],
-            stdin=subprocess.PIPE, stdout=log, stderr=log, env=env, start_new_session=True,
+            stdin=subprocess.PIPE,
+            stdout=log,
+            stderr=log,
+            env=env,
+            start_new_session=True,
         )
     try:
         proc.stdin.write(json.dumps(dict(task)).encode())
@@ -567,10 +646,18 @@ def _run_subprocess(task, log_path, cancel) -> dict[str, Any] | None:
             if time.monotonic() > deadline:
                 _kill_group(proc)
                 if t0 is None:
-                    return _failed_row(task, stop="error", task_time=time.monotonic() - t_start,
-                                       message=f"crashed: the task process did not start within {STARTUP_TIMEOUT:g} s")
-                return _failed_row(task, stop="time_limit", message=_timeout_message(task),
-                                   task_time=time.monotonic() - t0)
+                    return _failed_row(
+                        task,
+                        stop="error",
+                        task_time=time.monotonic() - t_start,
+                        message=f"crashed: the task process did not start within {STARTUP_TIMEOUT:g} s",
+                    )
+                return _failed_row(
+                    task,
+                    stop="time_limit",
+                    message=_timeout_message(task),
+                    task_time=time.monotonic() - t0,
+                )
             time.sleep(0.05)
         t0 = t0 or t_start
         try:
@@ -578,9 +665,13 @@ def _run_subprocess(task, log_path, cancel) -> dict[str, Any] | None:
                 row = json.load(fh)
         except (OSError, ValueError):
             tail = _tail(log_path)
-            return _failed_row(task, stop="error", task_time=time.monotonic() - t0,
-                               message=f"crashed: task process {_describe_exit(proc.returncode)}"
-                                       + (f"\n{tail}" if tail else ""))
+            return _failed_row(
+                task,
+                stop="error",
+                task_time=time.monotonic() - t0,
+                message=f"crashed: task process {_describe_exit(proc.returncode)}"
+                + (f"\n{tail}" if tail else ""),
+            )
         row["task_time_s"] = time.monotonic() - t0
         return row
     finally:
@@ -640,8 +731,12 @@ class LocalExecutor:
     def describe(self) -> str:
         return f"local process pool, {self.workers} worker{'s' if self.workers != 1 else ''}"
 
-    def run(self, tasks: list[Mapping[str, Any]], on_row: Callable[[dict], None],
-            on_start: Callable[[Mapping[str, Any]], None] | None = None) -> None:
+    def run(
+        self,
+        tasks: list[Mapping[str, Any]],
+        on_row: Callable[[dict], None],
+        on_start: Callable[[Mapping[str, Any]], None] | None = None,
+    ) -> None:
         """Run ``tasks``; call ``on_row(row)`` in this thread as each one finishes."""
         cancel = threading.Event()
         pool = ThreadPoolExecutor(max_workers=self.workers, thread_name_prefix="mobopt-bench")
@@ -677,8 +772,14 @@ class DaskExecutor:
 
     name = "dask"
 
-    def __init__(self, address: str | None = None, workers: int = 1, *, isolation: str = "auto",
-                 processes: bool = True):
+    def __init__(
+        self,
+        address: str | None = None,
+        workers: int = 1,
+        *,
+        isolation: str = "auto",
+        processes: bool = True,
+    ):
         self.address = address
         self.workers = max(1, int(workers))
         self.isolation = isolation
@@ -693,20 +794,30 @@ class DaskExecutor:
         except ImportError:
             from mobopt.core.errors import SolverUnavailableError
 
-            raise SolverUnavailableError("Dask execution needs dask[distributed]: pip install 'dask[distributed]'")
+            raise SolverUnavailableError(
+                "Dask execution needs dask[distributed]: pip install 'dask[distributed]'"
+            ) from None
         if self.address:
             try:
                 self.client = Client(self.address, timeout=5)
             except (OSError, TimeoutError, ValueError) as exc:
                 from mobopt.core.errors import InstanceError
 
-                raise InstanceError(f"cannot reach the Dask scheduler at {self.address} "
-                                    f"({exc.__class__.__name__}: {exc})", "--scheduler") from None
+                raise InstanceError(
+                    f"cannot reach the Dask scheduler at {self.address} "
+                    f"({exc.__class__.__name__}: {exc})",
+                    "--scheduler",
+                ) from None
         else:
             # non-daemonic workers may start the per-task processes with the fork server
             with dask.config.set({"distributed.worker.daemon": False}):
-                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=self.processes,
-                                            dashboard_address=None, silence_logs=40)
+                self.cluster = LocalCluster(
+                    n_workers=self.workers,
+                    threads_per_worker=1,
+                    processes=self.processes,
+                    dashboard_address=None,
+                    silence_logs=40,
+                )
             self.client = Client(self.cluster)
         return self
 
@@ -723,15 +834,21 @@ class DaskExecutor:
         kind = "" if self.processes else " (threads)"
         return f"Dask LocalCluster{kind}, {self.workers} worker{'s' if self.workers != 1 else ''}"
 
-    def run(self, tasks: list[Mapping[str, Any]], on_row: Callable[[dict], None],
-            on_start: Callable[[Mapping[str, Any]], None] | None = None) -> None:
+    def run(
+        self,
+        tasks: list[Mapping[str, Any]],
+        on_row: Callable[[dict], None],
+        on_start: Callable[[Mapping[str, Any]], None] | None = None,
+    ) -> None:
         from dask.distributed import as_completed as dask_completed
 
         token = os.urandom(4).hex()
         futures = {}
         for t in tasks:
             key = f"mobopt-bench-{sha1(t['task_id'].encode()).hexdigest()[:16]}-{token}"
-            fut = self.client.submit(run_isolated, dict(t), isolation=self.isolation, key=key, pure=False)
+            fut = self.client.submit(
+                run_isolated, dict(t), isolation=self.isolation, key=key, pure=False
+            )
             futures[fut] = t
         try:
             for fut in dask_completed(list(futures)):
@@ -739,8 +856,12 @@ class DaskExecutor:
                 try:
                     row = fut.result()
                 except Exception as exc:  # the worker itself was lost
-                    row = _failed_row(t, stop="error", task_time=0.0,
-                                      message=f"crashed: Dask could not run the task ({exc.__class__.__name__}: {exc})")
+                    row = _failed_row(
+                        t,
+                        stop="error",
+                        task_time=0.0,
+                        message=f"crashed: Dask could not run the task ({exc.__class__.__name__}: {exc})",
+                    )
                 if row is not None:
                     on_row(row)
         except BaseException:
@@ -748,8 +869,9 @@ class DaskExecutor:
             raise
 
 
-def make_executor(*, workers: int = 1, scheduler: str | None = None, dask: bool = False,
-                  isolation: str = "auto"):
+def make_executor(
+    *, workers: int = 1, scheduler: str | None = None, dask: bool = False, isolation: str = "auto"
+):
     """The executor the CLI options ask for."""
     if scheduler or dask:
         return DaskExecutor(scheduler, workers, isolation=isolation)

@@ -20,8 +20,8 @@ import csv
 import html
 import os
 import re
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 from mobopt.core.errors import InstanceError
 
@@ -83,8 +83,13 @@ def data_uri(path: Path) -> str | None:
         raw = path.read_bytes()
     except OSError:
         return None
-    mime = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".svg": "image/svg+xml",
-            ".gif": "image/gif"}.get(path.suffix.lower(), "application/octet-stream")
+    mime = {
+        ".png": "image/png",
+        ".jpg": "image/jpeg",
+        ".jpeg": "image/jpeg",
+        ".svg": "image/svg+xml",
+        ".gif": "image/gif",
+    }.get(path.suffix.lower(), "application/octet-stream")
     return f"data:{mime};base64,{base64.b64encode(raw).decode('ascii')}"
 
 
@@ -141,7 +146,11 @@ def markdown_to_html(text: str, base: Path) -> str:
             out.append(f"<h{level}>{_inline(m.group(2), base)}</h{level}>")
             i += 1
             continue
-        if s.startswith("|") and i + 1 < len(lines) and re.match(r"^\|?\s*:?-{3,}", lines[i + 1].strip()):
+        if (
+            s.startswith("|")
+            and i + 1 < len(lines)
+            and re.match(r"^\|?\s*:?-{3,}", lines[i + 1].strip())
+        ):
             flush()
             header = _cells(s)
             i += 2
@@ -182,7 +191,7 @@ def _csv_table(path: Path, title: str, limit: int = 2000) -> str:
         return ""
     if not rows:
         return ""
-    header, body = rows[0], rows[1:limit + 1]
+    header, body = rows[0], rows[1 : limit + 1]
     note = f" (first {limit} of {len(rows) - 1} rows)" if len(rows) - 1 > limit else ""
     return f"<h2>{html.escape(title)}{note}</h2>" + _table(header, body, None)
 
@@ -195,7 +204,9 @@ def render_html(run_dir: str | os.PathLike, *, title: str | None = None) -> str:
     summary = d / "summary.md"
     if not summary.exists():
         if not (d / "results.csv").exists():
-            raise InstanceError("no summary.md or results.csv here: not a results directory", "RUN_DIR", str(d))
+            raise InstanceError(
+                "no summary.md or results.csv here: not a results directory", "RUN_DIR", str(d)
+            )
         from mobopt.benchmarks.report import write_report
 
         write_report(d)
@@ -205,13 +216,15 @@ def render_html(run_dir: str | os.PathLike, *, title: str | None = None) -> str:
     page_title = title or (re.sub(r"<[^>]+>", "", m.group(1)) if m else f"mobopt report: {d.name}")
     extra = _csv_table(d / "summary.csv", "All summary rows (summary.csv)")
     pictures = _solution_pictures(d, text)
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
-            f"<title>{html.escape(page_title)}</title><style>{CSS}</style></head><body>\n"
-            f"{body}\n{pictures}\n{extra}\n"
-            "<footer>Written by <code>mobopt report</code>: one self-contained page (styles, script and "
-            "figures inline). Click a column header to sort a table.</footer>\n"
-            f"<script>{SCRIPT}</script></body></html>\n")
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        '<meta name="viewport" content="width=device-width, initial-scale=1">'
+        f"<title>{html.escape(page_title)}</title><style>{CSS}</style></head><body>\n"
+        f"{body}\n{pictures}\n{extra}\n"
+        "<footer>Written by <code>mobopt report</code>: one self-contained page (styles, script and "
+        "figures inline). Click a column header to sort a table.</footer>\n"
+        f"<script>{SCRIPT}</script></body></html>\n"
+    )
 
 
 def _solution_pictures(d: Path, summary_text: str) -> str:
@@ -224,7 +237,9 @@ def _solution_pictures(d: Path, summary_text: str) -> str:
     return f"<h2>More pictures</h2>{figs}"
 
 
-def write_html_report(run_dir: str | os.PathLike, output: str | os.PathLike, *, title: str | None = None) -> str:
+def write_html_report(
+    run_dir: str | os.PathLike, output: str | os.PathLike, *, title: str | None = None
+) -> str:
     """Write the page of ``run_dir`` to ``output`` (atomically); returns the path written."""
     from mobopt.core.files import check_output, write_text
 
@@ -233,7 +248,9 @@ def write_html_report(run_dir: str | os.PathLike, output: str | os.PathLike, *, 
     return str(output)
 
 
-def main(argv: Sequence[str] | None = None) -> int:  # pragma: no cover - the CLI calls write_html_report
+def main(
+    argv: Sequence[str] | None = None,
+) -> int:  # pragma: no cover - the CLI calls write_html_report
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m mobopt.benchmarks.html_report")

@@ -36,9 +36,9 @@ def segment_threat(inst, A, B) -> np.ndarray:
     P, R = inst.positions, inst.radii
     step = max(1, 4_000_000 // inst.n)
     for k in range(0, len(A), step):
-        a, b = A[k:k + step], B[k:k + step]
+        a, b = A[k : k + step], B[k : k + step]
         d = _psd(P[None, :, :], a[:, None, :], b[:, None, :])
-        out[k:k + step] = np.maximum(0.0, 1.0 - d / R[None, :]).max(axis=1)
+        out[k : k + step] = np.maximum(0.0, 1.0 - d / R[None, :]).max(axis=1)
     return out
 
 
@@ -54,8 +54,8 @@ def grid_threat(inst, h: float) -> float:
     idx = np.arange(nx * ny).reshape(nx, ny)
     us, vs = [], []
     for dx, dy in ((1, 0), (0, 1), (1, 1), (1, -1)):
-        a = idx[0:nx - dx, max(0, -dy):ny - max(0, dy)]
-        b = idx[dx:nx, max(0, dy):ny - max(0, -dy)]
+        a = idx[0 : nx - dx, max(0, -dy) : ny - max(0, dy)]
+        b = idx[dx:nx, max(0, dy) : ny - max(0, -dy)]
         us.append(a.ravel())
         vs.append(b.ravel())
     u = np.concatenate(us)
@@ -99,8 +99,11 @@ def shapely_connected(inst, theta: float, *, outer: bool, quad_segs: int = 64) -
     else:  # the region too: inscribed when proving connection, circumscribed when proving a cut
         rr = reg.radius * (1.0 if outer else 1.0 / math.cos(math.pi / (4 * quad_segs)))
         M = Point(reg.center).buffer(rr, quad_segs=quad_segs)
-    disks = [Point(x, y).buffer(r * (1 - theta) * grow, quad_segs=quad_segs)
-             for (x, y, r) in inst.agents if r * (1 - theta) > 0]
+    disks = [
+        Point(x, y).buffer(r * (1 - theta) * grow, quad_segs=quad_segs)
+        for (x, y, r) in inst.agents
+        if r * (1 - theta) > 0
+    ]
     free = M.difference(shapely.union_all(disks)) if disks else M
     s, t = Point(inst.start), Point(inst.destination)
     parts = list(getattr(free, "geoms", [free]))
@@ -119,7 +122,9 @@ def random_instances(count: int, *, identical: bool | None = None, seed0: int = 
         spread = 0.0 if identical or (identical is None and k % 2 == 0) else 0.4
         shape = k % 3
         if shape == 0:
-            doc = generate_min_threat(seed0 + k, agents=n, width=160.0, height=50.0, radius=10.0, radius_spread=spread)
+            doc = generate_min_threat(
+                seed0 + k, agents=n, width=160.0, height=50.0, radius=10.0, radius_spread=spread
+            )
             out.append(instance_from_dict(doc))
             continue
         if shape == 1:
@@ -133,8 +138,17 @@ def random_instances(count: int, *, identical: bool | None = None, seed0: int = 
             r = 10.0 * (1 + rng.uniform(-spread, spread)) if spread else 10.0
             if math.hypot(x - s[0], y - s[1]) > r + 1 and math.hypot(x - f[0], y - f[1]) > r + 1:
                 agents.append((float(x), float(y), float(r)))
-        out.append(MinThreatInstance(region, s, None if k % 4 == 1 else math.pi, f, 3.0, tuple(agents),
-                                     name=f"random-{k}"))
+        out.append(
+            MinThreatInstance(
+                region,
+                s,
+                None if k % 4 == 1 else math.pi,
+                f,
+                3.0,
+                tuple(agents),
+                name=f"random-{k}",
+            )
+        )
     return out
 
 
@@ -149,8 +163,11 @@ def visibility_length(inst, theta: float, *, outer: bool, quad_segs: int = 8) ->
     from shapely.geometry import Point
 
     grow = 1.0 / math.cos(math.pi / (4 * quad_segs)) if outer else 1.0
-    polys = [Point(x, y).buffer(r * (1 - theta) * grow, quad_segs=quad_segs)
-             for (x, y, r) in inst.agents if r * (1 - theta) > 0]
+    polys = [
+        Point(x, y).buffer(r * (1 - theta) * grow, quad_segs=quad_segs)
+        for (x, y, r) in inst.agents
+        if r * (1 - theta) > 0
+    ]
     U = shapely.union_all(polys) if polys else None
     V = [np.asarray(inst.start, float), np.asarray(inst.destination, float)]
     for p in polys:

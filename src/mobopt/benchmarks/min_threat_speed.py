@@ -37,7 +37,11 @@ from mobopt.benchmarks.min_threat_oracles import grid_threat, random_instances, 
 from mobopt.instances.min_threat import generate_min_threat
 from mobopt.problems import instance_from_dict
 from mobopt.solvers.min_threat import (
-    exact_min_threat, min_threat_level, obstacle_links, thesis_min_threat, voronoi_threat_level,
+    exact_min_threat,
+    min_threat_level,
+    obstacle_links,
+    thesis_min_threat,
+    voronoi_threat_level,
 )
 
 SIZES = ((100, 400.0, 120.0), (1000, 1260.0, 380.0), (10000, 4000.0, 1200.0))
@@ -57,46 +61,91 @@ def part_speed(repeats: int) -> dict:
     for n, w, h in SIZES:
         inst = instance_from_dict(generate_min_threat(1, agents=n, width=w, height=h, radius=12.0))
         t, lvl = _median_time(lambda: min_threat_level(inst), repeats)
-        row = {"agents": n, "region": f"{w:g} x {h:g}", "links": int(len(obstacle_links(inst).u)),
-               "theta": lvl.theta, "binding": lvl.kind, "sweep_s": t}
+        row = {
+            "agents": n,
+            "region": f"{w:g} x {h:g}",
+            "links": int(len(obstacle_links(inst).u)),
+            "theta": lvl.theta,
+            "binding": lvl.kind,
+            "sweep_s": t,
+        }
         if n <= 1000:
             tv, th_v = _median_time(lambda: voronoi_threat_level(inst), max(1, repeats // 2))
             row.update(voronoi_s=tv, voronoi_theta=th_v, agree=abs(th_v - lvl.theta) <= 1e-9)
         rows.append(row)
-        print(f"speed  n={n:>6}: sweep {t * 1e3:8.1f} ms  theta*={lvl.theta:.6f} ({lvl.kind})"
-              + (f"  voronoi {row['voronoi_s'] * 1e3:8.1f} ms" if "voronoi_s" in row else ""), flush=True)
+        print(
+            f"speed  n={n:>6}: sweep {t * 1e3:8.1f} ms  theta*={lvl.theta:.6f} ({lvl.kind})"
+            + (f"  voronoi {row['voronoi_s'] * 1e3:8.1f} ms" if "voronoi_s" in row else ""),
+            flush=True,
+        )
     small = []
     for n in (10, 20, 50):
-        inst = instance_from_dict(generate_min_threat(2, agents=n, width=20.0 * n, height=60.0, radius=12.0))
+        inst = instance_from_dict(
+            generate_min_threat(2, agents=n, width=20.0 * n, height=60.0, radius=12.0)
+        )
         te, r = _median_time(lambda: exact_min_threat(inst), 1)
         tt, q = _median_time(lambda: thesis_min_threat(inst), 1)
-        small.append({"agents": n, "exact_s": te, "exact_status": r.status.value, "exact_theta": r.objective,
-                      "exact_length": (r.solution or {}).get("length"), "thesis_s": tt,
-                      "thesis_status": q.status.value, "thesis_theta": q.objective,
-                      "thesis_levels_tried": q.metrics.get("levels_tried")})
-        print(f"small  n={n:>3}: exact {te:6.2f} s ({r.status.value}, theta {r.objective})  "
-              f"thesis {tt:6.2f} s ({q.status.value}, {q.metrics.get('levels_tried')} levels)", flush=True)
+        small.append(
+            {
+                "agents": n,
+                "exact_s": te,
+                "exact_status": r.status.value,
+                "exact_theta": r.objective,
+                "exact_length": (r.solution or {}).get("length"),
+                "thesis_s": tt,
+                "thesis_status": q.status.value,
+                "thesis_theta": q.objective,
+                "thesis_levels_tried": q.metrics.get("levels_tried"),
+            }
+        )
+        print(
+            f"small  n={n:>3}: exact {te:6.2f} s ({r.status.value}, theta {r.objective})  "
+            f"thesis {tt:6.2f} s ({q.status.value}, {q.metrics.get('levels_tried')} levels)",
+            flush=True,
+        )
     return {"sizes": rows, "small": small}
 
 
 def part_path() -> list:
     rows = []
     for n in (100, 200, 400):
-        inst = instance_from_dict(generate_min_threat(3, agents=n, width=80.0 * n ** 0.5, height=20.0 * n ** 0.5))
+        inst = instance_from_dict(
+            generate_min_threat(3, agents=n, width=80.0 * n**0.5, height=20.0 * n**0.5)
+        )
         t0 = time.perf_counter()
         r = exact_min_threat(inst)
         t = time.perf_counter() - t0
-        rows.append({"agents": n, "exact_s": t, "theta_s": r.metrics.get("theta_time_s"), "status": r.status.value,
-                     "theta": r.objective, "length": (r.solution or {}).get("length")})
-        print(f"path   n={n:>4}: exact {t:7.2f} s (theta* part {r.metrics.get('theta_time_s', 0) * 1e3:.1f} ms, "
-              f"{r.status.value})", flush=True)
+        rows.append(
+            {
+                "agents": n,
+                "exact_s": t,
+                "theta_s": r.metrics.get("theta_time_s"),
+                "status": r.status.value,
+                "theta": r.objective,
+                "length": (r.solution or {}).get("length"),
+            }
+        )
+        print(
+            f"path   n={n:>4}: exact {t:7.2f} s (theta* part {r.metrics.get('theta_time_s', 0) * 1e3:.1f} ms, "
+            f"{r.status.value})",
+            flush=True,
+        )
     return rows
 
 
 def part_oracle(count: int) -> dict:
     h = 1.0
-    stats = {"instances": count, "grid_ok": 0, "grid_max_excess": 0.0, "grid_mean_excess": 0.0,
-             "shapely_ok": 0, "voronoi_checked": 0, "voronoi_ok": 0, "agents_min": 99, "agents_max": 0}
+    stats = {
+        "instances": count,
+        "grid_ok": 0,
+        "grid_max_excess": 0.0,
+        "grid_mean_excess": 0.0,
+        "shapely_ok": 0,
+        "voronoi_checked": 0,
+        "voronoi_ok": 0,
+        "agents_min": 99,
+        "agents_max": 0,
+    }
     excess = []
     t0 = time.perf_counter()
     for inst in random_instances(count, seed0=1000):
@@ -118,9 +167,12 @@ def part_oracle(count: int) -> dict:
     stats["grid_mean_excess"] = float(np.mean(excess))
     stats["grid_min_excess"] = float(min(excess))
     stats["seconds"] = time.perf_counter() - t0
-    print(f"oracle: grid {stats['grid_ok']}/{count} within [theta*, theta* + 1.5h/R] (h = {h} m), "
-          f"mean excess {stats['grid_mean_excess']:.4f}, max {stats['grid_max_excess']:.4f}; shapely "
-          f"{stats['shapely_ok']}/{count}; voronoi {stats['voronoi_ok']}/{stats['voronoi_checked']}", flush=True)
+    print(
+        f"oracle: grid {stats['grid_ok']}/{count} within [theta*, theta* + 1.5h/R] (h = {h} m), "
+        f"mean excess {stats['grid_mean_excess']:.4f}, max {stats['grid_max_excess']:.4f}; shapely "
+        f"{stats['shapely_ok']}/{count}; voronoi {stats['voronoi_ok']}/{stats['voronoi_checked']}",
+        flush=True,
+    )
     return stats
 
 

@@ -38,12 +38,23 @@ import platform
 import statistics
 import sys
 from collections import OrderedDict, defaultdict
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 __all__ = [
-    "COLUMNS", "read_results", "write_results", "append_row", "annotate_gaps", "shortfall",
-    "summarize", "summary_markdown", "write_report", "study_table", "value_of", "main",
+    "COLUMNS",
+    "read_results",
+    "write_results",
+    "append_row",
+    "annotate_gaps",
+    "shortfall",
+    "summarize",
+    "summary_markdown",
+    "write_report",
+    "study_table",
+    "value_of",
+    "main",
 ]
 
 GAP_TOL = 1e-6
@@ -51,19 +62,56 @@ GAP_TOL = 1e-6
 _JSON = "json"
 #: The columns of results.csv, in order, with their types.
 COLUMNS: tuple[tuple[str, Any], ...] = (
-    ("task_id", str), ("suite", str), ("run", str), ("problem", str), ("instance", str),
-    ("instance_id", str), ("instance_seed", int), ("size", float), ("method", str), ("kind", str),
-    ("seed", int), ("time_limit", float), ("status", str), ("stop", str), ("objective", float),
-    ("bound", float), ("gap", float), ("verified", bool), ("runtime_s", float), ("task_time_s", float),
-    ("peak_memory_mb", float), ("memory_base_mb", float), ("solver", str), ("solver_version", str),
-    ("sense", str), ("published_objective", float), ("published_bound", float),
-    ("published_source", str), ("best_known", float), ("best_known_source", str),
-    ("best_bound", float), ("gap_to_best", float), ("gap_to_bound", float), ("certified", bool),
-    ("instance_params", _JSON), ("params", _JSON), ("metrics", _JSON), ("solution", _JSON), ("message", str),
+    ("task_id", str),
+    ("suite", str),
+    ("run", str),
+    ("problem", str),
+    ("instance", str),
+    ("instance_id", str),
+    ("instance_seed", int),
+    ("size", float),
+    ("method", str),
+    ("kind", str),
+    ("seed", int),
+    ("time_limit", float),
+    ("status", str),
+    ("stop", str),
+    ("objective", float),
+    ("bound", float),
+    ("gap", float),
+    ("verified", bool),
+    ("runtime_s", float),
+    ("task_time_s", float),
+    ("peak_memory_mb", float),
+    ("memory_base_mb", float),
+    ("solver", str),
+    ("solver_version", str),
+    ("sense", str),
+    ("published_objective", float),
+    ("published_bound", float),
+    ("published_source", str),
+    ("best_known", float),
+    ("best_known_source", str),
+    ("best_bound", float),
+    ("gap_to_best", float),
+    ("gap_to_bound", float),
+    ("certified", bool),
+    ("instance_params", _JSON),
+    ("params", _JSON),
+    ("metrics", _JSON),
+    ("solution", _JSON),
+    ("message", str),
 )
 FIELDS = tuple(name for name, _ in COLUMNS)
 _TYPES = dict(COLUMNS)
-GAP_FIELDS = ("best_known", "best_known_source", "best_bound", "gap_to_best", "gap_to_bound", "certified")
+GAP_FIELDS = (
+    "best_known",
+    "best_known_source",
+    "best_bound",
+    "gap_to_best",
+    "gap_to_bound",
+    "certified",
+)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -199,7 +247,9 @@ def _better(a: float, b: float, sense: str) -> bool:
     return a > b if sense == "max" else a < b
 
 
-def annotate_gaps(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) -> list[dict[str, Any]]:
+def annotate_gaps(
+    rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL
+) -> list[dict[str, Any]]:
     """Fill the gap columns of every row from the rows of the same ``(problem, instance_id)``.
 
     See the module docstring for the definitions. Returns new row dicts in the same order.
@@ -219,9 +269,14 @@ def annotate_gaps(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) ->
             # on a tie, name an exact run as the source (the label does not depend on row order)
             if best is None or _better(z, best, sense) or (z == best and exact and not best_exact):
                 best, best_src, best_exact = z, f"run: {r.get('method')}", exact
-        pub = next((r.get("published_objective") for r in grp if r.get("published_objective") is not None), None)
+        pub = next(
+            (r.get("published_objective") for r in grp if r.get("published_objective") is not None),
+            None,
+        )
         if pub is not None:
-            src = next((r.get("published_source") for r in grp if r.get("published_source")), "published")
+            src = next(
+                (r.get("published_source") for r in grp if r.get("published_source")), "published"
+            )
             if best is None or not _better(best, pub, sense):
                 best, best_src = float(pub), f"published: {src}"
         bounds = []
@@ -232,7 +287,9 @@ def annotate_gaps(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) ->
                 bounds.append(float(r["bound"]))
             elif r.get("status") == "optimal" and _usable(r):
                 bounds.append(float(r["objective"]))
-        pub_bound = next((r.get("published_bound") for r in grp if r.get("published_bound") is not None), None)
+        pub_bound = next(
+            (r.get("published_bound") for r in grp if r.get("published_bound") is not None), None
+        )
         if pub_bound is not None:
             bounds.append(float(pub_bound))
         tight = (min(bounds) if sense == "max" else max(bounds)) if bounds else None
@@ -256,8 +313,12 @@ def annotate_gaps(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) ->
 def _usable(r: Mapping[str, Any]) -> bool:
     """A row whose objective can be trusted: a solution the evaluator verified."""
     obj = r.get("objective")
-    return (r.get("status") in ("optimal", "feasible") and r.get("verified") is True
-            and obj is not None and math.isfinite(obj))
+    return (
+        r.get("status") in ("optimal", "feasible")
+        and r.get("verified") is True
+        and obj is not None
+        and math.isfinite(obj)
+    )
 
 
 def consistency_warnings(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) -> list[str]:
@@ -270,18 +331,22 @@ def consistency_warnings(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_
         sense = r.get("sense") or "max"
         if key not in seen and best is not None and tight is not None:
             if _better(best, tight, sense) and abs(best - tight) > tol * max(1.0, abs(best)):
-                out.append(f"{key[0]} / {r.get('instance')}: best known {best:.10g} "
-                           f"({r.get('best_known_source')}) beats the proven bound {tight:.10g}")
+                out.append(
+                    f"{key[0]} / {r.get('instance')}: best known {best:.10g} "
+                    f"({r.get('best_known_source')}) beats the proven bound {tight:.10g}"
+                )
             seen.add(key)
-    refuted: "OrderedDict[tuple[str, str], list]" = OrderedDict()
+    refuted: OrderedDict[tuple[str, str], list] = OrderedDict()
     for r in rows:
         if r.get("verified") is False and r.get("status") in ("optimal", "feasible"):
             refuted.setdefault((r.get("problem"), r.get("method")), []).append(r)
     for (problem, method), grp in refuted.items():
         total = sum(1 for r in rows if r.get("problem") == problem and r.get("method") == method)
         first = (grp[0].get("message") or "").strip().splitlines()
-        out.append(f"{problem} / {method}: {len(grp)} of {total} solutions not verified by the evaluator "
-                   f"(first: {grp[0].get('instance')}" + (f": {first[-1][:200]}" if first else "") + ")")
+        out.append(
+            f"{problem} / {method}: {len(grp)} of {total} solutions not verified by the evaluator "
+            f"(first: {grp[0].get('instance')}" + (f": {first[-1][:200]}" if first else "") + ")"
+        )
     return out
 
 
@@ -296,7 +361,7 @@ def killed(r: Mapping[str, Any]) -> bool:
 
 def summarize(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) -> list[dict[str, Any]]:
     """One summary row per (problem, method), in order of first appearance."""
-    groups: "OrderedDict[tuple[str, str], list[Mapping[str, Any]]]" = OrderedDict()
+    groups: OrderedDict[tuple[str, str], list[Mapping[str, Any]]] = OrderedDict()
     for r in rows:
         groups.setdefault((r.get("problem"), r.get("method")), []).append(r)
     out = []
@@ -307,38 +372,72 @@ def summarize(rows: Sequence[Mapping[str, Any]], *, tol: float = GAP_TOL) -> lis
         times = [r["runtime_s"] for r in grp if r.get("runtime_s") is not None and not killed(r)]
         mems = [r["peak_memory_mb"] for r in grp if r.get("peak_memory_mb") is not None]
         solved = sum(1 for r in grp if _usable(r))
-        out.append({
-            "problem": problem,
-            "method": method,
-            "kind": next((r.get("kind") for r in grp if r.get("kind")), ""),
-            "runs": n,
-            "solved": solved,
-            "share_solved": solved / n if n else None,
-            "share_optimal": sum(1 for r in grp if r.get("certified") and r.get("gap_to_best") is not None
-                                 and r["gap_to_best"] <= tol) / n if n else None,
-            "share_at_best": sum(1 for g in gaps if g <= tol) / n if n else None,
-            "gap_mean": statistics.fmean(gaps) if gaps else None,
-            "gap_median": statistics.median(gaps) if gaps else None,
-            "gap_worst": max(gaps) if gaps else None,
-            "share_certified": (sum(1 for r in grp if r.get("certified")) / len(gaps)) if gaps else None,
-            "gap_to_bound_mean": statistics.fmean(bgaps) if bgaps else None,
-            "gap_to_bound_worst": max(bgaps) if bgaps else None,
-            "infeasible": sum(1 for r in grp if r.get("status") == "infeasible"),
-            "errors": sum(1 for r in grp if r.get("status") == "error" and not killed(r)),
-            "killed": sum(1 for r in grp if killed(r)),
-            "time_limit_hits": sum(1 for r in grp if r.get("stop") == "time_limit" and not killed(r)),
-            "time_mean_s": statistics.fmean(times) if times else None,
-            "time_median_s": statistics.median(times) if times else None,
-            "time_max_s": max(times) if times else None,
-            "peak_memory_mb": max(mems) if mems else None,
-        })
+        out.append(
+            {
+                "problem": problem,
+                "method": method,
+                "kind": next((r.get("kind") for r in grp if r.get("kind")), ""),
+                "runs": n,
+                "solved": solved,
+                "share_solved": solved / n if n else None,
+                "share_optimal": sum(
+                    1
+                    for r in grp
+                    if r.get("certified")
+                    and r.get("gap_to_best") is not None
+                    and r["gap_to_best"] <= tol
+                )
+                / n
+                if n
+                else None,
+                "share_at_best": sum(1 for g in gaps if g <= tol) / n if n else None,
+                "gap_mean": statistics.fmean(gaps) if gaps else None,
+                "gap_median": statistics.median(gaps) if gaps else None,
+                "gap_worst": max(gaps) if gaps else None,
+                "share_certified": (sum(1 for r in grp if r.get("certified")) / len(gaps))
+                if gaps
+                else None,
+                "gap_to_bound_mean": statistics.fmean(bgaps) if bgaps else None,
+                "gap_to_bound_worst": max(bgaps) if bgaps else None,
+                "infeasible": sum(1 for r in grp if r.get("status") == "infeasible"),
+                "errors": sum(1 for r in grp if r.get("status") == "error" and not killed(r)),
+                "killed": sum(1 for r in grp if killed(r)),
+                "time_limit_hits": sum(
+                    1 for r in grp if r.get("stop") == "time_limit" and not killed(r)
+                ),
+                "time_mean_s": statistics.fmean(times) if times else None,
+                "time_median_s": statistics.median(times) if times else None,
+                "time_max_s": max(times) if times else None,
+                "peak_memory_mb": max(mems) if mems else None,
+            }
+        )
     return out
 
 
-SUMMARY_FIELDS = ("problem", "method", "kind", "runs", "solved", "share_solved", "share_optimal",
-                  "share_at_best", "gap_mean", "gap_median", "gap_worst", "share_certified",
-                  "gap_to_bound_mean", "gap_to_bound_worst", "infeasible", "errors", "killed", "time_limit_hits",
-                  "time_mean_s", "time_median_s", "time_max_s", "peak_memory_mb")
+SUMMARY_FIELDS = (
+    "problem",
+    "method",
+    "kind",
+    "runs",
+    "solved",
+    "share_solved",
+    "share_optimal",
+    "share_at_best",
+    "gap_mean",
+    "gap_median",
+    "gap_worst",
+    "share_certified",
+    "gap_to_bound_mean",
+    "gap_to_bound_worst",
+    "infeasible",
+    "errors",
+    "killed",
+    "time_limit_hits",
+    "time_mean_s",
+    "time_median_s",
+    "time_max_s",
+    "peak_memory_mb",
+)
 
 
 def _pct(v: float | None, nd: int = 2) -> str:
@@ -362,7 +461,9 @@ def _num(v: float | None, nd: int = 3) -> str:
     return f"{v:.{nd}g}"
 
 
-def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]], align: str | None = None) -> str:
+def _md_table(
+    header: Sequence[str], rows: Sequence[Sequence[str]], align: str | None = None
+) -> str:
     align = align or ("l" + "r" * (len(header) - 1))
     sep = ["---:" if a == "r" else "---" for a in align]
     lines = ["| " + " | ".join(header) + " |", "| " + " | ".join(sep) + " |"]
@@ -373,23 +474,56 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]], align: str |
 def summary_markdown(summary: Sequence[Mapping[str, Any]]) -> str:
     """Markdown tables, one per problem, of :func:`summarize`'s rows."""
     parts = []
-    by_problem: "OrderedDict[str, list]" = OrderedDict()
+    by_problem: OrderedDict[str, list] = OrderedDict()
     for s in summary:
         by_problem.setdefault(s["problem"], []).append(s)
-    header = ["method", "kind", "runs", "solved", "optimal", "at best", "mean gap", "median gap",
-              "worst gap", "certified", "worst gap to bound", "infeasible", "limit hit", "errors", "killed",
-              "mean time (s)", "median time (s)", "peak MB"]
+    header = [
+        "method",
+        "kind",
+        "runs",
+        "solved",
+        "optimal",
+        "at best",
+        "mean gap",
+        "median gap",
+        "worst gap",
+        "certified",
+        "worst gap to bound",
+        "infeasible",
+        "limit hit",
+        "errors",
+        "killed",
+        "mean time (s)",
+        "median time (s)",
+        "peak MB",
+    ]
     for problem, group in by_problem.items():
         body = []
         for s in group:
-            body.append([
-                f"`{s['method']}`", s["kind"] or "?", str(s["runs"]), str(s["solved"]), _pct(s["share_optimal"], 0),
-                _pct(s["share_at_best"], 0), _pct(s["gap_mean"]), _pct(s["gap_median"]), _pct(s["gap_worst"]),
-                _pct(s["share_certified"], 0), _pct(s["gap_to_bound_worst"]), str(s["infeasible"]),
-                str(s["time_limit_hits"]),
-                str(s["errors"]), str(s["killed"]), _num(s["time_mean_s"]), _num(s["time_median_s"]),
-                _num(s["peak_memory_mb"], 0) if s["peak_memory_mb"] is None else f"{s['peak_memory_mb']:.0f}",
-            ])
+            body.append(
+                [
+                    f"`{s['method']}`",
+                    s["kind"] or "?",
+                    str(s["runs"]),
+                    str(s["solved"]),
+                    _pct(s["share_optimal"], 0),
+                    _pct(s["share_at_best"], 0),
+                    _pct(s["gap_mean"]),
+                    _pct(s["gap_median"]),
+                    _pct(s["gap_worst"]),
+                    _pct(s["share_certified"], 0),
+                    _pct(s["gap_to_bound_worst"]),
+                    str(s["infeasible"]),
+                    str(s["time_limit_hits"]),
+                    str(s["errors"]),
+                    str(s["killed"]),
+                    _num(s["time_mean_s"]),
+                    _num(s["time_median_s"]),
+                    _num(s["peak_memory_mb"], 0)
+                    if s["peak_memory_mb"] is None
+                    else f"{s['peak_memory_mb']:.0f}",
+                ]
+            )
         parts.append(f"### {problem}\n\n" + _md_table(header, body, "ll" + "r" * (len(header) - 2)))
     return "\n\n".join(parts)
 
@@ -408,8 +542,13 @@ def _json(text: Any) -> dict:
     return got if isinstance(got, dict) else {}
 
 
-_OPS = {"Add": lambda a, b: a + b, "Sub": lambda a, b: a - b, "Mult": lambda a, b: a * b,
-        "Div": lambda a, b: a / b, "Pow": lambda a, b: a ** b}
+_OPS = {
+    "Add": lambda a, b: a + b,
+    "Sub": lambda a, b: a - b,
+    "Mult": lambda a, b: a * b,
+    "Div": lambda a, b: a / b,
+    "Pow": lambda a, b: a**b,
+}
 
 
 def _expression(row: Mapping[str, Any], text: str) -> Any:
@@ -475,8 +614,11 @@ def value_of(row: Mapping[str, Any], key: str) -> Any:
 
 
 def _agg(values: list[Any], how: str, threshold: float | None = None) -> float | None:
-    vals = [float(v) for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)
-            and math.isfinite(float(v))]
+    vals = [
+        float(v)
+        for v in values
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))
+    ]
     if how == "share":
         bools = [bool(v) for v in values if v is not None]
         return sum(bools) / len(bools) if bools else None
@@ -489,8 +631,13 @@ def _agg(values: list[Any], how: str, threshold: float | None = None) -> float |
         return hits / len(values)
     if not vals:
         return None
-    return {"mean": statistics.fmean, "median": statistics.median, "max": max, "min": min,
-            "sum": sum}[how](vals)
+    return {
+        "mean": statistics.fmean,
+        "median": statistics.median,
+        "max": max,
+        "min": min,
+        "sum": sum,
+    }[how](vals)
 
 
 def _sort_key(v: Any):
@@ -512,8 +659,15 @@ def _filter_rows(rows, study: Mapping[str, Any]):
         for k, want in (study.get("where") or {}).items():
             got = value_of(r, k)
             wants = want if isinstance(want, list) else [want]
-            if not any(got == w or (isinstance(got, (int, float)) and isinstance(w, (int, float))
-                                   and math.isclose(float(got), float(w))) for w in wants):
+            if not any(
+                got == w
+                or (
+                    isinstance(got, (int, float))
+                    and isinstance(w, (int, float))
+                    and math.isclose(float(got), float(w))
+                )
+                for w in wants
+            ):
                 ok = False
                 break
         if ok:
@@ -525,7 +679,9 @@ def study_table(rows: Sequence[Mapping[str, Any]], study: Mapping[str, Any]) -> 
     """Aggregate ``y`` over rows by (facet, x, by): ``{"facets": {f: {"x": [...], "series": {b: [...]}}}}``."""
     x, y = study["x"], study["y"]
     by, facet, how = study.get("by", "method"), study.get("facet"), study.get("agg", "mean")
-    cells: dict[Any, dict[Any, dict[Any, list]]] = defaultdict(lambda: defaultdict(lambda: defaultdict(list)))
+    cells: dict[Any, dict[Any, dict[Any, list]]] = defaultdict(
+        lambda: defaultdict(lambda: defaultdict(list))
+    )
     for r in _filter_rows(rows, study):
         xv = value_of(r, x)
         if xv is None:
@@ -537,10 +693,15 @@ def study_table(rows: Sequence[Mapping[str, Any]], study: Mapping[str, Any]) -> 
         xs = sorted({xv for s in series.values() for xv in s}, key=_sort_key)
         facets[fv] = {
             "x": xs,
-            "series": {b: [_agg(series[b].get(xv, []), how, study.get("threshold")) for xv in xs]
-                       for b in sorted(series, key=_sort_key)},
+            "series": {
+                b: [_agg(series[b].get(xv, []), how, study.get("threshold")) for xv in xs]
+                for b in sorted(series, key=_sort_key)
+            },
             "counts": {b: [len(series[b].get(xv, [])) for xv in xs] for b in series},
-            "valid": {b: [sum(1 for v in series[b].get(xv, []) if v is not None) for xv in xs] for b in series},
+            "valid": {
+                b: [sum(1 for v in series[b].get(xv, []) if v is not None) for xv in xs]
+                for b in series
+            },
         }
     return {"facets": facets}
 
@@ -571,19 +732,32 @@ def study_markdown(rows, study: Mapping[str, Any]) -> str:
                 text += f" ({have}/{total})"  # a mean over fewer runs than the others
             return text
 
-        body = [[_num(xv, 6) if isinstance(xv, float) else str(xv)] + [cell(n, i) for n in names]
-                for i, xv in enumerate(data["x"])]
+        body = [
+            [_num(xv, 6) if isinstance(xv, float) else str(xv)] + [cell(n, i) for n in names]
+            for i, xv in enumerate(data["x"])
+        ]
         title = f"{study.get('facet')} = {fv}" if study.get("facet") else None
         parts.append((f"*{title}*\n\n" if title else "") + _md_table(head, body))
     agg = study.get("agg", "mean")
     if agg in ("share_below", "share_above"):
         agg = f"share of runs with `{y}` {'<=' if agg == 'share_below' else '>='} {study.get('threshold', 0):g}"
-        return (f"{agg}, by `{x}` (columns: `{study.get('by', 'method')}`)\n\n" + "\n\n".join(parts)
-                if parts else "_no rows for this study_")
-    note = (" A cell marked (n/N) averages the n of its N runs that have a value (the others found "
-            "no solution or failed)." if any("/" in p for p in parts) else "")
-    return (f"{agg} of `{y}` by `{x}` (columns: `{study.get('by', 'method')}`).{note}\n\n" + "\n\n".join(parts)
-            if parts else "_no rows for this study_")
+        return (
+            f"{agg}, by `{x}` (columns: `{study.get('by', 'method')}`)\n\n" + "\n\n".join(parts)
+            if parts
+            else "_no rows for this study_"
+        )
+    note = (
+        " A cell marked (n/N) averages the n of its N runs that have a value (the others found "
+        "no solution or failed)."
+        if any("/" in p for p in parts)
+        else ""
+    )
+    return (
+        f"{agg} of `{y}` by `{x}` (columns: `{study.get('by', 'method')}`).{note}\n\n"
+        + "\n\n".join(parts)
+        if parts
+        else "_no rows for this study_"
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -600,7 +774,7 @@ def _pyplot():
 
 
 def _by_problem(rows):
-    out: "OrderedDict[str, list]" = OrderedDict()
+    out: OrderedDict[str, list] = OrderedDict()
     for r in rows:
         out.setdefault(r.get("problem"), []).append(r)
     return out
@@ -618,15 +792,24 @@ def _grid(plt, n: int, w: float = 5.0, h: float = 3.6):
 
 def plot_gap_distribution(rows, path) -> bool:
     plt = _pyplot()
-    probs = OrderedDict((p, rs) for p, rs in _by_problem(rows).items()
-                        if any(r.get("gap_to_best") is not None for r in rs))
+    probs = OrderedDict(
+        (p, rs)
+        for p, rs in _by_problem(rows).items()
+        if any(r.get("gap_to_best") is not None for r in rs)
+    )
     if plt is None or not probs:
         return False
     fig, axes = _grid(plt, len(probs))
     for ax, (problem, rs) in zip(axes, probs.items()):
         methods = list(OrderedDict.fromkeys(r["method"] for r in rs))
-        data = [[100 * r["gap_to_best"] for r in rs if r["method"] == m and r.get("gap_to_best") is not None]
-                for m in methods]
+        data = [
+            [
+                100 * r["gap_to_best"]
+                for r in rs
+                if r["method"] == m and r.get("gap_to_best") is not None
+            ]
+            for m in methods
+        ]
         keep = [(m, d) for m, d in zip(methods, data) if d]
         if not keep:
             ax.set_visible(False)
@@ -647,8 +830,12 @@ def plot_gap_distribution(rows, path) -> bool:
 
 def _plot_vs_size(rows, path, ykey: str, ylabel: str, logy: bool) -> bool:
     plt = _pyplot()
-    probs = OrderedDict((p, rs) for p, rs in _by_problem(rows).items()
-                        if len({r["size"] for r in rs if r.get("size") is not None and r.get(ykey) is not None}) >= 2)
+    probs = OrderedDict(
+        (p, rs)
+        for p, rs in _by_problem(rows).items()
+        if len({r["size"] for r in rs if r.get("size") is not None and r.get(ykey) is not None})
+        >= 2
+    )
     if plt is None or not probs:
         return False
     fig, axes = _grid(plt, len(probs))
@@ -657,7 +844,12 @@ def _plot_vs_size(rows, path, ykey: str, ylabel: str, logy: bool) -> bool:
         for m in methods:
             pts = defaultdict(list)
             for r in rs:
-                if r["method"] == m and r.get("size") is not None and r.get(ykey) is not None and not killed(r):
+                if (
+                    r["method"] == m
+                    and r.get("size") is not None
+                    and r.get(ykey) is not None
+                    and not killed(r)
+                ):
                     pts[r["size"]].append(r[ykey] * (100 if ykey.startswith("gap") else 1))
             if not pts:
                 continue
@@ -723,12 +915,15 @@ def _machine() -> str:
     try:
         import highspy
 
-        hv = getattr(highspy, "__version__", None) or _quiet(lambda: __import__(
-            "mobopt.solvers.highs", fromlist=["highs_version"]).highs_version())
+        hv = getattr(highspy, "__version__", None) or _quiet(
+            lambda: __import__("mobopt.solvers.highs", fromlist=["highs_version"]).highs_version()
+        )
     except Exception:  # pragma: no cover
         hv = "?"
-    return (f"mobopt {mv}, Python {platform.python_version()}, HiGHS {hv}, "
-            f"{os.cpu_count()} CPU cores, {platform.system()} {platform.machine()}")
+    return (
+        f"mobopt {mv}, Python {platform.python_version()}, HiGHS {hv}, "
+        f"{os.cpu_count()} CPU cores, {platform.system()} {platform.machine()}"
+    )
 
 
 def _quiet(func):
@@ -770,9 +965,15 @@ LEGEND = """How to read the tables:
   process, which includes about 100 MB of interpreter and libraries."""
 
 
-def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] | None = None, *,
-                 suite: Mapping[str, Any] | None = None, order: Sequence[str] | None = None,
-                 plots: bool = True, run_info: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def write_report(
+    out_dir: str | os.PathLike,
+    rows: Sequence[Mapping[str, Any]] | None = None,
+    *,
+    suite: Mapping[str, Any] | None = None,
+    order: Sequence[str] | None = None,
+    plots: bool = True,
+    run_info: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
     """Annotate gaps, rewrite ``results.csv`` and write ``summary.md``, ``summary.csv`` and plots.
 
     ``rows`` default to those of ``out_dir/results.csv``; ``suite`` defaults to the
@@ -807,24 +1008,38 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(SUMMARY_FIELDS)
     for s in summary:
-        w.writerow([_encode(s[k], float if isinstance(s[k], float) else str) for k in SUMMARY_FIELDS])
+        w.writerow(
+            [_encode(s[k], float if isinstance(s[k], float) else str) for k in SUMMARY_FIELDS]
+        )
     write_text_atomic(out / "summary.csv", buf.getvalue())
 
     figures = []
     if plots and rows:
         for fname, fn, caption in (
-            ("gap_distribution.png", lambda p: plot_gap_distribution(rows, p), "gap to the best known solution"),
-            ("time_vs_size.png", lambda p: _plot_vs_size(rows, p, "runtime_s", "time (s), median", True),
-             "method time against instance size"),
-            ("gap_vs_size.png", lambda p: _plot_vs_size(rows, p, "gap_to_best", "gap to best (%), median", False),
-             "gap to the best known solution against instance size"),
+            (
+                "gap_distribution.png",
+                lambda p: plot_gap_distribution(rows, p),
+                "gap to the best known solution",
+            ),
+            (
+                "time_vs_size.png",
+                lambda p: _plot_vs_size(rows, p, "runtime_s", "time (s), median", True),
+                "method time against instance size",
+            ),
+            (
+                "gap_vs_size.png",
+                lambda p: _plot_vs_size(rows, p, "gap_to_best", "gap to best (%), median", False),
+                "gap to the best known solution against instance size",
+            ),
         ):
             try:
                 if fn(out / fname):
                     figures.append((fname, caption))
             except Exception as exc:  # a plot must never cost the tables
                 print(f"mobopt bench: plot {fname} failed: {exc}", file=sys.stderr)
-    studies = [s for s in (suite.get("studies") or []) if isinstance(s, Mapping) and "x" in s and "y" in s]
+    studies = [
+        s for s in (suite.get("studies") or []) if isinstance(s, Mapping) and "x" in s and "y" in s
+    ]
     study_parts = []
     for i, st in enumerate(studies, start=1):
         title = st.get("title") or f"{st['y']} vs {st['x']}"
@@ -854,7 +1069,10 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
 
     name = suite.get("suite") or out.name
     n_inst = len({(r["problem"], r["instance_id"]) for r in rows})
-    lines = [f"# Benchmark suite `{name}`" + (f": {suite['title']}" if suite.get("title") else ""), ""]
+    lines = [
+        f"# Benchmark suite `{name}`" + (f": {suite['title']}" if suite.get("title") else ""),
+        "",
+    ]
     if suite.get("description"):
         lines += [str(suite["description"]).strip(), ""]
     info = {}
@@ -865,24 +1083,36 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
     if run_info and run_info.get("wall_time_s") is not None:
         info = dict(run_info)
         write_text_atomic(out / "run-info.json", json.dumps(info, sort_keys=True) + "\n")
-    lines += [f"{len(rows)} runs on {n_inst} instances. Machine: {info.get('machine') or _machine()}."]
+    lines += [
+        f"{len(rows)} runs on {n_inst} instances. Machine: {info.get('machine') or _machine()}."
+    ]
     if info.get("executor"):
         lines[-1] += f" Executor: {info['executor']}."
     if info.get("scale") not in (None, 1, 1.0):
         lines[-1] += f" Scale: {info['scale']:g}."
     if info.get("wall_time_s") is not None:
         sessions = info.get("sessions") or 1
-        lines[-1] += (f" Wall time of the run: {info['wall_time_s']:.0f} s"
-                      + (f" over {sessions} sessions (resumed)." if sessions > 1 else "."))
+        lines[-1] += f" Wall time of the run: {info['wall_time_s']:.0f} s" + (
+            f" over {sessions} sessions (resumed)." if sessions > 1 else "."
+        )
     if order and len(rows) < len(order):
-        lines[-1] += f" {len(order) - len(rows)} of the {len(order)} planned runs are still missing."
+        lines[-1] += (
+            f" {len(order) - len(rows)} of the {len(order)} planned runs are still missing."
+        )
     if stale:
-        lines[-1] += (f" results.csv also keeps {stale} rows of an earlier configuration of the suite; "
-                      "they serve as gap references but are left out of the tables.")
+        lines[-1] += (
+            f" results.csv also keeps {stale} rows of an earlier configuration of the suite; "
+            "they serve as gap references but are left out of the tables."
+        )
     lines += ["", LEGEND, ""]
     if suite.get("notes"):
         lines += [str(suite["notes"]).strip(), ""]
-    lines += ["## Summary per problem and method", "", summary_markdown(summary) if summary else "_no rows_", ""]
+    lines += [
+        "## Summary per problem and method",
+        "",
+        summary_markdown(summary) if summary else "_no rows_",
+        "",
+    ]
     if study_parts:
         lines += ["## Studies", ""] + [p + "\n" for p in study_parts]
     if figures:
@@ -890,9 +1120,13 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
         for fname, caption in figures:
             lines += [f"![{caption}]({fname})", ""]
     if pictures:
-        lines += ["## Solutions", "",
-                  "The solutions the run saved (`solutions/`, the first instances of each run), drawn by the "
-                  "problem's plot; nothing was solved again.", ""]
+        lines += [
+            "## Solutions",
+            "",
+            "The solutions the run saved (`solutions/`, the first instances of each run), drawn by the "
+            "problem's plot; nothing was solved again.",
+            "",
+        ]
         for fname, caption in pictures:
             lines += [f"![{caption}]({fname})", ""]
     warnings = consistency_warnings(rows)
@@ -903,13 +1137,18 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
             lines.append(f"- {wtext}")
         for r in errors[:50]:
             msg = (r.get("message") or "").strip().splitlines()
-            lines.append(f"- `{r['problem']}` / {r['instance']} / `{r['method']}` (seed {r['seed']}): "
-                         f"{r['status']} / {r['stop']}: {msg[0][:200] if msg else 'no message'}")
+            lines.append(
+                f"- `{r['problem']}` / {r['instance']} / `{r['method']}` (seed {r['seed']}): "
+                f"{r['status']} / {r['stop']}: {msg[0][:200] if msg else 'no message'}"
+            )
         if len(errors) > 50:
             lines.append(f"- … and {len(errors) - 50} more error rows (see results.csv)")
         lines.append("")
-    lines += ["Files: [results.csv](results.csv) (one row per instance × method × seed), "
-              "[summary.csv](summary.csv), [suite.yaml](suite.yaml) (the suite as run).", ""]
+    lines += [
+        "Files: [results.csv](results.csv) (one row per instance × method × seed), "
+        "[summary.csv](summary.csv), [suite.yaml](suite.yaml) (the suite as run).",
+        "",
+    ]
     write_text_atomic(out / "summary.md", "\n".join(lines))
     return {"rows": rows, "summary": summary, "figures": figures, "pictures": pictures}
 
@@ -921,9 +1160,11 @@ def write_report(out_dir: str | os.PathLike, rows: Sequence[Mapping[str, Any]] |
 def main(argv: Sequence[str] | None = None) -> int:
     import argparse
 
-    p = argparse.ArgumentParser(prog="python -m mobopt.benchmarks.report",
-                                description="Rebuild the report of a results directory (to rerun the "
-                                            "bundled suites, use `mobopt bench --all`).")
+    p = argparse.ArgumentParser(
+        prog="python -m mobopt.benchmarks.report",
+        description="Rebuild the report of a results directory (to rerun the "
+        "bundled suites, use `mobopt bench --all`).",
+    )
     p.add_argument("directory", help="a results directory (with results.csv) to report on")
     p.add_argument("--no-plots", action="store_true")
     a = p.parse_args(argv)

@@ -46,18 +46,32 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import yaml
 
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import BUNDLED_DIR, Fields, read_yaml, resolve_bundled, write_text_atomic
+from mobopt.instances.schema import (
+    BUNDLED_DIR,
+    Fields,
+    read_yaml,
+    resolve_bundled,
+    write_text_atomic,
+)
 
 __all__ = [
-    "SUITES_DIR", "Suite", "load_suite", "plan_tasks", "run_suite", "bundled_suites", "resolve_suite",
-    "Progress", "main",
+    "SUITES_DIR",
+    "Suite",
+    "load_suite",
+    "plan_tasks",
+    "run_suite",
+    "bundled_suites",
+    "resolve_suite",
+    "Progress",
+    "main",
 ]
 
 SUITES_DIR = Path(__file__).resolve().parent / "suites"
@@ -83,7 +97,9 @@ class MethodSpec:
 class RunSpec:
     name: str
     problem: str
-    sources: list[dict[str, Any]]   # {"file": path, "instance_id": ..} or {"generator", "params", "seed", ..}
+    sources: list[
+        dict[str, Any]
+    ]  # {"file": path, "instance_id": ..} or {"generator", "params", "seed", ..}
     methods: list[MethodSpec]
     size_key: str | None
     best_known: dict[str, Any]
@@ -122,8 +138,11 @@ def resolve_suite(name: str | os.PathLike) -> Path:
     known = [s.stem for s in bundled_suites()]
     hint = difflib.get_close_matches(p.stem, known, n=1)
     msg = "suite file not found"
-    msg += f" (did you mean the bundled suite {hint[0]!r}?)" if hint else (
-        f"; bundled suites: {', '.join(known)}" if known else "")
+    msg += (
+        f" (did you mean the bundled suite {hint[0]!r}?)"
+        if hint
+        else (f"; bundled suites: {', '.join(known)}" if known else "")
+    )
     raise InstanceError(msg, None, str(name))
 
 
@@ -156,8 +175,11 @@ def _apply_scale(run: dict[str, Any], x: float, where: str, file: str) -> dict[s
         raise InstanceError("expected a mapping of parameter: rule", f"{where}.scale", file)
     for key, rule in rules.items():
         if rule not in SCALE_RULES:
-            raise InstanceError(f"scale rule must be one of {', '.join(SCALE_RULES)}; got {rule!r}",
-                                f"{where}.scale.{key}", file)
+            raise InstanceError(
+                f"scale rule must be one of {', '.join(SCALE_RULES)}; got {rule!r}",
+                f"{where}.scale.{key}",
+                file,
+            )
     if x == 1.0 or not rules:
         return run
     run = copy.deepcopy(run)
@@ -184,13 +206,18 @@ def _apply_scale(run: dict[str, Any], x: float, where: str, file: str) -> dict[s
 
 def _seed_list(value: Any, where: str, file: str) -> list[int]:
     if isinstance(value, bool):
-        raise InstanceError(f"expected a list of integer seeds or a count, got {value!r}", where, file)
+        raise InstanceError(
+            f"expected a list of integer seeds or a count, got {value!r}", where, file
+        )
     if isinstance(value, int):
         if value < 1:
             raise InstanceError("a seed count must be >= 1", where, file)
         return list(range(value))
-    if isinstance(value, (list, tuple)) and value and all(
-            isinstance(s, int) and not isinstance(s, bool) for s in value):
+    if (
+        isinstance(value, (list, tuple))
+        and value
+        and all(isinstance(s, int) and not isinstance(s, bool) for s in value)
+    ):
         return list(value)
     raise InstanceError(f"expected a list of integer seeds or a count, got {value!r}", where, file)
 
@@ -223,16 +250,25 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
     if isinstance(zipped, list) and zipped and all(isinstance(z, str) for z in zipped):
         zipped = [zipped]
     if not isinstance(zipped, list) or not all(isinstance(z, list) and len(z) >= 2 for z in zipped):
-        raise InstanceError("expected a list of parameter names swept together (or a list of such lists)",
-                            f"{where}.zip", file)
+        raise InstanceError(
+            "expected a list of parameter names swept together (or a list of such lists)",
+            f"{where}.zip",
+            file,
+        )
     for key in list(block) + list(fixed):
         if key not in accepted:
             hint = difflib.get_close_matches(str(key), sorted(accepted), n=1)
-            extra = f" (did you mean {hint[0]!r}?)" if hint else f"; it takes: {', '.join(sorted(accepted))}"
-            raise InstanceError(f"generator {gname!r} has no option {key!r}{extra}", f"{where}.{key}", file)
+            extra = (
+                f" (did you mean {hint[0]!r}?)"
+                if hint
+                else f"; it takes: {', '.join(sorted(accepted))}"
+            )
+            raise InstanceError(
+                f"generator {gname!r} has no option {key!r}{extra}", f"{where}.{key}", file
+            )
         opt = gen.options.lookup(str(key))
         given = block[key] if key in block else fixed[key]
-        for value in (given if isinstance(given, list) and opt.type is not list else [given]):
+        for value in given if isinstance(given, list) and opt.type is not list else [given]:
             try:
                 opt.convert(value)
             except InstanceError as exc:
@@ -248,11 +284,15 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
     for z in zipped:
         for k in z:
             if k not in values:
-                raise InstanceError(f"{k!r} is not a swept parameter of this block", f"{where}.zip", file)
+                raise InstanceError(
+                    f"{k!r} is not a swept parameter of this block", f"{where}.zip", file
+                )
             if k in grouped:
                 raise InstanceError(f"{k!r} is zipped twice", f"{where}.zip", file)
         if len({len(values[k]) for k in z}) != 1:
-            raise InstanceError(f"zipped lists must have the same length: {', '.join(z)}", f"{where}.zip", file)
+            raise InstanceError(
+                f"zipped lists must have the same length: {', '.join(z)}", f"{where}.zip", file
+            )
         grouped.update(z)
     for k in keys:
         if k in grouped:
@@ -270,8 +310,15 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
         for s in seeds:
             label = ",".join(f"{k}={_fmt_param(v)}" for k, v in params.items())
             name = f"{gname}[{label}]#{s}" if label else f"{gname}#{s}"
-            out.append({"generator": str(gname), "params": params, "seed": s, "instance_id": name,
-                        "instance_name": name})
+            out.append(
+                {
+                    "generator": str(gname),
+                    "params": params,
+                    "seed": s,
+                    "instance_id": name,
+                    "instance_name": name,
+                }
+            )
     return out
 
 
@@ -281,15 +328,16 @@ def _file_problem(path: Path) -> str | None:
         with open(path, encoding="utf-8") as fh:
             for line in fh:
                 if line.startswith("problem:"):
-                    return yaml.safe_load(line[len("problem:"):].strip() or "null")
+                    return yaml.safe_load(line[len("problem:") :].strip() or "null")
     except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return None
     doc = read_yaml(path)
     return doc.get("problem") if isinstance(doc, Mapping) else None
 
 
-def _expand_files(patterns: Any, base_dir: Path, where: str, file: str,
-                  problem: str | None = None) -> list[dict[str, Any]]:
+def _expand_files(
+    patterns: Any, base_dir: Path, where: str, file: str, problem: str | None = None
+) -> list[dict[str, Any]]:
     if isinstance(patterns, str):
         patterns = [patterns]
     if not isinstance(patterns, list):
@@ -299,7 +347,7 @@ def _expand_files(patterns: Any, base_dir: Path, where: str, file: str,
         if not isinstance(pat, str) or not pat:
             raise InstanceError(f"expected a file name or glob, got {pat!r}", f"{where}[{i}]", file)
         if pat.startswith("bundled:"):
-            rel = pat[len("bundled:"):]
+            rel = pat[len("bundled:") :]
             if not Path(rel).suffix and not (set(rel) & _GLOB_CHARS):
                 rel += ".yaml"
             matches = sorted(glob.glob(str(BUNDLED_DIR / rel)))
@@ -330,14 +378,21 @@ def _expand_files(patterns: Any, base_dir: Path, where: str, file: str,
                 from mobopt.problems import get_problem
 
                 got = _file_problem(path)
-                if got is None or get_problem(str(got), file=str(path)).id != get_problem(problem).id:
-                    raise InstanceError(f"{path.name} is a {got!r} instance, not {problem!r}", f"{where}[{i}]", file)
+                if (
+                    got is None
+                    or get_problem(str(got), file=str(path)).id != get_problem(problem).id
+                ):
+                    raise InstanceError(
+                        f"{path.name} is a {got!r} instance, not {problem!r}", f"{where}[{i}]", file
+                    )
             digest = hashlib.sha1(path.read_bytes()).hexdigest()[:12]
             out.append({"file": str(path), "instance_id": ident, "content": digest})
     return out
 
 
-def _method_specs(value: Any, problem: str, run: Fields, time_limit, seeds, where, file) -> list[MethodSpec]:
+def _method_specs(
+    value: Any, problem: str, run: Fields, time_limit, seeds, where, file
+) -> list[MethodSpec]:
     from mobopt.problems import get_problem
 
     if value is None or value == "all":
@@ -372,7 +427,9 @@ def _method_specs(value: Any, problem: str, run: Fields, time_limit, seeds, wher
         except InstanceError as exc:
             raise InstanceError(exc.message, here, file) from None
         if label in labels:
-            raise InstanceError(f"method label {label!r} appears twice; give one a 'label'", here, file)
+            raise InstanceError(
+                f"method label {label!r} appears twice; give one a 'label'", here, file
+            )
         labels.add(label)
         out.append(MethodSpec(name, label, opts, tl, list(ms)))
     return out
@@ -408,7 +465,9 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     try:
         import_plugins(plugins)
     except Exception as exc:
-        raise InstanceError(f"cannot import plugin: {exc.__class__.__name__}: {exc}", "plugins", file) from None
+        raise InstanceError(
+            f"cannot import plugin: {exc.__class__.__name__}: {exc}", "plugins", file
+        ) from None
     ht = f.sub("hard_timeout", {})
     hard_factor = ht.opt("factor", float, 2.0, min=1.0)
     hard_margin = ht.opt("margin", float, 30.0, min=0.0)
@@ -421,11 +480,23 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
         sf = Fields(st, f"studies[{i}]", file)
         sf.req("x", str)
         sf.req("y", str)
-        for key, typ in (("title", str), ("problem", str), ("run", str), ("by", str), ("facet", str),
-                         ("xlabel", str), ("ylabel", str), ("description", str)):
+        for key, typ in (
+            ("title", str),
+            ("problem", str),
+            ("run", str),
+            ("by", str),
+            ("facet", str),
+            ("xlabel", str),
+            ("ylabel", str),
+            ("description", str),
+        ):
             sf.opt(key, typ, None)
-        sf.opt("agg", str, "mean", choices=("mean", "median", "max", "min", "sum", "share", "share_below",
-                                            "share_above"))
+        sf.opt(
+            "agg",
+            str,
+            "mean",
+            choices=("mean", "median", "max", "min", "sum", "share", "share_below", "share_above"),
+        )
         sf.opt("threshold", float, None)
         sf.opt("logx", bool, False)
         sf.opt("logy", bool, False)
@@ -444,7 +515,9 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
         if not isinstance(raw, Mapping):
             raise InstanceError(f"expected a mapping, got {type(raw).__name__}", where, file)
         min_scale = raw.get("min_scale")
-        if min_scale is not None and (isinstance(min_scale, bool) or not isinstance(min_scale, (int, float))):
+        if min_scale is not None and (
+            isinstance(min_scale, bool) or not isinstance(min_scale, (int, float))
+        ):
             raise InstanceError(f"expected a number, got {min_scale!r}", f"{where}.min_scale", file)
         raw = _apply_scale(dict(raw), scale, where, file)
         rf = Fields(raw, where, file)
@@ -469,7 +542,9 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
         best_known = dict(rf.opt("best_known", dict, {}))
         sources: list[dict[str, Any]] = []
         if rf.has("instances"):
-            sources += _expand_files(rf.raw("instances"), base_dir, f"{where}.instances", file, problem)
+            sources += _expand_files(
+                rf.raw("instances"), base_dir, f"{where}.instances", file, problem
+            )
         if rf.has("generate"):
             gens = rf.raw("generate")
             gen_list = gens if isinstance(gens, list) else [gens]
@@ -491,8 +566,21 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
         runs.append(RunSpec(rname, problem, sources, methods, size_key, best_known))
     resolved = dict(doc)
     resolved["scale"] = scale
-    return Suite(name, p, base_dir, (description + ("\n\n" + notes if notes else "")).strip(), plugins, runs,
-                 [dict(s) for s in studies], hard_factor, hard_margin, hard_default, scale, resolved, title)
+    return Suite(
+        name,
+        p,
+        base_dir,
+        (description + ("\n\n" + notes if notes else "")).strip(),
+        plugins,
+        runs,
+        [dict(s) for s in studies],
+        hard_factor,
+        hard_margin,
+        hard_default,
+        scale,
+        resolved,
+        title,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -518,9 +606,15 @@ def _digest(obj: Any) -> str:
     return hashlib.sha1(text.encode()).hexdigest()[:10]
 
 
-def plan_tasks(suite: Suite, *, time_limit: float | None = None, methods: Sequence[str] | None = None,
-               problems: Sequence[str] | None = None, runs: Sequence[str] | None = None,
-               isolation: str | None = None) -> list[dict[str, Any]]:
+def plan_tasks(
+    suite: Suite,
+    *,
+    time_limit: float | None = None,
+    methods: Sequence[str] | None = None,
+    problems: Sequence[str] | None = None,
+    runs: Sequence[str] | None = None,
+    isolation: str | None = None,
+) -> list[dict[str, Any]]:
     """The tasks of a suite, in a stable order (run, instance, method, seed)."""
     from mobopt.benchmarks.executors import preload_modules
     from mobopt.problems import get_problem
@@ -539,41 +633,67 @@ def plan_tasks(suite: Suite, *, time_limit: float | None = None, methods: Sequen
                     continue
                 tl = time_limit if time_limit is not None else m.time_limit
                 kind = get_problem(run.problem).method(m.name).kind
-                hard = (tl * suite.hard_factor + suite.hard_margin) if tl is not None else suite.hard_default
-                rule = (f"time_limit {tl:g} s x {suite.hard_factor:g} + {suite.hard_margin:g} s"
-                        if tl is not None else "the suite's default hard timeout")
-                source = ({"file": src["file"]} if "file" in src else
-                          {"generator": src["generator"], "params": src["params"], "seed": src["seed"]})
-                ident = {k: src.get(k) for k in ("instance_id", "content", "generator", "params", "seed")}
+                hard = (
+                    (tl * suite.hard_factor + suite.hard_margin)
+                    if tl is not None
+                    else suite.hard_default
+                )
+                rule = (
+                    f"time_limit {tl:g} s x {suite.hard_factor:g} + {suite.hard_margin:g} s"
+                    if tl is not None
+                    else "the suite's default hard timeout"
+                )
+                source = (
+                    {"file": src["file"]}
+                    if "file" in src
+                    else {
+                        "generator": src["generator"],
+                        "params": src["params"],
+                        "seed": src["seed"],
+                    }
+                )
+                ident = {
+                    k: src.get(k) for k in ("instance_id", "content", "generator", "params", "seed")
+                }
                 for seed in m.seeds:
-                    cfg = _digest({"problem": run.problem, "instance": ident, "method": m.name,
-                                   "options": m.options, "time_limit": tl, "seed": seed})
-                    tasks.append({
-                        "task_id": f"{run.name}|{src['instance_id']}|{m.label}|{seed}|{cfg}",
-                        "suite": suite.name,
-                        "run": run.name,
-                        "problem": run.problem,
-                        "sense": sense,
-                        "instance_id": src["instance_id"],
-                        "instance_name": src.get("instance_name"),
-                        "instance_seed": src.get("seed"),
-                        "instance_params": src.get("params") or {},
-                        "source": source,
-                        "base_dir": str(suite.base_dir),
-                        "best_known": _best_known_for(run, src),
-                        "size_key": run.size_key,
-                        "method": m.label,
-                        "method_name": m.name,
-                        "kind": kind,
-                        "options": m.options,
-                        "seed": seed,
-                        "time_limit": tl,
-                        "hard_timeout": hard,
-                        "hard_timeout_rule": rule,
-                        "plugins": suite.plugins,
-                        "preload": preload,
-                        **({"isolation": isolation} if isolation else {}),
-                    })
+                    cfg = _digest(
+                        {
+                            "problem": run.problem,
+                            "instance": ident,
+                            "method": m.name,
+                            "options": m.options,
+                            "time_limit": tl,
+                            "seed": seed,
+                        }
+                    )
+                    tasks.append(
+                        {
+                            "task_id": f"{run.name}|{src['instance_id']}|{m.label}|{seed}|{cfg}",
+                            "suite": suite.name,
+                            "run": run.name,
+                            "problem": run.problem,
+                            "sense": sense,
+                            "instance_id": src["instance_id"],
+                            "instance_name": src.get("instance_name"),
+                            "instance_seed": src.get("seed"),
+                            "instance_params": src.get("params") or {},
+                            "source": source,
+                            "base_dir": str(suite.base_dir),
+                            "best_known": _best_known_for(run, src),
+                            "size_key": run.size_key,
+                            "method": m.label,
+                            "method_name": m.name,
+                            "kind": kind,
+                            "options": m.options,
+                            "seed": seed,
+                            "time_limit": tl,
+                            "hard_timeout": hard,
+                            "hard_timeout_rule": rule,
+                            "plugins": suite.plugins,
+                            "preload": preload,
+                            **({"isolation": isolation} if isolation else {}),
+                        }
+                    )
     return tasks
 
 
@@ -588,16 +708,34 @@ class Progress:
     and at the end.
     """
 
-    def __init__(self, total: int, done: int = 0, *, stream=None, enabled: bool = True, every: float = 15.0,
-                 label: str = ""):
+    def __init__(
+        self,
+        total: int,
+        done: int = 0,
+        *,
+        stream=None,
+        enabled: bool = True,
+        every: float = 15.0,
+        label: str = "",
+    ):
         from tqdm import tqdm
 
         stream = stream or sys.stderr
         tty = bool(getattr(stream, "isatty", lambda: False)())
         self.errors = 0
-        self.bar = tqdm(total=total, initial=done, file=stream, disable=not enabled, desc=label.strip() or None,
-                        unit="task", mininterval=0.1 if tty else every, maxinterval=max(every, 10.0),
-                        dynamic_ncols=tty, ascii=not tty, leave=True)
+        self.bar = tqdm(
+            total=total,
+            initial=done,
+            file=stream,
+            disable=not enabled,
+            desc=label.strip() or None,
+            unit="task",
+            mininterval=0.1 if tty else every,
+            maxinterval=max(every, 10.0),
+            dynamic_ncols=tty,
+            ascii=not tty,
+            leave=True,
+        )
 
     @property
     def done(self) -> int:
@@ -627,14 +765,28 @@ def default_output(suite: Suite) -> Path:
     return Path("bench") / tag
 
 
-def run_suite(suite: Suite | str | os.PathLike, output: str | os.PathLike | None = None, *,
-              workers: int = 1, scheduler: str | None = None, dask: bool = False, scale: float = 1.0,
-              fresh: bool = False, retry_errors: bool = False, report_only: bool = False,
-              time_limit: float | None = None, methods: Sequence[str] | None = None,
-              problems: Sequence[str] | None = None, runs: Sequence[str] | None = None,
-              isolation: str = "auto", plots: bool = True, progress: bool = True,
-              on_row: Callable[[dict], None] | None = None, executor=None,
-              solutions: int | None = None) -> dict[str, Any]:
+def run_suite(
+    suite: Suite | str | os.PathLike,
+    output: str | os.PathLike | None = None,
+    *,
+    workers: int = 1,
+    scheduler: str | None = None,
+    dask: bool = False,
+    scale: float = 1.0,
+    fresh: bool = False,
+    retry_errors: bool = False,
+    report_only: bool = False,
+    time_limit: float | None = None,
+    methods: Sequence[str] | None = None,
+    problems: Sequence[str] | None = None,
+    runs: Sequence[str] | None = None,
+    isolation: str = "auto",
+    plots: bool = True,
+    progress: bool = True,
+    on_row: Callable[[dict], None] | None = None,
+    executor=None,
+    solutions: int | None = None,
+) -> dict[str, Any]:
     """Run every task of ``suite`` not yet in ``output/results.csv``, then write the report.
 
     ``solutions``: save the result JSON of the tasks of the first N instances of every run, for
@@ -659,8 +811,11 @@ def run_suite(suite: Suite | str | os.PathLike, output: str | os.PathLike | None
 
     mark_tasks(tasks, out, solutions)  # after the ids: saving a solution does not change a task
     if not tasks:
-        raise InstanceError("the suite selects no task (check --methods / --problems / min_scale)", None,
-                            str(suite.path))
+        raise InstanceError(
+            "the suite selects no task (check --methods / --problems / min_scale)",
+            None,
+            str(suite.path),
+        )
     from mobopt.core.files import check_output_dir
 
     check_output_dir(out, "-o")  # a file, or under a file, or read-only: exit 2 before any task
@@ -668,10 +823,23 @@ def run_suite(suite: Suite | str | os.PathLike, output: str | os.PathLike | None
     out.mkdir(parents=True, exist_ok=True)
     lock = _lock_folder(out)
     try:
-        return _run_locked(suite, out, tasks, full, fresh=fresh, retry_errors=retry_errors,
-                           report_only=report_only, workers=workers, scheduler=scheduler, dask=dask,
-                           isolation=isolation, plots=plots, progress=progress, on_row=on_row,
-                           executor=executor)
+        return _run_locked(
+            suite,
+            out,
+            tasks,
+            full,
+            fresh=fresh,
+            retry_errors=retry_errors,
+            report_only=report_only,
+            workers=workers,
+            scheduler=scheduler,
+            dask=dask,
+            isolation=isolation,
+            plots=plots,
+            progress=progress,
+            on_row=on_row,
+            executor=executor,
+        )
     finally:
         try:
             os.unlink(out / ".lock")
@@ -709,8 +877,12 @@ def _lock_folder(out: Path):
                 alive = True
         if alive or not holder.isdigit():
             who = f" (pid {holder})" if holder.isdigit() else ""
-            raise InstanceError(f"another `mobopt bench`{who} is writing to this folder; wait for it or use "
-                                "another -o", None, str(out)) from None
+            raise InstanceError(
+                f"another `mobopt bench`{who} is writing to this folder; wait for it or use "
+                "another -o",
+                None,
+                str(out),
+            ) from None
         fh = open(out / ".lock", "a+")  # the holder is gone (a lock server that kept a dead lock)
     fh.seek(0)
     fh.truncate()
@@ -719,8 +891,24 @@ def _lock_folder(out: Path):
     return fh
 
 
-def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, report_only, workers, scheduler,
-                dask, isolation, plots, progress, on_row, executor) -> dict[str, Any]:
+def _run_locked(
+    suite: Suite,
+    out: Path,
+    tasks,
+    full,
+    *,
+    fresh,
+    retry_errors,
+    report_only,
+    workers,
+    scheduler,
+    dask,
+    isolation,
+    plots,
+    progress,
+    on_row,
+    executor,
+) -> dict[str, Any]:
     from mobopt.benchmarks import report
     from mobopt.benchmarks.executors import make_executor
 
@@ -748,8 +936,9 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
     write_text_atomic(out / "plan.txt", "\n".join(plan_ids) + "\n")
     todo = [] if report_only else [t for t in tasks if t["task_id"] not in done_ids]
     doc = dict(suite.doc)
-    write_text_atomic(out / "suite.yaml", yaml.safe_dump(doc, sort_keys=False, default_flow_style=None,
-                                                         width=100))
+    write_text_atomic(
+        out / "suite.yaml", yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=100)
+    )
     if progress:
         skipped = len(tasks) - len(todo)
         msg = f"mobopt bench: suite {suite.name}: {len(tasks)} tasks"
@@ -758,8 +947,12 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
         if stale:
             msg += f"; {stale} rows from another configuration kept (use --fresh to start over)"
         print(msg, file=sys.stderr, flush=True)
-    bar = Progress(len(tasks), len(tasks) - len([t for t in tasks if t["task_id"] not in done_ids]),
-                   enabled=progress, label=f"{suite.name} ")
+    bar = Progress(
+        len(tasks),
+        len(tasks) - len([t for t in tasks if t["task_id"] not in done_ids]),
+        enabled=progress,
+        label=f"{suite.name} ",
+    )
     ran = 0
     interrupted = False
     t0 = time.monotonic()
@@ -772,7 +965,9 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
         if on_row is not None:
             on_row(row)
 
-    ex = executor or make_executor(workers=workers, scheduler=scheduler, dask=dask, isolation=isolation)
+    ex = executor or make_executor(
+        workers=workers, scheduler=scheduler, dask=dask, isolation=isolation
+    )
     desc = ex.describe() if hasattr(ex, "describe") else type(ex).__name__
     try:
         if todo:
@@ -785,7 +980,11 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
     finally:
         bar.close()
         rows, _ = report.read_results(results)
-        info = {"executor": desc, "scale": suite.scale, "wall_time_s": time.monotonic() - t0 if todo else None}
+        info = {
+            "executor": desc,
+            "scale": suite.scale,
+            "wall_time_s": time.monotonic() - t0 if todo else None,
+        }
         prev: dict = {}
         if existing:
             try:
@@ -807,10 +1006,19 @@ def _run_locked(suite: Suite, out: Path, tasks, full, *, fresh, retry_errors, re
 
             shutil.rmtree(out / ".instances", ignore_errors=True)
         if progress and interrupted:
-            print(f"mobopt bench: interrupted; {ran} new rows kept in {results}; rerun to resume",
-                  file=sys.stderr)
-    return {"output": out, "tasks": len(tasks), "ran": ran, "skipped": len(tasks) - len(todo),
-            "rows": rep["rows"], "summary": rep["summary"], "interrupted": interrupted}
+            print(
+                f"mobopt bench: interrupted; {ran} new rows kept in {results}; rerun to resume",
+                file=sys.stderr,
+            )
+    return {
+        "output": out,
+        "tasks": len(tasks),
+        "ran": ran,
+        "skipped": len(tasks) - len(todo),
+        "rows": rep["rows"],
+        "summary": rep["summary"],
+        "interrupted": interrupted,
+    }
 
 
 def _split(v: Any) -> list[str] | None:
@@ -823,8 +1031,20 @@ def _split(v: Any) -> list[str] | None:
     return [str(v)]
 
 
-_EXTRA = ("time_limit", "methods", "problems", "runs", "fresh", "retry_errors", "report_only",
-          "no_plots", "quiet", "isolation", "all", "solutions")
+_EXTRA = (
+    "time_limit",
+    "methods",
+    "problems",
+    "runs",
+    "fresh",
+    "retry_errors",
+    "report_only",
+    "no_plots",
+    "quiet",
+    "isolation",
+    "all",
+    "solutions",
+)
 
 
 def main(args, extra: Mapping[str, Any] | None = None) -> int:
@@ -842,18 +1062,26 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     unknown = [k for k in opts if k not in _EXTRA]
     if unknown:
         hint = difflib.get_close_matches(unknown[0], _EXTRA, n=1)
-        raise InstanceError(f"unknown option --{unknown[0].replace('_', '-')}"
-                            + (f" (did you mean --{hint[0].replace('_', '-')}?)" if hint else ""))
+        raise InstanceError(
+            f"unknown option --{unknown[0].replace('_', '-')}"
+            + (f" (did you mean --{hint[0].replace('_', '-')}?)" if hint else "")
+        )
     tl = opts.get("time_limit")
     if tl is not None and (isinstance(tl, bool) or not isinstance(tl, (int, float)) or tl <= 0):
         raise InstanceError(f"--time-limit must be a positive number, got {tl!r}")
     solutions = opts.get("solutions")
-    if solutions is not None and (isinstance(solutions, bool) or not isinstance(solutions, int) or solutions < 0):
-        raise InstanceError(f"--solutions must be an integer >= 0 (instances per run), got {solutions!r}",
-                            "--solutions")
+    if solutions is not None and (
+        isinstance(solutions, bool) or not isinstance(solutions, int) or solutions < 0
+    ):
+        raise InstanceError(
+            f"--solutions must be an integer >= 0 (instances per run), got {solutions!r}",
+            "--solutions",
+        )
     isolation = str(opts.get("isolation") or "auto")
     if isolation not in ("auto", "forkserver", "subprocess", "inline"):
-        raise InstanceError(f"--isolation must be forkserver, subprocess or inline; got {isolation!r}")
+        raise InstanceError(
+            f"--isolation must be forkserver, subprocess or inline; got {isolation!r}"
+        )
     workers = getattr(args, "workers", 1)
     workers = 1 if workers is None else int(workers)
     if workers < 1:
@@ -870,16 +1098,29 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
         check_output_dir(args.output, "-o")  # before the suite is read or planned
     run_all = bool(getattr(args, "all", False) or opts.get("all"))
     if run_all and getattr(args, "html", None):
-        raise InstanceError("--html writes the page of one suite; with --all, run mobopt report on each folder",
-                            "--html")
+        raise InstanceError(
+            "--html writes the page of one suite; with --all, run mobopt report on each folder",
+            "--html",
+        )
     fresh = bool(getattr(args, "fresh", False) or opts.get("fresh"))
     quiet = bool(opts.get("quiet"))
-    kwargs = dict(workers=workers, scheduler=getattr(args, "scheduler", None), dask=bool(getattr(args, "dask", False)),
-                  scale=scale, fresh=fresh, retry_errors=bool(opts.get("retry_errors")),
-                  report_only=bool(opts.get("report_only")), time_limit=float(tl) if tl is not None else None,
-                  methods=_split(opts.get("methods")), problems=_split(opts.get("problems")),
-                  runs=_split(opts.get("runs")), isolation=isolation, plots=not opts.get("no_plots"),
-                  progress=not quiet, solutions=solutions)
+    kwargs = dict(
+        workers=workers,
+        scheduler=getattr(args, "scheduler", None),
+        dask=bool(getattr(args, "dask", False)),
+        scale=scale,
+        fresh=fresh,
+        retry_errors=bool(opts.get("retry_errors")),
+        report_only=bool(opts.get("report_only")),
+        time_limit=float(tl) if tl is not None else None,
+        methods=_split(opts.get("methods")),
+        problems=_split(opts.get("problems")),
+        runs=_split(opts.get("runs")),
+        isolation=isolation,
+        plots=not opts.get("no_plots"),
+        progress=not quiet,
+        solutions=solutions,
+    )
     suite_arg = getattr(args, "suite", None)
     if run_all:
         if suite_arg:
@@ -894,7 +1135,9 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
             res = run_suite(s, out, **kwargs)
             index.append((s, out, res))
             if not quiet:
-                print(f"{s.name}: {res['tasks']} tasks ({res['ran']} run now) -> {out / 'summary.md'}")
+                print(
+                    f"{s.name}: {res['tasks']} tasks ({res['ran']} run now) -> {out / 'summary.md'}"
+                )
         _write_index(root, index)
         return 0
     if not suite_arg:
@@ -902,8 +1145,10 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     res = run_suite(suite_arg, getattr(args, "output", None), **kwargs)
     if not quiet:
         print(summary_markdown(res["summary"]))
-        print(f"\n{res['tasks']} tasks ({res['ran']} run now, {res['skipped']} already done); "
-              f"report: {res['output'] / 'summary.md'}")
+        print(
+            f"\n{res['tasks']} tasks ({res['ran']} run now, {res['skipped']} already done); "
+            f"report: {res['output'] / 'summary.md'}"
+        )
     if getattr(args, "html", None):
         from mobopt.benchmarks.html_report import write_html_report
 
@@ -924,19 +1169,24 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
         parts = urlsplit(text)
         host, port = parts.hostname, parts.port
     except ValueError as exc:  # a port out of range or not a number
-        raise InstanceError(f"not a scheduler address ({exc}); expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
-                            "--scheduler") from None
+        raise InstanceError(
+            f"not a scheduler address ({exc}); expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
+            "--scheduler",
+        ) from None
     if not host or port is None:
-        raise InstanceError(f"{address!r} is not a scheduler address; expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
-                            "--scheduler")
+        raise InstanceError(
+            f"{address!r} is not a scheduler address; expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
+            "--scheduler",
+        )
     if parts.scheme not in ("tcp", "tls"):
         return  # inproc://, ucx://, ...: leave them to Dask
     try:
         with socket.create_connection((host, port), timeout=timeout):
             pass
     except OSError as exc:
-        raise InstanceError(f"no Dask scheduler answers at {host}:{port} ({exc.strerror or exc})",
-                            "--scheduler") from None
+        raise InstanceError(
+            f"no Dask scheduler answers at {host}:{port} ({exc.strerror or exc})", "--scheduler"
+        ) from None
 
 
 def _validate_sources(tasks) -> None:
@@ -953,10 +1203,15 @@ def _validate_sources(tasks) -> None:
 
 
 def _write_index(root: Path, index) -> None:
-    lines = ["# Bundled benchmark suites", "",
-             "Generated by `mobopt bench --all` (see ../README.md). One folder per suite, each with "
-             "`summary.md`, `results.csv`, `summary.csv` and plots.", "",
-             "| suite | runs | instances | report |", "| --- | ---: | ---: | --- |"]
+    lines = [
+        "# Bundled benchmark suites",
+        "",
+        "Generated by `mobopt bench --all` (see ../README.md). One folder per suite, each with "
+        "`summary.md`, `results.csv`, `summary.csv` and plots.",
+        "",
+        "| suite | runs | instances | report |",
+        "| --- | ---: | ---: | --- |",
+    ]
     for s, out, res in index:
         rows = res["rows"]
         n_inst = len({(r["problem"], r["instance_id"]) for r in rows})
@@ -966,5 +1221,7 @@ def _write_index(root: Path, index) -> None:
             rel = out.as_posix()
         text = " ".join(s.description.split())
         first = s.title or text.split(". ")[0]
-        lines.append(f"| `{s.name}` — {first} | {len(rows)} | {n_inst} | [summary]({rel}/summary.md) |")
+        lines.append(
+            f"| `{s.name}` — {first} | {len(rows)} | {n_inst} | [summary]({rel}/summary.md) |"
+        )
     write_text_atomic(root / "index.md", "\n".join(lines) + "\n")

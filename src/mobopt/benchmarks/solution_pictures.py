@@ -22,11 +22,21 @@ import json
 import os
 import sys
 from collections import OrderedDict
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
-__all__ = ["PICTURED", "DEFAULT_INSTANCES", "MAX_PICTURES", "MAX_PANELS", "SOLUTIONS_DIR", "mark_tasks",
-           "save_result", "draw_solution_pictures", "picture_prefix"]
+__all__ = [
+    "PICTURED",
+    "DEFAULT_INSTANCES",
+    "MAX_PICTURES",
+    "MAX_PANELS",
+    "SOLUTIONS_DIR",
+    "mark_tasks",
+    "save_result",
+    "draw_solution_pictures",
+    "picture_prefix",
+]
 
 #: Problems whose runs save solutions by default: their plot draws the solutions on the instance.
 PICTURED = ("kdd", "ekdd", "mindd", "atsp", "svpp", "k-svpp")
@@ -39,8 +49,19 @@ MAX_PANELS = 4
 SOLUTIONS_DIR = "solutions"
 picture_prefix = "solution-"
 
-_TASK_KEYS = ("task_id", "run", "problem", "instance_id", "instance_name", "source", "base_dir", "method",
-              "method_name", "seed", "plugins")
+_TASK_KEYS = (
+    "task_id",
+    "run",
+    "problem",
+    "instance_id",
+    "instance_name",
+    "source",
+    "base_dir",
+    "method",
+    "method_name",
+    "seed",
+    "plugins",
+)
 
 
 def _file_name(task_id: str) -> str:
@@ -80,8 +101,11 @@ def save_result(task: Mapping[str, Any], result) -> None:
     if not path:
         return
     data = result.to_json()
-    data["metrics"] = {k: v for k, v in (data.get("metrics") or {}).items()
-                       if v is None or isinstance(v, (bool, int, float, str))}
+    data["metrics"] = {
+        k: v
+        for k, v in (data.get("metrics") or {}).items()
+        if v is None or isinstance(v, (bool, int, float, str))
+    }
     doc = {"task": json_safe({k: task.get(k) for k in _TASK_KEYS}), "result": data}
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -114,8 +138,9 @@ def _saved(out: Path) -> dict[str, dict[str, Any]]:
     return docs
 
 
-def draw_solution_pictures(out: str | os.PathLike, rows: Sequence[Mapping[str, Any]], *,
-                           limit: int = MAX_PICTURES) -> list[tuple[str, str]]:
+def draw_solution_pictures(
+    out: str | os.PathLike, rows: Sequence[Mapping[str, Any]], *, limit: int = MAX_PICTURES
+) -> list[tuple[str, str]]:
     """Draw the saved solutions of ``rows`` (in their order) into ``out``; returns ``(file name,
     caption)`` pairs. Pictures of an earlier report are removed first."""
     from mobopt.benchmarks.executors import build_instance, import_plugins
@@ -128,7 +153,7 @@ def draw_solution_pictures(out: str | os.PathLike, rows: Sequence[Mapping[str, A
     saved = _saved(out)
     if not saved:
         return []
-    groups: "OrderedDict[tuple[str, str], list[dict]]" = OrderedDict()
+    groups: OrderedDict[tuple[str, str], list[dict]] = OrderedDict()
     for r in rows:
         doc = saved.get(str(r.get("task_id")))
         if doc is not None:
@@ -163,15 +188,24 @@ def draw_solution_pictures(out: str | os.PathLike, rows: Sequence[Mapping[str, A
         if not results:
             continue
         name = task.get("instance_name") or task.get("instance_id")
-        fname = f"{picture_prefix}{len(made) + 1}-{_slug(run)}-{_slug(results[0].instance or name)}.png"
+        fname = (
+            f"{picture_prefix}{len(made) + 1}-{_slug(run)}-{_slug(results[0].instance or name)}.png"
+        )
         try:
             inst, _ = build_instance(task)
             plot(inst, results, str(out / fname))
         except Exception as exc:  # a picture must never cost the tables
-            print(f"mobopt bench: picture {fname} failed: {exc.__class__.__name__}: {exc}", file=sys.stderr)
+            print(
+                f"mobopt bench: picture {fname} failed: {exc.__class__.__name__}: {exc}",
+                file=sys.stderr,
+            )
             (out / fname).unlink(missing_ok=True)
             continue
-        caption = (f"{task['problem']} / {results[0].instance or name} (run {run}): "
-                   f"the solutions of {', '.join(labels)}")
-        made.append((fname, caption.replace("[", "(").replace("]", ")")))  # the caption goes into ![..](..)
+        caption = (
+            f"{task['problem']} / {results[0].instance or name} (run {run}): "
+            f"the solutions of {', '.join(labels)}"
+        )
+        made.append(
+            (fname, caption.replace("[", "(").replace("]", ")"))
+        )  # the caption goes into ![..](..)
     return made

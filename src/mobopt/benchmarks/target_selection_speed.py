@@ -30,8 +30,13 @@ def _peer_milp(c, w, W, elig):
 
     cols = np.flatnonzero(elig)
     t0 = time.perf_counter()
-    res = milp(c[cols], constraints=LinearConstraint(w[cols][None, :], lb=W, ub=np.inf),
-               integrality=np.ones(cols.size), bounds=Bounds(0, 1), options={"mip_rel_gap": 1e-6})
+    res = milp(
+        c[cols],
+        constraints=LinearConstraint(w[cols][None, :], lb=W, ub=np.inf),
+        integrality=np.ones(cols.size),
+        bounds=Bounds(0, 1),
+        options={"mip_rel_gap": 1e-6},
+    )
     dt = time.perf_counter() - t0
     sel = cols[np.asarray(res.x) > 0.5] if res.x is not None else []
     return dt, float(np.sum(c[sel])) if res.x is not None else None
@@ -39,8 +44,8 @@ def _peer_milp(c, w, W, elig):
 
 def run(stops: int = 10000, repeats: int = 5, seed: int = 1) -> dict:
     from mobopt import api
-    from mobopt.problems import instance_from_dict
     from mobopt.instances.target_selection import delivery_probability, generate_target_selection
+    from mobopt.problems import instance_from_dict
 
     t0 = time.perf_counter()
     doc = generate_target_selection(seed=seed, stops=stops, include_sensors=False)
@@ -71,22 +76,41 @@ def run(stops: int = 10000, repeats: int = 5, seed: int = 1) -> dict:
         add("scipy_milp.total_s", dt)
         g = api.solve(inst, "greedy")
         add("greedy.total_s", g.runtime_s)
-        objectives = {"pyomo": a.objective, "highspy": b.objective, "scipy_milp": peer_obj, "greedy": g.objective}
+        objectives = {
+            "pyomo": a.objective,
+            "highspy": b.objective,
+            "scipy_milp": peer_obj,
+            "greedy": g.objective,
+        }
         status = {"pyomo": a.status.value, "highspy": b.status.value}
         reduced = b.metrics.get("reduced_columns")
-        print(f"[{r + 1}/{repeats}] pyomo build {a.metrics['build_s']:.3f}s solve {a.metrics['solve_s']:.3f}s "
-              f"(HiGHS {a.metrics['highs_run_s']:.3f}s) | highspy build {b.metrics['build_s']:.3f}s "
-              f"HiGHS {b.metrics['highs_run_s']:.4f}s | scipy.milp {dt:.3f}s | greedy {g.runtime_s:.4f}s",
-              file=sys.stderr)
+        print(
+            f"[{r + 1}/{repeats}] pyomo build {a.metrics['build_s']:.3f}s solve {a.metrics['solve_s']:.3f}s "
+            f"(HiGHS {a.metrics['highs_run_s']:.3f}s) | highspy build {b.metrics['build_s']:.3f}s "
+            f"HiGHS {b.metrics['highs_run_s']:.4f}s | scipy.milp {dt:.3f}s | greedy {g.runtime_s:.4f}s",
+            file=sys.stderr,
+        )
     med = {k: statistics.median(v) for k, v in rows.items()}
     ref = objectives["pyomo"]
-    agree = all(v is not None and abs(v - ref) <= 1e-9 * max(1.0, abs(ref))
-                for k, v in objectives.items() if k != "greedy")
+    agree = all(
+        v is not None and abs(v - ref) <= 1e-9 * max(1.0, abs(ref))
+        for k, v in objectives.items()
+        if k != "greedy"
+    )
     return {
-        "stops": stops, "candidates": inst.n, "eligible": int(np.sum(inst.eligible)),
-        "positive_weight": int(np.sum(inst.eligible & (inst.weights() > 0))), "reduced_columns": reduced,
-        "repeats": repeats, "seed": seed, "generate_s": gen_s, "median": med, "all": rows,
-        "objectives": objectives, "status": status, "optima_agree": agree,
+        "stops": stops,
+        "candidates": inst.n,
+        "eligible": int(np.sum(inst.eligible)),
+        "positive_weight": int(np.sum(inst.eligible & (inst.weights() > 0))),
+        "reduced_columns": reduced,
+        "repeats": repeats,
+        "seed": seed,
+        "generate_s": gen_s,
+        "median": med,
+        "all": rows,
+        "objectives": objectives,
+        "status": status,
+        "optima_agree": agree,
         "greedy_gap": (objectives["greedy"] - ref) / ref if ref else None,
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }
@@ -104,8 +128,15 @@ def main(argv=None) -> int:
     if a.json:
         with open(a.json, "w", encoding="utf-8") as fh:
             fh.write(text + "\n")
-    print(json.dumps({k: out[k] for k in ("candidates", "median", "objectives", "optima_agree", "peak_rss_mb")},
-                     indent=2))
+    print(
+        json.dumps(
+            {
+                k: out[k]
+                for k in ("candidates", "median", "objectives", "optima_agree", "peak_rss_mb")
+            },
+            indent=2,
+        )
+    )
     return 0 if out["optima_agree"] else 1
 
 

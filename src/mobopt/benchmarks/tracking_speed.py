@@ -30,8 +30,13 @@ import numpy as np
 
 from mobopt import api
 
-THESIS = {"prediction_error": {"physical": 0.47, "tpm": 0.65}, "full_detection_nodes": {"physical": 9, "tpm": 15},
-          "detection_6": {"physical": 0.92, "tpm": 0.84}, "coverage_min": 0.5, "coverage_share_0.8": 0.86}
+THESIS = {
+    "prediction_error": {"physical": 0.47, "tpm": 0.65},
+    "full_detection_nodes": {"physical": 9, "tpm": 15},
+    "detection_6": {"physical": 0.92, "tpm": 0.84},
+    "coverage_min": 0.5,
+    "coverage_share_0.8": 0.86,
+}
 
 
 def _variants(base) -> list[tuple[str, str, Any, dict]]:
@@ -43,8 +48,18 @@ def _variants(base) -> list[tuple[str, str, Any, dict]]:
         ("rekf, eps 0.05", "rekf", 0.05, {}),
         ("rekf, speeds 0.3-1.0 m/s", "rekf", None, {"motion": slow}),
         ("ekf, speeds 0.3-1.0 m/s", "ekf", None, {"motion": slow}),
-        ("rekf, physical sensors report probabilities", "rekf", None, {"physical_measurement": "probability"}),
-        ("ekf, physical sensors report probabilities", "ekf", None, {"physical_measurement": "probability"}),
+        (
+            "rekf, physical sensors report probabilities",
+            "rekf",
+            None,
+            {"physical_measurement": "probability"},
+        ),
+        (
+            "ekf, physical sensors report probabilities",
+            "ekf",
+            None,
+            {"physical_measurement": "probability"},
+        ),
         ("rekf, raw TPM scale (thesis)", "rekf", None, {"tpm_scale": "raw"}),
         ("rekf, no track re-acquisition", "rekf", None, {"reacquire": False}),
         ("rekf, 2 samples ahead", "rekf", None, {"horizon": 2}),
@@ -62,29 +77,56 @@ def comparisons(seeds: int) -> list[dict]:
         rep = simulate_tracking(inst, trials=seeds, seed=0, filter=name, epsilon=eps)
         s = rep["summary"]
         det = s["detection_probability"]
-        full = {d: next((n for n, p in zip(det["nodes"], det[d]) if p >= 1 - 1e-12), None) for d in ("physical", "tpm")}
-        rows.append({
-            "variant": label, "filter": name, "epsilon": rep["epsilon"], "trials": seeds,
-            "estimation_error": {d: s["estimation_error"][d]["mean"] for d in ("physical", "tpm")},
-            "prediction_error": {d: s["prediction_error"][d]["mean"] for d in ("physical", "tpm")},
-            "prediction_error_std": {d: s["prediction_error"][d]["std"] for d in ("physical", "tpm")},
-            "required_nodes": {d: s["required_nodes"][d]["mean"] for d in ("physical", "tpm")},
-            "full_detection_all": full,
-            "full_detection_per_run_mean": {d: s["full_detection_nodes"][d]["mean"] for d in ("physical", "tpm")},
-            "detection_6": {d: det[d][5] for d in ("physical", "tpm")},
-            "detection_9": {d: det[d][8] for d in ("physical", "tpm")},
-            "detection_15": {d: det[d][14] for d in ("physical", "tpm")},
-            "coverage": s["coverage"], "guard_events": s["guard_events"], "reacquisitions": s["reacquisitions"],
-            "no_detection_samples": s["no_detection_samples"], "seconds": time.perf_counter() - t0,
-        })
-        print(f"{label:36s} pred phys {rows[-1]['prediction_error']['physical']:.3f} tpm "
-              f"{rows[-1]['prediction_error']['tpm']:.3f}  ({rows[-1]['seconds']:.0f} s)", flush=True)
+        full = {
+            d: next((n for n, p in zip(det["nodes"], det[d]) if p >= 1 - 1e-12), None)
+            for d in ("physical", "tpm")
+        }
+        rows.append(
+            {
+                "variant": label,
+                "filter": name,
+                "epsilon": rep["epsilon"],
+                "trials": seeds,
+                "estimation_error": {
+                    d: s["estimation_error"][d]["mean"] for d in ("physical", "tpm")
+                },
+                "prediction_error": {
+                    d: s["prediction_error"][d]["mean"] for d in ("physical", "tpm")
+                },
+                "prediction_error_std": {
+                    d: s["prediction_error"][d]["std"] for d in ("physical", "tpm")
+                },
+                "required_nodes": {d: s["required_nodes"][d]["mean"] for d in ("physical", "tpm")},
+                "full_detection_all": full,
+                "full_detection_per_run_mean": {
+                    d: s["full_detection_nodes"][d]["mean"] for d in ("physical", "tpm")
+                },
+                "detection_6": {d: det[d][5] for d in ("physical", "tpm")},
+                "detection_9": {d: det[d][8] for d in ("physical", "tpm")},
+                "detection_15": {d: det[d][14] for d in ("physical", "tpm")},
+                "coverage": s["coverage"],
+                "guard_events": s["guard_events"],
+                "reacquisitions": s["reacquisitions"],
+                "no_detection_samples": s["no_detection_samples"],
+                "seconds": time.perf_counter() - t0,
+            }
+        )
+        print(
+            f"{label:36s} pred phys {rows[-1]['prediction_error']['physical']:.3f} tpm "
+            f"{rows[-1]['prediction_error']['tpm']:.3f}  ({rows[-1]['seconds']:.0f} s)",
+            flush=True,
+        )
     return rows
 
 
 MOTION_1 = {"model": "cv", "start": (15.0, 1.0), "velocity": (0.0, 0.9), "duration": 30.0}
-MOTION_2 = {"model": "ca", "start": (1.0, 1.0), "velocity": (1.2, 0.48), "acceleration": (-0.04, 0.0),
-            "duration": 60.0}
+MOTION_2 = {
+    "model": "ca",
+    "start": (1.0, 1.0),
+    "velocity": (1.2, 0.48),
+    "acceleration": (-0.04, 0.0),
+    "duration": 60.0,
+}
 
 
 def motions(seeds: int) -> list[dict]:
@@ -95,7 +137,10 @@ def motions(seeds: int) -> list[dict]:
 
     base = api.load("tracking-thesis")
     rows = []
-    for label, mot in (("motion 1 (cv, 0.9 m/s up the middle, 30 s)", MOTION_1), ("motion 2 (ca U-turn, 60 s)", MOTION_2)):
+    for label, mot in (
+        ("motion 1 (cv, 0.9 m/s up the middle, 30 s)", MOTION_1),
+        ("motion 2 (ca U-turn, 60 s)", MOTION_2),
+    ):
         for scale in ("raw", "links"):
             for eps in (0.0, 0.1):
                 inst = dataclasses.replace(base, motion=mot, tpm_scale=scale)
@@ -103,16 +148,30 @@ def motions(seeds: int) -> list[dict]:
                 truth_t = inst.truth_tpm(truth)
                 units, metres, reacq = [], [], []
                 for seed in range(seeds):
-                    run = run_filter(inst, _config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth)
+                    run = run_filter(
+                        inst, _config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth
+                    )
                     units.append(float(np.hypot(*(run.estimates - truth_t).T)[10:].mean()))
                     metres.append(float(np.hypot(*(run.estimates_xy - truth.pos).T)[10:].mean()))
                     reacq.append(run.reacquired)
-                rows.append({"motion": label, "tpm_scale": scale, "epsilon": eps, "seeds": seeds,
-                             "map_units": float(np.mean(units)), "map_units_std": float(np.std(units)),
-                             "metres": float(np.mean(metres)), "reacquisitions_per_run": float(np.mean(reacq)),
-                             "map_scale": float(inst.tpm.scale)})
-                print(f"{label:44s} {scale:5s} eps {eps:.1f}: {rows[-1]['map_units']:.3f} map units, "
-                      f"{rows[-1]['metres']:.3f} m", flush=True)
+                rows.append(
+                    {
+                        "motion": label,
+                        "tpm_scale": scale,
+                        "epsilon": eps,
+                        "seeds": seeds,
+                        "map_units": float(np.mean(units)),
+                        "map_units_std": float(np.std(units)),
+                        "metres": float(np.mean(metres)),
+                        "reacquisitions_per_run": float(np.mean(reacq)),
+                        "map_scale": float(inst.tpm.scale),
+                    }
+                )
+                print(
+                    f"{label:44s} {scale:5s} eps {eps:.1f}: {rows[-1]['map_units']:.3f} map units, "
+                    f"{rows[-1]['metres']:.3f} m",
+                    flush=True,
+                )
     return rows
 
 
@@ -128,11 +187,21 @@ def _grid_instance(n: int):
     spacing = 1.3
     w, h = spacing * (cols - 1), spacing * (rows - 1)
     doc = {
-        "problem": "tracking", "name": f"tracking-grid-{n}", "seed": 1, "field": {"width": w, "height": h},
-        "nodes": {"layout": "grid", "rows": rows, "cols": cols}, "radio_range": 1.5,
-        "anchors": {"count": 5, "rule": "ens"}, "sensing": {"d0": 1.5, "a": 0.75},
-        "motion": {"model": "random", "duration": 100.0, "speed": [0.5, 1.5], "segment": [5.0, 15.0],
-                   "varying": True},
+        "problem": "tracking",
+        "name": f"tracking-grid-{n}",
+        "seed": 1,
+        "field": {"width": w, "height": h},
+        "nodes": {"layout": "grid", "rows": rows, "cols": cols},
+        "radio_range": 1.5,
+        "anchors": {"count": 5, "rule": "ens"},
+        "sensing": {"d0": 1.5, "a": 0.75},
+        "motion": {
+            "model": "random",
+            "duration": 100.0,
+            "speed": [0.5, 1.5],
+            "segment": [5.0, 15.0],
+            "varying": True,
+        },
         "epsilon": 0.1,
     }
     return instance_from_dict(doc)
@@ -148,14 +217,17 @@ def step_costs(sizes: list[int]) -> list[dict]:
         _ = inst.tpm
         build = time.perf_counter() - t0
         for dom in ("physical", "tpm"):
-            for integ in (("discrete", "continuous") if n == 550 else ("discrete",)):
+            for integ in ("discrete", "continuous") if n == 550 else ("discrete",):
                 c = filter_step_cost(inst, domain=dom, integrator=integ)
                 c["map_build_s"] = build
                 out.append(c)
-                print(f"n = {inst.n:>7,} {dom:8s} {integ:10s} CPU median {c['cpu_median_s'] * 1e3:.3f} "
-                      f"p90 {c['cpu_p90_s'] * 1e3:.3f} max {c['cpu_max_s'] * 1e3:.3f} ms; wall median {c['median_s'] * 1e3:.3f} ms/step "
-                      f"(mean {c['mean_s'] * 1e3:.3f}, max {c['max_s'] * 1e3:.3f}; {c['nodes_per_update']:.1f} "
-                      f"nodes/update; map {build:.2f} s)", flush=True)
+                print(
+                    f"n = {inst.n:>7,} {dom:8s} {integ:10s} CPU median {c['cpu_median_s'] * 1e3:.3f} "
+                    f"p90 {c['cpu_p90_s'] * 1e3:.3f} max {c['cpu_max_s'] * 1e3:.3f} ms; wall median {c['median_s'] * 1e3:.3f} ms/step "
+                    f"(mean {c['mean_s'] * 1e3:.3f}, max {c['max_s'] * 1e3:.3f}; {c['nodes_per_update']:.1f} "
+                    f"nodes/update; map {build:.2f} s)",
+                    flush=True,
+                )
     return out
 
 
@@ -178,7 +250,7 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
         "random-direction motion with sharp turns at the boundary for 100 s; the filter predicts one",
         "sample ahead. The TPM errors are the thesis's *corresponding* errors: the TPM prediction mapped",
         "back to the field by the mean of its 3 nearest nodes in the map, in metres. Required nodes",
-        "follow Definition 1 in each domain's own coordinates; \"nodes for 100 %\" is the smallest n",
+        'follow Definition 1 in each domain\'s own coordinates; "nodes for 100 %" is the smallest n',
         "with which every sample of every run is detected (the thesis: of its one run). Coverage is",
         "|T ∩ P| / |P| for the 9 nodes nearest the physical prediction (P) and the 15 nodes nearest the",
         "TPM prediction in the map (T), over the samples where the physical prediction is the better.",
@@ -203,10 +275,11 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
             f"{_fmt(fd['physical'])} / {_fmt(fd['tpm'])} (per run {r['full_detection_per_run_mean']['physical']:.1f} / "
             f"{r['full_detection_per_run_mean']['tpm']:.1f}) | "
             f"{_fmt(c['mean'])} / {_fmt(c['min'])} / {_fmt(c['share_at_least_0.8'])} | "
-            f"{r['reacquisitions']['physical']} / {r['reacquisitions']['tpm']} |")
+            f"{r['reacquisitions']['physical']} / {r['reacquisitions']['tpm']} |"
+        )
     lines += [
         "",
-        "± is the standard deviation of the per-run means over the seeds. \"-\" in nodes for 100 %: more",
+        '± is the standard deviation of the per-run means over the seeds. "-" in nodes for 100 %: more',
         "than 25 nodes.",
         "",
     ]
@@ -224,9 +297,11 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
             "|---|---|---|---|---|---|",
         ]
         for r in mot:
-            lines.append(f"| {r['motion']} | {r['tpm_scale']} ({r['map_scale']:.3g}) | {r['epsilon']:g} | "
-                         f"{r['map_units']:.3f} ± {r['map_units_std']:.3f} | {r['metres']:.3f} | "
-                         f"{r['reacquisitions_per_run']:.1f} |")
+            lines.append(
+                f"| {r['motion']} | {r['tpm_scale']} ({r['map_scale']:.3g}) | {r['epsilon']:g} | "
+                f"{r['map_units']:.3f} ± {r['map_units_std']:.3f} | {r['metres']:.3f} | "
+                f"{r['reacquisitions_per_run']:.1f} |"
+            )
         lines.append("")
     lines += [
         "## Cost of one filter step",
@@ -240,10 +315,12 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for c in costs:
-        lines.append(f"| {c['nodes']:,} | {c['domain']} | {c['integrator']} | {c['cpu_median_s'] * 1e3:.3f} | "
-                     f"{c['cpu_p90_s'] * 1e3:.3f} | {c['cpu_max_s'] * 1e3:.3f} | {c['median_s'] * 1e3:.3f} | "
-                     f"{c['p90_s'] * 1e3:.3f} | {c['mean_s'] * 1e3:.3f} | {c['max_s'] * 1e3:.3f} | {c['nodes_per_update']:.1f} | "
-                     f"{c['map_build_s']:.2f} |")
+        lines.append(
+            f"| {c['nodes']:,} | {c['domain']} | {c['integrator']} | {c['cpu_median_s'] * 1e3:.3f} | "
+            f"{c['cpu_p90_s'] * 1e3:.3f} | {c['cpu_max_s'] * 1e3:.3f} | {c['median_s'] * 1e3:.3f} | "
+            f"{c['p90_s'] * 1e3:.3f} | {c['mean_s'] * 1e3:.3f} | {c['max_s'] * 1e3:.3f} | {c['nodes_per_update']:.1f} | "
+            f"{c['map_build_s']:.2f} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -264,8 +341,17 @@ def main(argv=None) -> int:
     print(f"peak memory {peak:.0f} MB", file=sys.stderr)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump({"comparisons": comp, "motions": mot, "step_costs": costs, "seeds": args.seeds,
-                       "peak_mb": peak}, fh, indent=1)
+            json.dump(
+                {
+                    "comparisons": comp,
+                    "motions": mot,
+                    "step_costs": costs,
+                    "seeds": args.seeds,
+                    "peak_mb": peak,
+                },
+                fh,
+                indent=1,
+            )
     if args.md:
         with open(args.md, "w", encoding="utf-8") as fh:
             fh.write(markdown(comp, costs, args.seeds, mot))

@@ -11,14 +11,24 @@ import dataclasses
 import html
 import math
 import re
-from typing import Any, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
-__all__ = ["html_table", "result_rows_html", "result_html", "instance_html", "instance_repr_html", "rst_to_markdown",
-           "fmt"]
+__all__ = [
+    "html_table",
+    "result_rows_html",
+    "result_html",
+    "instance_html",
+    "instance_repr_html",
+    "rst_to_markdown",
+    "fmt",
+]
 
-_STYLE = ("border-collapse:collapse;font-family:inherit;font-size:0.95em",
-          "border:1px solid #ccc;padding:2px 8px;text-align:left",
-          "border:1px solid #ccc;padding:2px 8px;text-align:right")
+_STYLE = (
+    "border-collapse:collapse;font-family:inherit;font-size:0.95em",
+    "border:1px solid #ccc;padding:2px 8px;text-align:left",
+    "border:1px solid #ccc;padding:2px 8px;text-align:right",
+)
 
 
 def fmt(value: Any, digits: int = 6) -> str:
@@ -27,7 +37,7 @@ def fmt(value: Any, digits: int = 6) -> str:
         return "–"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if hasattr(value, "value") and isinstance(getattr(value, "value"), str):  # an Enum
+    if hasattr(value, "value") and isinstance(value.value, str):  # an Enum
         return str(value.value)
     if isinstance(value, float):
         if not math.isfinite(value):
@@ -51,16 +61,26 @@ def fmt(value: Any, digits: int = 6) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
-def html_table(rows: Sequence[Sequence[Any]], headers: Sequence[str] | None = None, *,
-               caption: str | None = None, numeric: Sequence[bool] | None = None) -> str:
+def html_table(
+    rows: Sequence[Sequence[Any]],
+    headers: Sequence[str] | None = None,
+    *,
+    caption: str | None = None,
+    numeric: Sequence[bool] | None = None,
+) -> str:
     """An HTML table of already formatted cells (escaped here)."""
     table, cell, num = _STYLE
     out = [f'<table class="mobopt" style="{table}">']
     if caption:
-        out.append(f'<caption style="text-align:left;font-weight:bold">{html.escape(caption)}</caption>')
+        out.append(
+            f'<caption style="text-align:left;font-weight:bold">{html.escape(caption)}</caption>'
+        )
     if headers:
-        out.append("<thead><tr>" + "".join(f'<th style="{cell}">{html.escape(str(h))}</th>' for h in headers)
-                   + "</tr></thead>")
+        out.append(
+            "<thead><tr>"
+            + "".join(f'<th style="{cell}">{html.escape(str(h))}</th>' for h in headers)
+            + "</tr></thead>"
+        )
     out.append("<tbody>")
     for row in rows:
         tds = []
@@ -77,8 +97,16 @@ RESULT_COLUMNS = ("method", "status", "stop", "objective", "bound", "gap", "veri
 
 def _result_cells(r: Any) -> list[str]:
     gap = r.gap
-    return [str(r.method), fmt(r.status), fmt(r.stop), fmt(r.objective), fmt(r.bound),
-            "–" if gap is None else f"{100 * gap:.3g} %", fmt(r.verified), f"{r.runtime_s:.3g}"]
+    return [
+        str(r.method),
+        fmt(r.status),
+        fmt(r.stop),
+        fmt(r.objective),
+        fmt(r.bound),
+        "–" if gap is None else f"{100 * gap:.3g} %",
+        fmt(r.verified),
+        f"{r.runtime_s:.3g}",
+    ]
 
 
 def result_rows_html(results: Iterable[Any], *, caption: str | None = None) -> str:
@@ -86,14 +114,21 @@ def result_rows_html(results: Iterable[Any], *, caption: str | None = None) -> s
     results = list(results)
     if caption is None and results:
         caption = f"{results[0].problem} / {results[0].instance}: {len(results)} result(s)"
-    return html_table([_result_cells(r) for r in results], RESULT_COLUMNS, caption=caption,
-                      numeric=(False, False, False, True, True, True, False, True))
+    return html_table(
+        [_result_cells(r) for r in results],
+        RESULT_COLUMNS,
+        caption=caption,
+        numeric=(False, False, False, True, True, True, False, True),
+    )
 
 
 def result_html(r: Any) -> str:
     """One result: its summary row, then the solution size, the message and the metrics."""
     rows = [[k, v] for k, v in zip(RESULT_COLUMNS, _result_cells(r))]
-    rows += [["problem / instance", f"{r.problem} / {r.instance}"], ["solver", f"{r.solver} {r.solver_version}".strip()]]
+    rows += [
+        ["problem / instance", f"{r.problem} / {r.instance}"],
+        ["solver", f"{r.solver} {r.solver_version}".strip()],
+    ]
     if r.solution is not None:
         rows.append(["solution", fmt(dict(r.solution))])
     if r.message:
@@ -103,7 +138,9 @@ def result_html(r: Any) -> str:
     return html_table(rows, ("field", "value"), caption=f"Result of {r.method} on {r.instance}")
 
 
-def instance_html(inst: Any, extra: Mapping[str, Any] | None = None, *, caption: str | None = None) -> str:
+def instance_html(
+    inst: Any, extra: Mapping[str, Any] | None = None, *, caption: str | None = None
+) -> str:
     """An instance's fields (arrays by shape, long lists shortened), then ``extra`` facts
     (``inst`` None: the facts alone)."""
     rows = []
@@ -147,14 +184,20 @@ def rst_to_markdown(text: str) -> str:
             indent = len(m.group(1))
             body = [m.group(2)] if m.group(2).strip() else []
             i += 1
-            while i < len(lines) and (not lines[i].strip() or len(lines[i]) - len(lines[i].lstrip()) > indent):
+            while i < len(lines) and (
+                not lines[i].strip() or len(lines[i]) - len(lines[i].lstrip()) > indent
+            ):
                 body.append(lines[i].strip())
                 i += 1
             math_text = "\n".join(b for b in body if b).strip()
             out += ["", "$$", math_text, "$$", ""]
             continue
-        if i + 1 < len(lines) and line.strip() and re.fullmatch(r"-{3,}|={3,}", lines[i + 1].strip()) \
-                and len(lines[i + 1].strip()) >= len(line.strip()):
+        if (
+            i + 1 < len(lines)
+            and line.strip()
+            and re.fullmatch(r"-{3,}|={3,}", lines[i + 1].strip())
+            and len(lines[i + 1].strip()) >= len(line.strip())
+        ):
             out += ["", f"**{line.strip()}**", ""]
             i += 2
             continue

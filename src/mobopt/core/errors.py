@@ -25,7 +25,7 @@ class InstanceError(ValueError):
         self.file = file
         super().__init__(str(self))
 
-    def with_file(self, file: str) -> "InstanceError":
+    def with_file(self, file: str) -> InstanceError:
         """Return the same error with ``file`` filled in when it was unknown."""
         if self.file is None:
             return InstanceError(self.message, self.field, str(file))

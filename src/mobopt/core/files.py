@@ -21,12 +21,20 @@ import os
 import shutil
 import stat
 import tempfile
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 from mobopt.core.errors import InstanceError
 
-__all__ = ["check_output", "check_output_dir", "write_text", "write_bytes", "output_path", "write_with", "OutputGroup"]
+__all__ = [
+    "check_output",
+    "check_output_dir",
+    "write_text",
+    "write_bytes",
+    "output_path",
+    "write_with",
+    "OutputGroup",
+]
 
 
 def _err(path, what: str | None, message: str) -> InstanceError:
@@ -62,7 +70,9 @@ def check_output(path: str | os.PathLike, what: str | None = "output") -> Path:
     """
     if path is None or str(path) == "":
         raise _err(path, what, "empty output path")
-    if str(path).endswith(("/", os.sep)):  # Path() would drop the slash and write a file of that name
+    if str(path).endswith(
+        ("/", os.sep)
+    ):  # Path() would drop the slash and write a file of that name
         raise _err(path, what, "ends with a slash (a folder); give a file name")
     p = Path(path)
     t = _target(p)
@@ -140,7 +150,9 @@ class _Pending:
         except OSError:
             st = None
         self.special = st is not None and _is_special(st.st_mode)
-        self.mode = stat.S_IMODE(st.st_mode) if st is not None and stat.S_ISREG(st.st_mode) else None
+        self.mode = (
+            stat.S_IMODE(st.st_mode) if st is not None and stat.S_ISREG(st.st_mode) else None
+        )
         if suffix is None:  # writers pick their format from the extension
             suffix = "".join(self.target.suffixes[-1:])
         if self.special:
@@ -182,7 +194,7 @@ class OutputGroup:
     def __init__(self):
         self._pending: list[_Pending] = []
 
-    def __enter__(self) -> "OutputGroup":
+    def __enter__(self) -> OutputGroup:
         return self
 
     def _add(self, path, what, suffix=None) -> _Pending:
@@ -195,7 +207,9 @@ class OutputGroup:
         return pend
 
     @contextlib.contextmanager
-    def path(self, path: str | os.PathLike, what: str | None = "output", suffix: str | None = None) -> Iterator[str]:
+    def path(
+        self, path: str | os.PathLike, what: str | None = "output", suffix: str | None = None
+    ) -> Iterator[str]:
         """A temporary path for a writer that needs a file name; it ends in ``suffix`` (default:
         the destination's extension)."""
         pend = self._add(path, what, suffix)
@@ -204,7 +218,9 @@ class OutputGroup:
         except OSError as exc:
             raise _os_error(path, what, exc) from None
 
-    def write_bytes(self, path: str | os.PathLike, data: bytes, what: str | None = "output") -> None:
+    def write_bytes(
+        self, path: str | os.PathLike, data: bytes, what: str | None = "output"
+    ) -> None:
         pend = self._add(path, what)
         try:
             with open(pend.tmp, "wb") as fh:
@@ -274,7 +290,9 @@ def write_text(path: str | os.PathLike, text: str, what: str | None = "output") 
 
 
 @contextlib.contextmanager
-def output_path(path: str | os.PathLike, what: str | None = "output", suffix: str | None = None) -> Iterator[str]:
+def output_path(
+    path: str | os.PathLike, what: str | None = "output", suffix: str | None = None
+) -> Iterator[str]:
     """A temporary path to hand to a writer that needs a file name (``savefig``, Pyomo's
     ``model.write``); put in place on success, removed on failure. The temporary keeps the
     destination's extension so such writers pick the same format."""
@@ -283,7 +301,9 @@ def output_path(path: str | os.PathLike, what: str | None = "output", suffix: st
             yield tmp
 
 
-def write_with(path: str | os.PathLike, writer: Callable[[str], object], what: str | None = "output") -> None:
+def write_with(
+    path: str | os.PathLike, writer: Callable[[str], object], what: str | None = "output"
+) -> None:
     """``writer(tmp_path)`` then put the file in place (all or nothing)."""
     with output_path(path, what) as tmp:
         writer(tmp)

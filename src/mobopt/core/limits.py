@@ -17,9 +17,16 @@ import os
 
 from mobopt.core.errors import InstanceError
 
-__all__ = ["GIB", "total_memory_bytes", "memory_cap_bytes", "check_memory", "time_cap_seconds", "check_time"]
+__all__ = [
+    "GIB",
+    "total_memory_bytes",
+    "memory_cap_bytes",
+    "check_memory",
+    "time_cap_seconds",
+    "check_time",
+]
 
-GIB = 1024 ** 3
+GIB = 1024**3
 MEMORY_ENV = "MOBOPT_MAX_MEMORY_GB"
 TIME_ENV = "MOBOPT_MAX_SECONDS"
 DEFAULT_MAX_SECONDS = 3600.0
@@ -55,15 +62,24 @@ def memory_cap_bytes() -> float:
     return float(total) if total else math.inf
 
 
-def check_memory(need_bytes: float, what: str, field: str | None = None, file: str | None = None) -> None:
+def check_memory(
+    need_bytes: float, what: str, field: str | None = None, file: str | None = None
+) -> None:
     """Raise InstanceError when ``need_bytes`` (an estimate) exceeds the memory cap."""
     cap = memory_cap_bytes()
     if not (need_bytes <= cap):  # also catches NaN / inf estimates
         env = _env_number(MEMORY_ENV)
-        have = f"the cap {MEMORY_ENV} is {env:g} GiB" if env is not None else \
-            f"this machine has {cap / GIB:.3g} GiB"
-        raise InstanceError(f"{what} needs ~{_gib(need_bytes)} GiB, {have} (set {MEMORY_ENV}=N to allow up to "
-                            "N GiB)", field, file)
+        have = (
+            f"the cap {MEMORY_ENV} is {env:g} GiB"
+            if env is not None
+            else f"this machine has {cap / GIB:.3g} GiB"
+        )
+        raise InstanceError(
+            f"{what} needs ~{_gib(need_bytes)} GiB, {have} (set {MEMORY_ENV}=N to allow up to "
+            "N GiB)",
+            field,
+            file,
+        )
 
 
 def time_cap_seconds() -> float:
@@ -71,12 +87,18 @@ def time_cap_seconds() -> float:
     return env if env is not None else DEFAULT_MAX_SECONDS
 
 
-def check_time(need_seconds: float, what: str, field: str | None = None, file: str | None = None) -> None:
+def check_time(
+    need_seconds: float, what: str, field: str | None = None, file: str | None = None
+) -> None:
     """Raise InstanceError when ``need_seconds`` (an estimate) exceeds the time cap."""
     cap = time_cap_seconds()
     if not (need_seconds <= cap):
-        raise InstanceError(f"{what} needs ~{_duration(need_seconds)}, more than the {_duration(cap)} allowed "
-                            f"(set {TIME_ENV}=N to allow N seconds)", field, file)
+        raise InstanceError(
+            f"{what} needs ~{_duration(need_seconds)}, more than the {_duration(cap)} allowed "
+            f"(set {TIME_ENV}=N to allow N seconds)",
+            field,
+            file,
+        )
 
 
 def _gib(b: float) -> str:

@@ -26,14 +26,23 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 from mobopt.core.errors import InstanceError
 
 __all__ = [
-    "Option", "Options", "TIME_LIMIT", "SEED", "THREADS", "MIP_GAP", "WARM_START", "SOLVER_OPTIONS",
-    "RUN_OPTIONS", "validate_run_options",
+    "Option",
+    "Options",
+    "TIME_LIMIT",
+    "SEED",
+    "THREADS",
+    "MIP_GAP",
+    "WARM_START",
+    "SOLVER_OPTIONS",
+    "RUN_OPTIONS",
+    "validate_run_options",
 ]
 
 _TYPE_NAMES = {int: "int", float: "float", bool: "bool", str: "str", list: "list", dict: "mapping"}
@@ -105,8 +114,11 @@ class Option:
                 text = str(value).lower()
             if text not in [str(c) for c in self.choices]:
                 hint = difflib.get_close_matches(text, [str(c) for c in self.choices], n=1)
-                raise bad(f"must be one of {', '.join(map(str, self.choices))}"
-                          + (f" (did you mean {hint[0]!r}?)" if hint else "") + f"; got {value!r}")
+                raise bad(
+                    f"must be one of {', '.join(map(str, self.choices))}"
+                    + (f" (did you mean {hint[0]!r}?)" if hint else "")
+                    + f"; got {value!r}"
+                )
             for c in self.choices:
                 if str(c) == text:
                     return c
@@ -114,7 +126,16 @@ class Option:
         if typ is bool:
             if isinstance(value, bool):
                 out: Any = value
-            elif isinstance(value, str) and value.lower() in ("true", "yes", "on", "1", "false", "no", "off", "0"):
+            elif isinstance(value, str) and value.lower() in (
+                "true",
+                "yes",
+                "on",
+                "1",
+                "false",
+                "no",
+                "off",
+                "0",
+            ):
                 out = value.lower() in ("true", "yes", "on", "1")
             elif isinstance(value, int) and value in (0, 1):
                 out = bool(value)
@@ -155,7 +176,7 @@ class Option:
             raise bad(f"must be <= {self.max:g}, got {value!r}")
         return out
 
-    def with_default(self, default: Any, doc: str | None = None) -> "Option":
+    def with_default(self, default: Any, doc: str | None = None) -> Option:
         return replace(self, default=default, doc=self.doc if doc is None else doc)
 
 
@@ -189,7 +210,7 @@ class Options:
 
     items: tuple[Option, ...] = field(default_factory=tuple)
 
-    def __init__(self, *options: Option | "Options"):
+    def __init__(self, *options: Option | Options):
         flat: list[Option] = []
         for o in options:
             flat.extend(o.items if isinstance(o, Options) else (o,))
@@ -234,8 +255,11 @@ class Options:
             if opt is None:
                 raise unknown_option(str(key), self.names, where)
             if opt.name in out:
-                raise InstanceError(f"{where + ': ' if where else ''}option {opt.name!r} given twice "
-                                    f"(also as {key!r})", f"option {opt.name}")
+                raise InstanceError(
+                    f"{where + ': ' if where else ''}option {opt.name!r} given twice "
+                    f"(also as {key!r})",
+                    f"option {opt.name}",
+                )
             out[opt.name] = opt.convert(value, where)
         return out
 
@@ -245,8 +269,10 @@ class Options:
         for o in self.items:
             rng = o.range_text()
             default = "" if o.default is None else f" (default {o.default!r})"
-            lines.append(f"{indent}{o.name:<22} {o.type_name()}{' ' + rng if rng else ''}{default}"
-                         + (f"  {o.doc}" if o.doc else ""))
+            lines.append(
+                f"{indent}{o.name:<22} {o.type_name()}{' ' + rng if rng else ''}{default}"
+                + (f"  {o.doc}" if o.doc else "")
+            )
         return lines
 
 
@@ -262,19 +288,34 @@ def unknown_option(name: str, known: Iterable[str], where: str = "") -> Instance
 
 # ----------------------------------------------------------------- the shared vocabulary
 
-TIME_LIMIT = Option("time_limit", float, None, "wall-clock seconds for the whole method after loading",
-                    min=0.0, min_exclusive=True)
+TIME_LIMIT = Option(
+    "time_limit",
+    float,
+    None,
+    "wall-clock seconds for the whole method after loading",
+    min=0.0,
+    min_exclusive=True,
+)
 SEED = Option("seed", int, None, "seed of every random choice the method makes", min=0)
 THREADS = Option("threads", int, None, "solver threads (default: the solver's own choice)", min=1)
-MIP_GAP = Option("mip_gap", float, None, "relative gap at which the MIP solver may stop (optimal still needs <= 1e-6)",
-                 min=0.0)
-WARM_START = Option("warm_start", bool, True, "start the solver from the method's own heuristic solution")
+MIP_GAP = Option(
+    "mip_gap",
+    float,
+    None,
+    "relative gap at which the MIP solver may stop (optimal still needs <= 1e-6)",
+    min=0.0,
+)
+WARM_START = Option(
+    "warm_start", bool, True, "start the solver from the method's own heuristic solution"
+)
 SOLVER_OPTIONS = Option("solver_options", dict, None, "raw options passed to the solver unchanged")
 
 #: Options every method accepts (a method that has no use for them ignores them).
 RUN_OPTIONS = Options(TIME_LIMIT, SEED)
 
 
-def validate_run_options(time_limit: Any, seed: Any, where: str = "") -> tuple[float | None, int | None]:
+def validate_run_options(
+    time_limit: Any, seed: Any, where: str = ""
+) -> tuple[float | None, int | None]:
     """Check ``time_limit`` (> 0, finite) and ``seed`` (integer >= 0) as given to any method."""
     return TIME_LIMIT.convert(time_limit, where), SEED.convert(seed, where)

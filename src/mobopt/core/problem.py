@@ -13,8 +13,9 @@ This module imports nothing from the rest of mobopt except the other ground modu
 from __future__ import annotations
 
 import difflib
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Iterable, Mapping
+from typing import Any
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.options import Options
@@ -45,15 +46,17 @@ class Method:
     summary: str
     options: Options = field(default_factory=Options)
     default: bool = False
-    in_compare: bool = True       # run by `compare` when no --methods are given
-    relaxes: str = ""             # a constraint the method deliberately ignores
-    requires: str = ""            # an optional package the method needs (a benchmark peer)
+    in_compare: bool = True  # run by `compare` when no --methods are given
+    relaxes: str = ""  # a constraint the method deliberately ignores
+    requires: str = ""  # an optional package the method needs (a benchmark peer)
     preload: tuple[str, ...] = ()  # libraries imported before the method's clock starts
     problem: str = ""
 
     def __post_init__(self):
         if self.kind not in ("exact", "heuristic"):
-            raise ValueError(f"method {self.name!r}: kind must be 'exact' or 'heuristic', not {self.kind!r}")
+            raise ValueError(
+                f"method {self.name!r}: kind must be 'exact' or 'heuristic', not {self.kind!r}"
+            )
 
 
 @dataclass(frozen=True)
@@ -139,7 +142,9 @@ class Problem:
         names = [m.name for m in self.methods]
         if len(set(names)) != len(names):
             raise ValueError(f"problem {self.id!r}: a method name is declared twice")
-        object.__setattr__(self, "methods", tuple(replace(m, problem=self.id) for m in self.methods))
+        object.__setattr__(
+            self, "methods", tuple(replace(m, problem=self.id) for m in self.methods)
+        )
 
     # ------------------------------------------------------------------ methods
     def method_map(self) -> dict[str, Method]:
@@ -191,8 +196,13 @@ class Registry:
     tests load every one).
     """
 
-    def __init__(self, problems: Iterable[Problem] = (), *, lazy: Mapping[str, str] | None = None,
-                 suffixes: Mapping[str, str] | None = None):
+    def __init__(
+        self,
+        problems: Iterable[Problem] = (),
+        *,
+        lazy: Mapping[str, str] | None = None,
+        suffixes: Mapping[str, str] | None = None,
+    ):
         self._by_id: dict[str, Problem] = {}
         self._pending: dict[str, str] = dict(lazy or {})
         self._suffixes: dict[str, str] = {k.lower(): v for k, v in (suffixes or {}).items()}
@@ -218,11 +228,13 @@ class Registry:
         import importlib
 
         mod = importlib.import_module(module)
-        declared = getattr(mod, "PROBLEMS", None) or (getattr(mod, "PROBLEM"),)
+        declared = getattr(mod, "PROBLEMS", None) or (mod.PROBLEM,)
         expected = {k for k, m in self._pending.items() if m == module}
         found = {key for p in declared for key in (p.id, *p.aliases)}
         if found != expected:
-            raise RuntimeError(f"{module} declares {sorted(found)}, the registry's table names {sorted(expected)}")
+            raise RuntimeError(
+                f"{module} declares {sorted(found)}, the registry's table names {sorted(expected)}"
+            )
         for key in expected:
             del self._pending[key]
         for p in declared:
@@ -255,7 +267,11 @@ class Registry:
         if problem_id not in self._by_id:
             hint = difflib.get_close_matches(str(problem_id), self.ids(), n=1)
             msg = f"unknown problem id {problem_id!r}"
-            msg += f" (did you mean {hint[0]!r}?)" if hint else f"; known: {', '.join(self.problems())}"
+            msg += (
+                f" (did you mean {hint[0]!r}?)"
+                if hint
+                else f"; known: {', '.join(self.problems())}"
+            )
             raise InstanceError(msg, "problem", file)
         return self._by_id[problem_id]
 
@@ -266,7 +282,9 @@ class Registry:
         p = self.get(problem_id)
         if p.generator is None:
             have = ", ".join(q.id for q in self if q.generator is not None)
-            raise InstanceError(f"no generator for {problem_id!r}; problems with one: {have}", "problem")
+            raise InstanceError(
+                f"no generator for {problem_id!r}; problems with one: {have}", "problem"
+            )
         return p.generator
 
     def file_reader(self, suffix: str) -> Callable[[Any], Any] | None:

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Mapping
+from typing import Any
 
 __all__ = ["Status", "Stop", "Result", "Results", "Evaluation", "relative_gap", "json_safe"]
 
@@ -187,7 +188,7 @@ class Result:
                 f"stop {self.stop.value}" + (f" ({self.message})" if self.message else "")
             )
 
-    def replace(self, **changes: Any) -> "Result":
+    def replace(self, **changes: Any) -> Result:
         return dataclasses.replace(self, **changes)
 
     def _repr_html_(self) -> str:  # Jupyter
@@ -220,8 +221,15 @@ class Result:
         )
 
     @classmethod
-    def from_json(cls, data: Mapping[str, Any], *, strict: bool = False, problem: str | None = None,
-                  file: str | None = None, field: str = "") -> "Result":
+    def from_json(
+        cls,
+        data: Mapping[str, Any],
+        *,
+        strict: bool = False,
+        problem: str | None = None,
+        file: str | None = None,
+        field: str = "",
+    ) -> Result:
         """Inverse of :meth:`to_json` (for ``plot --result`` and benchmark resumes).
 
         With ``strict=True`` (result files given by a user) every field is checked first, as an
@@ -256,16 +264,30 @@ class Result:
 
 #: The keys :meth:`Result.to_json` writes, with their accepted JSON types (None: null allowed).
 _RESULT_KEYS: dict[str, tuple] = {
-    "problem": (str,), "instance": (str,), "method": (str,), "status": (str,), "stop": (str,),
-    "objective": ((int, float), None), "bound": ((int, float), None), "gap": ((int, float), None),
-    "verified": (bool, None), "runtime_s": ((int, float), None), "solution": (Mapping, None),
-    "solver": (Mapping, None), "sense": (str,), "seed": (int, None), "params": (Mapping, None),
-    "metrics": (Mapping, None), "message": (str, None),
+    "problem": (str,),
+    "instance": (str,),
+    "method": (str,),
+    "status": (str,),
+    "stop": (str,),
+    "objective": ((int, float), None),
+    "bound": ((int, float), None),
+    "gap": ((int, float), None),
+    "verified": (bool, None),
+    "runtime_s": ((int, float), None),
+    "solution": (Mapping, None),
+    "solver": (Mapping, None),
+    "sense": (str,),
+    "seed": (int, None),
+    "params": (Mapping, None),
+    "metrics": (Mapping, None),
+    "message": (str, None),
 }
 _REQUIRED_KEYS = ("problem", "status", "stop")
 
 
-def _check_result_json(data: Any, *, problem: str | None, file: str | None, prefix: str = "") -> None:
+def _check_result_json(
+    data: Any, *, problem: str | None, file: str | None, prefix: str = ""
+) -> None:
     """Raise InstanceError (file, field) unless ``data`` is a result JSON object (of ``problem``)."""
     import difflib
 
@@ -281,7 +303,9 @@ def _check_result_json(data: Any, *, problem: str | None, file: str | None, pref
         if key not in _RESULT_KEYS:
             hint = difflib.get_close_matches(str(key), list(_RESULT_KEYS), n=1)
             extra = f" (did you mean {hint[0]!r}?)" if hint else ""
-            raise err(str(key), f"unknown key in a result{extra}; is this a `mobopt solve --json` file?")
+            raise err(
+                str(key), f"unknown key in a result{extra}; is this a `mobopt solve --json` file?"
+            )
     for key in _REQUIRED_KEYS:
         if key not in data:
             raise err(key, "required key is missing (not a `mobopt solve --json` result?)")
@@ -293,10 +317,18 @@ def _check_result_json(data: Any, *, problem: str | None, file: str | None, pref
             raise err(key, "must not be null")
         ok = [t for t in types if t is not None]
         if isinstance(value, bool) and bool not in ok:
-            raise err(key, f"expected {'a number' if (int, float) in ok else ok[0].__name__}, got {value!r}")
+            raise err(
+                key,
+                f"expected {'a number' if (int, float) in ok else ok[0].__name__}, got {value!r}",
+            )
         if not any(isinstance(value, t) for t in ok):
-            want = {str: "a string", bool: "true or false", int: "an integer", Mapping: "a mapping",
-                    (int, float): "a number"}.get(ok[0], str(ok[0]))
+            want = {
+                str: "a string",
+                bool: "true or false",
+                int: "an integer",
+                Mapping: "a mapping",
+                (int, float): "a number",
+            }.get(ok[0], str(ok[0]))
             raise err(key, f"expected {want}, got {value!r}")
         if isinstance(value, float) and not math.isfinite(value):
             raise err(key, f"expected a finite number, got {value!r}")
@@ -318,5 +350,8 @@ def _check_result_json(data: Any, *, problem: str | None, file: str | None, pref
             if solver[key] is not None and not isinstance(solver[key], str):
                 raise err(f"solver.{key}", f"expected a string, got {solver[key]!r}")
     if problem is not None and data["problem"] != problem:
-        raise err("problem", f"this is a result of problem {data['problem']!r}, but the instance is a "
-                             f"{problem!r} instance")
+        raise err(
+            "problem",
+            f"this is a result of problem {data['problem']!r}, but the instance is a "
+            f"{problem!r} instance",
+        )

@@ -29,39 +29,105 @@ tangent_graph
     :func:`build_tangent_graph`, :func:`shortest_path` (Dijkstra).
 """
 
-from mobopt.geometry.primitives import (
-    EPS, TWO_PI, Pose, angle_diff, angle_of, heading_on_circle, length_tol, point_on_circle, wrap_angle,
-)
 from mobopt.geometry.arcs import Arc, arc_length, arc_sweep, reading_arc_length
-from mobopt.geometry.segments import Line
-from mobopt.geometry.polygons import RoundedPolygon
-from mobopt.geometry.tangents import (
-    DIRECTION_PAIRS, Tangent, TangentMatrix, all_circle_tangents, circle_point_tangent,
-    circle_polygon_tangents, circle_tangent, point_circle_tangent, point_point_tangent,
-    polygon_circle_tangents, polygon_polygon_tangents, pose_circles, supports_polygon, tangent_matrix,
-)
 from mobopt.geometry.intersect import (
-    arc_hits_disk, arc_hits_polygon, arc_segment_distance, point_arc_distance, point_segment_distance,
-    segment_hits_disk, segment_hits_polygon, segment_segment_distance,
+    arc_hits_disk,
+    arc_hits_polygon,
+    arc_segment_distance,
+    point_arc_distance,
+    point_segment_distance,
+    segment_hits_disk,
+    segment_hits_polygon,
+    segment_segment_distance,
 )
 from mobopt.geometry.paths import (
-    Piece, heading_gaps, is_smooth, path_from_json, path_length, path_to_json, piece_from_json,
+    Piece,
+    heading_gaps,
+    is_smooth,
+    path_from_json,
+    path_length,
+    path_to_json,
+    piece_from_json,
     piece_to_json,
 )
+from mobopt.geometry.polygons import RoundedPolygon
+from mobopt.geometry.primitives import (
+    EPS,
+    TWO_PI,
+    Pose,
+    angle_diff,
+    angle_of,
+    heading_on_circle,
+    length_tol,
+    point_on_circle,
+    wrap_angle,
+)
+from mobopt.geometry.segments import Line
 from mobopt.geometry.tangent_graph import TangentGraph, build_tangent_graph, shortest_path
+from mobopt.geometry.tangents import (
+    DIRECTION_PAIRS,
+    Tangent,
+    TangentMatrix,
+    all_circle_tangents,
+    circle_point_tangent,
+    circle_polygon_tangents,
+    circle_tangent,
+    point_circle_tangent,
+    point_point_tangent,
+    polygon_circle_tangents,
+    polygon_polygon_tangents,
+    pose_circles,
+    supports_polygon,
+    tangent_matrix,
+)
 
 __all__ = [
-    "EPS", "TWO_PI", "Pose", "angle_diff", "angle_of", "heading_on_circle", "length_tol", "point_on_circle",
+    "EPS",
+    "TWO_PI",
+    "Pose",
+    "angle_diff",
+    "angle_of",
+    "heading_on_circle",
+    "length_tol",
+    "point_on_circle",
     "wrap_angle",
-    "Arc", "arc_length", "arc_sweep", "reading_arc_length",
+    "Arc",
+    "arc_length",
+    "arc_sweep",
+    "reading_arc_length",
     "Line",
     "RoundedPolygon",
-    "DIRECTION_PAIRS", "Tangent", "TangentMatrix", "all_circle_tangents", "circle_point_tangent",
-    "circle_polygon_tangents", "circle_tangent", "point_circle_tangent", "point_point_tangent",
-    "polygon_circle_tangents", "polygon_polygon_tangents", "pose_circles", "supports_polygon", "tangent_matrix",
-    "arc_hits_disk", "arc_hits_polygon", "arc_segment_distance", "point_arc_distance", "point_segment_distance",
-    "segment_hits_disk", "segment_hits_polygon", "segment_segment_distance",
-    "Piece", "heading_gaps", "is_smooth", "path_from_json", "path_length", "path_to_json", "piece_from_json",
+    "DIRECTION_PAIRS",
+    "Tangent",
+    "TangentMatrix",
+    "all_circle_tangents",
+    "circle_point_tangent",
+    "circle_polygon_tangents",
+    "circle_tangent",
+    "point_circle_tangent",
+    "point_point_tangent",
+    "polygon_circle_tangents",
+    "polygon_polygon_tangents",
+    "pose_circles",
+    "supports_polygon",
+    "tangent_matrix",
+    "arc_hits_disk",
+    "arc_hits_polygon",
+    "arc_segment_distance",
+    "point_arc_distance",
+    "point_segment_distance",
+    "segment_hits_disk",
+    "segment_hits_polygon",
+    "segment_segment_distance",
+    "Piece",
+    "heading_gaps",
+    "is_smooth",
+    "path_from_json",
+    "path_length",
+    "path_to_json",
+    "piece_from_json",
     "piece_to_json",
-    "TangentGraph", "build_tangent_graph", "shortest_path",
+    "TangentGraph",
+    "build_tangent_graph",
+    "shortest_path",
 ]

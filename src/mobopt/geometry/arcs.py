@@ -182,8 +182,12 @@ class Arc:
     @property
     def end_heading(self) -> float:
         s = self.direction
-        return float("nan") if s == 0 else heading_on_circle(self.center, self.start_angle + self.sweep, s)
+        return (
+            float("nan")
+            if s == 0
+            else heading_on_circle(self.center, self.start_angle + self.sweep, s)
+        )
 
-    def reversed(self) -> "Arc":
+    def reversed(self) -> Arc:
         r"""The same arc travelled backwards."""
         return Arc(self.center, self.radius, self.start_angle + self.sweep, -self.sweep)

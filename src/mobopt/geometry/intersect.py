@@ -43,8 +43,14 @@ from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import TWO_PI, length_tol
 
 __all__ = [
-    "point_segment_distance", "point_arc_distance", "segment_segment_distance", "arc_segment_distance",
-    "segment_hits_disk", "arc_hits_disk", "segment_hits_polygon", "arc_hits_polygon",
+    "point_segment_distance",
+    "point_arc_distance",
+    "segment_segment_distance",
+    "arc_segment_distance",
+    "segment_hits_disk",
+    "arc_hits_disk",
+    "segment_hits_polygon",
+    "arc_hits_polygon",
 ]
 
 
@@ -115,7 +121,9 @@ def _ssd(a, b, c, d):
     o3 = _cross(d - c, a - c)
     o4 = _cross(d - c, b - c)
     cross = (o1 * o2 < 0) & (o3 * o4 < 0)
-    m = np.minimum(np.minimum(_psd(a, c, d), _psd(b, c, d)), np.minimum(_psd(c, a, b), _psd(d, a, b)))
+    m = np.minimum(
+        np.minimum(_psd(a, c, d), _psd(b, c, d)), np.minimum(_psd(c, a, b), _psd(d, a, b))
+    )
     return np.where(cross, 0.0, m)
 
 
@@ -195,7 +203,9 @@ def arc_hits_disk(arc: Arc, center, radius, tol: float | None = None) -> bool:
     r"""Whether the arc enters the open disk beyond ``tol``:
     :math:`\operatorname{dist}(c, \text{arc}) < r - \mathrm{tol}`."""
     t = length_tol(tol, arc.center, arc.radius, center, radius)
-    return bool(_pad(center, arc.center, arc.radius, arc.start_angle, arc.sweep) < float(radius) - t)
+    return bool(
+        _pad(center, arc.center, arc.radius, arc.start_angle, arc.sweep) < float(radius) - t
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -239,7 +249,9 @@ def _arcs_hit_polygon(C, r, a0, sw, poly: RoundedPolygon, t: float) -> np.ndarra
     if h > 0:
         v, w = _poly_edges(poly)
         inside = poly.edge_values(S).max(axis=1) <= 0
-        dist = _asd(C[:, None, :], r[:, None], a0[:, None], sw[:, None], v[None], w[None]).min(axis=1)
+        dist = _asd(C[:, None, :], r[:, None], a0[:, None], sw[:, None], v[None], w[None]).min(
+            axis=1
+        )
         return inside | (dist < h)
     # crossings of the circle with the lines f_i = h: r cos(theta - beta_i) = b_i + h - nu_i . C
     nrm = poly.normals
@@ -274,12 +286,17 @@ def segment_hits_polygon(a, b, poly: RoundedPolygon, tol: float | None = None) -
     corner circle or runs along a grown edge does not hit.
     """
     t = length_tol(tol, a, b, poly.scale)
-    return bool(_segments_hit_polygon(np.asarray(a, float)[None], np.asarray(b, float)[None], poly, t)[0])
+    return bool(
+        _segments_hit_polygon(np.asarray(a, float)[None], np.asarray(b, float)[None], poly, t)[0]
+    )
 
 
 def arc_hits_polygon(arc: Arc, poly: RoundedPolygon, tol: float | None = None) -> bool:
     r"""Whether the arc enters the open grown polygon beyond ``tol`` (closed form, see module
     docstring): an arc riding a corner circle over its exterior angle does not hit."""
     t = length_tol(tol, arc.center, arc.radius, poly.scale)
-    return bool(_arcs_hit_polygon(np.asarray(arc.center)[None], arc.radius, arc.start_angle, arc.sweep,
-                                  poly, t)[0])
+    return bool(
+        _arcs_hit_polygon(
+            np.asarray(arc.center)[None], arc.radius, arc.start_angle, arc.sweep, poly, t
+        )[0]
+    )

@@ -17,7 +17,8 @@ JSON form of a piece (angles in radians, sweep signed, loops allowed)::
 from __future__ import annotations
 
 import math
-from typing import Any, Dict, List, Mapping, Sequence, Tuple, Union
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -25,10 +26,19 @@ from mobopt.geometry.arcs import Arc
 from mobopt.geometry.primitives import EPS, angle_diff
 from mobopt.geometry.segments import Line
 
-__all__ = ["Piece", "path_length", "heading_gaps", "is_smooth", "piece_to_json", "piece_from_json",
-           "path_to_json", "path_from_json", "path_scale"]
+__all__ = [
+    "Piece",
+    "path_length",
+    "heading_gaps",
+    "is_smooth",
+    "piece_to_json",
+    "piece_from_json",
+    "path_to_json",
+    "path_from_json",
+    "path_scale",
+]
 
-Piece = Union[Line, Arc]
+Piece = Line | Arc
 
 
 def path_length(pieces: Sequence[Piece]) -> float:
@@ -51,7 +61,7 @@ def _has_heading(p: Piece) -> bool:
     return p.length > 0 and math.isfinite(p.start_heading)
 
 
-def heading_gaps(pieces: Sequence[Piece], closed: bool = False) -> List[Tuple[float, float]]:
+def heading_gaps(pieces: Sequence[Piece], closed: bool = False) -> list[tuple[float, float]]:
     r"""Position and heading mismatch at every junction.
 
     Returns ``[(|e_k - b_{k+1}|, delta(psi_end_k, psi_start_{k+1})), ...]`` for
@@ -66,12 +76,18 @@ def heading_gaps(pieces: Sequence[Piece], closed: bool = False) -> List[Tuple[fl
         pairs.append((ps[-1], ps[0]))
     for a, b in pairs:
         e, s = a.end_point, b.start_point
-        out.append((math.hypot(e[0] - s[0], e[1] - s[1]), angle_diff(a.end_heading, b.start_heading)))
+        out.append(
+            (math.hypot(e[0] - s[0], e[1] - s[1]), angle_diff(a.end_heading, b.start_heading))
+        )
     return out
 
 
-def is_smooth(pieces: Sequence[Piece], tol: float | None = None, closed: bool = False,
-              angle_tol: float | None = None) -> bool:
+def is_smooth(
+    pieces: Sequence[Piece],
+    tol: float | None = None,
+    closed: bool = False,
+    angle_tol: float | None = None,
+) -> bool:
     r"""Whether every junction's gaps are within tolerance.
 
     Defaults: ``tol = 1e3 * EPS * scale`` (positions; the graph merges tangent points closer than
@@ -84,13 +100,22 @@ def is_smooth(pieces: Sequence[Piece], tol: float | None = None, closed: bool = 
     return all(dp <= tol and dh <= angle_tol for dp, dh in heading_gaps(pieces, closed=closed))
 
 
-def piece_to_json(piece: Piece) -> Dict[str, Any]:
+def piece_to_json(piece: Piece) -> dict[str, Any]:
     r"""A piece as a JSON-ready dict (see the module docstring for the format)."""
     if isinstance(piece, Line):
-        return {"type": "line", "from": [piece.start[0], piece.start[1]], "to": [piece.end[0], piece.end[1]]}
+        return {
+            "type": "line",
+            "from": [piece.start[0], piece.start[1]],
+            "to": [piece.end[0], piece.end[1]],
+        }
     if isinstance(piece, Arc):
-        return {"type": "arc", "center": [piece.center[0], piece.center[1]], "radius": piece.radius,
-                "start_angle": piece.start_angle, "sweep": piece.sweep}
+        return {
+            "type": "arc",
+            "center": [piece.center[0], piece.center[1]],
+            "radius": piece.radius,
+            "start_angle": piece.start_angle,
+            "sweep": piece.sweep,
+        }
     raise TypeError(f"not a path piece: {piece!r}")
 
 
@@ -143,13 +168,17 @@ def piece_from_json(d: Mapping[str, Any], index: int | None = None) -> Piece:
     raise ValueError(f"{_where(index)}: field 'type' must be 'line' or 'arc', got {kind!r}")
 
 
-def path_to_json(pieces: Sequence[Piece]) -> List[Dict[str, Any]]:
+def path_to_json(pieces: Sequence[Piece]) -> list[dict[str, Any]]:
     r"""A path as a list of piece dicts."""
     return [piece_to_json(p) for p in pieces]
 
 
-def path_from_json(data: Sequence[Mapping[str, Any]]) -> List[Piece]:
+def path_from_json(data: Sequence[Mapping[str, Any]]) -> list[Piece]:
     r"""Parse a list of piece dicts (``ValueError`` names the bad piece's index and field)."""
-    if isinstance(data, Mapping) or isinstance(data, (str, bytes)) or not isinstance(data, Sequence):
+    if (
+        isinstance(data, Mapping)
+        or isinstance(data, (str, bytes))
+        or not isinstance(data, Sequence)
+    ):
         raise ValueError(f"a path must be a list of pieces, got {type(data).__name__}")
     return [piece_from_json(d, i) for i, d in enumerate(data)]

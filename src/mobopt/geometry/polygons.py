@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import List, Tuple
 
 import numpy as np
 
@@ -85,21 +84,31 @@ class RoundedPolygon:
         for i in range(m):
             for j in range(i + 1, m):
                 if np.hypot(*(v[i] - v[j])) <= tol:
-                    raise ValueError(f"RoundedPolygon has a repeated point: vertices {i} and {j} coincide")
+                    raise ValueError(
+                        f"RoundedPolygon has a repeated point: vertices {i} and {j} coincide"
+                    )
         e = np.roll(v, -1, axis=0) - v  # edge i: v_i -> v_{i+1}
         cr = _cross(e, np.roll(e, -1, axis=0))  # turn at vertex i+1
         lens = np.hypot(e[:, 0], e[:, 1])
         sin_turn = cr / (lens * np.roll(lens, -1))
         if np.all(sin_turn < 0):
-            raise ValueError("RoundedPolygon vertices are in clockwise order; give them counter-clockwise")
+            raise ValueError(
+                "RoundedPolygon vertices are in clockwise order; give them counter-clockwise"
+            )
         for i in range(m):
             if abs(sin_turn[i]) <= EPS:
-                raise ValueError(f"RoundedPolygon vertex {(i + 1) % m} is collinear with its neighbours")
+                raise ValueError(
+                    f"RoundedPolygon vertex {(i + 1) % m} is collinear with its neighbours"
+                )
             if sin_turn[i] < 0:
-                raise ValueError(f"RoundedPolygon is not convex: reflex turn at vertex {(i + 1) % m}")
+                raise ValueError(
+                    f"RoundedPolygon is not convex: reflex turn at vertex {(i + 1) % m}"
+                )
         ang = np.arctan2(cr, np.sum(e * np.roll(e, -1, axis=0), axis=1))
         if abs(ang.sum() - TWO_PI) > 1e-6:
-            raise ValueError("RoundedPolygon is self-intersecting (its boundary winds more than once)")
+            raise ValueError(
+                "RoundedPolygon is self-intersecting (its boundary winds more than once)"
+            )
         v.setflags(write=False)
         nrm = np.stack([e[:, 1], -e[:, 0]], axis=1) / lens[:, None]
         nrm.setflags(write=False)
@@ -122,17 +131,17 @@ class RoundedPolygon:
         r"""Size used for default tolerances: :math:`\max(1, \max|v|, d)`."""
         return max(1.0, float(np.abs(self.vertices).max()), self.offset)
 
-    def corner_circles(self) -> List[Tuple[Point, float]]:
+    def corner_circles(self) -> list[tuple[Point, float]]:
         r"""The corner circles ``[(v_i, d), ...]`` (centres = vertices, radius = offset)."""
         return [((float(x), float(y)), self.offset) for x, y in self.vertices]
 
-    def edges(self) -> List[Tuple[Point, Point]]:
+    def edges(self) -> list[tuple[Point, Point]]:
         r"""The polygon's own edges :math:`(v_i, v_{i+1})` (not pushed out)."""
         v = self.vertices
         m = len(v)
         return [(tuple(v[i]), tuple(v[(i + 1) % m])) for i in range(m)]
 
-    def grown_edges(self) -> List[Tuple[Point, Point]]:
+    def grown_edges(self) -> list[tuple[Point, Point]]:
         r"""The straight parts of :math:`\partial P_d`: :math:`(v_i + d\nu_i,\; v_{i+1} + d\nu_i)`."""
         v, n, d = self.vertices, self.normals, self.offset
         m = len(v)

@@ -23,21 +23,31 @@ Tolerances are explicit. :data:`EPS` is a *relative* tolerance; a length toleran
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable, Tuple
 
 import numpy as np
 
 __all__ = [
-    "EPS", "TWO_PI", "Point", "wrap_angle", "angle_diff", "Pose", "heading_on_circle", "angle_of",
-    "point_on_circle", "length_tol", "normal", "as_point",
+    "EPS",
+    "TWO_PI",
+    "Point",
+    "wrap_angle",
+    "angle_diff",
+    "Pose",
+    "heading_on_circle",
+    "angle_of",
+    "point_on_circle",
+    "length_tol",
+    "normal",
+    "as_point",
 ]
 
 #: Relative tolerance of the geometry layer (multiply by the configuration's scale).
 EPS = 1e-9
 TWO_PI = 2.0 * math.pi
 
-Point = Tuple[float, float]
+Point = tuple[float, float]
 
 
 def as_point(p) -> Point:

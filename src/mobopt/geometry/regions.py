@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from scipy.sparse import csr_array
@@ -84,22 +84,24 @@ class ConvexRegion:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def rectangle(cls, x_min: float, y_min: float, x_max: float, y_max: float) -> "ConvexRegion":
+    def rectangle(cls, x_min: float, y_min: float, x_max: float, y_max: float) -> ConvexRegion:
         if not (x_max > x_min and y_max > y_min):
-            raise ValueError(f"a rectangle needs x_min < x_max and y_min < y_max, got "
-                             f"[{x_min}, {y_min}, {x_max}, {y_max}]")
+            raise ValueError(
+                f"a rectangle needs x_min < x_max and y_min < y_max, got "
+                f"[{x_min}, {y_min}, {x_max}, {y_max}]"
+            )
         V = [(x_min, y_min), (x_max, y_min), (x_max, y_max), (x_min, y_max)]
         return cls._from_vertices("rectangle", V)
 
     @classmethod
-    def polygon(cls, points: Sequence[Sequence[float]]) -> "ConvexRegion":
+    def polygon(cls, points: Sequence[Sequence[float]]) -> ConvexRegion:
         why = convexity_defect(points)
         if why is not None:
             raise ValueError(why)
         return cls._from_vertices("polygon", points)
 
     @classmethod
-    def circle(cls, x: float, y: float, r: float) -> "ConvexRegion":
+    def circle(cls, x: float, y: float, r: float) -> ConvexRegion:
         if not (math.isfinite(r) and r > 0):
             raise ValueError(f"the radius must be > 0, got {r!r}")
         return cls("circle", center=(float(x), float(y)), radius=float(r))
@@ -208,7 +210,7 @@ class ConvexRegion:
         ends = [c + r[:, None] * np.stack([np.cos(a), np.sin(a)], axis=1) for a in (a0, a0 + sw)]
         if self.is_polygon:
             ang = np.arctan2(self.normals[:, 1], self.normals[:, 0])  # (K,)
-            top = c @ self.normals.T + r[:, None]                       # (n, K)
+            top = c @ self.normals.T + r[:, None]  # (n, K)
             e = np.maximum(ends[0] @ self.normals.T, ends[1] @ self.normals.T)
             on = _in_arc(ang[None, :], a0[:, None], sw[:, None])
             m = np.where(on, top, e)
@@ -262,8 +264,9 @@ class ConvexRegion:
         return a + lo * d, a + hi * d
 
 
-def restrict_to_region(graph, region: ConvexRegion, tol: float | None = None,
-                       min_arc_radius: float | None = None):
+def restrict_to_region(
+    graph, region: ConvexRegion, tol: float | None = None, min_arc_radius: float | None = None
+):
     """A copy of a :class:`~mobopt.geometry.tangent_graph.TangentGraph` without the edges whose
     piece (tangent segment or arc) leaves ``region``.
 
@@ -289,11 +292,14 @@ def restrict_to_region(graph, region: ConvexRegion, tol: float | None = None,
         e = graph.node_element[eu[arc]]
         ok = region.arcs_inside(graph.centers[e], graph.radii[e], A[arc, 0], A[arc, 1], t)
         if min_arc_radius is not None:
-            ok &= (graph.radii[e] >= float(min_arc_radius) - graph.tol) | (np.abs(A[arc, 1]) * graph.radii[e] <= graph.tol)
+            ok &= (graph.radii[e] >= float(min_arc_radius) - graph.tol) | (
+                np.abs(A[arc, 1]) * graph.radii[e] <= graph.tol
+            )
         keep[arc] = ok
     w = np.asarray(graph.matrix[eu, ev]).reshape(-1)
     sel = np.flatnonzero(keep)
     mat = csr_array((w[sel], (eu[sel], ev[sel])), shape=graph.matrix.shape)
     index = {(int(eu[k]), int(ev[k])): n for n, k in enumerate(sel)}
-    return dataclasses.replace(graph, matrix=mat, _edge_index=index, _edge_kind=kind[sel],
-                               _edge_a=A[sel], _edge_b=B[sel])
+    return dataclasses.replace(
+        graph, matrix=mat, _edge_index=index, _edge_kind=kind[sel], _edge_a=A[sel], _edge_b=B[sel]
+    )

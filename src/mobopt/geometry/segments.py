@@ -62,5 +62,5 @@ class Line:
     def end_heading(self) -> float:
         return self.heading
 
-    def reversed(self) -> "Line":
+    def reversed(self) -> Line:
         return Line(self.end, self.start)

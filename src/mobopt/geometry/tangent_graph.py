@@ -37,8 +37,9 @@ call; the obstacle checks are vectorised over (tangents × obstacles) and (arcs 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any
 
 import numpy as np
 from scipy.sparse import csr_array
@@ -87,7 +88,7 @@ class TangentGraph:
     radii: np.ndarray
     labels: list
     forbidden: np.ndarray
-    circle_element: List[int]
+    circle_element: list[int]
     node_element: np.ndarray
     node_direction: np.ndarray
     node_angle: np.ndarray
@@ -95,8 +96,8 @@ class TangentGraph:
     start_nodes: np.ndarray
     goal_nodes: np.ndarray
     tol: float
-    polygons: List[RoundedPolygon] = field(default_factory=list)
-    _edge_index: Dict[Tuple[int, int], int] = field(default_factory=dict, repr=False)
+    polygons: list[RoundedPolygon] = field(default_factory=list)
+    _edge_index: dict[tuple[int, int], int] = field(default_factory=dict, repr=False)
     _edge_kind: np.ndarray = field(default=None, repr=False)
     _edge_a: np.ndarray = field(default=None, repr=False)  # tangent start point or arc (a0, sweep)
     _edge_b: np.ndarray = field(default=None, repr=False)  # tangent end point
@@ -109,21 +110,21 @@ class TangentGraph:
     def n_edges(self) -> int:
         return int(self.matrix.nnz)
 
-    def node_point(self, node: int) -> Tuple[float, float]:
+    def node_point(self, node: int) -> tuple[float, float]:
         r"""Position of a node: :math:`c_e + r_e(\cos\theta, \sin\theta)`."""
         e = int(self.node_element[node])
         a = float(self.node_angle[node])
         c, r = self.centers[e], float(self.radii[e])
         return (float(c[0] + r * math.cos(a)), float(c[1] + r * math.sin(a)))
 
-    def nodes_of(self, element: int, direction: Optional[int] = None) -> np.ndarray:
+    def nodes_of(self, element: int, direction: int | None = None) -> np.ndarray:
         r"""Node ids on ``element`` (optionally only those travelled in ``direction``)."""
         m = self.node_element == element
         if direction is not None:
             m &= self.node_direction == direction
         return np.flatnonzero(m)
 
-    def edge_piece(self, u: int, v: int) -> Optional[Piece]:
+    def edge_piece(self, u: int, v: int) -> Piece | None:
         r"""The piece of edge ``u -> v`` (a :class:`Line`, an :class:`Arc`, or None for a
         zero-length tangent between touching elements)."""
         k = self._edge_index[(int(u), int(v))]
@@ -133,14 +134,22 @@ class TangentGraph:
                 return None
             return Line((a[0], a[1]), (b[0], b[1]))
         e = int(self.node_element[u])
-        return Arc(tuple(self.centers[e]), float(self.radii[e]), float(self._edge_a[k][0]),
-                   float(self._edge_a[k][1]))
+        return Arc(
+            tuple(self.centers[e]),
+            float(self.radii[e]),
+            float(self._edge_a[k][0]),
+            float(self._edge_a[k][1]),
+        )
 
 
 def _boxes_overlap(lo1, hi1, lo2, hi2):
     """(N, M) mask of overlapping axis-aligned boxes (closed)."""
-    return ((lo1[:, None, 0] <= hi2[None, :, 0]) & (lo2[None, :, 0] <= hi1[:, None, 0])
-            & (lo1[:, None, 1] <= hi2[None, :, 1]) & (lo2[None, :, 1] <= hi1[:, None, 1]))
+    return (
+        (lo1[:, None, 0] <= hi2[None, :, 0])
+        & (lo2[None, :, 0] <= hi1[:, None, 0])
+        & (lo1[:, None, 1] <= hi2[None, :, 1])
+        & (lo2[None, :, 1] <= hi1[:, None, 1])
+    )
 
 
 def _poly_box(poly):
@@ -177,12 +186,15 @@ def _parse_obstacles(obstacles):
     return disks, polys
 
 
-def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: Iterable = (),
-                        start: Union[Pose, Tuple[float, float], None] = None,
-                        goal: Union[Pose, Tuple[float, float], None] = None,
-                        turning_radius: Optional[float] = None,
-                        forbidden: Union[str, Iterable[int]] = "all",
-                        tol: Optional[float] = None) -> TangentGraph:
+def build_tangent_graph(
+    circles: Sequence[tuple[Any, float]] = (),
+    obstacles: Iterable = (),
+    start: Pose | tuple[float, float] | None = None,
+    goal: Pose | tuple[float, float] | None = None,
+    turning_radius: float | None = None,
+    forbidden: str | Iterable[int] = "all",
+    tol: float | None = None,
+) -> TangentGraph:
     r"""Build the heading-consistent tangent graph.
 
     Parameters
@@ -218,7 +230,9 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
     n = len(cs)
     if isinstance(forbidden, str):
         if forbidden not in ("all", "none"):
-            raise ValueError(f"forbidden must be 'all', 'none' or a list of circle indices, got {forbidden!r}")
+            raise ValueError(
+                f"forbidden must be 'all', 'none' or a list of circle indices, got {forbidden!r}"
+            )
         forb_in = set(range(n)) if forbidden == "all" else set()
     else:
         forb_in = {int(i) for i in forbidden}
@@ -227,7 +241,12 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
             raise ValueError(f"forbidden: circle indices {sorted(bad)} out of range 0..{n - 1}")
 
     # scale and tolerance
-    coords = [abs(v) for c in cs for v in c] + rs + [abs(v) for c, _ in disks for v in c] + [r for _, r in disks]
+    coords = (
+        [abs(v) for c in cs for v in c]
+        + rs
+        + [abs(v) for c, _ in disks for v in c]
+        + [r for _, r in disks]
+    )
     for p in polys:
         coords.append(p.scale)
     R = None
@@ -337,7 +356,7 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
         sel = np.flatnonzero(keep)
         step = max(1, _CHUNK // F.size)
         for k0 in range(0, sel.size, step):
-            s_ = sel[k0:k0 + step]
+            s_ = sel[k0 : k0 + step]
             lo, hi = np.minimum(P1[s_], P2[s_]), np.maximum(P1[s_], P2[s_])
             # bounding boxes first: only overlapping (tangent, disk) pairs get the exact test
             cand = _boxes_overlap(lo, hi, lo_f, hi_f)
@@ -350,8 +369,11 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
     for p, poly in enumerate(polys):
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(keep & (poly_of[I] != p) & (poly_of[J] != p))
-        sel = sel[_boxes_overlap(np.minimum(P1[sel], P2[sel]), np.maximum(P1[sel], P2[sel]),
-                                 plo[None], phi[None])[:, 0]]
+        sel = sel[
+            _boxes_overlap(
+                np.minimum(P1[sel], P2[sel]), np.maximum(P1[sel], P2[sel]), plo[None], phi[None]
+            )[:, 0]
+        ]
         if sel.size:
             hit = _segments_hit_polygon(P1[sel], P2[sel], poly, t)
             keep[sel[hit]] = False
@@ -359,8 +381,12 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
     T = len(q)
 
     # ---- nodes ------------------------------------------------------------------------------
-    TH1 = np.where(is_pt[I], 0.0, np.mod(np.arctan2(P1[:, 1] - C[I, 1], P1[:, 0] - C[I, 0]), TWO_PI))
-    TH2 = np.where(is_pt[J], 0.0, np.mod(np.arctan2(P2[:, 1] - C[J, 1], P2[:, 0] - C[J, 0]), TWO_PI))
+    TH1 = np.where(
+        is_pt[I], 0.0, np.mod(np.arctan2(P1[:, 1] - C[I, 1], P1[:, 0] - C[I, 0]), TWO_PI)
+    )
+    TH2 = np.where(
+        is_pt[J], 0.0, np.mod(np.arctan2(P2[:, 1] - C[J, 1], P2[:, 0] - C[J, 0]), TWO_PI)
+    )
     sp_e = np.array([x[0] for x in special], dtype=int)
     sp_s = np.array([x[1] for x in special], dtype=int)
     sp_a = np.array([x[2] for x in special], dtype=float)
@@ -399,8 +425,8 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
     node_direction = (ks[rep_sorted] % 3 - 1).astype(int)
     node_angle = as_[rep_sorted]
     t_u = node_of[:T]
-    t_v = node_of[T:2 * T]
-    special_nodes = node_of[2 * T:]
+    t_v = node_of[T : 2 * T]
+    special_nodes = node_of[2 * T :]
     # a start/goal point is kept exactly: it represents its node (tangent points merged into it
     # lie within the tolerance)
     node_angle[special_nodes] = np.mod(sp_a, TWO_PI) if len(sp_a) else node_angle[special_nodes]
@@ -455,11 +481,13 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
                 f_, ea_ = F[b_], e_[a_]
                 hit = _pad(C[f_], C[ea_], Rr[ea_], arc_a0[s_[a_]], arc_sw[s_[a_]]) < Rr[f_] - t
                 akeep[s_[a_[hit]]] = False
-    for p, poly in enumerate(polys):
+    for poly in polys:
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(akeep)
         e_ = arc_e[sel]
-        sel = sel[_boxes_overlap(C[e_] - Rr[e_, None], C[e_] + Rr[e_, None], plo[None], phi[None])[:, 0]]
+        sel = sel[
+            _boxes_overlap(C[e_] - Rr[e_, None], C[e_] + Rr[e_, None], plo[None], phi[None])[:, 0]
+        ]
         if sel.size:
             e_ = arc_e[sel]
             hit = _arcs_hit_polygon(C[e_], Rr[e_], arc_a0[sel], arc_sw[sel], poly, t)
@@ -485,13 +513,30 @@ def build_tangent_graph(circles: Sequence[Tuple[Any, float]] = (), obstacles: It
     edge_index = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(eu.tolist(), ev.tolist()))}
 
     roles = [x[3] for x in special]
-    start_nodes = np.array(sorted({int(special_nodes[k]) for k, r in enumerate(roles) if r == "start"}), dtype=int)
-    goal_nodes = np.array(sorted({int(special_nodes[k]) for k, r in enumerate(roles) if r == "goal"}), dtype=int)
+    start_nodes = np.array(
+        sorted({int(special_nodes[k]) for k, r in enumerate(roles) if r == "start"}), dtype=int
+    )
+    goal_nodes = np.array(
+        sorted({int(special_nodes[k]) for k, r in enumerate(roles) if r == "goal"}), dtype=int
+    )
     return TangentGraph(
-        centers=C, radii=Rr, labels=labels, forbidden=forb, circle_element=list(range(n)),
-        node_element=node_element, node_direction=node_direction, node_angle=node_angle, matrix=mat,
-        start_nodes=start_nodes, goal_nodes=goal_nodes, tol=t, polygons=polys, _edge_index=edge_index,
-        _edge_kind=kind, _edge_a=ea, _edge_b=eb,
+        centers=C,
+        radii=Rr,
+        labels=labels,
+        forbidden=forb,
+        circle_element=list(range(n)),
+        node_element=node_element,
+        node_direction=node_direction,
+        node_angle=node_angle,
+        matrix=mat,
+        start_nodes=start_nodes,
+        goal_nodes=goal_nodes,
+        tol=t,
+        polygons=polys,
+        _edge_index=edge_index,
+        _edge_kind=kind,
+        _edge_a=ea,
+        _edge_b=eb,
     )
 
 
@@ -502,7 +547,9 @@ def _resolve(graph: TangentGraph, spec, what: str) -> np.ndarray:
         elif spec == "goal":
             nodes = graph.goal_nodes
         else:
-            raise ValueError(f"{what}: unknown name {spec!r} (use 'start', 'goal', a node id or a tuple)")
+            raise ValueError(
+                f"{what}: unknown name {spec!r} (use 'start', 'goal', a node id or a tuple)"
+            )
         if nodes.size == 0:
             raise ValueError(f"{what}: the graph was built without a {spec}")
         return nodes
@@ -523,7 +570,9 @@ def _resolve(graph: TangentGraph, spec, what: str) -> np.ndarray:
     raise ValueError(f"{what}: cannot interpret {spec!r}")
 
 
-def shortest_path(graph: TangentGraph, source="start", target="goal") -> Tuple[float, Optional[List[Piece]]]:
+def shortest_path(
+    graph: TangentGraph, source="start", target="goal"
+) -> tuple[float, list[Piece] | None]:
     r"""Shortest heading-consistent path by Dijkstra.
 
     Parameters
@@ -545,8 +594,9 @@ def shortest_path(graph: TangentGraph, source="start", target="goal") -> Tuple[f
     common = np.intersect1d(src, dst)
     if common.size:
         return 0.0, []
-    dist, pred, _ = dijkstra(graph.matrix, directed=True, indices=src, return_predecessors=True,
-                             min_only=True)
+    dist, pred, _ = dijkstra(
+        graph.matrix, directed=True, indices=src, return_predecessors=True, min_only=True
+    )
     k = int(dst[np.argmin(dist[dst])])
     if not np.isfinite(dist[k]):
         return math.inf, None
@@ -554,14 +604,19 @@ def shortest_path(graph: TangentGraph, source="start", target="goal") -> Tuple[f
     while pred[chain[-1]] >= 0:
         chain.append(int(pred[chain[-1]]))
     chain.reverse()
-    pieces: List[Piece] = []
+    pieces: list[Piece] = []
     for u, v in zip(chain[:-1], chain[1:]):
         pc = graph.edge_piece(u, v)
         if pc is None:
             continue
-        if (isinstance(pc, Arc) and pieces and isinstance(pieces[-1], Arc)
-                and pieces[-1].center == pc.center and pieces[-1].radius == pc.radius
-                and pieces[-1].direction == pc.direction):
+        if (
+            isinstance(pc, Arc)
+            and pieces
+            and isinstance(pieces[-1], Arc)
+            and pieces[-1].center == pc.center
+            and pieces[-1].radius == pc.radius
+            and pieces[-1].direction == pc.direction
+        ):
             prev = pieces.pop()
             pc = Arc(prev.center, prev.radius, prev.start_angle, prev.sweep + pc.sweep)
         pieces.append(pc)

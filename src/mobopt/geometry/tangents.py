@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Dict, List, NamedTuple, Optional, Tuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -51,13 +51,24 @@ from mobopt.geometry.primitives import Point, Pose, as_point, length_tol, wrap_a
 from mobopt.geometry.segments import Line
 
 __all__ = [
-    "Tangent", "circle_tangent", "point_circle_tangent", "circle_point_tangent", "point_point_tangent",
-    "pose_circles", "all_circle_tangents", "DIRECTION_PAIRS", "TangentMatrix", "tangent_matrix",
-    "supports_polygon", "circle_polygon_tangents", "polygon_circle_tangents", "polygon_polygon_tangents",
+    "Tangent",
+    "circle_tangent",
+    "point_circle_tangent",
+    "circle_point_tangent",
+    "point_point_tangent",
+    "pose_circles",
+    "all_circle_tangents",
+    "DIRECTION_PAIRS",
+    "TangentMatrix",
+    "tangent_matrix",
+    "supports_polygon",
+    "circle_polygon_tangents",
+    "polygon_circle_tangents",
+    "polygon_polygon_tangents",
 ]
 
 #: The four direction combinations (s1, s2), in the order of :func:`tangent_matrix`'s first axis.
-DIRECTION_PAIRS: Tuple[Tuple[int, int], ...] = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+DIRECTION_PAIRS: tuple[tuple[int, int], ...] = ((1, 1), (1, -1), (-1, 1), (-1, -1))
 
 
 @dataclass(frozen=True)
@@ -90,7 +101,7 @@ def _check_s(s, name="s"):
         raise ValueError(f"direction {name} must be +1 or -1, got {s!r}")
 
 
-def circle_tangent(c1, r1, s1, c2, r2, s2, tol: float | None = None) -> Optional[Tangent]:
+def circle_tangent(c1, r1, s1, c2, r2, s2, tol: float | None = None) -> Tangent | None:
     r"""Directed common tangent from circle 1 (direction ``s1``) to circle 2 (direction ``s2``).
 
     .. math::
@@ -138,11 +149,15 @@ def circle_tangent(c1, r1, s1, c2, r2, s2, tol: float | None = None) -> Optional
     nu = np.array([-u[1], u[0]])
     p1 = c1 - s1 * r1 * nu
     p2 = p1 + L * u
-    return Tangent((float(p1[0]), float(p1[1])), (float(p2[0]), float(p2[1])), L,
-                   wrap_angle(math.atan2(u[1], u[0])))
+    return Tangent(
+        (float(p1[0]), float(p1[1])),
+        (float(p2[0]), float(p2[1])),
+        L,
+        wrap_angle(math.atan2(u[1], u[0])),
+    )
 
 
-def point_circle_tangent(p, c, r, s, tol: float | None = None) -> Optional[Tangent]:
+def point_circle_tangent(p, c, r, s, tol: float | None = None) -> Tangent | None:
     r"""Tangent from a point ``p`` onto circle ``(c, r)`` arriving in direction ``s``.
 
     Length :math:`\sqrt{|c - p|^2 - r^2}`; None if ``p`` is strictly inside the circle.
@@ -150,17 +165,17 @@ def point_circle_tangent(p, c, r, s, tol: float | None = None) -> Optional[Tange
     return circle_tangent(p, 0.0, 1, c, r, s, tol=tol)
 
 
-def circle_point_tangent(c, r, s, p, tol: float | None = None) -> Optional[Tangent]:
+def circle_point_tangent(c, r, s, p, tol: float | None = None) -> Tangent | None:
     r"""Tangent leaving circle ``(c, r)`` travelled in direction ``s`` towards the point ``p``."""
     return circle_tangent(c, r, s, p, 0.0, 1, tol=tol)
 
 
-def point_point_tangent(p, q, tol: float | None = None) -> Optional[Tangent]:
+def point_point_tangent(p, q, tol: float | None = None) -> Tangent | None:
     r"""The segment from ``p`` to ``q`` as a :class:`Tangent` (None if the points coincide)."""
     return circle_tangent(p, 0.0, 1, q, 0.0, 1, tol=tol)
 
 
-def pose_circles(pose: Pose, r: float) -> Tuple[Tuple[Point, int], Tuple[Point, int]]:
+def pose_circles(pose: Pose, r: float) -> tuple[tuple[Point, int], tuple[Point, int]]:
     r"""The two turning circles of a pose: ``((c_left, +1), (c_right, -1))``.
 
     With heading :math:`\psi` and :math:`n = (-\sin\psi, \cos\psi)`:
@@ -176,7 +191,7 @@ def pose_circles(pose: Pose, r: float) -> Tuple[Tuple[Point, int], Tuple[Point, 
     return ((x + r * nx, y + r * ny), 1), ((x - r * nx, y - r * ny), -1)
 
 
-def all_circle_tangents(c1, r1, c2, r2, tol: float | None = None) -> Dict[Tuple[int, int], Tangent]:
+def all_circle_tangents(c1, r1, c2, r2, tol: float | None = None) -> dict[tuple[int, int], Tangent]:
     r"""The (up to) four directed tangents ``{(s1, s2): Tangent}`` from circle 1 to circle 2.
 
     Keys whose tangent does not exist are absent. For a point (radius 0) the two values of its
@@ -263,7 +278,9 @@ def tangent_matrix(centers, radii, tol: float | None = None) -> TangentMatrix:
 # rounded polygons
 
 
-def supports_polygon(tangent: Tangent, poly: RoundedPolygon, side: int, tol: float | None = None) -> bool:
+def supports_polygon(
+    tangent: Tangent, poly: RoundedPolygon, side: int, tol: float | None = None
+) -> bool:
     r"""Whether the tangent's line supports ``poly`` with the polygon on ``side`` (+1 left, -1 right).
 
     .. math:: \mathrm{side}\cdot n(u)\cdot(w - P_1) \ge d - \mathrm{tol}\quad\text{for every vertex } w.
@@ -280,8 +297,9 @@ def _corner_dirs(poly):
     return (1, -1)
 
 
-def circle_polygon_tangents(c, r, s, poly: RoundedPolygon, tol: float | None = None
-                            ) -> List[Tuple[int, int, Tangent]]:
+def circle_polygon_tangents(
+    c, r, s, poly: RoundedPolygon, tol: float | None = None
+) -> list[tuple[int, int, Tangent]]:
     r"""Tangents from circle ``(c, r)`` travelled in ``s`` onto the rounded polygon ``poly``.
 
     Returns ``[(corner index i, direction s' on corner circle i, Tangent), ...]``: every
@@ -290,17 +308,22 @@ def circle_polygon_tangents(c, r, s, poly: RoundedPolygon, tol: float | None = N
     :math:`\partial P_d` in direction :math:`s'`). Generically at most one corner per
     :math:`s'`; a point (``r = 0``) ignores ``s``.
     """
-    return _supporting_tangents(poly, lambda v, d, sp: circle_tangent(c, r, s, v, d, sp, tol=tol), tol)
+    return _supporting_tangents(
+        poly, lambda v, d, sp: circle_tangent(c, r, s, v, d, sp, tol=tol), tol
+    )
 
 
-def polygon_circle_tangents(poly: RoundedPolygon, c, r, s, tol: float | None = None
-                            ) -> List[Tuple[int, int, Tangent]]:
+def polygon_circle_tangents(
+    poly: RoundedPolygon, c, r, s, tol: float | None = None
+) -> list[tuple[int, int, Tangent]]:
     r"""Tangents leaving the rounded polygon (corner ``i``, direction ``s'``) onto circle ``(c, r, s)``.
 
     The reverse of :func:`circle_polygon_tangents`: ``[(i, s', Tangent), ...]`` with the line
     supporting the polygon on the :math:`s'` side.
     """
-    return _supporting_tangents(poly, lambda v, d, sp: circle_tangent(v, d, sp, c, r, s, tol=tol), tol)
+    return _supporting_tangents(
+        poly, lambda v, d, sp: circle_tangent(v, d, sp, c, r, s, tol=tol), tol
+    )
 
 
 def _supporting_tangents(poly, tangent_to_corner, tol):
@@ -329,8 +352,9 @@ def _dedupe_point(out, poly):
     return res
 
 
-def polygon_polygon_tangents(p1: RoundedPolygon, p2: RoundedPolygon, tol: float | None = None
-                             ) -> List[Tuple[int, int, int, int, Tangent]]:
+def polygon_polygon_tangents(
+    p1: RoundedPolygon, p2: RoundedPolygon, tol: float | None = None
+) -> list[tuple[int, int, int, int, Tangent]]:
     r"""Tangents from rounded polygon ``p1`` to ``p2`` supporting both.
 
     Returns ``[(i, s1, j, s2, Tangent), ...]``: from corner ``i`` of ``p1`` (direction ``s1``) to

@@ -28,22 +28,32 @@ import difflib
 import math
 import os
 import re
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import (
-    Fields, write_text_atomic,
-)
 from mobopt.core.results import Evaluation
+from mobopt.instances.schema import (
+    Fields,
+    write_text_atomic,
+)
 
 __all__ = [
-    "AtspInstance", "evaluate_atsp", "tour_length", "read_tsplib", "parse_tsplib", "write_tsplib",
-    "format_tsplib", "generate_atsp", "cycles_of_successor", "PROBLEM_ID",
+    "AtspInstance",
+    "evaluate_atsp",
+    "tour_length",
+    "read_tsplib",
+    "parse_tsplib",
+    "write_tsplib",
+    "format_tsplib",
+    "generate_atsp",
+    "cycles_of_successor",
+    "PROBLEM_ID",
 ]
 
 PROBLEM_ID = "atsp"
@@ -88,7 +98,9 @@ class AtspInstance:
         np.fill_diagonal(c, 0.0)
         if not np.all(np.isfinite(c)):
             i, j = np.argwhere(~np.isfinite(c))[0]
-            raise InstanceError(f"cost of arc {i}->{j} is not finite ({c[i, j]!r})", f"matrix[{i}][{j}]")
+            raise InstanceError(
+                f"cost of arc {i}->{j} is not finite ({c[i, j]!r})", f"matrix[{i}][{j}]"
+            )
         if np.any(c < 0):
             i, j = np.argwhere(c < 0)[0]
             raise InstanceError(f"negative cost {c[i, j]:g} on arc {i}->{j}", f"matrix[{i}][{j}]")
@@ -97,7 +109,9 @@ class AtspInstance:
         if self.coordinates is not None:
             xy = np.array(self.coordinates, dtype=float, copy=True)
             if xy.shape != (n, 2):
-                raise InstanceError(f"coordinates must be {n} pairs [x, y], got shape {xy.shape}", "coordinates")
+                raise InstanceError(
+                    f"coordinates must be {n} pairs [x, y], got shape {xy.shape}", "coordinates"
+                )
             if not np.all(np.isfinite(xy)):
                 raise InstanceError("coordinates must be finite numbers", "coordinates")
             xy.setflags(write=False)
@@ -220,15 +234,34 @@ def cycles_of_successor(succ: Sequence[int]) -> list[list[int]]:
 # TSPLIB reader / writer
 
 _KEYWORDS = {
-    "NAME", "TYPE", "COMMENT", "DIMENSION", "CAPACITY", "EDGE_WEIGHT_TYPE", "EDGE_WEIGHT_FORMAT",
-    "EDGE_DATA_FORMAT", "NODE_COORD_TYPE", "DISPLAY_DATA_TYPE",
+    "NAME",
+    "TYPE",
+    "COMMENT",
+    "DIMENSION",
+    "CAPACITY",
+    "EDGE_WEIGHT_TYPE",
+    "EDGE_WEIGHT_FORMAT",
+    "EDGE_DATA_FORMAT",
+    "NODE_COORD_TYPE",
+    "DISPLAY_DATA_TYPE",
 }
 _SECTIONS = {
-    "EDGE_WEIGHT_SECTION", "DISPLAY_DATA_SECTION", "NODE_COORD_SECTION", "DEPOT_SECTION",
-    "DEMAND_SECTION", "EDGE_DATA_SECTION", "FIXED_EDGES_SECTION", "TOUR_SECTION",
+    "EDGE_WEIGHT_SECTION",
+    "DISPLAY_DATA_SECTION",
+    "NODE_COORD_SECTION",
+    "DEPOT_SECTION",
+    "DEMAND_SECTION",
+    "EDGE_DATA_SECTION",
+    "FIXED_EDGES_SECTION",
+    "TOUR_SECTION",
 }
-_UNSUPPORTED_SECTIONS = {"DEPOT_SECTION", "DEMAND_SECTION", "EDGE_DATA_SECTION", "FIXED_EDGES_SECTION",
-                         "TOUR_SECTION"}
+_UNSUPPORTED_SECTIONS = {
+    "DEPOT_SECTION",
+    "DEMAND_SECTION",
+    "EDGE_DATA_SECTION",
+    "FIXED_EDGES_SECTION",
+    "TOUR_SECTION",
+}
 _KEY_RE = re.compile(r"^\s*([A-Za-z_]+)\s*(?::|$|\s)")
 
 
@@ -259,18 +292,22 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
         if not line.strip():
             continue
         word = _keyword_of(line)
-        if word is not None and (current is None or word in _KEYWORDS or word in _SECTIONS or word == "EOF"):
+        if word is not None and (
+            current is None or word in _KEYWORDS or word in _SECTIONS or word == "EOF"
+        ):
             if word == "EOF":
                 current = None
                 break
             if word in _SECTIONS:
                 if word in _UNSUPPORTED_SECTIONS:
-                    raise InstanceError(f"{word} is not supported for ATSP instances (line {lineno})", word, file)
+                    raise InstanceError(
+                        f"{word} is not supported for ATSP instances (line {lineno})", word, file
+                    )
                 if word in sections:
                     raise InstanceError(f"{word} appears twice (line {lineno})", word, file)
                 current = word
                 sections[word] = []
-                rest = line.split(":", 1)[1] if ":" in line else line.strip()[len(word):]
+                rest = line.split(":", 1)[1] if ":" in line else line.strip()[len(word) :]
                 if rest.strip():
                     sections[word].append((lineno, rest))
                 continue
@@ -278,15 +315,20 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
                 hint = difflib.get_close_matches(word, sorted(_KEYWORDS | _SECTIONS), n=1)
                 extra = f" (did you mean {hint[0]!r}?)" if hint else ""
                 raise InstanceError(f"unknown TSPLIB keyword on line {lineno}{extra}", word, file)
-            value = line.split(":", 1)[1].strip() if ":" in line else line.strip()[len(word):].strip()
+            value = (
+                line.split(":", 1)[1].strip() if ":" in line else line.strip()[len(word) :].strip()
+            )
             if word in header:
                 raise InstanceError(f"{word} appears twice (line {lineno})", word, file)
             header[word] = value
             current = None
             continue
         if current is None:
-            raise InstanceError(f"unexpected data outside any section on line {lineno}: {line.strip()[:40]!r}",
-                                None, file)
+            raise InstanceError(
+                f"unexpected data outside any section on line {lineno}: {line.strip()[:40]!r}",
+                None,
+                file,
+            )
         sections[current].append((lineno, line))
 
     typ = header.get("TYPE", "ATSP").upper()
@@ -297,15 +339,21 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
     try:
         n = int(header["DIMENSION"])
     except ValueError:
-        raise InstanceError(f"expected an integer, got {header['DIMENSION']!r}", "DIMENSION", file) from None
+        raise InstanceError(
+            f"expected an integer, got {header['DIMENSION']!r}", "DIMENSION", file
+        ) from None
     if n < 2:
         raise InstanceError(f"must be >= 2, got {n}", "DIMENSION", file)
     wtype = header.get("EDGE_WEIGHT_TYPE", "EXPLICIT").upper()
     if wtype != "EXPLICIT":
-        raise InstanceError(f"only EXPLICIT weights are supported, got {wtype!r}", "EDGE_WEIGHT_TYPE", file)
+        raise InstanceError(
+            f"only EXPLICIT weights are supported, got {wtype!r}", "EDGE_WEIGHT_TYPE", file
+        )
     wfmt = header.get("EDGE_WEIGHT_FORMAT", "FULL_MATRIX").upper()
     if wfmt != "FULL_MATRIX":
-        raise InstanceError(f"only FULL_MATRIX is supported, got {wfmt!r}", "EDGE_WEIGHT_FORMAT", file)
+        raise InstanceError(
+            f"only FULL_MATRIX is supported, got {wfmt!r}", "EDGE_WEIGHT_FORMAT", file
+        )
     if "EDGE_WEIGHT_SECTION" not in sections:
         raise InstanceError("required section is missing", "EDGE_WEIGHT_SECTION", file)
 
@@ -313,7 +361,9 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
     if len(values) != n * n:
         raise InstanceError(
             f"EDGE_WEIGHT_SECTION holds {len(values)} numbers but DIMENSION {n} needs {n * n} ({n} x {n})",
-            "DIMENSION", file)
+            "DIMENSION",
+            file,
+        )
     cost = np.asarray(values, dtype=float).reshape(n, n)
     off = ~np.eye(n, dtype=bool)
     if not np.all(np.isfinite(cost[off])):
@@ -321,8 +371,11 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
         raise InstanceError(f"cost of arc {i}->{j} is not finite", "EDGE_WEIGHT_SECTION", file)
     if np.any(cost[off] < 0):
         i, j = np.argwhere(off & (cost < 0))[0]
-        raise InstanceError(f"negative cost {cost[i, j]:g} on arc {i}->{j} (row {i + 1}, column {j + 1})",
-                            "EDGE_WEIGHT_SECTION", file)
+        raise InstanceError(
+            f"negative cost {cost[i, j]:g} on arc {i}->{j} (row {i + 1}, column {j + 1})",
+            "EDGE_WEIGHT_SECTION",
+            file,
+        )
     np.fill_diagonal(cost, 0.0)
 
     coords = None
@@ -330,7 +383,9 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
         if sec in sections:
             nums = _numbers(sections[sec], sec, file)
             if len(nums) != 3 * n:
-                raise InstanceError(f"{sec} holds {len(nums)} numbers; expected {n} lines 'id x y'", sec, file)
+                raise InstanceError(
+                    f"{sec} holds {len(nums)} numbers; expected {n} lines 'id x y'", sec, file
+                )
             arr = np.asarray(nums, dtype=float).reshape(n, 3)
             ids = arr[:, 0].astype(int)
             if sorted(ids.tolist()) != list(range(1, n + 1)):
@@ -340,10 +395,15 @@ def parse_tsplib(text: str, *, file: str | None = None, name: str | None = None)
             break
     nm = name or header.get("NAME") or (Path(file).stem if file else "unnamed")
     try:
-        return AtspInstance(cost, name=nm.strip(), coordinates=coords, comment=header.get("COMMENT", ""),
-                            source=file)
+        return AtspInstance(
+            cost,
+            name=nm.strip(),
+            coordinates=coords,
+            comment=header.get("COMMENT", ""),
+            source=file,
+        )
     except InstanceError as exc:
-        raise exc.with_file(file) if file else exc
+        raise (exc.with_file(file) if file else exc) from None
 
 
 def _numbers(lines: list[tuple[int, str]], section: str, file: str | None) -> list[float]:
@@ -353,8 +413,11 @@ def _numbers(lines: list[tuple[int, str]], section: str, file: str | None) -> li
             try:
                 v = float(tok)
             except ValueError:
-                raise InstanceError(f"non-numeric token {tok!r} on line {lineno} (number {len(out) + 1})",
-                                    section, file) from None
+                raise InstanceError(
+                    f"non-numeric token {tok!r} on line {lineno} (number {len(out) + 1})",
+                    section,
+                    file,
+                ) from None
             out.append(v)
     return out
 
@@ -367,7 +430,9 @@ def read_tsplib(path: str | os.PathLike, *, name: str | None = None) -> AtspInst
     except FileNotFoundError:
         raise InstanceError("file not found", None, str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InstanceError(f"cannot read file ({exc.__class__.__name__})", None, str(path)) from None
+        raise InstanceError(
+            f"cannot read file ({exc.__class__.__name__})", None, str(path)
+        ) from None
     return parse_tsplib(text, file=str(path), name=name)
 
 
@@ -413,8 +478,10 @@ def write_tsplib(inst: AtspInstance, path: str | os.PathLike, *, diagonal: float
 def read_atsp(f: Fields, *, name: str, base_dir: Path) -> AtspInstance:
     has_matrix, has_tsplib = f.has("matrix"), f.has("tsplib")
     if has_matrix == has_tsplib:
-        raise f.error("matrix" if has_matrix else None,
-                      "give exactly one of 'matrix' (rows of arc costs) or 'tsplib' (a .atsp file)")
+        raise f.error(
+            "matrix" if has_matrix else None,
+            "give exactly one of 'matrix' (rows of arc costs) or 'tsplib' (a .atsp file)",
+        )
     coords_raw = f.opt("coordinates", list, None)
     comment = f.opt("comment", str, "")
     if has_tsplib:
@@ -437,9 +504,13 @@ def read_atsp(f: Fields, *, name: str, base_dir: Path) -> AtspInstance:
         cost = np.zeros((n, n))
         for i, row in enumerate(rows):
             if not isinstance(row, (list, tuple)):
-                raise f.error(f"matrix[{i}]", f"expected a list of {n} numbers, got {type(row).__name__}")
+                raise f.error(
+                    f"matrix[{i}]", f"expected a list of {n} numbers, got {type(row).__name__}"
+                )
             if len(row) != n:
-                raise f.error(f"matrix[{i}]", f"row has {len(row)} entries; the matrix has {n} rows")
+                raise f.error(
+                    f"matrix[{i}]", f"row has {len(row)} entries; the matrix has {n} rows"
+                )
             for j, v in enumerate(row):
                 if i == j:
                     continue  # the diagonal is ignored whatever it holds
@@ -458,7 +529,9 @@ def read_atsp(f: Fields, *, name: str, base_dir: Path) -> AtspInstance:
         except (TypeError, ValueError):
             raise f.error("coordinates", "expected a list of [x, y] pairs") from None
         if coords.shape != (cost.shape[0], 2):
-            raise f.error("coordinates", f"expected {cost.shape[0]} pairs [x, y], got shape {coords.shape}")
+            raise f.error(
+                "coordinates", f"expected {cost.shape[0]} pairs [x, y], got shape {coords.shape}"
+            )
     try:
         return AtspInstance(cost, name=name, coordinates=coords, comment=comment, source=source)
     except InstanceError as exc:
@@ -496,15 +569,22 @@ def summarize_atsp(inst: AtspInstance) -> str:
     return "\n".join(lines)
 
 
-
-
 # --------------------------------------------------------------------------------------------
 # generator
 
 
-def generate_atsp(seed: int | None = 0, *, n: int = 20, family: str = "wind", low: float = 1,
-                  high: float = 100, wind: float = 0.4, service: float = 10.0, side: float = 100.0,
-                  integer: bool = True) -> dict:
+def generate_atsp(
+    seed: int | None = 0,
+    *,
+    n: int = 20,
+    family: str = "wind",
+    low: float = 1,
+    high: float = 100,
+    wind: float = 0.4,
+    service: float = 10.0,
+    side: float = 100.0,
+    integer: bool = True,
+) -> dict:
     r"""A seeded random ATSP instance document.
 
     Families
@@ -526,7 +606,11 @@ def generate_atsp(seed: int | None = 0, *, n: int = 20, family: str = "wind", lo
     from mobopt.core.limits import check_memory
 
     # ~200 bytes per arc: the YAML document's nested lists, the cost matrix and the exact model
-    check_memory(200.0 * float(n) * float(n), f"an ATSP instance of n = {n:,} cities ({float(n) ** 2:.3g} arcs)", "n")
+    check_memory(
+        200.0 * float(n) * float(n),
+        f"an ATSP instance of n = {n:,} cities ({float(n) ** 2:.3g} arcs)",
+        "n",
+    )
     if family == "uniform":
         if integer:
             c = rng.integers(int(low), int(high) + 1, size=(n, n)).astype(float)
@@ -548,8 +632,12 @@ def generate_atsp(seed: int | None = 0, *, n: int = 20, family: str = "wind", lo
     else:
         raise InstanceError(f"family must be 'uniform' or 'wind', got {family!r}", "family")
     np.fill_diagonal(c, 0)
-    doc: dict[str, Any] = {"problem": PROBLEM_ID, "name": f"atsp-{family}-n{n}-s{seed}", "seed": seed,
-                           "matrix": (c.astype(np.int64).tolist() if integer else np.round(c, 6).tolist())}
+    doc: dict[str, Any] = {
+        "problem": PROBLEM_ID,
+        "name": f"atsp-{family}-n{n}-s{seed}",
+        "seed": seed,
+        "matrix": (c.astype(np.int64).tolist() if integer else np.round(c, 6).tolist()),
+    }
     if coords is not None:
         doc["coordinates"] = coords.tolist()
     return doc

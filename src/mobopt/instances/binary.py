@@ -33,15 +33,25 @@ from __future__ import annotations
 import io
 import os
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
 
-__all__ = ["BINARY_THRESHOLD", "NPZ_VERSION", "GRAPH_ARRAYS", "npz_bytes", "read_npz", "check_graph_arrays",
-           "graph_arrays_from_nodes", "nodes_from_graph_arrays", "FORMATS"]
+__all__ = [
+    "BINARY_THRESHOLD",
+    "NPZ_VERSION",
+    "GRAPH_ARRAYS",
+    "npz_bytes",
+    "read_npz",
+    "check_graph_arrays",
+    "graph_arrays_from_nodes",
+    "nodes_from_graph_arrays",
+    "FORMATS",
+]
 
 #: street points from which ``generate`` (format ``auto``) writes the graph to an ``.npz`` file
 BINARY_THRESHOLD = 20_000
@@ -55,8 +65,12 @@ FORMATS = ("auto", "yaml", "npz")
 def npz_bytes(arrays: Mapping[str, Any]) -> bytes:
     """The ``.npz`` file of checked graph arrays (uncompressed: loading is a copy, not a decode)."""
     buf = io.BytesIO()
-    np.savez(buf, format=np.array(NPZ_FORMAT), version=np.array(NPZ_VERSION, dtype=np.int64),
-             **{k: np.asarray(arrays[k]) for k in GRAPH_ARRAYS})
+    np.savez(
+        buf,
+        format=np.array(NPZ_FORMAT),
+        version=np.array(NPZ_VERSION, dtype=np.int64),
+        **{k: np.asarray(arrays[k]) for k in GRAPH_ARRAYS},
+    )
     return buf.getvalue()
 
 
@@ -75,20 +89,35 @@ def read_npz(path: str | os.PathLike, *, where: str, file: str | None = None) ->
     except ValueError as exc:  # an object array (would need pickle), or not an npz/npy at all
         raise InstanceError(f"unreadable npz {path.name}: {exc}", field, file) from None
     except (OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
-        raise InstanceError(f"unreadable npz {path.name}: {exc.__class__.__name__}: {exc}", field, file) from None
+        raise InstanceError(
+            f"unreadable npz {path.name}: {exc.__class__.__name__}: {exc}", field, file
+        ) from None
     fmt = raw.pop("format", None)
     if fmt is None or fmt.shape != () or str(fmt) != NPZ_FORMAT:
-        raise InstanceError(f"{path.name} is not a mobopt street graph (array 'format' must be {NPZ_FORMAT!r})",
-                            f"{field}.format", file)
+        raise InstanceError(
+            f"{path.name} is not a mobopt street graph (array 'format' must be {NPZ_FORMAT!r})",
+            f"{field}.format",
+            file,
+        )
     version = raw.pop("version", None)
-    if version is None or version.shape != () or version.dtype.kind not in "iu" or int(version) != NPZ_VERSION:
-        raise InstanceError(f"{path.name}: unsupported format version {None if version is None else version!r} "
-                            f"(this mobopt reads version {NPZ_VERSION})", f"{field}.version", file)
+    if (
+        version is None
+        or version.shape != ()
+        or version.dtype.kind not in "iu"
+        or int(version) != NPZ_VERSION
+    ):
+        raise InstanceError(
+            f"{path.name}: unsupported format version {None if version is None else version!r} "
+            f"(this mobopt reads version {NPZ_VERSION})",
+            f"{field}.version",
+            file,
+        )
     return check_graph_arrays(raw, where=field, label=path.name, file=file or label)
 
 
-def check_graph_arrays(raw: Mapping[str, Any], *, where: str, label: str = "the arrays",
-                       file: str | None = None) -> dict:
+def check_graph_arrays(
+    raw: Mapping[str, Any], *, where: str, label: str = "the arrays", file: str | None = None
+) -> dict:
     """Check the graph arrays (see the module docstring); returns them as numpy arrays of the
     canonical dtypes (int64 indices, float64 values, node ids as int64 or str)."""
 
@@ -147,7 +176,9 @@ def check_graph_arrays(raw: Mapping[str, Any], *, where: str, label: str = "the 
         out = (e < 0) | (e >= n)
         if out.any():
             i = int(np.argmax(out.any(axis=1)))
-            raise err("edges", f"edge {i} names node index {int(e[i][out[i]][0])}, outside 0 .. {n - 1}")
+            raise err(
+                "edges", f"edge {i} names node index {int(e[i][out[i]][0])}, outside 0 .. {n - 1}"
+            )
     lengths = floats("lengths", (m,))
     if m and not (lengths > 0).all():
         i = int(np.argmax(~(lengths > 0)))
@@ -187,10 +218,15 @@ def graph_arrays_from_nodes(graph_doc: Mapping[str, Any]) -> dict | None:
                 return None
         ue = np.asarray(rows, dtype=np.float64)
         index = {str(i): j for j, i in enumerate(ids)}
-        e = np.asarray([(index[str(ed["u"])], index[str(ed["v"])]) for ed in edges], dtype=np.int64).reshape(-1, 2)
+        e = np.asarray(
+            [(index[str(ed["u"])], index[str(ed["v"])]) for ed in edges], dtype=np.int64
+        ).reshape(-1, 2)
         lengths = np.asarray([ed["length"] for ed in edges], dtype=np.float64)
-        if len(index) != len(ids) or any(set(nd) - {"id", "x", "y", "ue"} for nd in nodes) \
-                or any(set(ed) - {"u", "v", "length"} for ed in edges):
+        if (
+            len(index) != len(ids)
+            or any(set(nd) - {"id", "x", "y", "ue"} for nd in nodes)
+            or any(set(ed) - {"u", "v", "length"} for ed in edges)
+        ):
             return None
     except (KeyError, TypeError, ValueError):
         return None
@@ -206,6 +242,8 @@ def nodes_from_graph_arrays(arrays: Mapping[str, Any]) -> dict:
     ue_list = ue.tolist()
     nodes = [{"id": nid, "x": p[0], "y": p[1], "ue": w} for nid, p, w in zip(ids, xy, ue_list)]
     e = np.asarray(arrays["edges"], dtype=np.int64).tolist()
-    edges = [{"u": ids[a], "v": ids[b], "length": ln}
-             for (a, b), ln in zip(e, np.asarray(arrays["lengths"], dtype=np.float64).tolist())]
+    edges = [
+        {"u": ids[a], "v": ids[b], "length": ln}
+        for (a, b), ln in zip(e, np.asarray(arrays["lengths"], dtype=np.float64).tolist())
+    ]
     return {"nodes": nodes, "edges": edges}

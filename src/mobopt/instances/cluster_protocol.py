@@ -31,10 +31,11 @@ has several levels to act on. A route through the middle would leave only 1 or 2
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -44,10 +45,24 @@ from mobopt.instances.schema import Fields
 from mobopt.physics.energy import D0_THESIS, RadioEnergy
 
 __all__ = [
-    "PROBLEM_ID", "LAYOUTS", "COVER_RULES", "TIE_BREAKS", "Protocol", "ClusterProtocolInstance",
-    "generate_layout", "point_polyline_distance", "cover_ranges", "competition_ranges",
-    "read_cluster_protocol", "write_cluster_protocol", "generate_cluster_protocol",
-    "summarize_cluster_protocol", "evaluate_cluster_protocol", "ledger", "VARIANTS", "MS",
+    "PROBLEM_ID",
+    "LAYOUTS",
+    "COVER_RULES",
+    "TIE_BREAKS",
+    "Protocol",
+    "ClusterProtocolInstance",
+    "generate_layout",
+    "point_polyline_distance",
+    "cover_ranges",
+    "competition_ranges",
+    "read_cluster_protocol",
+    "write_cluster_protocol",
+    "generate_cluster_protocol",
+    "summarize_cluster_protocol",
+    "evaluate_cluster_protocol",
+    "ledger",
+    "VARIANTS",
+    "MS",
 ]
 
 PROBLEM_ID = "cluster-protocol"
@@ -103,10 +118,20 @@ class Protocol:
             raise bad("rounds_per_cycle", f"must be an integer >= 1, got {self.rounds_per_cycle!r}")
         if isinstance(self.cover_range, str):
             if self.cover_range not in COVER_RULES:
-                raise bad("cover_range", f"must be corrected, thesis or a number > 0; got {self.cover_range!r}")
-        elif not (isinstance(self.cover_range, (int, float)) and not isinstance(self.cover_range, bool)
-                  and math.isfinite(self.cover_range) and self.cover_range > 0):
-            raise bad("cover_range", f"must be corrected, thesis or a number > 0; got {self.cover_range!r}")
+                raise bad(
+                    "cover_range",
+                    f"must be corrected, thesis or a number > 0; got {self.cover_range!r}",
+                )
+        elif not (
+            isinstance(self.cover_range, (int, float))
+            and not isinstance(self.cover_range, bool)
+            and math.isfinite(self.cover_range)
+            and self.cover_range > 0
+        ):
+            raise bad(
+                "cover_range",
+                f"must be corrected, thesis or a number > 0; got {self.cover_range!r}",
+            )
         if self.tie_break not in TIE_BREAKS:
             raise bad("tie_break", f"must be id or strict; got {self.tie_break!r}")
         for key in ("data_bits", "control_bits", "initial_energy"):
@@ -117,9 +142,22 @@ class Protocol:
             raise bad("max_rounds", f"must be an integer in [1, 10000000], got {self.max_rounds!r}")
 
     def to_dict(self) -> dict:
-        return {k: getattr(self, k) for k in ("alpha", "R0", "beta", "gamma", "rounds_per_cycle", "cover_range",
-                                              "tie_break", "data_bits", "control_bits", "initial_energy",
-                                              "max_rounds")}
+        return {
+            k: getattr(self, k)
+            for k in (
+                "alpha",
+                "R0",
+                "beta",
+                "gamma",
+                "rounds_per_cycle",
+                "cover_range",
+                "tie_break",
+                "data_bits",
+                "control_bits",
+                "initial_energy",
+                "max_rounds",
+            )
+        }
 
 
 def point_polyline_distance(xy: np.ndarray, route: np.ndarray) -> np.ndarray:
@@ -207,7 +245,11 @@ class ClusterProtocolInstance:
     problem: str = field(default=PROBLEM_ID, init=False)
 
     def __post_init__(self):
-        for key, v in (("field.width", self.width), ("field.height", self.height), ("ms_range", self.ms_range)):
+        for key, v in (
+            ("field.width", self.width),
+            ("field.height", self.height),
+            ("ms_range", self.ms_range),
+        ):
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise InstanceError(f"must be a positive finite number, got {v!r}", key)
         xy = np.asarray(self.xy, float)
@@ -217,12 +259,20 @@ class ClusterProtocolInstance:
             raise InstanceError("one id per node", "nodes")
         if len(set(self.ids)) != len(self.ids):
             raise InstanceError("node ids must be unique", "nodes")
-        outside = np.flatnonzero(~np.isfinite(xy).all(1) | (xy[:, 0] < 0) | (xy[:, 0] > self.width)
-                                 | (xy[:, 1] < 0) | (xy[:, 1] > self.height))
+        outside = np.flatnonzero(
+            ~np.isfinite(xy).all(1)
+            | (xy[:, 0] < 0)
+            | (xy[:, 0] > self.width)
+            | (xy[:, 1] < 0)
+            | (xy[:, 1] > self.height)
+        )
         if outside.size:
             i = int(outside[0])
-            raise InstanceError(f"node {self.ids[i]!r} at ({xy[i, 0]:g}, {xy[i, 1]:g}) lies outside the field "
-                                f"[0, {self.width:g}] x [0, {self.height:g}]", f"nodes[{i}]")
+            raise InstanceError(
+                f"node {self.ids[i]!r} at ({xy[i, 0]:g}, {xy[i, 1]:g}) lies outside the field "
+                f"[0, {self.width:g}] x [0, {self.height:g}]",
+                f"nodes[{i}]",
+            )
         route = np.asarray(self.route, float)
         if route.ndim != 2 or route.shape[1] != 2 or len(route) < 2:
             raise InstanceError("the route needs at least two [x, y] points", "route")
@@ -233,8 +283,11 @@ class ClusterProtocolInstance:
         object.__setattr__(self, "xy", xy)
         object.__setattr__(self, "route", route)
         if not self.reachable.any():
-            raise InstanceError(f"no node is within ms_range = {self.ms_range:g} m of the route, so the MS "
-                                "hears nobody", "route")
+            raise InstanceError(
+                f"no node is within ms_range = {self.ms_range:g} m of the route, so the MS "
+                "hears nobody",
+                "route",
+            )
 
     # -- derived data, computed once ------------------------------------------------------------
     @property
@@ -270,7 +323,7 @@ class ClusterProtocolInstance:
     @cached_property
     def hops(self) -> np.ndarray:
         """Hop distance to the route (BFS from the nodes within ms_range); 0 = unreachable."""
-        from scipy.sparse import csr_matrix, vstack, hstack
+        from scipy.sparse import csr_matrix, hstack, vstack
         from scipy.sparse.csgraph import shortest_path
 
         n = self.n
@@ -313,7 +366,7 @@ class ClusterProtocolInstance:
     def relative_density(self) -> np.ndarray:
         r"""ρ_i = n_i / (π R0²) / ρ̄ with ρ̄ = n / (width · height)."""
         mean = self.n / (self.width * self.height)
-        return self.neighbour_count / (math.pi * self.protocol.R0 ** 2) / mean
+        return self.neighbour_count / (math.pi * self.protocol.R0**2) / mean
 
     def cover_ranges(self, rule: Any = None) -> np.ndarray:
         """Cover ranges R_i under ``rule`` (default the instance's ``protocol.cover_range``)."""
@@ -336,10 +389,16 @@ class ClusterProtocolInstance:
         else:  # messages come from reachable neighbours only
             rx_used = np.asarray(self.neighbours @ on.astype(float)).ravel() + (self.hops == 1)
         par = self.parent
-        dpar = np.where(par >= 0, np.hypot(*(self.xy - self.xy[np.maximum(par, 0)]).T), self.route_distance)
+        dpar = np.where(
+            par >= 0, np.hypot(*(self.xy - self.xy[np.maximum(par, 0)]).T), self.route_distance
+        )
         children = np.bincount(par[par >= 0], minlength=self.n).astype(float)
-        e = (2 * r.transmit(lc, p.R0) + 2 * rx_used * r.receive(lc)
-             + r.transmit(lc, dpar) + children * r.receive(lc))
+        e = (
+            2 * r.transmit(lc, p.R0)
+            + 2 * rx_used * r.receive(lc)
+            + r.transmit(lc, dpar)
+            + children * r.receive(lc)
+        )
         return np.where(on, e, 0.0)
 
     @property
@@ -422,7 +481,9 @@ def _read_protocol(f: Fields) -> Protocol:
         try:
             cover = f.opt("cover_range", float, None, min=0, min_exclusive=True)
         except InstanceError:
-            raise f.error("cover_range", f"must be corrected, thesis or a number > 0; got {cr!r}") from None
+            raise f.error(
+                "cover_range", f"must be corrected, thesis or a number > 0; got {cr!r}"
+            ) from None
     p = Protocol(
         alpha=f.opt("alpha", float, d.alpha, min=0, max=1),
         R0=f.opt("R0", float, d.R0, min=0, min_exclusive=True),
@@ -480,8 +541,19 @@ def read_cluster_protocol(f: Fields, *, name: str, base_dir: Path) -> ClusterPro
     protocol = _read_protocol(f.sub("protocol", {}))
     radio = _read_radio(f.sub("radio", {}))
     seed = f.opt("seed", int, None)
-    return ClusterProtocolInstance(xy=xy, ids=ids, width=width, height=height, route=route, ms_range=ms_range,
-                                   protocol=protocol, radio=radio, generated=generated, name=name, seed=seed)
+    return ClusterProtocolInstance(
+        xy=xy,
+        ids=ids,
+        width=width,
+        height=height,
+        route=route,
+        ms_range=ms_range,
+        protocol=protocol,
+        radio=radio,
+        generated=generated,
+        name=name,
+        seed=seed,
+    )
 
 
 def write_cluster_protocol(inst: ClusterProtocolInstance) -> dict:
@@ -489,36 +561,65 @@ def write_cluster_protocol(inst: ClusterProtocolInstance) -> dict:
     if inst.generated is not None:
         doc["generate"] = dict(inst.generated)
     else:
-        doc["nodes"] = [{"id": i, "x": float(x), "y": float(y)} for i, (x, y) in zip(inst.ids, inst.xy)]
+        doc["nodes"] = [
+            {"id": i, "x": float(x), "y": float(y)} for i, (x, y) in zip(inst.ids, inst.xy)
+        ]
     doc["route"] = [[float(x), float(y)] for x, y in inst.route]
     doc["ms_range"] = inst.ms_range
     doc["protocol"] = inst.protocol.to_dict()
     r = inst.radio
-    doc["radio"] = {"e_elec": r.e_elec, "e_fs": r.e_fs, "e_mp": r.e_mp, "e_sens": r.e_sens, "e_aggr": r.e_aggr,
-                    "d0": "crossover" if r.d0 is None else r.d0}
+    doc["radio"] = {
+        "e_elec": r.e_elec,
+        "e_fs": r.e_fs,
+        "e_mp": r.e_mp,
+        "e_sens": r.e_sens,
+        "e_aggr": r.e_aggr,
+        "d0": "crossover" if r.d0 is None else r.d0,
+    }
     return doc
 
 
-def generate_cluster_protocol(seed=0, *, count: int = 250, layout: str = "uniform", width: float = 100.0,
-                              height: float = 100.0, route: str = "bottom", ms_range: float = 30.0,
-                              alpha: float = 0.4, R0: float = 30.0, explicit: bool = True,
-                              name: str | None = None) -> dict:
+def generate_cluster_protocol(
+    seed=0,
+    *,
+    count: int = 250,
+    layout: str = "uniform",
+    width: float = 100.0,
+    height: float = 100.0,
+    route: str = "bottom",
+    ms_range: float = 30.0,
+    alpha: float = 0.4,
+    R0: float = 30.0,
+    explicit: bool = True,
+    name: str | None = None,
+) -> dict:
     """An instance document: ``count`` nodes of ``layout`` (written out as explicit nodes unless
     ``explicit`` is false), the route ``bottom`` (along y = 0), ``middle`` (y = height/2) or
     ``loop`` (a rectangle 10 % inside the field)."""
     routes = {
         "bottom": [[0.0, 0.0], [width, 0.0]],
         "middle": [[0.0, height / 2], [width, height / 2]],
-        "loop": [[0.1 * width, 0.1 * height], [0.9 * width, 0.1 * height], [0.9 * width, 0.9 * height],
-                 [0.1 * width, 0.9 * height], [0.1 * width, 0.1 * height]],
+        "loop": [
+            [0.1 * width, 0.1 * height],
+            [0.9 * width, 0.1 * height],
+            [0.9 * width, 0.9 * height],
+            [0.1 * width, 0.9 * height],
+            [0.1 * width, 0.1 * height],
+        ],
     }
     if route not in routes:
         raise InstanceError(f"must be one of {', '.join(routes)}; got {route!r}", "generate.route")
-    doc: dict[str, Any] = {"problem": PROBLEM_ID, "name": name or f"cluster-protocol-{layout}-{count}-s{seed}",
-                           "field": {"width": width, "height": height}}
+    doc: dict[str, Any] = {
+        "problem": PROBLEM_ID,
+        "name": name or f"cluster-protocol-{layout}-{count}-s{seed}",
+        "field": {"width": width, "height": height},
+    }
     if explicit:
         xy = generate_layout(count, layout, width, height, seed)
-        doc["nodes"] = [{"id": i, "x": round(float(x), 6), "y": round(float(y), 6)} for i, (x, y) in enumerate(xy)]
+        doc["nodes"] = [
+            {"id": i, "x": round(float(x), 6), "y": round(float(y), 6)}
+            for i, (x, y) in enumerate(xy)
+        ]
     else:
         doc["generate"] = {"count": count, "layout": layout, "seed": int(seed)}
     doc["route"] = routes[route]
@@ -530,18 +631,22 @@ def generate_cluster_protocol(seed=0, *, count: int = 250, layout: str = "unifor
 def summarize_cluster_protocol(inst: ClusterProtocolInstance) -> str:
     p = inst.protocol
     on = inst.reachable
-    return (f"{inst.name}: {inst.n} nodes ({int(on.sum())} reach the route) in {inst.width:g} x {inst.height:g} m; "
-            f"route {len(inst.route)} points, {inst.route_length:.1f} m, MS range {inst.ms_range:g} m; hops "
-            f"{inst.h_min}..{inst.h_max}; mean neighbours {inst.neighbour_count[on].mean():.1f}; alpha {p.alpha:g}, "
-            f"R0 {p.R0:g} m, beta {p.beta:g}, gamma {p.gamma:g}, k {p.rounds_per_cycle}, cover range "
-            f"{p.cover_range}, ties {p.tie_break}; d0 {inst.radio.threshold:.2f} m")
+    return (
+        f"{inst.name}: {inst.n} nodes ({int(on.sum())} reach the route) in {inst.width:g} x {inst.height:g} m; "
+        f"route {len(inst.route)} points, {inst.route_length:.1f} m, MS range {inst.ms_range:g} m; hops "
+        f"{inst.h_min}..{inst.h_max}; mean neighbours {inst.neighbour_count[on].mean():.1f}; alpha {p.alpha:g}, "
+        f"R0 {p.R0:g} m, beta {p.beta:g}, gamma {p.gamma:g}, k {p.rounds_per_cycle}, cover range "
+        f"{p.cover_range}, ties {p.tie_break}; d0 {inst.radio.threshold:.2f} m"
+    )
 
 
 # -------------------------------------------------------------------------------- the energy ledger
 def _distance_matrix(inst) -> np.ndarray:
     from mobopt.core.limits import check_memory
 
-    check_memory(40.0 * inst.n * inst.n, f"the ledger's distance matrices for {inst.n:,} nodes", "nodes")
+    check_memory(
+        40.0 * inst.n * inst.n, f"the ledger's distance matrices for {inst.n:,} nodes", "nodes"
+    )
     xy = inst.xy
     return np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
 
@@ -590,25 +695,25 @@ def _control_and_round_energy(inst, cyc, alive, R, variant, D):
     cms = np.flatnonzero(cm)
     if variant == "leach":
         diag = math.hypot(inst.width, inst.height)
-        broadcast(ch, diag, alive)                                  # ADV heard by everyone
-        unicast(cms, head[cms])                                     # join request
+        broadcast(ch, diag, alive)  # ADV heard by everyone
+        unicast(cms, head[cms])  # join request
         far = np.zeros(n)
         np.maximum.at(far, head[cms], D[cms, head[cms]])
         sched = ch & np.isin(idx, head[cms])
-        ctrl[sched] += tx(lc, far[sched])                           # TDMA schedule, heard by the
-        ctrl[cms] += rx                                             # head's own members only
+        ctrl[sched] += tx(lc, far[sched])  # TDMA schedule, heard by the
+        ctrl[cms] += rx  # head's own members only
         msgs += int(sched.sum())
     else:
         quit_ = cand & ~ch & ~blocked
-        broadcast(cand, R, cand)                                    # CH-Compete
-        broadcast(ch, R, cand)                                      # CH-Win
-        broadcast(quit_, R, cand)                                   # CH-Quit
-        broadcast(ch, R, cm)                                        # CM-CH-Offer
-        unicast(cms, head[cms])                                     # CM-CH-Request
-        unicast(head[cms], cms)                                     # CM-CH-Confirm
-        broadcast(ch, p.gamma * p.R0, ch)                           # CH-CH-Offer
+        broadcast(cand, R, cand)  # CH-Compete
+        broadcast(ch, R, cand)  # CH-Win
+        broadcast(quit_, R, cand)  # CH-Quit
+        broadcast(ch, R, cm)  # CM-CH-Offer
+        unicast(cms, head[cms])  # CM-CH-Request
+        unicast(head[cms], cms)  # CM-CH-Confirm
+        broadcast(ch, p.gamma * p.R0, ch)  # CH-CH-Offer
         conf = np.flatnonzero(ch & (nxt >= 0))
-        unicast(conf, nxt[conf])                                    # CH-CH-Confirm
+        unicast(conf, nxt[conf])  # CH-CH-Confirm
     # one data round
     e = np.zeros(n)
     e[alive] += float(r.sense(ld))
@@ -622,7 +727,7 @@ def _control_and_round_energy(inst, cyc, alive, R, variant, D):
         members = int((cm & (head == c)).sum())
         e[c] += members * float(r.receive(ld)) + float(r.aggregate(ld, members + 1))
         v, seen = c, set()
-        while True:                     # follow the packet of CH c; drop it at a repeated node
+        while True:  # follow the packet of CH c; drop it at a repeated node
             seen.add(v)
             sent[v] += 1
             w = nxt[v]
@@ -664,13 +769,20 @@ def _check_structure(inst, cyc, alive, variant, k, R):
         cand[np.asarray(cyc.get("candidates", []), dtype=np.int64)] = True
         blocked = np.zeros(n, bool)
         blocked[np.asarray(cyc.get("blocked", []), dtype=np.int64)] = True
-        if np.any(ch & ~cand) or np.any(cand & ~alive) or np.any(blocked & ~cand) or np.any(blocked & ch):
+        if (
+            np.any(ch & ~cand)
+            or np.any(cand & ~alive)
+            or np.any(blocked & ~cand)
+            or np.any(blocked & ch)
+        ):
             out.append(f"cycle {k}: heads, candidates and blocked candidates are inconsistent")
     if variant in ("corrected", "eeuc"):
         key = inst.hops if variant == "corrected" else inst.route_distance
         c = np.flatnonzero(ch & (nxt >= 0))
         if np.any(key[nxt[c]] >= key[c]):
-            out.append(f"cycle {k}: a head forwards to a head that is not strictly closer to the MS")
+            out.append(
+                f"cycle {k}: a head forwards to a head that is not strictly closer to the MS"
+            )
     if variant in ("corrected", "thesis"):
         c1 = np.flatnonzero(ch & (inst.hops == 1))
         if np.any(nxt[c1] != MS):
@@ -694,8 +806,13 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
         return {"violations": [f"unknown variant {variant!r}"]}
     rule = solution.get("cover_rule", p.cover_range)
     R = competition_ranges(inst) if variant == "eeuc" else cover_ranges(inst, rule)
-    E = p.initial_energy - inst.initial_energy_spent   # out-of-reach nodes keep theirs
-    spent = {"initial": float(inst.initial_energy_spent.sum()), "control": 0.0, "head": 0.0, "member": 0.0}
+    E = p.initial_energy - inst.initial_energy_spent  # out-of-reach nodes keep theirs
+    spent = {
+        "initial": float(inst.initial_energy_spent.sum()),
+        "control": 0.0,
+        "head": 0.0,
+        "member": 0.0,
+    }
     death = np.zeros(n, dtype=np.int64)
     dead_now = E < -ENERGY_RTOL * p.initial_energy
     if dead_now.any():
@@ -711,7 +828,9 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
     D = _distance_matrix(inst) if cycles else None
     for k, cyc in enumerate(cycles):
         if int(cyc.get("start_round", rnd + 1)) != rnd + 1:
-            violations.append(f"cycle {k}: starts at round {cyc.get('start_round')}, expected {rnd + 1}")
+            violations.append(
+                f"cycle {k}: starts at round {cyc.get('start_round')}, expected {rnd + 1}"
+            )
         bad = _check_structure(inst, cyc, alive, variant, k, R)
         if bad:
             violations.extend(bad)
@@ -726,14 +845,16 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
         if died_ctrl.any():
             start = int(cyc.get("start_round", rnd + 1))
             death[died_ctrl] = max(start, 1)
-            spent["control"] += float(E[died_ctrl].sum())   # a dying node spends only what it had
+            spent["control"] += float(E[died_ctrl].sum())  # a dying node spends only what it had
             E[died_ctrl] = 0.0
             alive = alive & ~died_ctrl
             if set(np.flatnonzero(died_ctrl).tolist()) != recorded or rounds != 0:
                 violations.append(f"cycle {k}: deaths during clustering differ from the record")
             continue
         if rounds < 1:
-            violations.append(f"cycle {k}: no data round although every node afforded the clustering")
+            violations.append(
+                f"cycle {k}: no data round although every node afforded the clustering"
+            )
             break
         if rounds > p.rounds_per_cycle and not frozen:
             violations.append(f"cycle {k}: {rounds} rounds > rounds_per_cycle {p.rounds_per_cycle}")
@@ -758,7 +879,9 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
             if np.any(E[dying] >= e[dying] * (1 + 1e-9) + tol):
                 violations.append(f"cycle {k}: a node recorded dead could afford round {rnd}")
             if np.any(E[alive & ~dying] < e[alive & ~dying] - tol):
-                violations.append(f"cycle {k}: a node that could not afford round {rnd} is recorded alive")
+                violations.append(
+                    f"cycle {k}: a node that could not afford round {rnd} is recorded alive"
+                )
             survivors = alive & ~dying
             spent["head"] += float(e[ch & survivors].sum() + E[ch & dying].sum())
             spent["member"] += float(e[~ch & survivors].sum() + E[~ch & dying].sum())
@@ -772,13 +895,26 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
     full_alive = np.flatnonzero(arr < reach)
     fnd = int(full_alive[0]) if full_alive.size else len(arr)
     half = np.flatnonzero(arr < reach / 2.0)
-    hnd = None if frozen else (int(half[0]) if half.size else len(arr))   # a frozen run stops at FND
-    return {"energy": E, "death_round": death, "alive": curve, "violations": violations, "messages": messages,
-            "spent": spent, "fnd": fnd, "hnd": hnd, "rounds": len(arr), "delivered": delivered_total,
-            "lost": lost_total, "ended_by_death": bool(full_alive.size)}
+    hnd = None if frozen else (int(half[0]) if half.size else len(arr))  # a frozen run stops at FND
+    return {
+        "energy": E,
+        "death_round": death,
+        "alive": curve,
+        "violations": violations,
+        "messages": messages,
+        "spent": spent,
+        "fnd": fnd,
+        "hnd": hnd,
+        "rounds": len(arr),
+        "delivered": delivered_total,
+        "lost": lost_total,
+        "ended_by_death": bool(full_alive.size),
+    }
 
 
-def evaluate_cluster_protocol(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> Evaluation:
+def evaluate_cluster_protocol(
+    inst: ClusterProtocolInstance, solution: Mapping[str, Any]
+) -> Evaluation:
     """Independent judge of a recorded run: replays the energy ledger and returns FND (rounds
     completed with every reachable node alive) as the objective.
 
@@ -801,9 +937,18 @@ def evaluate_cluster_protocol(inst: ClusterProtocolInstance, solution: Mapping[s
             violations.append("claimed death rounds differ from the ledger")
     if solution.get("alive") is not None and list(solution["alive"]) != list(led["alive"]):
         violations.append("claimed alive curve differs from the ledger")
-    metrics = {"fnd": led["fnd"], "hnd": led["hnd"], "rounds": led["rounds"], "cycles": len(led["messages"]),
-               "energy_initial": led["spent"]["initial"], "energy_control": led["spent"]["control"],
-               "energy_heads": led["spent"]["head"], "energy_members": led["spent"]["member"],
-               "delivered_packets": led["delivered"], "lost_packets": led["lost"],
-               "reachable": int(inst.reachable.sum()), "ended_by_death": led["ended_by_death"]}
+    metrics = {
+        "fnd": led["fnd"],
+        "hnd": led["hnd"],
+        "rounds": led["rounds"],
+        "cycles": len(led["messages"]),
+        "energy_initial": led["spent"]["initial"],
+        "energy_control": led["spent"]["control"],
+        "energy_heads": led["spent"]["head"],
+        "energy_members": led["spent"]["member"],
+        "delivered_packets": led["delivered"],
+        "lost_packets": led["lost"],
+        "reachable": int(inst.reachable.sum()),
+        "ended_by_death": led["ended_by_death"],
+    }
     return Evaluation(not violations, float(led["fnd"]), tuple(violations), metrics)

@@ -29,18 +29,27 @@ Lengths, times and powers are in any consistent units (the thesis uses abstract 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import Fields
 from mobopt.core.results import Evaluation
+from mobopt.instances.schema import Fields
 
 __all__ = [
-    "PROBLEM_ID", "MODELS", "ClusterRadiusInstance", "ring_hop_sum", "hop_count", "band_of",
-    "intra_energy", "inter_energy", "evaluate_cluster_radius", "RADIUS_RTOL",
+    "PROBLEM_ID",
+    "MODELS",
+    "ClusterRadiusInstance",
+    "ring_hop_sum",
+    "hop_count",
+    "band_of",
+    "intra_energy",
+    "inter_energy",
+    "evaluate_cluster_radius",
+    "RADIUS_RTOL",
 ]
 
 PROBLEM_ID = "cluster-radius"
@@ -87,15 +96,21 @@ class ClusterRadiusInstance:
     problem: str = field(default=PROBLEM_ID, init=False)
 
     def __post_init__(self):
-        for key, val in (("field.length", self.length), ("field.width", self.width),
-                         ("tour_time", self.tour_time), ("hop_range", self.hop_range),
-                         ("hop_power", self.hop_power)):
+        for key, val in (
+            ("field.length", self.length),
+            ("field.width", self.width),
+            ("tour_time", self.tour_time),
+            ("hop_range", self.hop_range),
+            ("hop_power", self.hop_power),
+        ):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
                 raise InstanceError(f"must be a positive finite number, got {val!r}", key)
         if not isinstance(self.nodes, int) or self.nodes < 1:
             raise InstanceError(f"must be an integer >= 1, got {self.nodes!r}", "nodes")
         if not isinstance(self.measurements, int) or self.measurements < 1:
-            raise InstanceError(f"must be an integer >= 1, got {self.measurements!r}", "measurements")
+            raise InstanceError(
+                f"must be an integer >= 1, got {self.measurements!r}", "measurements"
+            )
         if self.model not in MODELS:
             raise InstanceError(f"must be one of {', '.join(MODELS)}; got {self.model!r}", "model")
         self._check_physics()
@@ -105,14 +120,19 @@ class ClusterRadiusInstance:
         enumerate, and a non-negative energy at the smallest radius (one node per cluster)."""
         area = self.length * self.width
         if not (math.isfinite(area) and area > 0 and math.isfinite(self.nodes / area)):
-            raise InstanceError(f"the field area L x W = {self.length:g} x {self.width:g} is not a finite "
-                                "positive number (or makes the node density overflow)", "field")
+            raise InstanceError(
+                f"the field area L x W = {self.length:g} x {self.width:g} is not a finite "
+                "positive number (or makes the node density overflow)",
+                "field",
+            )
         bands = math.sqrt(area / math.pi) / self.hop_range
         if not bands <= MAX_HOP_BANDS:
             raise InstanceError(
                 f"one cluster covering the field has R_max / R0 = {bands:.3g} hops; at most {MAX_HOP_BANDS:,} "
                 f"(the ring model enumerates every hop band): raise hop_range to at least "
-                f"{math.sqrt(area / math.pi) / MAX_HOP_BANDS:.3g} or shrink the field", "hop_range")
+                f"{math.sqrt(area / math.pi) / MAX_HOP_BANDS:.3g} or shrink the field",
+                "hop_range",
+            )
         energy = _energy_at(self, self.r_min)
         if not (math.isfinite(energy) and energy >= 0):
             most = _max_nodes(self)
@@ -120,7 +140,9 @@ class ClusterRadiusInstance:
                 f"the {self.model} energy model gives {energy:.6g} (negative or not finite) at R_min = "
                 f"{self.r_min:.3g} (one node per cluster): the ring approximation breaks down when nodes are "
                 f"much denser than one per hop disc; with this field, hop range, T and M it holds up to "
-                f"N = {most:,} nodes", "nodes")
+                f"N = {most:,} nodes",
+                "nodes",
+            )
 
     # -- derived data -------------------------------------------------------------------------
     @cached_property
@@ -184,11 +206,13 @@ def intra_energy(inst: ClusterRadiusInstance, radius: float, hops: float) -> flo
     (the continuous model passes ``R / R0``).
     """
     tp = inst.tour_time * inst.hop_power
-    per_cluster = tp * (math.pi * inst.hop_range ** 2 * inst.density * ring_hop_sum(hops) - 1.0)
+    per_cluster = tp * (math.pi * inst.hop_range**2 * inst.density * ring_hop_sum(hops) - 1.0)
     return per_cluster * inst.clusters(radius)
 
 
-def inter_energy(inst: ClusterRadiusInstance, radius: float, *, thesis_constant: bool = False) -> float:
+def inter_energy(
+    inst: ClusterRadiusInstance, radius: float, *, thesis_constant: bool = False
+) -> float:
     r"""Energy of the heads' ``M x T`` packets travelling to the MS.
 
     ``C (1 - 2R/W)`` heads send ``2R/R0`` hops to the next head, the ``C 2R/W`` heads in the strip
@@ -202,7 +226,7 @@ def inter_energy(inst: ClusterRadiusInstance, radius: float, *, thesis_constant:
     """
     mtp = inst.measurements * inst.tour_time * inst.hop_power
     c = inst.clusters(radius)
-    strip = 2.0 * radius * inst.length / inst.area * c       # heads next to the path
+    strip = 2.0 * radius * inst.length / inst.area * c  # heads next to the path
     r0 = inst.hop_range
     value = mtp * ((c - strip) * 2.0 * radius / r0 + strip * radius / r0)
     if thesis_constant:  # printed: 2LWMTP/(pi R0 R) - 2L/(pi R0)
@@ -222,8 +246,9 @@ def _energy_at(inst: ClusterRadiusInstance, radius: float) -> float:
             hops = hop_count(radius, inst.hop_range)
         else:
             hops = radius / inst.hop_range
-        return intra_energy(inst, radius, hops) + inter_energy(inst, radius,
-                                                               thesis_constant=inst.model == "continuous-thesis")
+        return intra_energy(inst, radius, hops) + inter_energy(
+            inst, radius, thesis_constant=inst.model == "continuous-thesis"
+        )
     except (OverflowError, ZeroDivisionError, ValueError):
         return math.nan
 
@@ -280,16 +305,22 @@ def evaluate_cluster_radius(inst: ClusterRadiusInstance, solution: Mapping[str, 
         return Evaluation(False, None, (f"radius {radius} is not positive",))
     tol = RADIUS_RTOL * inst.r_max
     if radius < inst.r_min - tol:
-        violations.append(f"radius {radius:.6g} < R_min = {inst.r_min:.6g} (more clusters than nodes)")
+        violations.append(
+            f"radius {radius:.6g} < R_min = {inst.r_min:.6g} (more clusters than nodes)"
+        )
     if radius > inst.r_max + tol:
-        violations.append(f"radius {radius:.6g} > R_max = {inst.r_max:.6g} (fewer than one cluster)")
+        violations.append(
+            f"radius {radius:.6g} > R_max = {inst.r_max:.6g} (fewer than one cluster)"
+        )
     c_true = inst.clusters(radius)
     if clusters is not None and not math.isclose(clusters, c_true, rel_tol=1e-6):
         violations.append(f"clusters {clusters:.6g} != LW/(pi R^2) = {c_true:.6g}")
     h_ceil = hop_count(radius, inst.hop_range)
     if hops is not None:
         if not float(hops).is_integer() or not band_of(radius, int(hops), inst.hop_range):
-            violations.append(f"hops {hops:g} is not the ring count of R = {radius:.6g} (ceil(R/R0) = {h_ceil})")
+            violations.append(
+                f"hops {hops:g} is not the ring count of R = {radius:.6g} (ceil(R/R0) = {h_ceil})"
+            )
         else:
             h_ceil = int(hops)
     r0 = inst.hop_range
@@ -329,23 +360,35 @@ def read_cluster_radius(f: Fields, *, name: str, base_dir: Path) -> ClusterRadiu
     hop_power = f.opt("hop_power", float, 1.0, min=0, min_exclusive=True)
     model = f.opt("model", str, "continuous", choices=MODELS)
     seed = f.data.get("seed")
-    return ClusterRadiusInstance(length, width, nodes, tour_time, measurements, hop_range, hop_power,
-                                 model, name=name, seed=seed if isinstance(seed, int) else None)
+    return ClusterRadiusInstance(
+        length,
+        width,
+        nodes,
+        tour_time,
+        measurements,
+        hop_range,
+        hop_power,
+        model,
+        name=name,
+        seed=seed if isinstance(seed, int) else None,
+    )
 
 
 def write_cluster_radius(inst: ClusterRadiusInstance) -> dict:
     doc: dict[str, Any] = {}
     if inst.seed is not None:
         doc["seed"] = inst.seed
-    doc.update({
-        "field": {"length": inst.length, "width": inst.width},
-        "nodes": inst.nodes,
-        "tour_time": inst.tour_time,
-        "measurements": inst.measurements,
-        "hop_range": inst.hop_range,
-        "hop_power": inst.hop_power,
-        "model": inst.model,
-    })
+    doc.update(
+        {
+            "field": {"length": inst.length, "width": inst.width},
+            "nodes": inst.nodes,
+            "tour_time": inst.tour_time,
+            "measurements": inst.measurements,
+            "hop_range": inst.hop_range,
+            "hop_power": inst.hop_power,
+            "model": inst.model,
+        }
+    )
     return doc
 
 
@@ -359,9 +402,19 @@ def summarize_cluster_radius(inst: ClusterRadiusInstance) -> str:
     )
 
 
-def generate_cluster_radius(seed: int = 0, *, nodes: int = 400, length: float = 20.0, width: float = 10.0,
-                            tour_time: float = 20.0, measurements: int = 40, hop_range: float = 1.0,
-                            hop_power: float = 1.0, model: str = "continuous", name: str | None = None) -> dict:
+def generate_cluster_radius(
+    seed: int = 0,
+    *,
+    nodes: int = 400,
+    length: float = 20.0,
+    width: float = 10.0,
+    tour_time: float = 20.0,
+    measurements: int = 40,
+    hop_range: float = 1.0,
+    hop_power: float = 1.0,
+    model: str = "continuous",
+    name: str | None = None,
+) -> dict:
     """A cluster-radius instance document; the seed is recorded for ``simulate`` (the analytic
     model itself is deterministic)."""
     return {
@@ -376,5 +429,3 @@ def generate_cluster_radius(seed: int = 0, *, nodes: int = 400, length: float = 
         "hop_power": hop_power,
         "model": model,
     }
-
-

@@ -23,21 +23,28 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
-from mobopt.instances.schema import Fields
 from mobopt.core.results import Evaluation
+from mobopt.instances.schema import Fields
 
 __all__ = [
-    "OrlibScp", "read_orlib_scp", "CoverInstance", "SetCoverInstance", "MaxCoverInstance",
-    "evaluate_set_cover", "evaluate_max_cover", "EVAL_RTOL",
+    "OrlibScp",
+    "read_orlib_scp",
+    "CoverInstance",
+    "SetCoverInstance",
+    "MaxCoverInstance",
+    "evaluate_set_cover",
+    "evaluate_max_cover",
+    "EVAL_RTOL",
 ]
 
 #: Relative tolerance (times the total row weight) of the evaluators' coverage target check.
@@ -47,6 +54,7 @@ EVAL_RTOL = 1e-6
 # --------------------------------------------------------------------------------------------
 # OR-Library reader
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True, eq=False)
 class OrlibScp:
@@ -72,8 +80,9 @@ def read_orlib_scp(path: str | Path, *, field_name: str = "orlib") -> OrlibScp:
     except FileNotFoundError:
         raise InstanceError(f"OR-Library file not found: {path}", field_name) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InstanceError(f"cannot read OR-Library file {path} ({exc.__class__.__name__})",
-                            field_name) from None
+        raise InstanceError(
+            f"cannot read OR-Library file {path} ({exc.__class__.__name__})", field_name
+        ) from None
     matches = list(re.finditer(r"\S+", text))
     tokens = [m.group() for m in matches]
 
@@ -119,8 +128,11 @@ def read_orlib_scp(path: str | Path, *, field_name: str = "orlib") -> OrlibScp:
         cnt = integer(pos, f"number of columns covering row {i + 1}", 0, n)
         pos += 1
         if pos + cnt > len(tokens):
-            fail(len(tokens), f"file ends early in row {i + 1} of {m} (expected {cnt} column indices)")
-        seg = tokens[pos:pos + cnt]
+            fail(
+                len(tokens),
+                f"file ends early in row {i + 1} of {m} (expected {cnt} column indices)",
+            )
+        seg = tokens[pos : pos + cnt]
         try:
             cols = np.array([int(t) for t in seg], dtype=np.int64)
         except ValueError:
@@ -146,6 +158,7 @@ def read_orlib_scp(path: str | Path, *, field_name: str = "orlib") -> OrlibScp:
 # --------------------------------------------------------------------------------------------
 # instances
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True, eq=False, kw_only=True)
 class CoverInstance:
@@ -245,8 +258,10 @@ def _read_common(f: Fields, base_dir: Path) -> dict[str, Any]:
     orlib = f.opt("orlib", str, None)
     has_cols = f.has("columns")
     if (orlib is None) == (not has_cols):
-        raise f.error("orlib" if orlib is not None else None,
-                      "give exactly one of 'orlib: FILE' or inline 'columns: [...]'")
+        raise f.error(
+            "orlib" if orlib is not None else None,
+            "give exactly one of 'orlib: FILE' or inline 'columns: [...]'",
+        )
     out: dict[str, Any] = {}
     if orlib is not None:
         p = Path(orlib)
@@ -259,7 +274,9 @@ def _read_common(f: Fields, base_dir: Path) -> dict[str, Any]:
         out.update(orlib=orlib, orlib_path=str(p.resolve()))
         universe = f.opt("rows", list, None)
         if universe is not None:
-            raise f.error("rows", "'rows' cannot be combined with 'orlib' (the file fixes the rows)")
+            raise f.error(
+                "rows", "'rows' cannot be combined with 'orlib' (the file fixes the rows)"
+            )
         row_ids = file_rows
     else:
         items = f.items("columns")
@@ -301,8 +318,10 @@ def _read_common(f: Fields, base_dir: Path) -> dict[str, Any]:
                     raise f.error(f"columns[{j}].rows", f"row {r!r} is not in 'rows'")
                 rr.append(rindex[r])
                 cc.append(j)
-        cov = sp.csr_array((np.ones(len(rr)), (np.array(cc, dtype=np.int64), np.array(rr, dtype=np.int64))),
-                           shape=(len(column_ids_l), len(row_ids)))
+        cov = sp.csr_array(
+            (np.ones(len(rr)), (np.array(cc, dtype=np.int64), np.array(rr, dtype=np.int64))),
+            shape=(len(column_ids_l), len(row_ids)),
+        )
         cov.sum_duplicates()
         cov.data[:] = 1.0
         column_ids, costs = tuple(column_ids_l), np.array(costs_l, dtype=float)
@@ -320,11 +339,15 @@ def _read_common(f: Fields, base_dir: Path) -> dict[str, Any]:
                 weights[i] = _weight(f, f"row_weights.{key}", val)
         elif isinstance(rw, (list, tuple)):
             if len(rw) != n_rows:
-                raise f.error("row_weights", f"expected {n_rows} weights (one per row), got {len(rw)}")
+                raise f.error(
+                    "row_weights", f"expected {n_rows} weights (one per row), got {len(rw)}"
+                )
             for i, val in enumerate(rw):
                 weights[i] = _weight(f, f"row_weights[{i}]", val)
         else:
-            raise f.error("row_weights", "expected a list (one weight per row) or a mapping {row id: weight}")
+            raise f.error(
+                "row_weights", "expected a list (one weight per row) or a mapping {row id: weight}"
+            )
     pairs = []
     cindex = {cid: j for j, cid in enumerate(column_ids)}
     cindex_s = {str(cid): j for j, cid in enumerate(column_ids)}
@@ -341,13 +364,24 @@ def _read_common(f: Fields, base_dir: Path) -> dict[str, Any]:
         if ij[0] == ij[1]:
             raise f.error(f"conflicts[{q}]", "a column cannot conflict with itself")
         pairs.append((min(ij), max(ij)))
-    out.update(column_ids=column_ids, row_ids=row_ids, costs=costs, row_weights=weights, coverage=cov,
-               conflict_pairs=tuple(sorted(set(pairs))))
+    out.update(
+        column_ids=column_ids,
+        row_ids=row_ids,
+        costs=costs,
+        row_weights=weights,
+        coverage=cov,
+        conflict_pairs=tuple(sorted(set(pairs))),
+    )
     return out
 
 
 def _weight(f: Fields, name: str, val: Any) -> float:
-    if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(float(val)) or val < 0:
+    if (
+        isinstance(val, bool)
+        or not isinstance(val, (int, float))
+        or not math.isfinite(float(val))
+        or val < 0
+    ):
         raise f.error(name, f"expected a finite number >= 0, got {val!r}")
     return float(val)
 
@@ -374,8 +408,13 @@ def _common_to_dict(inst: CoverInstance) -> dict[str, Any]:
     else:
         cov = inst.coverage
         doc["columns"] = [
-            {"id": cid, "cost": float(inst.costs[j]),
-             "rows": [inst.row_ids[i] for i in cov.indices[cov.indptr[j]:cov.indptr[j + 1]].tolist()]}
+            {
+                "id": cid,
+                "cost": float(inst.costs[j]),
+                "rows": [
+                    inst.row_ids[i] for i in cov.indices[cov.indptr[j] : cov.indptr[j + 1]].tolist()
+                ],
+            }
             for j, cid in enumerate(inst.column_ids)
         ]
         covered = np.zeros(inst.n_rows, dtype=bool)
@@ -385,7 +424,9 @@ def _common_to_dict(inst: CoverInstance) -> dict[str, Any]:
     if not np.all(inst.row_weights == 1.0):
         doc["row_weights"] = [float(x) for x in inst.row_weights]
     if inst.conflict_pairs:
-        doc["conflicts"] = [[inst.column_ids[a], inst.column_ids[b]] for a, b in inst.conflict_pairs]
+        doc["conflicts"] = [
+            [inst.column_ids[a], inst.column_ids[b]] for a, b in inst.conflict_pairs
+        ]
     return doc
 
 
@@ -405,6 +446,7 @@ def write_max_cover(inst: MaxCoverInstance) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 # evaluators (plain numpy)
 # --------------------------------------------------------------------------------------------
+
 
 def _chosen(inst: CoverInstance, solution: Mapping[str, Any]) -> tuple[list[int], list[str]]:
     if not isinstance(solution, Mapping) or "columns" not in solution:
@@ -434,8 +476,11 @@ def _conflict_violations(inst: CoverInstance, idx: list[int]) -> list[str]:
     if not inst.conflict_pairs or len(idx) < 2:
         return []
     chosen = set(idx)
-    return [f"columns {inst.column_ids[a]!r} and {inst.column_ids[b]!r} are in conflict"
-            for a, b in inst.conflict_pairs if a in chosen and b in chosen]
+    return [
+        f"columns {inst.column_ids[a]!r} and {inst.column_ids[b]!r} are in conflict"
+        for a, b in inst.conflict_pairs
+        if a in chosen and b in chosen
+    ]
 
 
 def evaluate_set_cover(inst: SetCoverInstance, solution: Mapping[str, Any]) -> Evaluation:
@@ -452,7 +497,9 @@ def evaluate_set_cover(inst: SetCoverInstance, solution: Mapping[str, Any]) -> E
     if inst.gamma >= 1.0:
         missing = np.flatnonzero((~covered) & (inst.row_weights > 0))
         if missing.size:
-            violations.append(f"{missing.size} rows uncovered (first: row {inst.row_ids[int(missing[0])]!r})")
+            violations.append(
+                f"{missing.size} rows uncovered (first: row {inst.row_ids[int(missing[0])]!r})"
+            )
     elif metrics["covered_weight"] < inst.gamma * total - EVAL_RTOL * max(total, 1.0):
         violations.append(f"covered share {metrics['covered_share']:.6g} < gamma {inst.gamma:.6g}")
     violations += _conflict_violations(inst, idx)
@@ -485,19 +532,23 @@ def summarize_cover(inst: CoverInstance) -> str:
     if inst.conflict_pairs:
         lines.append(f"conflicting column pairs: {len(inst.conflict_pairs)}")
     if isinstance(inst, SetCoverInstance):
-        lines.append(f"gamma: {inst.gamma:g}" + ("  (full cover)" if inst.gamma >= 1 else "  (partial cover)"))
+        lines.append(
+            f"gamma: {inst.gamma:g}"
+            + ("  (full cover)" if inst.gamma >= 1 else "  (partial cover)")
+        )
     else:
         lines.append(f"k: {inst.k}")
     return "\n".join(lines)
-
-
 
 
 # --------------------------------------------------------------------------------------------
 # generators
 # --------------------------------------------------------------------------------------------
 
-def _random_columns(rng: np.random.Generator, rows: int, columns: int, density: float) -> list[list[int]]:
+
+def _random_columns(
+    rng: np.random.Generator, rows: int, columns: int, density: float
+) -> list[list[int]]:
     """Random 0/1 matrix in the Beasley style: every row and every column has at least one entry."""
     mat = rng.random((columns, rows)) < density
     for i in np.flatnonzero(~mat.any(axis=0)):
@@ -507,17 +558,28 @@ def _random_columns(rng: np.random.Generator, rows: int, columns: int, density: 
     return [(np.flatnonzero(mat[j]) + 1).tolist() for j in range(columns)]
 
 
-def generate_set_cover(seed: int = 0, rows: int = 50, columns: int = 200, density: float = 0.05,
-                       cost_min: int = 1, cost_max: int = 100, gamma: float = 1.0,
-                       name: str | None = None) -> dict:
+def generate_set_cover(
+    seed: int = 0,
+    rows: int = 50,
+    columns: int = 200,
+    density: float = 0.05,
+    cost_min: int = 1,
+    cost_max: int = 100,
+    gamma: float = 1.0,
+    name: str | None = None,
+) -> dict:
     """Random set cover: each entry present with probability ``density``; integer costs."""
     if rows < 1 or columns < 1 or not (0 < density <= 1) or cost_min > cost_max:
-        raise InstanceError("need rows, columns >= 1, 0 < density <= 1 and cost_min <= cost_max", "generate")
+        raise InstanceError(
+            "need rows, columns >= 1, 0 < density <= 1 and cost_min <= cost_max", "generate"
+        )
     rng = np.random.default_rng(seed)
     cols = _random_columns(rng, int(rows), int(columns), float(density))
     costs = rng.integers(int(cost_min), int(cost_max) + 1, size=int(columns))
     doc: dict[str, Any] = {
-        "problem": "set-cover", "name": name or f"set-cover-r{rows}-c{columns}-s{seed}", "seed": seed,
+        "problem": "set-cover",
+        "name": name or f"set-cover-r{rows}-c{columns}-s{seed}",
+        "seed": seed,
         "columns": [{"id": j + 1, "cost": int(costs[j]), "rows": r} for j, r in enumerate(cols)],
         "rows": list(range(1, int(rows) + 1)),
     }
@@ -526,10 +588,18 @@ def generate_set_cover(seed: int = 0, rows: int = 50, columns: int = 200, densit
     return doc
 
 
-def generate_max_cover(seed: int = 0, family: str = "random", rows: int = 100, columns: int = 60,
-                       density: float = 0.05, k: int = 5, weights: str = "random",
-                       conflict_density: float = 0.0, epsilon: float = 0.01,
-                       name: str | None = None) -> dict:
+def generate_max_cover(
+    seed: int = 0,
+    family: str = "random",
+    rows: int = 100,
+    columns: int = 60,
+    density: float = 0.05,
+    k: int = 5,
+    weights: str = "random",
+    conflict_density: float = 0.0,
+    epsilon: float = 0.01,
+    name: str | None = None,
+) -> dict:
     """Random max-k-cover, optionally with random conflicts; or the greedy trap.
 
     ``family="trap"``: a hub column covering one row of weight 1 conflicts with ``k`` mutually
@@ -545,8 +615,12 @@ def generate_max_cover(seed: int = 0, family: str = "random", rows: int = 100, c
         cols += [{"id": f"leaf{i + 1}", "cost": 1.0, "rows": [f"l{i + 1}"]} for i in range(int(k))]
         weights_doc = {"h": 1.0, **{f"l{i + 1}": 1.0 - float(epsilon) for i in range(int(k))}}
         return {
-            "problem": "max-cover", "name": name or f"max-cover-trap-k{k}", "seed": seed, "k": int(k),
-            "columns": cols, "row_weights": weights_doc,
+            "problem": "max-cover",
+            "name": name or f"max-cover-trap-k{k}",
+            "seed": seed,
+            "k": int(k),
+            "columns": cols,
+            "row_weights": weights_doc,
             "conflicts": [["hub", f"leaf{i + 1}"] for i in range(int(k))],
         }
     if family != "random":
@@ -555,7 +629,9 @@ def generate_max_cover(seed: int = 0, family: str = "random", rows: int = 100, c
         raise InstanceError("need rows, columns, k >= 1 and 0 < density <= 1", "generate")
     cols = _random_columns(rng, int(rows), int(columns), float(density))
     doc: dict[str, Any] = {
-        "problem": "max-cover", "name": name or f"max-cover-r{rows}-c{columns}-k{k}-s{seed}", "seed": seed,
+        "problem": "max-cover",
+        "name": name or f"max-cover-r{rows}-c{columns}-k{k}-s{seed}",
+        "seed": seed,
         "k": int(k),
         "columns": [{"id": j + 1, "rows": r} for j, r in enumerate(cols)],
         "rows": list(range(1, int(rows) + 1)),

@@ -32,9 +32,14 @@ TARGET_RTOL = 1e-9
 
 
 def _as_csr(matrix: Any, shape: tuple[int, int] | None, name: str) -> sp.csr_array:
-    if (sp.issparse(matrix) and matrix.format == "csr" and matrix.dtype == np.float64
-            and matrix.has_canonical_format and (shape is None or matrix.shape == shape)
-            and bool(np.all(matrix.data == 1.0))):
+    if (
+        sp.issparse(matrix)
+        and matrix.format == "csr"
+        and matrix.dtype == np.float64
+        and matrix.has_canonical_format
+        and (shape is None or matrix.shape == shape)
+        and bool(np.all(matrix.data == 1.0))
+    ):
         return sp.csr_array(matrix)  # already normalised: shared, never modified
     if sp.issparse(matrix):
         a = sp.csr_array(matrix)
@@ -99,15 +104,21 @@ class CoverageData:
     def n_points(self) -> int:
         return self.coverage.shape[1]
 
-    def _owner(self, *, conflicts: bool = False) -> "CoverageData | None":
+    def _owner(self, *, conflicts: bool = False) -> CoverageData | None:
         """The object whose weight-independent caches this one shares (set by
         :meth:`mobopt.instances.drones.DroneInstance.coverage_for`): the same coverage and
         eligibility (and, with ``conflicts``, the same conflicts and cliques), other weights."""
         owner = self.__dict__.get("_cache_owner")
-        if owner is None or owner is self or owner.coverage is not self.coverage \
-                or owner.eligible is not self.eligible:
+        if (
+            owner is None
+            or owner is self
+            or owner.coverage is not self.coverage
+            or owner.eligible is not self.eligible
+        ):
             return None
-        if conflicts and (owner.conflicts is not self.conflicts or owner.cliques is not self.cliques):
+        if conflicts and (
+            owner.conflicts is not self.conflicts or owner.cliques is not self.cliques
+        ):
             return None
         return owner
 
@@ -151,8 +162,9 @@ class CoverageData:
         r""":math:`B(v)=\sum_{w\in S(v)}\rho_w` for every site (0 for ineligible ones)."""
         return self.eligible_coverage @ self.weights
 
-    def conflict_pairs(self, *, prune_with_cliques: bool = True,
-                       prune_limit: int = 50_000_000) -> np.ndarray:
+    def conflict_pairs(
+        self, *, prune_with_cliques: bool = True, prune_limit: int = 50_000_000
+    ) -> np.ndarray:
         """Conflicting pairs ``(u, v)``, ``u < v``, both eligible, as an ``(n_pairs, 2)`` array.
 
         With ``prune_with_cliques`` a pair lying inside one clique row is left out (the clique row
@@ -201,18 +213,29 @@ def _symmetric_bool(m: Any, n: int) -> bool:
     """True for a boolean canonical CSR ``(n, n)`` matrix that is symmetric with an empty diagonal
     and only True entries (what :class:`~mobopt.instances.drones.DroneInstance` builds): it can
     be used as it is, without the copy through ``m + m.T``."""
-    if not (sp.issparse(m) and m.format == "csr" and m.dtype == np.bool_ and m.shape == (n, n)
-            and m.has_canonical_format and bool(m.data.all())):
+    if not (
+        sp.issparse(m)
+        and m.format == "csr"
+        and m.dtype == np.bool_
+        and m.shape == (n, n)
+        and m.has_canonical_format
+        and bool(m.data.all())
+    ):
         return False
     if m.diagonal().any():
         return False
     t = sp.csr_array(m.T)
     t.sort_indices()
-    return t.nnz == m.nnz and np.array_equal(t.indptr, m.indptr) and np.array_equal(t.indices, m.indices)
+    return (
+        t.nnz == m.nnz
+        and np.array_equal(t.indptr, m.indptr)
+        and np.array_equal(t.indices, m.indices)
+    )
 
 
-def coverage_data(coverage, weights, *, conflicts=None, cliques=None, eligible=None,
-                  costs=None) -> CoverageData:
+def coverage_data(
+    coverage, weights, *, conflicts=None, cliques=None, eligible=None, costs=None
+) -> CoverageData:
     """Validate and normalise the coverage arrays (``ValueError`` on bad shapes or values)."""
     if isinstance(coverage, CoverageData):
         return coverage
@@ -234,8 +257,10 @@ def coverage_data(coverage, weights, *, conflicts=None, cliques=None, eligible=N
         m = _as_csr(conflicts, (n_sites, n_sites), "conflicts")
         sym = sp.coo_array(m + m.T)
         off = sym.row != sym.col
-        m = sp.csr_array((np.ones(int(off.sum()), dtype=bool), (sym.row[off], sym.col[off])),
-                         shape=(n_sites, n_sites))
+        m = sp.csr_array(
+            (np.ones(int(off.sum()), dtype=bool), (sym.row[off], sym.col[off])),
+            shape=(n_sites, n_sites),
+        )
         m.sum_duplicates()
         m.sort_indices()
         conf = m

@@ -18,8 +18,16 @@ from mobopt.core.errors import InstanceError
 from mobopt.instances.schema import BUNDLED_DIR
 from mobopt.instances.streets import StreetGraph, read_graphml
 
-__all__ = ["grid_graph", "random_geometric_graph", "street_graph", "synthetic_ue", "synthetic_ue_slots", "daily_profile",
-           "trap_graph", "drone_document"]
+__all__ = [
+    "grid_graph",
+    "random_geometric_graph",
+    "street_graph",
+    "synthetic_ue",
+    "synthetic_ue_slots",
+    "daily_profile",
+    "trap_graph",
+    "drone_document",
+]
 
 STREETS = {"campolide": "campolide_lisbon.graphml", "piedmont": "piedmont_ca.graphml"}
 
@@ -36,7 +44,9 @@ def grid_graph(rows: int, cols: int, spacing: float = 20.0):
         raise InstanceError("spacing must be > 0", "spacing")
     n = rows * cols
     idx = np.arange(n).reshape(rows, cols)
-    xy = np.column_stack([(idx % cols).ravel() * spacing, (idx // cols).ravel() * spacing]).astype(float)
+    xy = np.column_stack([(idx % cols).ravel() * spacing, (idx // cols).ravel() * spacing]).astype(
+        float
+    )
     right = np.column_stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()])
     down = np.column_stack([idx[:-1, :].ravel(), idx[1:, :].ravel()])
     e = np.vstack([right, down])
@@ -70,14 +80,24 @@ def random_geometric_graph(n: int, side: float, radius: float, seed=None):
 def street_graph(name: str):
     """A bundled real street graph (``campolide`` or ``piedmont``): ids, xy (m), edges, lengths."""
     if name not in STREETS:
-        raise InstanceError(f"unknown street graph {name!r}; bundled: {', '.join(STREETS)}", "graph")
+        raise InstanceError(
+            f"unknown street graph {name!r}; bundled: {', '.join(STREETS)}", "graph"
+        )
     ids, xy, edges, _ = read_graphml(BUNDLED_DIR / "streets" / STREETS[name], where="graph")
     g = StreetGraph.build(ids, xy, edges, np.zeros(len(ids)))
     return list(g.node_ids), g.xy, g.edges, g.lengths
 
 
-def synthetic_ue(xy: np.ndarray, *, seed=None, hotspots: int = 5, total: float = 350.0, spread: float = 60.0,
-                 background: float = 0.1, counts: bool = False) -> np.ndarray:
+def synthetic_ue(
+    xy: np.ndarray,
+    *,
+    seed=None,
+    hotspots: int = 5,
+    total: float = 350.0,
+    spread: float = 60.0,
+    background: float = 0.1,
+    counts: bool = False,
+) -> np.ndarray:
     """UE weight per street point: background + Gaussian hotspots centred on random street points.
 
     The weights are scaled to sum to ``total`` (the thesis's weekday peak hour has about 350 UEs:
@@ -97,9 +117,18 @@ def synthetic_ue(xy: np.ndarray, *, seed=None, hotspots: int = 5, total: float =
     return np.round(dens, 6)
 
 
-def synthetic_ue_slots(xy: np.ndarray, slots: int, *, seed=None, start_hour: float = 8.0, hotspots: int = 5,
-                       total: float = 350.0, spread: float = 60.0, background: float = 0.1,
-                       counts: bool = False) -> np.ndarray:
+def synthetic_ue_slots(
+    xy: np.ndarray,
+    slots: int,
+    *,
+    seed=None,
+    start_hour: float = 8.0,
+    hotspots: int = 5,
+    total: float = 350.0,
+    spread: float = 60.0,
+    background: float = 0.1,
+    counts: bool = False,
+) -> np.ndarray:
     """UE weights per street point and hourly slot, shape (n, slots).
 
     Each hotspot has its own busy hour (drawn between 10:00 and 20:00) and follows a bell of 3 h
@@ -112,7 +141,9 @@ def synthetic_ue_slots(xy: np.ndarray, slots: int, *, seed=None, start_hour: flo
     amps = rng.uniform(0.5, 1.5, size=len(centres))
     peaks = rng.uniform(10.0, 20.0, size=len(centres))
     hours = (start_hour + np.arange(slots)) % 24
-    shapes = np.stack([a * np.exp(-((xy - c) ** 2).sum(axis=1) / (2 * spread**2)) for c, a in zip(centres, amps)])
+    shapes = np.stack(
+        [a * np.exp(-((xy - c) ** 2).sum(axis=1) / (2 * spread**2)) for c, a in zip(centres, amps)]
+    )
     activity = np.exp(-(((hours[None, :] - peaks[:, None]) / 3.0) ** 2))  # hotspots x slots
     dens = background + shapes.T @ activity  # n x slots
     level = daily_profile(slots, start_hour)
@@ -170,10 +201,18 @@ def drone_document(problem: str, ids, xy, edges, lengths, ue, **keys: Any) -> di
     nodes = []
     for i, nid in enumerate(ids):
         w = ue[i]
-        nodes.append({"id": nid if isinstance(nid, (int, str)) else int(nid),
-                      "x": round(float(xy[i][0]), 3), "y": round(float(xy[i][1]), 3),
-                      "ue": float(w) if ue.ndim == 1 else [float(v) for v in w]})
-    e = [{"u": ids[int(a)], "v": ids[int(b)], "length": round(float(ln), 4)} for (a, b), ln in zip(edges, lengths)]
+        nodes.append(
+            {
+                "id": nid if isinstance(nid, (int, str)) else int(nid),
+                "x": round(float(xy[i][0]), 3),
+                "y": round(float(xy[i][1]), 3),
+                "ue": float(w) if ue.ndim == 1 else [float(v) for v in w],
+            }
+        )
+    e = [
+        {"u": ids[int(a)], "v": ids[int(b)], "length": round(float(ln), 4)}
+        for (a, b), ln in zip(edges, lengths)
+    ]
     doc = {"problem": problem}
     doc.update({k: v for k, v in keys.items() if v is not None})
     doc["street_graph"] = {"nodes": nodes, "edges": e}
@@ -188,9 +227,13 @@ def _graph_arrays(ids, xy, edges, lengths, ue) -> dict | None:
         id_arr = np.asarray(ids, dtype=str)
     else:
         return None
-    return {"node_ids": id_arr, "xy": np.round(np.asarray(xy, dtype=float).reshape(-1, 2), 3),
-            "edges": np.asarray(edges, dtype=np.int64).reshape(-1, 2),
-            "lengths": np.round(np.asarray(lengths, dtype=float), 4), "ue": ue}
+    return {
+        "node_ids": id_arr,
+        "xy": np.round(np.asarray(xy, dtype=float).reshape(-1, 2), 3),
+        "edges": np.asarray(edges, dtype=np.int64).reshape(-1, 2),
+        "lengths": np.round(np.asarray(lengths, dtype=float), 4),
+        "ue": ue,
+    }
 
 
 def _corner_nodes(xy: np.ndarray, ids) -> list:
@@ -203,18 +246,45 @@ def _corner_nodes(xy: np.ndarray, ids) -> list:
     return out
 
 
-def generate_drones(problem: str, *, seed=0, family: str = "grid", rows: int = 10, cols: int = 10, spacing: float = 20.0,
-              n: int = 200, side: float = 500.0, link_radius: float = 60.0, graph: str = "campolide",
-              k: int | None = 4, beta: Any = None, gamma: float = 0.9, coverage_radius: float | None = None,
-              hotspots: int = 5, total_ue: float = 350.0, spread: float = 60.0, counts: bool = False,
-              slots: int = 1, start_hour: float = 8.0, speed: float = 4.0, recharge: str = "corners",
-              gadgets: int = 1, tries: int = 2000, name: str | None = None) -> dict:
+def generate_drones(
+    problem: str,
+    *,
+    seed=0,
+    family: str = "grid",
+    rows: int = 10,
+    cols: int = 10,
+    spacing: float = 20.0,
+    n: int = 200,
+    side: float = 500.0,
+    link_radius: float = 60.0,
+    graph: str = "campolide",
+    k: int | None = 4,
+    beta: Any = None,
+    gamma: float = 0.9,
+    coverage_radius: float | None = None,
+    hotspots: int = 5,
+    total_ue: float = 350.0,
+    spread: float = 60.0,
+    counts: bool = False,
+    slots: int = 1,
+    start_hour: float = 8.0,
+    speed: float = 4.0,
+    recharge: str = "corners",
+    gadgets: int = 1,
+    tries: int = 2000,
+    name: str | None = None,
+) -> dict:
     rng = np.random.default_rng(seed)
     if family == "trap-search":
-        raise InstanceError("family 'trap-search' runs a solver: use mobopt.solvers.drones.search_greedy_trap", "family")
+        raise InstanceError(
+            "family 'trap-search' runs a solver: use mobopt.solvers.drones.search_greedy_trap",
+            "family",
+        )
     if family == "trap":
         ids, xy, edges, lengths, ue = trap_graph(gadgets)
-        keys = dict(name=name or f"{problem}-trap-{gadgets}", seed=seed, coverage_radius=10.0, beta=60.0)
+        keys = dict(
+            name=name or f"{problem}-trap-{gadgets}", seed=seed, coverage_radius=10.0, beta=60.0
+        )
         if problem in ("kdd", "ekdd"):
             keys["k"] = 2 * gadgets
         if problem == "mindd":
@@ -225,31 +295,56 @@ def generate_drones(problem: str, *, seed=0, family: str = "grid", rows: int = 1
     if family in ("grid", "rgg", "random-geometric"):
         n_nodes = int(rows) * int(cols) if family == "grid" else int(n)
         # ~12 KiB per street point: measured peak of generating, loading and solving a 300 x 300 grid
-        check_memory(12 * 1024 * float(n_nodes), f"a {family} street graph of {n_nodes:,} points",
-                     "rows" if family == "grid" else "n")
+        check_memory(
+            12 * 1024 * float(n_nodes),
+            f"a {family} street graph of {n_nodes:,} points",
+            "rows" if family == "grid" else "n",
+        )
     if family == "grid":
         ids, xy, edges, lengths = grid_graph(int(rows), int(cols), float(spacing))
     elif family in ("rgg", "random-geometric"):
-        ids, xy, edges, lengths = random_geometric_graph(int(n), float(side), float(link_radius), rng)
+        ids, xy, edges, lengths = random_geometric_graph(
+            int(n), float(side), float(link_radius), rng
+        )
     elif family == "street":
         ids, xy, edges, lengths = street_graph(graph)
     else:
-        raise InstanceError(f"unknown family {family!r}; use grid, rgg, street, trap or trap-search", "family")
+        raise InstanceError(
+            f"unknown family {family!r}; use grid, rgg, street, trap or trap-search", "family"
+        )
     if int(slots) > 1:
-        ue = synthetic_ue_slots(np.asarray(xy), int(slots), seed=rng, start_hour=float(start_hour),
-                                hotspots=int(hotspots), total=float(total_ue), spread=float(spread),
-                                counts=bool(counts))
+        ue = synthetic_ue_slots(
+            np.asarray(xy),
+            int(slots),
+            seed=rng,
+            start_hour=float(start_hour),
+            hotspots=int(hotspots),
+            total=float(total_ue),
+            spread=float(spread),
+            counts=bool(counts),
+        )
     else:
-        ue = synthetic_ue(xy, seed=rng, hotspots=int(hotspots), total=float(total_ue), spread=float(spread),
-                          counts=bool(counts))
-    keys: dict[str, Any] = {"name": name or f"{problem}-{family}-s{seed}", "seed": int(seed) if seed is not None else None}
+        ue = synthetic_ue(
+            xy,
+            seed=rng,
+            hotspots=int(hotspots),
+            total=float(total_ue),
+            spread=float(spread),
+            counts=bool(counts),
+        )
+    keys: dict[str, Any] = {
+        "name": name or f"{problem}-{family}-s{seed}",
+        "seed": int(seed) if seed is not None else None,
+    }
     if coverage_radius is not None:
         keys["coverage_radius"] = float(coverage_radius)
     if problem != "sdd":
         if beta is None or beta == "gmax":
             from mobopt.physics.radio import RadioModel
 
-            beta = coverage_radius if coverage_radius is not None else round(RadioModel().g_max_m, 4)
+            beta = (
+                coverage_radius if coverage_radius is not None else round(RadioModel().g_max_m, 4)
+            )
         keys["beta"] = float(beta)
     if problem in ("kdd", "ekdd"):
         keys["k"] = int(k)
@@ -261,8 +356,13 @@ def generate_drones(problem: str, *, seed=0, family: str = "grid", rows: int = 1
         else:
             count = float(recharge)
             if not count.is_integer() or not 1 <= count <= len(ids):
-                raise InstanceError(f"recharge must be 'corners' or a whole number of poles from 1 to the "
-                                    f"{len(ids)} street points, got {recharge!r}", "recharge")
-            keys["recharge_nodes"] = [ids[int(i)] for i in rng.choice(len(ids), size=int(count), replace=False)]
+                raise InstanceError(
+                    f"recharge must be 'corners' or a whole number of poles from 1 to the "
+                    f"{len(ids)} street points, got {recharge!r}",
+                    "recharge",
+                )
+            keys["recharge_nodes"] = [
+                ids[int(i)] for i in rng.choice(len(ids), size=int(count), replace=False)
+            ]
         keys["speed"] = float(speed)
     return drone_document(problem, ids, xy, edges, lengths, ue, **keys)

@@ -22,19 +22,20 @@ every constraint and reports the thesis metrics.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.results import Evaluation
 from mobopt.instances.schema import Fields
 from mobopt.instances.streets import DIST_TOL, StreetGraph, read_graphml
 from mobopt.physics.radio import RadioModel
-from mobopt.core.results import Evaluation
 
 __all__ = ["DroneInstance", "evaluate_drones", "drone_metrics", "DRONE_PROBLEMS", "recharge_groups"]
 
@@ -112,7 +113,9 @@ class _PairBuild:
                     if not diagonal:
                         keep &= r != c
                     self.cols[key].append(c[keep].astype(self.idx))
-                    self.counts[key][lo:hi + 1] += np.bincount(r[keep] - lo, minlength=hi - lo + 1)
+                    self.counts[key][lo : hi + 1] += np.bincount(
+                        r[keep] - lo, minlength=hi - lo + 1
+                    )
                 self.done = hi + 1
             if deadline is not None and time.perf_counter() >= deadline:
                 return self.finished
@@ -126,7 +129,7 @@ class _PairBuild:
         if indptr[-1] < 2**31 and self.idx == np.int32:
             indptr = indptr.astype(np.int32)
         parts = self.cols[key]
-        ind = np.concatenate(parts)[:indptr[-1]] if parts else np.zeros(0, dtype=self.idx)
+        ind = np.concatenate(parts)[: indptr[-1]] if parts else np.zeros(0, dtype=self.idx)
         m = sp.csr_array((np.ones(ind.size, dtype=bool), ind, indptr), shape=(rows, self.n))
         m.sort_indices()
         if cols is not None:
@@ -219,7 +222,9 @@ class DroneInstance:
             if self.k < 1:
                 raise InstanceError(f"must be >= 1, got {self.k}", "k")
             if self.k > self.graph.n:
-                raise InstanceError(f"k = {self.k} is larger than the number of sites ({self.graph.n})", "k")
+                raise InstanceError(
+                    f"k = {self.k} is larger than the number of sites ({self.graph.n})", "k"
+                )
         if self.beta_m < 0 or not math.isfinite(self.beta_m):
             raise InstanceError(f"must be >= 0, got {self.beta_m}", "beta")
         if self.problem == "mindd":
@@ -230,12 +235,18 @@ class DroneInstance:
         if self.problem == "ekdd" and not self.recharge_nodes:
             raise InstanceError("EkDD needs at least one recharging node", "recharge_nodes")
         if self.coverage_radius_given_m is not None and not (self.coverage_radius_given_m > 0):
-            raise InstanceError(f"must be > 0, got {self.coverage_radius_given_m}", "coverage_radius")
+            raise InstanceError(
+                f"must be > 0, got {self.coverage_radius_given_m}", "coverage_radius"
+            )
         if self.objective not in OBJECTIVES:
-            raise InstanceError(f"must be one of {', '.join(OBJECTIVES)}; got {self.objective!r}", "objective")
+            raise InstanceError(
+                f"must be one of {', '.join(OBJECTIVES)}; got {self.objective!r}", "objective"
+            )
         if self.slot != "all" and not (0 <= int(self.slot) < self.graph.n_slots):
-            raise InstanceError(f"slot {self.slot} out of range (the UE weights have {self.graph.n_slots} slots)",
-                                "slot")
+            raise InstanceError(
+                f"slot {self.slot} out of range (the UE weights have {self.graph.n_slots} slots)",
+                "slot",
+            )
         for r in self.recharge_nodes:
             if self.graph.index_of(r) is None:
                 raise InstanceError(f"unknown node id {r!r}", "recharge_nodes")
@@ -268,7 +279,7 @@ class DroneInstance:
         cutoff = max(self.radius_m, self.beta_m if self.beta_active else 0.0)
         return self.graph.within(cutoff, compact=True)
 
-    def _pair_build(self) -> "_PairBuild":
+    def _pair_build(self) -> _PairBuild:
         """The (resumable) state of the bounded Dijkstra behind :attr:`_pair_matrices`."""
         state = self.__dict__.get("_pair_build_state")
         if state is None:
@@ -345,7 +356,9 @@ class DroneInstance:
     def _release_pairs(self) -> None:
         """Forget the intermediate pair data once everything derived from it is cached."""
         have = self.__dict__
-        if "coverage" in have and (not self.beta_active or ("conflicts" in have and "cliques" in have)):
+        if "coverage" in have and (
+            not self.beta_active or ("conflicts" in have and "cliques" in have)
+        ):
             have.pop("_pairs", None)
             have.pop("_pair_matrices", None)
 
@@ -365,7 +378,11 @@ class DroneInstance:
         m = self._pair_matrices["conflicts"]
         t = sp.csr_array(m.T)
         t.sort_indices()
-        if t.nnz == m.nnz and np.array_equal(t.indptr, m.indptr) and np.array_equal(t.indices, m.indices):
+        if (
+            t.nnz == m.nnz
+            and np.array_equal(t.indptr, m.indptr)
+            and np.array_equal(t.indices, m.indices)
+        ):
             return m
         m = sp.csr_array(m + t)  # pragma: no cover - rounding on a knife's edge
         m.sort_indices()
@@ -385,7 +402,11 @@ class DroneInstance:
         cov = self.coverage
         as_float = sp.csr_array((np.ones(cov.nnz), cov.indices, cov.indptr), shape=cov.shape)
         n = self.graph.n
-        elig = np.ones(n, dtype=bool) if self.eligible is None else np.asarray(self.eligible, dtype=bool)
+        elig = (
+            np.ones(n, dtype=bool)
+            if self.eligible is None
+            else np.asarray(self.eligible, dtype=bool)
+        )
         out = CoverageData(as_float, np.ones(n), elig, np.ones(n), self.conflicts, self.cliques)
         self._release_pairs()
         return out
@@ -427,7 +448,11 @@ class DroneInstance:
         """EkDD operating radius around the recharging poles: s lambda_F T_slot / 2 + h_R - h."""
         if self.problem != "ekdd":
             return None
-        return self.speed_mps * self.lambda_f * self.slot_seconds / 2.0 + self.pole_height_m - self.radio.altitude_m
+        return (
+            self.speed_mps * self.lambda_f * self.slot_seconds / 2.0
+            + self.pole_height_m
+            - self.radio.altitude_m
+        )
 
     @cached_property
     def recharge_index(self) -> np.ndarray:
@@ -461,9 +486,11 @@ class DroneInstance:
 
     @cached_property
     def recharge(self) -> dict | None:
-        return recharge_groups(self.energy_use, self.recharge_rate) if self.problem == "ekdd" else None
+        return (
+            recharge_groups(self.energy_use, self.recharge_rate) if self.problem == "ekdd" else None
+        )
 
-    def with_changes(self, **changes) -> "DroneInstance":
+    def with_changes(self, **changes) -> DroneInstance:
         """A copy with fields replaced (derived data recomputed)."""
         return replace(self, **changes)
 
@@ -475,17 +502,31 @@ class DroneInstance:
 
         g = self.graph
         skip = {"graph", "radio", "radio_overrides", "description"}
-        facts = {f"{k}": getattr(self, k) for k in ("problem", "name", "k", "beta_m", "gamma", "objective", "slot")
-                 if getattr(self, k) is not None and k not in skip}
-        facts.update({"street points": g.n, "edges": len(g.edges), "street km": round(float(g.lengths.sum()) / 1000, 3),
-                      "time slots": g.n_slots, "UE weight (slot)": float(self.weights().sum()) if self.slot != "all"
-                      else None, "coverage radius m": self.radius_m, "graph source": g.source or "inline"})
+        facts = {
+            f"{k}": getattr(self, k)
+            for k in ("problem", "name", "k", "beta_m", "gamma", "objective", "slot")
+            if getattr(self, k) is not None and k not in skip
+        }
+        facts.update(
+            {
+                "street points": g.n,
+                "edges": len(g.edges),
+                "street km": round(float(g.lengths.sum()) / 1000, 3),
+                "time slots": g.n_slots,
+                "UE weight (slot)": float(self.weights().sum()) if self.slot != "all" else None,
+                "coverage radius m": self.radius_m,
+                "graph source": g.source or "inline",
+            }
+        )
         if self.problem == "ekdd":
             facts["recharge nodes"] = list(self.recharge_nodes)
         if self.radio_overrides:
             facts["radio"] = dict(self.radio_overrides)
-        return instance_html(None, {k: v for k, v in facts.items() if v is not None},
-                             caption=f"{self.problem} instance {self.name}")
+        return instance_html(
+            None,
+            {k: v for k, v in facts.items() if v is not None},
+            caption=f"{self.problem} instance {self.name}",
+        )
 
 
 # -------------------------------------------------------------------- evaluation
@@ -501,8 +542,14 @@ def _distances_from(inst: DroneInstance, idx: np.ndarray, limit: float) -> np.nd
         return np.full((0, inst.graph.n), np.inf)
     # the adjacency is symmetric by construction: directed=True gives the same distances without
     # scipy building the transposed graph on every call
-    return np.atleast_2d(dijkstra(inst.graph.adjacency, directed=True, indices=idx,
-                                  limit=limit * (1 + DIST_TOL) + DIST_TOL))
+    return np.atleast_2d(
+        dijkstra(
+            inst.graph.adjacency,
+            directed=True,
+            indices=idx,
+            limit=limit * (1 + DIST_TOL) + DIST_TOL,
+        )
+    )
 
 
 def drone_metrics(inst: DroneInstance, idx: np.ndarray, weights: np.ndarray) -> dict:
@@ -519,8 +566,13 @@ def drone_metrics(inst: DroneInstance, idx: np.ndarray, weights: np.ndarray) -> 
     k = len(idx)
     out = {"drones": k, "total_ue": total}
     if k == 0:
-        out.update(served_ue=0.0, served_ratio=0.0, ue_per_drone=0.0, avg_spectral_efficiency=0.0,
-                   capacity_mbps_per_km2=0.0)
+        out.update(
+            served_ue=0.0,
+            served_ratio=0.0,
+            ue_per_drone=0.0,
+            avg_spectral_efficiency=0.0,
+            capacity_mbps_per_km2=0.0,
+        )
         return out
     n = inst.graph.n
     limit = max(radio.interference_range_m(), inst.radius_m)
@@ -529,7 +581,7 @@ def drone_metrics(inst: DroneInstance, idx: np.ndarray, weights: np.ndarray) -> 
     total_p = np.zeros(n)
     best_p = np.zeros(n)
     for start in range(0, k, _EVAL_CHUNK):
-        chunk = idx[start:start + _EVAL_CHUNK]
+        chunk = idx[start : start + _EVAL_CHUNK]
         dist = _distances_from(inst, chunk, limit)
         # only the (drone, point) pairs within reach: a few thousand per drone, not n
         rr, cc = np.nonzero(np.isfinite(dist))
@@ -555,8 +607,10 @@ def drone_metrics(inst: DroneInstance, idx: np.ndarray, weights: np.ndarray) -> 
     w_i = np.zeros(n)
     cj = serving[covered]
     with np.errstate(divide="ignore"):
-        per_ue_bw = np.minimum(np.where(m_j > 0, radio.bandwidth_mhz / np.maximum(m_j, 1e-300), 0.0),
-                               radio.max_ue_bandwidth_mhz)
+        per_ue_bw = np.minimum(
+            np.where(m_j > 0, radio.bandwidth_mhz / np.maximum(m_j, 1e-300), 0.0),
+            radio.max_ue_bandwidth_mhz,
+        )
     w_i[covered] = per_ue_bw[cj]
     capacity = float((se * w_i * served_w).sum())
     area = inst.area_km2 or inst.graph.bbox_area_km2
@@ -600,32 +654,42 @@ def _evaluate_slot(inst: DroneInstance, sites: Any, weights: np.ndarray, label: 
     close_pairs: list[tuple[int, int, float]] = []
     # distances from a few drones at a time: memory O(16 n), never a dense k x n array
     for start in range(0, len(idx), _EVAL_CHUNK):
-        dist = _distances_from(inst, idx_arr[start:start + _EVAL_CHUNK], limit)
+        dist = _distances_from(inst, idx_arr[start : start + _EVAL_CHUNK], limit)
         rr, cc = np.nonzero(dist <= radius)  # sparse: the points each drone of the chunk covers
         covered[cc] = True
-        per_site[start:start + dist.shape[0]] = np.bincount(rr, weights=weights[cc], minlength=dist.shape[0])
+        per_site[start : start + dist.shape[0]] = np.bincount(
+            rr, weights=weights[cc], minlength=dist.shape[0]
+        )
         if inst.beta_active and len(idx) > 1 and len(close_pairs) < 3:
             sub = dist[:, idx_arr]
             for a, b in np.argwhere(sub <= inst.beta_m * (1 + DIST_TOL) + DIST_TOL):
                 if start + a < b:
                     close_pairs.append((start + int(a), int(b), float(sub[a, b])))
     for a, b, d in close_pairs[:3]:
-        violations.append(f"{label}: drones at {inst.graph.node_ids[idx[a]]!r} and "
-                          f"{inst.graph.node_ids[idx[b]]!r} are {d:.2f} m apart (beta = {inst.beta_m})")
+        violations.append(
+            f"{label}: drones at {inst.graph.node_ids[idx[a]]!r} and "
+            f"{inst.graph.node_ids[idx[b]]!r} are {d:.2f} m apart (beta = {inst.beta_m})"
+        )
     if inst.problem == "ekdd" and len(idx):
         from scipy.sparse.csgraph import dijkstra
 
-        dr = dijkstra(inst.graph.adjacency, directed=False, indices=inst.recharge_index, min_only=True)
+        dr = dijkstra(
+            inst.graph.adjacency, directed=False, indices=inst.recharge_index, min_only=True
+        )
         far = [i for i in idx if not (dr[i] <= inst.g_r_m * (1 + DIST_TOL) + DIST_TOL)]
         for i in far[:3]:
-            violations.append(f"{label}: site {inst.graph.node_ids[i]!r} is {dr[i]:.1f} m from the nearest "
-                              f"recharging node (g_R = {inst.g_r_m:.1f} m)")
+            violations.append(
+                f"{label}: site {inst.graph.node_ids[i]!r} is {dr[i]:.1f} m from the nearest "
+                f"recharging node (g_R = {inst.g_r_m:.1f} m)"
+            )
     served = float(weights[covered].sum())
     total = float(weights.sum())
     if inst.problem == "mindd":
         objective = float(len(idx))
         if served < inst.gamma * total * (1 - 1e-9) - 1e-9:
-            violations.append(f"{label}: serves {served:.6g} of {total:.6g} UE weight, below gamma = {inst.gamma}")
+            violations.append(
+                f"{label}: serves {served:.6g} of {total:.6g} UE weight, below gamma = {inst.gamma}"
+            )
     elif inst.objective == "thesis-literal" and inst.problem in ("kdd", "ekdd"):
         objective = float(per_site.sum()) * inst.objective_scale
     else:
@@ -649,19 +713,33 @@ def evaluate_drones(inst: DroneInstance, solution: Mapping[str, Any]) -> Evaluat
         seen = [e.get("slot") for e in entries if isinstance(e, Mapping)]
         violations: list[str] = []
         if sorted(seen) != inst.slots:
-            violations.append(f"slots solved {sorted(map(str, seen))} differ from the instance's {inst.slots}")
+            violations.append(
+                f"slots solved {sorted(map(str, seen))} differ from the instance's {inst.slots}"
+            )
         total = 0.0
         per_slot = []
         for e in entries:
             if not isinstance(e, Mapping) or e.get("slot") not in inst.slots:
                 continue
-            obj, viol, met = _evaluate_slot(inst, e.get("sites"), inst.weights(e["slot"]), f"slot {e['slot']}")
+            obj, viol, met = _evaluate_slot(
+                inst, e.get("sites"), inst.weights(e["slot"]), f"slot {e['slot']}"
+            )
             violations += viol
             total += obj or 0.0
-            per_slot.append({"slot": e["slot"], "objective": obj, **{k: met.get(k) for k in
-                            ("served_ratio", "avg_spectral_efficiency", "drones")}})
+            per_slot.append(
+                {
+                    "slot": e["slot"],
+                    "objective": obj,
+                    **{
+                        k: met.get(k) for k in ("served_ratio", "avg_spectral_efficiency", "drones")
+                    },
+                }
+            )
         ratios = [p["served_ratio"] for p in per_slot if p.get("served_ratio") is not None]
-        metrics = {"per_slot": per_slot, "mean_served_ratio": float(np.mean(ratios)) if ratios else None}
+        metrics = {
+            "per_slot": per_slot,
+            "mean_served_ratio": float(np.mean(ratios)) if ratios else None,
+        }
         return Evaluation(not violations, total, tuple(violations), metrics)
     obj, viol, met = _evaluate_slot(inst, solution.get("sites"), inst.weights(), "placement")
     if inst.recharge:
@@ -689,10 +767,22 @@ def _read_graph(f: Fields, base_dir: Path) -> StreetGraph:
         path = Path(fname)
         if not path.is_absolute():
             path = base_dir / path
-        ids, xy, edges, ue_col = read_graphml(path, length_attribute=length_attr, ue_attribute=ue_attr,
-                                              x_attribute=x_attr, y_attribute=y_attr, lonlat=lonlat, where=where)
+        ids, xy, edges, ue_col = read_graphml(
+            path,
+            length_attribute=length_attr,
+            ue_attribute=ue_attr,
+            x_attribute=x_attr,
+            y_attribute=y_attr,
+            lonlat=lonlat,
+            where=where,
+        )
         ue = _read_ue_overrides(g, ids, ue_col)
-        source = {"file": fname, "length_attribute": length_attr, "x_attribute": x_attr, "y_attribute": y_attr}
+        source = {
+            "file": fname,
+            "length_attribute": length_attr,
+            "x_attribute": x_attr,
+            "y_attribute": y_attr,
+        }
         if ue_attr:
             source["ue_attribute"] = ue_attr
         if lonlat is not None:
@@ -711,7 +801,7 @@ def _read_graph(f: Fields, base_dir: Path) -> StreetGraph:
         raw = nf.raw("ue", 0.0)
         vals = raw if isinstance(raw, (list, tuple)) else [raw]
         row = []
-        for t, v in enumerate(vals):
+        for _t, v in enumerate(vals):
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise nf.error("ue", f"UE weight must be a number, got {v!r}")
             if v < 0:
@@ -724,7 +814,9 @@ def _read_graph(f: Fields, base_dir: Path) -> StreetGraph:
         ue_rows.append(row)
         nf.done()
     n_slots = n_slots or 1
-    ue = np.array([r * n_slots if len(r) == 1 else r for r in ue_rows], dtype=float).reshape(len(ids), n_slots)
+    ue = np.array([r * n_slots if len(r) == 1 else r for r in ue_rows], dtype=float).reshape(
+        len(ids), n_slots
+    )
     index = {str(i): j for j, i in enumerate(ids)}
     edges = []
     for ef in g.items("edges", []):
@@ -761,8 +853,14 @@ def _read_graph_arrays(g: Fields, base_dir: Path) -> StreetGraph:
         arrays = check_graph_arrays(raw, where=f"{where}.arrays", file=g.file)
         source = None
     g.done()
-    return StreetGraph.from_arrays(arrays["node_ids"].tolist(), arrays["xy"], arrays["edges"], arrays["lengths"],
-                                   arrays["ue"], source)
+    return StreetGraph.from_arrays(
+        arrays["node_ids"].tolist(),
+        arrays["xy"],
+        arrays["edges"],
+        arrays["lengths"],
+        arrays["ue"],
+        source,
+    )
 
 
 def _read_ue_overrides(g: Fields, ids, ue_col):
@@ -776,7 +874,9 @@ def _read_ue_overrides(g: Fields, ids, ue_col):
     index = {str(i): j for j, i in enumerate(ids)}
     lengths = {len(v) if isinstance(v, (list, tuple)) else 1 for v in ue_map.values()}
     t = max(lengths) if lengths else 1
-    ue = np.tile((ue_col if ue_col is not None else np.full(n, default))[:, None], (1, t)).astype(float)
+    ue = np.tile((ue_col if ue_col is not None else np.full(n, default))[:, None], (1, t)).astype(
+        float
+    )
     for key, val in ue_map.items():
         j = index.get(str(key))
         if j is None:
@@ -785,7 +885,12 @@ def _read_ue_overrides(g: Fields, ids, ue_col):
         if len(vals) != t:
             raise g.error("ue", f"node {key!r} has {len(vals)} slots, others {t}")
         for s, v in enumerate(vals):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            if (
+                isinstance(v, bool)
+                or not isinstance(v, (int, float))
+                or not math.isfinite(v)
+                or v < 0
+            ):
                 raise g.error("ue", f"UE weight of node {key!r} must be a number >= 0, got {v!r}")
             ue[j, s] = float(v)
     return ue
@@ -805,14 +910,19 @@ def read_drones(f: Fields, *, name: str, base_dir: Path, problem: str) -> DroneI
     rf.done()
     radio = RadioModel(**overrides)
     if radio.max_ue_bandwidth_mhz > radio.bandwidth_mhz:
-        raise rf.error("max_ue_bandwidth_mhz", f"must be <= bandwidth_mhz = {radio.bandwidth_mhz:g}, "
-                                               f"got {radio.max_ue_bandwidth_mhz:g}")
+        raise rf.error(
+            "max_ue_bandwidth_mhz",
+            f"must be <= bandwidth_mhz = {radio.bandwidth_mhz:g}, "
+            f"got {radio.max_ue_bandwidth_mhz:g}",
+        )
     try:
-        radio.d_max_m  # the reach must stay finite even when coverage_radius is given
+        _ = radio.d_max_m  # the reach must stay finite even when coverage_radius is given
     except ValueError as exc:
         raise rf.error(None, str(exc)) from None
     kw: dict[str, Any] = {}
-    kw["coverage_radius_given_m"] = f.opt("coverage_radius", float, None, min=0.0, min_exclusive=True)
+    kw["coverage_radius_given_m"] = f.opt(
+        "coverage_radius", float, None, min=0.0, min_exclusive=True
+    )
     kw["beta_m"] = f.opt("beta", float, 0.0, min=0.0)
     kw["area_km2"] = f.opt("area_km2", float, None, min=0.0, min_exclusive=True)
     slot = f.raw("slot", None)
@@ -846,11 +956,15 @@ def read_drones(f: Fields, *, name: str, base_dir: Path, problem: str) -> DroneI
         kw["recharge_rate"] = f.opt("recharge_rate", float, 1.0, min=0.0, min_exclusive=True)
         if kw["lambda_s"] + kw["lambda_f"] > 1.0 + 1e-12:
             raise f.error("lambda_f", "lambda_s + lambda_f must not exceed 1")
-    inst = DroneInstance(problem=problem, name=name, graph=graph, radio=radio, radio_overrides=overrides, **kw)
+    inst = DroneInstance(
+        problem=problem, name=name, graph=graph, radio=radio, radio_overrides=overrides, **kw
+    )
     try:
-        inst.radius_m
+        _ = inst.radius_m
     except InstanceError as exc:
-        raise InstanceError(exc.message, "radio" if kw["coverage_radius_given_m"] is None else "coverage_radius")
+        raise InstanceError(
+            exc.message, "radio" if kw["coverage_radius_given_m"] is None else "coverage_radius"
+        ) from None
     return inst
 
 
@@ -863,18 +977,32 @@ def write_drones(inst: DroneInstance) -> dict:
         sg = dict(g.source)
         ue = g.ue
         if ue.shape[1] == 1:
-            sg["ue"] = {str(nid): float(ue[i, 0]) for i, nid in enumerate(g.node_ids) if ue[i, 0] != 0}
+            sg["ue"] = {
+                str(nid): float(ue[i, 0]) for i, nid in enumerate(g.node_ids) if ue[i, 0] != 0
+            }
         else:
-            sg["ue"] = {str(nid): [float(x) for x in ue[i]] for i, nid in enumerate(g.node_ids) if np.any(ue[i])}
+            sg["ue"] = {
+                str(nid): [float(x) for x in ue[i]]
+                for i, nid in enumerate(g.node_ids)
+                if np.any(ue[i])
+            }
         doc["street_graph"] = sg
     else:
         nodes = []
         for i, nid in enumerate(g.node_ids):
             w = g.ue[i]
-            nodes.append({"id": nid, "x": float(g.xy[i, 0]), "y": float(g.xy[i, 1]),
-                          "ue": float(w[0]) if len(w) == 1 else [float(x) for x in w]})
-        edges = [{"u": g.node_ids[int(a)], "v": g.node_ids[int(b)], "length": float(ln)}
-                 for (a, b), ln in zip(g.edges, g.lengths)]
+            nodes.append(
+                {
+                    "id": nid,
+                    "x": float(g.xy[i, 0]),
+                    "y": float(g.xy[i, 1]),
+                    "ue": float(w[0]) if len(w) == 1 else [float(x) for x in w],
+                }
+            )
+        edges = [
+            {"u": g.node_ids[int(a)], "v": g.node_ids[int(b)], "length": float(ln)}
+            for (a, b), ln in zip(g.edges, g.lengths)
+        ]
         doc["street_graph"] = {"nodes": nodes, "edges": edges}
     if inst.coverage_radius_given_m is not None:
         doc["coverage_radius"] = inst.coverage_radius_given_m
@@ -891,16 +1019,25 @@ def write_drones(inst: DroneInstance) -> dict:
     if inst.problem == "mindd":
         doc["gamma"] = inst.gamma
     if inst.problem == "ekdd":
-        doc.update(recharge_nodes=list(inst.recharge_nodes), speed=inst.speed_mps, lambda_s=inst.lambda_s,
-                   lambda_f=inst.lambda_f, pole_height=inst.pole_height_m, slot_seconds=inst.slot_seconds,
-                   energy_use=inst.energy_use, recharge_rate=inst.recharge_rate)
+        doc.update(
+            recharge_nodes=list(inst.recharge_nodes),
+            speed=inst.speed_mps,
+            lambda_s=inst.lambda_s,
+            lambda_f=inst.lambda_f,
+            pole_height=inst.pole_height_m,
+            slot_seconds=inst.slot_seconds,
+            energy_use=inst.energy_use,
+            recharge_rate=inst.recharge_rate,
+        )
     doc["slot"] = inst.slot
     if inst.area_km2 is not None:
         doc["area_km2"] = inst.area_km2
     return doc
 
 
-def split_binary(doc: Mapping[str, Any], npz_name: str, mode: str = "auto") -> tuple[dict, dict | None]:
+def split_binary(
+    doc: Mapping[str, Any], npz_name: str, mode: str = "auto"
+) -> tuple[dict, dict | None]:
     """How :func:`mobopt.problems.dump_instance` writes a drone document: ``(YAML document,
     graph arrays for the companion file npz_name or None)``.
 
@@ -910,7 +1047,10 @@ def split_binary(doc: Mapping[str, Any], npz_name: str, mode: str = "auto") -> t
     and edge inline. A graph given by a file (graphml, npz) keeps its reference.
     """
     from mobopt.instances.binary import (
-        BINARY_THRESHOLD, check_graph_arrays, graph_arrays_from_nodes, nodes_from_graph_arrays,
+        BINARY_THRESHOLD,
+        check_graph_arrays,
+        graph_arrays_from_nodes,
+        nodes_from_graph_arrays,
     )
 
     sg = doc.get("street_graph")
@@ -924,8 +1064,11 @@ def split_binary(doc: Mapping[str, Any], npz_name: str, mode: str = "auto") -> t
         arrays = graph_arrays_from_nodes(sg)
         if arrays is None:
             if mode == "npz":
-                raise InstanceError("this street graph cannot be stored in an npz file (node ids of mixed kinds, "
-                                    "or extra node keys); write it as YAML", "street_graph")
+                raise InstanceError(
+                    "this street graph cannot be stored in an npz file (node ids of mixed kinds, "
+                    "or extra node keys); write it as YAML",
+                    "street_graph",
+                )
             return dict(doc), None
     out = dict(doc)
     if mode == "yaml" or (mode == "auto" and len(arrays["node_ids"]) < BINARY_THRESHOLD):
@@ -942,16 +1085,26 @@ def summarize_drones(inst: DroneInstance) -> str:
     lines = [
         f"street graph: {g.n} street points, {len(g.edges)} edges, {g.lengths.sum() / 1000:.2f} km of street, "
         f"{bfs_connected(g.adjacency)} component(s), {g.n_slots} time slot(s)",
-        (f"UE weight (slot {inst.slot}): total {float(inst.weights().sum()):.6g}, "
-         f"{int((inst.weights() > 0).sum())} points with UEs") if inst.slot != "all" else
-        ("UE weight per slot (solving every slot): "
-         + ", ".join(f"{float(inst.weights(t).sum()):.4g}" for t in inst.slots)),
+        (
+            f"UE weight (slot {inst.slot}): total {float(inst.weights().sum()):.6g}, "
+            f"{int((inst.weights() > 0).sum())} points with UEs"
+        )
+        if inst.slot != "all"
+        else (
+            "UE weight per slot (solving every slot): "
+            + ", ".join(f"{float(inst.weights(t).sum()):.4g}" for t in inst.slots)
+        ),
         f"coverage radius g_max: {inst.radius_m:.2f} m"
-        + ("" if inst.coverage_radius_given_m is not None else
-           f" (radio model, {inst.radio.environment.upper()}: d_max = {inst.radio.d_max_m:.2f} m, h = {inst.radio.altitude_m} m)"),
+        + (
+            ""
+            if inst.coverage_radius_given_m is not None
+            else f" (radio model, {inst.radio.environment.upper()}: d_max = {inst.radio.d_max_m:.2f} m, h = {inst.radio.altitude_m} m)"
+        ),
     ]
     if inst.problem in ("kdd", "ekdd"):
-        lines.append(f"k = {inst.k} drones ({'exactly' if inst.exactly_k else 'at most'}), objective: {inst.objective}")
+        lines.append(
+            f"k = {inst.k} drones ({'exactly' if inst.exactly_k else 'at most'}), objective: {inst.objective}"
+        )
     if inst.problem != "sdd":
         lines.append(f"beta = {inst.beta_m} m (two drones must be farther apart)")
     if inst.problem == "mindd":
@@ -962,12 +1115,15 @@ def summarize_drones(inst: DroneInstance) -> str:
             f"recharging nodes: {list(inst.recharge_nodes)}; g_R = {inst.g_r_m:.1f} m "
             f"(s = {inst.speed_mps} m/s); {int(inst.eligible.sum())} eligible sites; objective scaled by "
             f"lambda_S = {inst.lambda_s}; rotation in {rg['groups']} groups (p/(p+q) = {rg['recharging_share']:.3g} "
-            f"of the fleet recharging; thesis formula: {rg['groups_thesis']} groups)")
+            f"of the fleet recharging; thesis formula: {rg['groups_thesis']} groups)"
+        )
     cov = inst.coverage
     lines.append(f"coverage: {cov.nnz} (site, point) pairs, {cov.nnz / g.n:.1f} points per site")
     if inst.conflicts is not None:
-        lines.append(f"conflicts: {inst.conflicts.nnz // 2} pairs; cliques: "
-                     f"{0 if inst.cliques is None else inst.cliques.shape[0]}")
+        lines.append(
+            f"conflicts: {inst.conflicts.nnz // 2} pairs; cliques: "
+            f"{0 if inst.cliques is None else inst.cliques.shape[0]}"
+        )
     return "\n".join(lines)
 
 
@@ -977,6 +1133,8 @@ def drone_instance(doc: Mapping[str, Any], *, base_dir: Path | None = None) -> D
     problem = f.req("problem", str, choices=("sdd", "kdd", "ekdd", "mindd"))
     for key in ("name", "seed", "schema_version", "best_known", "description"):
         f.raw(key, None)
-    inst = read_drones(f, name=str(doc.get("name") or "unnamed"), base_dir=base_dir or Path.cwd(), problem=problem)
+    inst = read_drones(
+        f, name=str(doc.get("name") or "unnamed"), base_dir=base_dir or Path.cwd(), problem=problem
+    )
     f.done()
     return inst

@@ -37,23 +37,37 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
-from mobopt.physics.phase_transition import RHO_W_TABLE, weak_threshold
-from mobopt.instances.schema import Fields
 from mobopt.core.results import Evaluation
+from mobopt.instances.schema import Fields
+from mobopt.physics.phase_transition import RHO_W_TABLE, weak_threshold
 
 __all__ = [
-    "PROBLEM_ID", "L1RecoveryInstance", "evaluate_l1_recovery", "recovery_metrics",
-    "weak_threshold", "RHO_W_TABLE", "basis_matrix", "dct_basis", "haar_basis",
-    "node_column", "measurement_matrix", "residual_bound", "read_readings_csv",
-    "read_matrix_csv", "write_matrix_csv", "SUCCESS_TOL", "FEAS_RTOL",
+    "PROBLEM_ID",
+    "L1RecoveryInstance",
+    "evaluate_l1_recovery",
+    "recovery_metrics",
+    "weak_threshold",
+    "RHO_W_TABLE",
+    "basis_matrix",
+    "dct_basis",
+    "haar_basis",
+    "node_column",
+    "measurement_matrix",
+    "residual_bound",
+    "read_readings_csv",
+    "read_matrix_csv",
+    "write_matrix_csv",
+    "SUCCESS_TOL",
+    "FEAS_RTOL",
 ]
 
 PROBLEM_ID = "l1-recovery"
@@ -147,8 +161,9 @@ def node_column(node_id: int, m: int, kind: str = "gaussian", matrix_seed: int =
     return col / math.sqrt(m)
 
 
-def measurement_matrix(node_ids: Sequence[int], m: int, kind: str = "gaussian",
-                       matrix_seed: int = 0) -> np.ndarray:
+def measurement_matrix(
+    node_ids: Sequence[int], m: int, kind: str = "gaussian", matrix_seed: int = 0
+) -> np.ndarray:
     """:math:`\\Phi` (m x len(node_ids)), column j from :func:`node_column` of ``node_ids[j]``."""
     out = np.empty((m, len(node_ids)))
     for j, nid in enumerate(node_ids):
@@ -185,16 +200,20 @@ def read_readings_csv(path: str | Path, *, field_name: str = "readings") -> np.n
             try:
                 v = float(c)
             except ValueError:
-                raise InstanceError(f"{path.name} line {lineno}, column {colno}: {c!r} is not a number",
-                                    field_name) from None
+                raise InstanceError(
+                    f"{path.name} line {lineno}, column {colno}: {c!r} is not a number", field_name
+                ) from None
             if not math.isfinite(v):
-                raise InstanceError(f"{path.name} line {lineno}, column {colno}: {c!r} is not finite",
-                                    field_name)
+                raise InstanceError(
+                    f"{path.name} line {lineno}, column {colno}: {c!r} is not finite", field_name
+                )
             vals.append(v)
         if width is None:
             width = len(vals)
         elif len(vals) != width:
-            raise InstanceError(f"{path.name} line {lineno}: {len(vals)} columns, expected {width}", field_name)
+            raise InstanceError(
+                f"{path.name} line {lineno}: {len(vals)} columns, expected {width}", field_name
+            )
         rows.append(vals)
     if not rows:
         raise InstanceError(f"{path.name} holds no readings", field_name)
@@ -280,16 +299,24 @@ class L1RecoveryInstance:
             raise InstanceError(f"must be >= 1, got {n}", "nodes")
         check_l1_size(n, m, self.slots)
         if not 1 <= m <= n:
-            raise InstanceError(f"must be between 1 and nodes = {n} (M <= N), got {m}", "measurements")
+            raise InstanceError(
+                f"must be between 1 and nodes = {n} (M <= N), got {m}", "measurements"
+            )
         if self.basis not in BASES:
             raise InstanceError(f"must be one of {', '.join(BASES)}; got {self.basis!r}", "basis")
         if self.matrix not in MATRICES:
-            raise InstanceError(f"must be one of {', '.join(MATRICES)}; got {self.matrix!r}", "matrix")
+            raise InstanceError(
+                f"must be one of {', '.join(MATRICES)}; got {self.matrix!r}", "matrix"
+            )
         if self.time_basis not in TIME_BASES:
-            raise InstanceError(f"must be one of {', '.join(TIME_BASES)}; got {self.time_basis!r}", "time_basis")
+            raise InstanceError(
+                f"must be one of {', '.join(TIME_BASES)}; got {self.time_basis!r}", "time_basis"
+            )
         if self.readings is None:
             if self.sparsity is None or not 0 <= self.sparsity <= n:
-                raise InstanceError(f"must be between 0 and nodes = {n}, got {self.sparsity}", "signal.sparsity")
+                raise InstanceError(
+                    f"must be between 0 and nodes = {n}, got {self.sparsity}", "signal.sparsity"
+                )
             if self.amplitudes not in AMPLITUDES:
                 raise InstanceError(f"must be one of {', '.join(AMPLITUDES)}", "signal.amplitudes")
         else:
@@ -297,7 +324,9 @@ class L1RecoveryInstance:
             if r.ndim != 2 or r.shape[0] != n:
                 raise InstanceError(f"has {r.shape[0]} rows but nodes = {n}", "readings")
             if r.shape[1] != self.slots:
-                raise InstanceError(f"has {r.shape[1]} columns but slots = {self.slots}", "readings")
+                raise InstanceError(
+                    f"has {r.shape[1]} columns but slots = {self.slots}", "readings"
+                )
             if not np.all(np.isfinite(r)):
                 raise InstanceError("holds a non-finite value", "readings")
         if self.slots < 1:
@@ -307,7 +336,9 @@ class L1RecoveryInstance:
         if self.epsilon_given is not None and not self.epsilon_given >= 0:
             raise InstanceError(f"must be >= 0, got {self.epsilon_given}", "epsilon")
         if not 1 <= self.clusters <= n:
-            raise InstanceError(f"must be between 1 and nodes = {n}, got {self.clusters}", "clusters")
+            raise InstanceError(
+                f"must be between 1 and nodes = {n}, got {self.clusters}", "clusters"
+            )
         if len(self.node_ids) != n:
             raise InstanceError(f"needs {n} ids, got {len(self.node_ids)}", "node_ids")
         if len(set(self.node_ids)) != n or any(i < 0 for i in self.node_ids):
@@ -488,7 +519,9 @@ def recovery_metrics(inst: L1RecoveryInstance, s_hat: np.ndarray) -> dict[str, A
     rel = err / norm_true if norm_true > 0 else (0.0 if err <= 1e-12 else math.inf)
     col_true = np.linalg.norm(s_true, axis=0)
     col_err = np.linalg.norm(diff, axis=0)
-    ok = np.where(col_true > 0, col_err <= SUCCESS_TOL * np.maximum(col_true, 1e-300), col_err <= 1e-9)
+    ok = np.where(
+        col_true > 0, col_err <= SUCCESS_TOL * np.maximum(col_true, 1e-300), col_err <= 1e-9
+    )
     if inst.readings is None:
         true_support = s_true != 0
         ks = true_support.sum(axis=0)
@@ -513,8 +546,9 @@ def recovery_metrics(inst: L1RecoveryInstance, s_hat: np.ndarray) -> dict[str, A
         "kterm_k": inst.reference_k,
         "kterm_relative_error": kterm_rel,
         "error_to_kterm": (rel / kterm_rel) if kterm_rel > 0 else None,
-        "column_relative_error_median": float(np.median(np.where(col_true > 0, col_err / np.maximum(col_true, 1e-300),
-                                                                 col_err))),
+        "column_relative_error_median": float(
+            np.median(np.where(col_true > 0, col_err / np.maximum(col_true, 1e-300), col_err))
+        ),
     }
 
 
@@ -561,7 +595,11 @@ def evaluate_l1_recovery(inst: L1RecoveryInstance, solution: Mapping[str, Any]) 
     except (OSError, ValueError) as exc:
         return Evaluation(False, None, (f"cannot read recovered_file {path}: {exc}",))
     if x_hat.shape != (inst.nodes, inst.slots):
-        return Evaluation(False, None, (f"recovered matrix is {x_hat.shape}, expected {(inst.nodes, inst.slots)}",))
+        return Evaluation(
+            False,
+            None,
+            (f"recovered matrix is {x_hat.shape}, expected {(inst.nodes, inst.slots)}",),
+        )
     if not np.all(np.isfinite(x_hat)):
         return Evaluation(False, None, ("recovered matrix holds non-finite values",))
     s_hat = inst.to_coefficients(x_hat - inst.slot_means[None, :])
@@ -573,8 +611,10 @@ def evaluate_l1_recovery(inst: L1RecoveryInstance, solution: Mapping[str, Any]) 
     bad = np.flatnonzero(resid > tol)
     if bad.size:
         t = int(bad[np.argmax(resid[bad] - tol[bad])])
-        violations.append(f"measurement residual above epsilon = {inst.epsilon:.4g} in {bad.size} of {inst.slots} "
-                          f"columns (worst: slot {t}, {resid[t]:.3g} > {tol[t]:.3g})")
+        violations.append(
+            f"measurement residual above epsilon = {inst.epsilon:.4g} in {bad.size} of {inst.slots} "
+            f"columns (worst: slot {t}, {resid[t]:.3g} > {tol[t]:.3g})"
+        )
     metrics = recovery_metrics(inst, s_hat)
     metrics["max_residual"] = float(resid.max(initial=0.0))
     metrics["epsilon"] = inst.epsilon
@@ -582,7 +622,9 @@ def evaluate_l1_recovery(inst: L1RecoveryInstance, solution: Mapping[str, Any]) 
         claim = solution.get(key)
         if claim is not None and metrics[key] is not None and math.isfinite(metrics[key]):
             if not math.isclose(float(claim), metrics[key], rel_tol=1e-6, abs_tol=1e-9):
-                violations.append(f"claimed {key} {claim} differs from recomputed {metrics[key]:.9g}")
+                violations.append(
+                    f"claimed {key} {claim} differs from recomputed {metrics[key]:.9g}"
+                )
     dual_path = solution.get("dual_file")
     if dual_path:
         try:
@@ -591,17 +633,25 @@ def evaluate_l1_recovery(inst: L1RecoveryInstance, solution: Mapping[str, Any]) 
             violations.append(f"cannot read dual_file {dual_path}: {exc}")
         else:
             if z.shape != (inst.measurements, inst.slots):
-                violations.append(f"dual matrix is {z.shape}, expected {(inst.measurements, inst.slots)}")
+                violations.append(
+                    f"dual matrix is {z.shape}, expected {(inst.measurements, inst.slots)}"
+                )
             else:
                 bound, infeas, _ = certificate_bound(inst, z)
                 metrics["certificate_bound"] = bound
                 metrics["certificate_dual_infeasibility"] = infeas
                 metrics["certificate_gap"] = (objective - bound) / max(abs(objective), 1e-9)
                 if bound > objective + 1e-6 * max(1.0, abs(objective)):
-                    violations.append(f"certificate bound {bound:.9g} exceeds the objective {objective:.9g}")
+                    violations.append(
+                        f"certificate bound {bound:.9g} exceeds the objective {objective:.9g}"
+                    )
                 claim = solution.get("dual_bound")
-                if claim is not None and not math.isclose(float(claim), bound, rel_tol=1e-6, abs_tol=1e-6):
-                    violations.append(f"claimed dual_bound {claim} differs from the certificate's {bound:.9g}")
+                if claim is not None and not math.isclose(
+                    float(claim), bound, rel_tol=1e-6, abs_tol=1e-6
+                ):
+                    violations.append(
+                        f"claimed dual_bound {claim} differs from the certificate's {bound:.9g}"
+                    )
     return Evaluation(not violations, objective, tuple(violations), metrics)
 
 
@@ -609,8 +659,14 @@ def evaluate_l1_recovery(inst: L1RecoveryInstance, solution: Mapping[str, Any]) 
 def _readings_from(f: Fields, base_dir: Path) -> tuple[np.ndarray, tuple[str, ...]]:
     raw = f.raw("readings")
     files = [raw] if isinstance(raw, str) else raw
-    if not isinstance(files, (list, tuple)) or not files or not all(isinstance(p, str) for p in files):
-        raise f.error("readings", "expected a CSV file name or a list of them (joined along the slots)")
+    if (
+        not isinstance(files, (list, tuple))
+        or not files
+        or not all(isinstance(p, str) for p in files)
+    ):
+        raise f.error(
+            "readings", "expected a CSV file name or a list of them (joined along the slots)"
+        )
     blocks, resolved = [], []
     for i, name in enumerate(files):
         p = Path(name)
@@ -636,7 +692,9 @@ def read_l1_recovery(f: Fields, *, name: str, base_dir: Path) -> L1RecoveryInsta
     matrix_seed = f.opt("matrix_seed", int, 0, min=0)
     has_readings, has_signal = f.has("readings"), f.has("signal")
     if has_readings == has_signal:
-        raise f.error(None, "give exactly one of 'readings: file.csv' or 'signal: {sparsity: k, slots: T}'")
+        raise f.error(
+            None, "give exactly one of 'readings: file.csv' or 'signal: {sparsity: k, slots: T}'"
+        )
     readings, files, sparsity, amplitudes = None, (), None, "gaussian"
     if has_readings:
         readings, files = _readings_from(f, base_dir)
@@ -646,7 +704,9 @@ def read_l1_recovery(f: Fields, *, name: str, base_dir: Path) -> L1RecoveryInsta
         readings = readings[:, :slots]
         nodes = f.opt("nodes", int, readings.shape[0], min=1)
         if nodes != readings.shape[0]:
-            raise f.error("nodes", f"is {nodes} but the readings have {readings.shape[0]} rows (one per node)")
+            raise f.error(
+                "nodes", f"is {nodes} but the readings have {readings.shape[0]} rows (one per node)"
+            )
         center = f.opt("center", bool, True)
     else:
         nodes = f.req("nodes", int, min=1)
@@ -668,29 +728,54 @@ def read_l1_recovery(f: Fields, *, name: str, base_dir: Path) -> L1RecoveryInsta
             raise f.error("node_ids", f"needs {nodes} ids (one per node), got {len(ids)}")
         bad = [i for i in ids if isinstance(i, bool) or not isinstance(i, int) or i < 0]
         if bad:
-            raise f.error("node_ids", f"ids must be integers >= 0 (they seed the PRNG), got {bad[0]!r}")
+            raise f.error(
+                "node_ids", f"ids must be integers >= 0 (they seed the PRNG), got {bad[0]!r}"
+            )
         if len(set(ids)) != len(ids):
             raise f.error("node_ids", "ids must be distinct")
         node_ids = tuple(int(i) for i in ids)
     if clusters > nodes:
         raise f.error("clusters", f"must be <= nodes = {nodes}, got {clusters}")
     return L1RecoveryInstance(
-        nodes=nodes, measurements=measurements, basis=basis, matrix=matrix, readings=readings,
-        readings_files=files, sparsity=sparsity, slots=slots, amplitudes=amplitudes, noise=noise,
-        epsilon_given=epsilon, clusters=clusters, time_basis=time_basis, center=center,
-        node_ids=node_ids, matrix_seed=matrix_seed, seed=seed, name=name,
+        nodes=nodes,
+        measurements=measurements,
+        basis=basis,
+        matrix=matrix,
+        readings=readings,
+        readings_files=files,
+        sparsity=sparsity,
+        slots=slots,
+        amplitudes=amplitudes,
+        noise=noise,
+        epsilon_given=epsilon,
+        clusters=clusters,
+        time_basis=time_basis,
+        center=center,
+        node_ids=node_ids,
+        matrix_seed=matrix_seed,
+        seed=seed,
+        name=name,
     )
 
 
 def write_l1_recovery(inst: L1RecoveryInstance) -> dict:
-    doc: dict[str, Any] = {"seed": inst.seed, "nodes": inst.nodes, "measurements": inst.measurements,
-                           "basis": inst.basis, "matrix": inst.matrix}
+    doc: dict[str, Any] = {
+        "seed": inst.seed,
+        "nodes": inst.nodes,
+        "measurements": inst.measurements,
+        "basis": inst.basis,
+        "matrix": inst.matrix,
+    }
     if inst.readings is not None:
         files = list(inst.readings_files)
         doc["readings"] = files[0] if len(files) == 1 else files
         doc["slots"] = inst.slots
     else:
-        doc["signal"] = {"sparsity": inst.sparsity, "slots": inst.slots, "amplitudes": inst.amplitudes}
+        doc["signal"] = {
+            "sparsity": inst.sparsity,
+            "slots": inst.slots,
+            "amplitudes": inst.amplitudes,
+        }
     doc["center"] = inst.center
     if inst.time_basis != "none":
         doc["time_basis"] = inst.time_basis
@@ -709,25 +794,37 @@ def write_l1_recovery(inst: L1RecoveryInstance) -> dict:
 
 def summarize_l1_recovery(inst: L1RecoveryInstance) -> str:
     n, m = inst.nodes, inst.measurements
-    lines = [f"nodes N = {n}, measurements M = {m}, slots T = {inst.slots}, delta = M/N = {inst.delta:.3f}",
-             f"basis: {inst.basis}" + (f" x {inst.time_basis} over the slots (2-D)" if inst.psi_time is not None else "")
-             + f"; matrix: {inst.matrix} (column j seeded by node id, matrix_seed {inst.matrix_seed})",
-             f"weak threshold rho_W(delta) = {inst.rho_w:.4f}, i.e. k* = rho_W M = {inst.rho_w * m:.1f}"]
+    lines = [
+        f"nodes N = {n}, measurements M = {m}, slots T = {inst.slots}, delta = M/N = {inst.delta:.3f}",
+        f"basis: {inst.basis}"
+        + (f" x {inst.time_basis} over the slots (2-D)" if inst.psi_time is not None else "")
+        + f"; matrix: {inst.matrix} (column j seeded by node id, matrix_seed {inst.matrix_seed})",
+        f"weak threshold rho_W(delta) = {inst.rho_w:.4f}, i.e. k* = rho_W M = {inst.rho_w * m:.1f}",
+    ]
     if inst.readings is None:
         k = inst.sparsity
-        where = ("well inside" if k <= 0.5 * inst.rho_w * m else "inside" if k <= inst.rho_w * m
-                 else "outside")
-        lines.append(f"synthetic signal: {k} nonzeros per column ({inst.amplitudes} amplitudes), "
-                     f"rho = k/M = {k / m:.3f}: {where} the transition")
+        where = (
+            "well inside"
+            if k <= 0.5 * inst.rho_w * m
+            else "inside"
+            if k <= inst.rho_w * m
+            else "outside"
+        )
+        lines.append(
+            f"synthetic signal: {k} nonzeros per column ({inst.amplitudes} amplitudes), "
+            f"rho = k/M = {k / m:.3f}: {where} the transition"
+        )
     else:
         files = ", ".join(Path(p).name for p in inst.readings_files)
-        lines.append(f"readings: {files} ({'slot means removed' if inst.center else 'raw'}); "
-                     f"best k-term reference k = {inst.reference_k}")
-    lines.append(f"clusters: {inst.clusters}; noise sigma = {inst.noise:g}; epsilon = {inst.epsilon:.4g} "
-                 f"({'basis pursuit' if inst.epsilon == 0 else 'noisy: SOCP / LASSO'})")
+        lines.append(
+            f"readings: {files} ({'slot means removed' if inst.center else 'raw'}); "
+            f"best k-term reference k = {inst.reference_k}"
+        )
+    lines.append(
+        f"clusters: {inst.clusters}; noise sigma = {inst.noise:g}; epsilon = {inst.epsilon:.4g} "
+        f"({'basis pursuit' if inst.epsilon == 0 else 'noisy: SOCP / LASSO'})"
+    )
     return "\n".join(lines)
-
-
 
 
 def check_l1_size(nodes: int, measurements: int, slots: int) -> None:
@@ -736,24 +833,47 @@ def check_l1_size(nodes: int, measurements: int, slots: int) -> None:
     from mobopt.core.limits import check_memory
 
     n, m, t = float(nodes), float(max(measurements, 1)), float(max(slots, 1))
-    check_memory(3 * 8.0 * (n * n + m * n + n * t), f"an l1-recovery instance of N = {int(nodes):,} nodes "
-                 f"(an N x N basis, an M x N sensing matrix)", "nodes")
+    check_memory(
+        3 * 8.0 * (n * n + m * n + n * t),
+        f"an l1-recovery instance of N = {int(nodes):,} nodes "
+        f"(an N x N basis, an M x N sensing matrix)",
+        "nodes",
+    )
 
 
-def generate_l1_recovery(seed: int = 0, *, nodes: int = 128, measurements: int = 64, sparsity: int | None = None,
-                         slots: int = 8, basis: str = "dct", matrix: str = "gaussian", amplitudes: str = "gaussian",
-                         noise: float = 0.0, clusters: int = 1, time_basis: str = "none",
-                         matrix_seed: int | None = None, name: str | None = None) -> dict:
+def generate_l1_recovery(
+    seed: int = 0,
+    *,
+    nodes: int = 128,
+    measurements: int = 64,
+    sparsity: int | None = None,
+    slots: int = 8,
+    basis: str = "dct",
+    matrix: str = "gaussian",
+    amplitudes: str = "gaussian",
+    noise: float = 0.0,
+    clusters: int = 1,
+    time_basis: str = "none",
+    matrix_seed: int | None = None,
+    name: str | None = None,
+) -> dict:
     """A seeded synthetic instance; ``sparsity`` defaults to half the weak threshold, 0.5 rho_W M."""
     nodes, measurements = int(nodes), int(measurements)
     check_l1_size(nodes, measurements, int(slots))
     if sparsity is None:
-        sparsity = max(1, int(0.5 * weak_threshold(min(measurements / nodes, 1.0)) * measurements)) \
-            if 0 < measurements <= nodes else 1
+        sparsity = (
+            max(1, int(0.5 * weak_threshold(min(measurements / nodes, 1.0)) * measurements))
+            if 0 < measurements <= nodes
+            else 1
+        )
     doc: dict[str, Any] = {
         "problem": PROBLEM_ID,
         "name": name or f"l1-n{nodes}-m{measurements}-k{sparsity}-s{seed}",
-        "seed": int(seed), "nodes": nodes, "measurements": measurements, "basis": basis, "matrix": matrix,
+        "seed": int(seed),
+        "nodes": nodes,
+        "measurements": measurements,
+        "basis": basis,
+        "matrix": matrix,
         "signal": {"sparsity": int(sparsity), "slots": int(slots), "amplitudes": amplitudes},
     }
     if noise:

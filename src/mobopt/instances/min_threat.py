@@ -30,10 +30,11 @@ so :math:`\theta = \max_{i,k} f_i(\min_{x \in \text{piece } k} |x - P_i|)`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -48,8 +49,17 @@ from mobopt.geometry.tangents import pose_circles
 from mobopt.instances.schema import Fields
 
 __all__ = [
-    "PROBLEM_ID", "THREATS", "MinThreatInstance", "threat_at", "piece_threats", "evaluate_min_threat",
-    "read_min_threat", "write_min_threat", "summarize_min_threat", "generate_min_threat", "region_from_spec",
+    "PROBLEM_ID",
+    "THREATS",
+    "MinThreatInstance",
+    "threat_at",
+    "piece_threats",
+    "evaluate_min_threat",
+    "read_min_threat",
+    "write_min_threat",
+    "summarize_min_threat",
+    "generate_min_threat",
+    "region_from_spec",
 ]
 
 PROBLEM_ID = "min-threat"
@@ -60,9 +70,12 @@ def region_from_spec(spec: Mapping[str, Any], where: str = "region") -> ConvexRe
     """A :class:`ConvexRegion` from ``{rectangle: [...]}``, ``{circle: [...]}`` or ``{polygon: [...]}``
     (InstanceError naming the field otherwise)."""
     if not isinstance(spec, Mapping) or len(spec) != 1:
-        raise InstanceError("give exactly one of rectangle: [x_min, y_min, x_max, y_max], "
-                            "circle: [x, y, r] or polygon: [[x, y], ...]", where)
-    (kind, value), = spec.items()
+        raise InstanceError(
+            "give exactly one of rectangle: [x_min, y_min, x_max, y_max], "
+            "circle: [x, y, r] or polygon: [[x, y], ...]",
+            where,
+        )
+    ((kind, value),) = spec.items()
     name = f"{where}.{kind}"
 
     def nums(v, count=None):
@@ -70,7 +83,11 @@ def region_from_spec(spec: Mapping[str, Any], where: str = "region") -> ConvexRe
             raise InstanceError(f"expected a list of {count} numbers, got {v!r}", name)
         out = []
         for x in v:
-            if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(float(x)):
+            if (
+                isinstance(x, bool)
+                or not isinstance(x, (int, float))
+                or not math.isfinite(float(x))
+            ):
                 raise InstanceError(f"expected finite numbers, got {x!r}", name)
             out.append(float(x))
         return out
@@ -144,19 +161,27 @@ class MinThreatInstance:
         if len(set(self.agent_ids)) != len(self.agent_ids):
             raise InstanceError("agent ids must be unique", "agents")
         if self.threat not in THREATS:
-            raise InstanceError(f"must be one of {', '.join(THREATS)}; got {self.threat!r}", "threat")
+            raise InstanceError(
+                f"must be one of {', '.join(THREATS)}; got {self.threat!r}", "threat"
+            )
         if not (math.isfinite(self.turn_radius) and self.turn_radius > 0):
             raise InstanceError(f"must be > 0, got {self.turn_radius!r}", "turn_radius")
         tol = 1e3 * EPS * self.scale
         for key, p in (("start", self.start), ("destination", self.destination)):
             if not bool(self.region.contains([p], tol)[0]):
                 raise InstanceError(f"({p[0]:g}, {p[1]:g}) lies outside the region", key)
-        if math.hypot(self.start[0] - self.destination[0], self.start[1] - self.destination[1]) <= tol:
+        if (
+            math.hypot(self.start[0] - self.destination[0], self.start[1] - self.destination[1])
+            <= tol
+        ):
             raise InstanceError("the destination coincides with the start", "destination")
-        for i, (x, y, r) in enumerate(self.agents):
+        for i, (_x, _y, r) in enumerate(self.agents):
             if not r > self.turn_radius:
-                raise InstanceError(f"the threat radius {r:g} must exceed the turn radius {self.turn_radius:g} "
-                                    "(Assumption 1 of Theorem 1: R_i > R_min)", f"agents[{i}].radius")
+                raise InstanceError(
+                    f"the threat radius {r:g} must exceed the turn radius {self.turn_radius:g} "
+                    "(Assumption 1 of Theorem 1: R_i > R_min)",
+                    f"agents[{i}].radius",
+                )
 
     # -- derived ---------------------------------------------------------------------------------
     @cached_property
@@ -177,8 +202,14 @@ class MinThreatInstance:
 
     @cached_property
     def scale(self) -> float:
-        vals = [self.region.scale, abs(self.start[0]), abs(self.start[1]), abs(self.destination[0]),
-                abs(self.destination[1]), self.turn_radius]
+        vals = [
+            self.region.scale,
+            abs(self.start[0]),
+            abs(self.start[1]),
+            abs(self.destination[0]),
+            abs(self.destination[1]),
+            self.turn_radius,
+        ]
         if self.agents:
             vals += [float(np.abs(self.positions).max()), float(self.radii.max())]
         return max([1.0] + vals)
@@ -191,7 +222,9 @@ class MinThreatInstance:
         """The two initial turning circles ``[((x, y), s), ...]`` (empty for a free heading)."""
         if self.heading is None:
             return []
-        return list(pose_circles(Pose(self.start[0], self.start[1], self.heading), self.turn_radius))
+        return list(
+            pose_circles(Pose(self.start[0], self.start[1], self.heading), self.turn_radius)
+        )
 
 
 # --- threat ---------------------------------------------------------------------------------------
@@ -203,9 +236,11 @@ def threat_at(inst: MinThreatInstance, points) -> np.ndarray:
     out = np.zeros(len(P))
     step = max(1, 2_000_000 // max(1, inst.n))
     for k in range(0, len(P), step):
-        Q = P[k:k + step]
-        d = np.hypot(Q[:, None, 0] - inst.positions[None, :, 0], Q[:, None, 1] - inst.positions[None, :, 1])
-        out[k:k + step] = np.maximum(0.0, 1.0 - d / inst.radii[None, :]).max(axis=1)
+        Q = P[k : k + step]
+        d = np.hypot(
+            Q[:, None, 0] - inst.positions[None, :, 0], Q[:, None, 1] - inst.positions[None, :, 1]
+        )
+        out[k : k + step] = np.maximum(0.0, 1.0 - d / inst.radii[None, :]).max(axis=1)
     return out
 
 
@@ -219,8 +254,13 @@ def piece_threats(inst: MinThreatInstance, pieces) -> np.ndarray:
     rows = []
     for pc in pieces:
         if isinstance(pc, Arc):
-            d = _pad(P, np.asarray(pc.center)[None], np.full(len(P), pc.radius), np.full(len(P), pc.start_angle),
-                     np.full(len(P), pc.sweep))
+            d = _pad(
+                P,
+                np.asarray(pc.center)[None],
+                np.full(len(P), pc.radius),
+                np.full(len(P), pc.start_angle),
+                np.full(len(P), pc.sweep),
+            )
         else:
             d = _psd(P, np.asarray(pc.start)[None], np.asarray(pc.end)[None])
         f = 1.0 - np.asarray(d) / inst.radii
@@ -245,18 +285,26 @@ def evaluate_min_threat(inst: MinThreatInstance, solution: Mapping[str, Any]) ->
     v: list[str] = []
     s, f = pieces[0].start_point, pieces[-1].end_point
     if math.hypot(s[0] - inst.start[0], s[1] - inst.start[1]) > ptol:
-        v.append(f"the path starts at ({s[0]:.6g}, {s[1]:.6g}), not at the start ({inst.start[0]:g}, {inst.start[1]:g})")
+        v.append(
+            f"the path starts at ({s[0]:.6g}, {s[1]:.6g}), not at the start ({inst.start[0]:g}, {inst.start[1]:g})"
+        )
     if math.hypot(f[0] - inst.destination[0], f[1] - inst.destination[1]) > ptol:
-        v.append(f"the path ends at ({f[0]:.6g}, {f[1]:.6g}), not at the destination "
-                 f"({inst.destination[0]:g}, {inst.destination[1]:g})")
+        v.append(
+            f"the path ends at ({f[0]:.6g}, {f[1]:.6g}), not at the destination "
+            f"({inst.destination[0]:g}, {inst.destination[1]:g})"
+        )
     if inst.heading is not None and angle_diff(pieces[0].start_heading, inst.heading) > 1e-6:
-        v.append(f"the initial heading {pieces[0].start_heading:.6g} differs from alpha0 = {inst.heading:.6g}")
+        v.append(
+            f"the initial heading {pieces[0].start_heading:.6g} differs from alpha0 = {inst.heading:.6g}"
+        )
     if not is_smooth(pieces, tol=ptol, angle_tol=1e-6):
         v.append("the path is not smooth (a heading or position jumps at a junction)")
     arcs = [p for p in pieces if isinstance(p, Arc)]
     tight = [p.radius for p in arcs if p.radius < inst.turn_radius * (1 - 1e-9)]
     if tight:
-        v.append(f"an arc of radius {min(tight):.6g} < turn radius {inst.turn_radius:g} (curvature bound)")
+        v.append(
+            f"an arc of radius {min(tight):.6g} < turn radius {inst.turn_radius:g} (curvature bound)"
+        )
     reg = inst.region
     for k, p in enumerate(pieces):
         if isinstance(p, Arc):
@@ -323,8 +371,19 @@ def read_min_threat(f: Fields, *, name: str, base_dir: Path) -> MinThreatInstanc
     threat = f.opt("threat", str, "linear", choices=THREATS)
     seed = f.data.get("seed")
     desc = f.data.get("description") or ""
-    return MinThreatInstance(region, start, heading, dest, turn, tuple(agents), tuple(ids), threat, name=name,
-                             seed=seed if isinstance(seed, int) else None, description=str(desc))
+    return MinThreatInstance(
+        region,
+        start,
+        heading,
+        dest,
+        turn,
+        tuple(agents),
+        tuple(ids),
+        threat,
+        name=name,
+        seed=seed if isinstance(seed, int) else None,
+        description=str(desc),
+    )
 
 
 def write_min_threat(inst: MinThreatInstance) -> dict:
@@ -339,32 +398,51 @@ def write_min_threat(inst: MinThreatInstance) -> dict:
     agents = []
     for aid, (x, y, r) in zip(inst.agent_ids, inst.agents):
         agents.append({"id": aid, "x": x, "y": y, "radius": r})
-    doc.update({
-        "region": region_to_spec(inst.region),
-        "start": start,
-        "destination": {"x": inst.destination[0], "y": inst.destination[1]},
-        "turn_radius": inst.turn_radius,
-        "agents": agents,
-        "threat": inst.threat,
-    })
+    doc.update(
+        {
+            "region": region_to_spec(inst.region),
+            "start": start,
+            "destination": {"x": inst.destination[0], "y": inst.destination[1]},
+            "turn_radius": inst.turn_radius,
+            "agents": agents,
+            "threat": inst.threat,
+        }
+    )
     return doc
 
 
 def summarize_min_threat(inst: MinThreatInstance) -> str:
     x0, y0, x1, y1 = inst.region.bounds
     head = "free heading" if inst.heading is None else f"heading {inst.heading:.4g} rad"
-    radii = "no agents" if inst.n == 0 else (
-        f"{inst.n} agents, radius {inst.radii[0]:g}" if inst.identical_radii
-        else f"{inst.n} agents, radii {inst.radii.min():g}..{inst.radii.max():g}")
-    return (f"region: {inst.region.kind} [{x0:g}, {y0:g}] x [{x1:g}, {y1:g}]; start ({inst.start[0]:g}, "
-            f"{inst.start[1]:g}), {head}; destination ({inst.destination[0]:g}, {inst.destination[1]:g})\n"
-            f"turn radius {inst.turn_radius:g} m; {radii}; threat {inst.threat} (f = 1 - d/R)")
+    radii = (
+        "no agents"
+        if inst.n == 0
+        else (
+            f"{inst.n} agents, radius {inst.radii[0]:g}"
+            if inst.identical_radii
+            else f"{inst.n} agents, radii {inst.radii.min():g}..{inst.radii.max():g}"
+        )
+    )
+    return (
+        f"region: {inst.region.kind} [{x0:g}, {y0:g}] x [{x1:g}, {y1:g}]; start ({inst.start[0]:g}, "
+        f"{inst.start[1]:g}), {head}; destination ({inst.destination[0]:g}, {inst.destination[1]:g})\n"
+        f"turn radius {inst.turn_radius:g} m; {radii}; threat {inst.threat} (f = 1 - d/R)"
+    )
 
 
 # --- generator ------------------------------------------------------------------------------------
-def generate_min_threat(seed: int = 0, *, agents: int = 10, width: float = 200.0, height: float = 60.0,
-                        radius: float = 12.0, radius_spread: float = 0.0, turn_radius: float = 3.0,
-                        free_heading: bool = False, name: str | None = None) -> dict:
+def generate_min_threat(
+    seed: int = 0,
+    *,
+    agents: int = 10,
+    width: float = 200.0,
+    height: float = 60.0,
+    radius: float = 12.0,
+    radius_spread: float = 0.0,
+    turn_radius: float = 3.0,
+    free_heading: bool = False,
+    name: str | None = None,
+) -> dict:
     """A random corridor: ``agents`` agents uniform in the middle 70 % of a ``width x height``
     rectangle (radii ``radius * (1 + U(-spread, spread))``), the start on the right at mid height
     flying west (heading pi, or free), the destination on the left. Agents are kept out of the
@@ -376,13 +454,24 @@ def generate_min_threat(seed: int = 0, *, agents: int = 10, width: float = 200.0
     out = []
     for i in range(agents):
         for _ in range(1000):
-            r = radius * (1.0 + rng.uniform(-radius_spread, radius_spread)) if radius_spread else radius
+            r = (
+                radius * (1.0 + rng.uniform(-radius_spread, radius_spread))
+                if radius_spread
+                else radius
+            )
             r = max(r, 1.05 * turn_radius)
             x = rng.uniform(0.15 * width, 0.85 * width)
             y = rng.uniform(0.0, height)
             if math.hypot(x - sx, y - sy) > r + 2 * turn_radius and math.hypot(x - fx, y - fy) > r:
                 break
-        out.append({"id": i, "x": round(float(x), 3), "y": round(float(y), 3), "radius": round(float(r), 3)})
+        out.append(
+            {
+                "id": i,
+                "x": round(float(x), 3),
+                "y": round(float(y), 3),
+                "radius": round(float(r), 3),
+            }
+        )
     start = {"x": sx, "y": sy}
     if not free_heading:
         start["heading"] = math.pi

@@ -12,12 +12,20 @@ import difflib
 import functools
 import math
 import os
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 from mobopt.core.errors import InstanceError
 
-__all__ = ["Fields", "read_yaml", "resolve_bundled", "write_text_atomic", "BUNDLED_DIR", "COMMON_KEYS"]
+__all__ = [
+    "Fields",
+    "read_yaml",
+    "resolve_bundled",
+    "write_text_atomic",
+    "BUNDLED_DIR",
+    "COMMON_KEYS",
+]
 
 SCHEMA_VERSION = 1
 BUNDLED_DIR = Path(__file__).resolve().parent / "data"
@@ -37,7 +45,9 @@ class Fields:
 
     def __init__(self, data: Any, path: str = "", file: str | None = None):
         if not isinstance(data, Mapping):
-            raise InstanceError(f"expected a mapping, got {type(data).__name__}", path or None, file)
+            raise InstanceError(
+                f"expected a mapping, got {type(data).__name__}", path or None, file
+            )
         self.data = data
         self.path = path
         self.file = file
@@ -62,8 +72,18 @@ class Fields:
             return default
         return self.data[key]
 
-    def _convert(self, key: str, value: Any, typ: Any, *, min=None, max=None, min_exclusive=False,
-                 max_exclusive=False, choices=None) -> Any:
+    def _convert(
+        self,
+        key: str,
+        value: Any,
+        typ: Any,
+        *,
+        min=None,
+        max=None,
+        min_exclusive=False,
+        max_exclusive=False,
+        choices=None,
+    ) -> Any:
         name = getattr(typ, "__name__", str(typ))
         if typ is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -78,8 +98,10 @@ class Fields:
             if not math.isfinite(value):
                 raise self.error(key, f"expected a finite number, got {value!r}")
         elif typ is int:
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or (
-                isinstance(value, float) and not value.is_integer()
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or (isinstance(value, float) and not value.is_integer())
             ):
                 raise self.error(key, f"expected an integer, got {value!r}")
             value = int(value)
@@ -101,7 +123,9 @@ class Fields:
         if choices is not None and value not in choices:
             hint = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
             extra = f" (did you mean {hint[0]!r}?)" if hint else ""
-            raise self.error(key, f"must be one of {', '.join(map(str, choices))}; got {value!r}{extra}")
+            raise self.error(
+                key, f"must be one of {', '.join(map(str, choices))}; got {value!r}{extra}"
+            )
         if min is not None and (value <= min if min_exclusive else value < min):
             raise self.error(key, f"must be {'>' if min_exclusive else '>='} {min}, got {value!r}")
         if max is not None and (value >= max if max_exclusive else value > max):
@@ -118,14 +142,14 @@ class Fields:
             return default
         return self._convert(key, value, typ, **checks)
 
-    def sub(self, key: str, default: Any = _MISSING) -> "Fields":
+    def sub(self, key: str, default: Any = _MISSING) -> Fields:
         """A nested mapping as Fields (``default`` is used when the key is absent)."""
         value = self.raw(key, default)
         if value is None:
             value = {}
         return Fields(value, self._name(key), self.file)
 
-    def items(self, key: str, default: Any = _MISSING) -> list["Fields"]:
+    def items(self, key: str, default: Any = _MISSING) -> list[Fields]:
         """A list of mappings, each as Fields with its index in the path."""
         value = self.raw(key, default)
         if value is None:
@@ -144,7 +168,7 @@ class Fields:
             raise self.error(key, f"unknown key{extra}")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _unique_key_loader():
     """(the YAML loader that refuses a repeated key, its duplicate-key error); built on first use,
     so that a process reading no YAML (``mobopt solve FILE.atsp``) never imports PyYAML."""
@@ -155,8 +179,12 @@ def _unique_key_loader():
     class DuplicateKey(yaml.constructor.ConstructorError):
         def __init__(self, key, first_line: int, mark):
             self.key = key
-            super().__init__(None, None, f"duplicate key {key!r} at line {mark.line + 1} (first at line {first_line})",
-                             mark)
+            super().__init__(
+                None,
+                None,
+                f"duplicate key {key!r} at line {mark.line + 1} (first at line {first_line})",
+                mark,
+            )
 
     def construct_mapping_unique(self, node, deep=False):
         """SafeConstructor.construct_mapping that refuses a repeated key (the file is ambiguous).
@@ -171,7 +199,9 @@ def _unique_key_loader():
         if own is not None and len(mapping) != len(node.value):
             seen: dict[Any, int] = {}
             for key_node, _ in own:
-                if key_node.tag == "tag:yaml.org,2002:merge":  # a `<<` entry (PyYAML 6.0.5 keeps them here)
+                if (
+                    key_node.tag == "tag:yaml.org,2002:merge"
+                ):  # a `<<` entry (PyYAML 6.0.5 keeps them here)
                     continue
                 key = self.construct_object(key_node, deep=deep)
                 if key in seen:
@@ -179,8 +209,11 @@ def _unique_key_loader():
                 seen[key] = key_node.start_mark.line + 1
         return mapping
 
-    loader = type("_UniqueKeyLoader", (getattr(yaml, "CSafeLoader", yaml.SafeLoader),),
-                  {"construct_mapping": construct_mapping_unique})
+    loader = type(
+        "_UniqueKeyLoader",
+        (getattr(yaml, "CSafeLoader", yaml.SafeLoader),),
+        {"construct_mapping": construct_mapping_unique},
+    )
     return loader, DuplicateKey
 
 
@@ -195,7 +228,9 @@ def read_yaml(path: str | os.PathLike) -> Any:
     except FileNotFoundError:
         raise InstanceError("file not found", None, str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
-        raise InstanceError(f"cannot read file ({exc.__class__.__name__}: {exc})", None, str(path)) from None
+        raise InstanceError(
+            f"cannot read file ({exc.__class__.__name__}: {exc})", None, str(path)
+        ) from None
     import yaml
 
     loader, duplicate_key = _unique_key_loader()
@@ -203,7 +238,9 @@ def read_yaml(path: str | os.PathLike) -> Any:
         # libyaml's safe loader when present: about 3x faster on large instance files
         return yaml.load(text, Loader=loader)
     except duplicate_key as exc:
-        raise InstanceError(f"{exc.problem}; a key may appear only once", str(exc.key), str(path)) from None
+        raise InstanceError(
+            f"{exc.problem}; a key may appear only once", str(exc.key), str(path)
+        ) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

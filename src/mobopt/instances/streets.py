@@ -9,17 +9,23 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
 
-__all__ = ["StreetGraph", "bounded_distances", "bounded_distance_blocks", "read_graphml", "DIST_TOL"]
+__all__ = [
+    "StreetGraph",
+    "bounded_distances",
+    "bounded_distance_blocks",
+    "read_graphml",
+    "DIST_TOL",
+]
 
 #: relative tolerance used when comparing a graph distance with a radius or beta
 DIST_TOL = 1e-9
@@ -96,12 +102,20 @@ class StreetGraph:
         span = self.xy.max(axis=0) - self.xy.min(axis=0)
         return float(span[0] * span[1] / 1e6)
 
-    def within(self, cutoff_m: float, sources: Sequence[int] | np.ndarray | None = None, *, compact: bool = False):
+    def within(
+        self,
+        cutoff_m: float,
+        sources: Sequence[int] | np.ndarray | None = None,
+        *,
+        compact: bool = False,
+    ):
         """All (source, node, distance) with graph distance <= cutoff, see :func:`bounded_distances`."""
         return bounded_distances(self.adjacency, cutoff_m, sources, compact=compact)
 
     @classmethod
-    def build(cls, node_ids, xy, edge_list, ue, source=None, *, where: str = "street_graph") -> "StreetGraph":
+    def build(
+        cls, node_ids, xy, edge_list, ue, source=None, *, where: str = "street_graph"
+    ) -> StreetGraph:
         """Validate raw arrays and collapse duplicate edges (shortest length kept)."""
         node_ids = tuple(node_ids)
         n = len(node_ids)
@@ -122,16 +136,21 @@ class StreetGraph:
         return cls._collapse(node_ids, xy, e, w, ue, source)
 
     @classmethod
-    def from_arrays(cls, node_ids, xy, edges, lengths, ue, source=None) -> "StreetGraph":
+    def from_arrays(cls, node_ids, xy, edges, lengths, ue, source=None) -> StreetGraph:
         """:meth:`build` from validated arrays (node ids unique, ``edges`` an (m, 2) index array):
         the same collapse of duplicate edges, without per-edge Python objects."""
         ue = np.asarray(ue, dtype=float)
-        return cls._collapse(tuple(node_ids), np.asarray(xy, dtype=float).reshape(-1, 2),
-                             np.asarray(edges, dtype=np.int64).reshape(-1, 2), np.asarray(lengths, dtype=float),
-                             ue[:, None] if ue.ndim == 1 else ue, source)
+        return cls._collapse(
+            tuple(node_ids),
+            np.asarray(xy, dtype=float).reshape(-1, 2),
+            np.asarray(edges, dtype=np.int64).reshape(-1, 2),
+            np.asarray(lengths, dtype=float),
+            ue[:, None] if ue.ndim == 1 else ue,
+            source,
+        )
 
     @classmethod
-    def _collapse(cls, node_ids, xy, e, w, ue, source) -> "StreetGraph":
+    def _collapse(cls, node_ids, xy, e, w, ue, source) -> StreetGraph:
         keep = e[:, 0] != e[:, 1]
         e, w = e[keep], w[keep]
         e = np.sort(e, axis=1)
@@ -144,8 +163,14 @@ class StreetGraph:
         return cls(node_ids, xy, e, w, ue, source)
 
 
-def bounded_distances(adjacency: sp.csr_array, cutoff_m: float, sources=None, *,
-                      chunk_pairs: int = 20_000, compact: bool = False):
+def bounded_distances(
+    adjacency: sp.csr_array,
+    cutoff_m: float,
+    sources=None,
+    *,
+    chunk_pairs: int = 20_000,
+    compact: bool = False,
+):
     r"""Graph distances up to a cutoff from each source, without all-pairs work.
 
     Exactly what one Dijkstra per source stopped at ``cutoff_m`` (with the shared tolerance)
@@ -188,12 +213,18 @@ def bounded_distances(adjacency: sp.csr_array, cutoff_m: float, sources=None, *,
     n = adjacency.shape[0]
     index_dtype = np.int32 if compact and n < 2**31 else np.int64
     out_r, out_c, out_d = [], [], []
-    for rows, cols, dist in bounded_distance_blocks(adjacency, cutoff_m, sources, chunk_pairs=chunk_pairs):
+    for rows, cols, dist in bounded_distance_blocks(
+        adjacency, cutoff_m, sources, chunk_pairs=chunk_pairs
+    ):
         out_r.append(rows.astype(index_dtype, copy=False))
         out_c.append(cols.astype(index_dtype, copy=False))
         out_d.append(dist)
     if not out_r:
-        return np.zeros(0, dtype=index_dtype), np.zeros(0, dtype=index_dtype), np.zeros(0, dtype=float)
+        return (
+            np.zeros(0, dtype=index_dtype),
+            np.zeros(0, dtype=index_dtype),
+            np.zeros(0, dtype=float),
+        )
     if len(out_r) == 1:
         return out_r[0], out_c[0], out_d[0]
     rows = np.concatenate(out_r)
@@ -204,8 +235,14 @@ def bounded_distances(adjacency: sp.csr_array, cutoff_m: float, sources=None, *,
     return rows, cols, dist
 
 
-def bounded_distance_blocks(adjacency: sp.csr_array, cutoff_m: float, sources=None, *, chunk_pairs: int = 20_000,
-                            ordered: bool = True):
+def bounded_distance_blocks(
+    adjacency: sp.csr_array,
+    cutoff_m: float,
+    sources=None,
+    *,
+    chunk_pairs: int = 20_000,
+    ordered: bool = True,
+):
     """:func:`bounded_distances` one block of consecutive sources at a time: yields ``(rows, cols,
     dist)`` (int64, int64, float64) per block, in source order; joined, the blocks are exactly
     what :func:`bounded_distances` returns. A caller that reduces each block (to the pairs within
@@ -227,7 +264,7 @@ def bounded_distance_blocks(adjacency: sp.csr_array, cutoff_m: float, sources=No
     pos, per_source = 0, 64.0
     while pos < srcs.size:
         size = int(max(1, min(srcs.size - pos, chunk_pairs // max(per_source, 1.0))))
-        block = srcs[pos:pos + size]
+        block = srcs[pos : pos + size]
         p, v, d = _bounded_block(block, n, indptr, indices, weights, degree, limit, ordered)
         per_source = max(1.0, p.size / size)
         yield block[p], v, d
@@ -292,8 +329,16 @@ def _lonlat_to_xy(lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
-def read_graphml(path: str | os.PathLike, *, length_attribute: str = "length", ue_attribute: str | None = None,
-                 x_attribute: str = "x", y_attribute: str = "y", lonlat: bool | None = None, where: str):
+def read_graphml(
+    path: str | os.PathLike,
+    *,
+    length_attribute: str = "length",
+    ue_attribute: str | None = None,
+    x_attribute: str = "x",
+    y_attribute: str = "y",
+    lonlat: bool | None = None,
+    where: str,
+):
     """Read an (OSMnx-style) graphml street network.
 
     Returns node ids, planar xy (m), edge list (u_idx, v_idx, length) and the UE column (or None).
@@ -308,27 +353,38 @@ def read_graphml(path: str | os.PathLike, *, length_attribute: str = "length", u
     except FileNotFoundError:
         raise InstanceError(f"graphml file not found: {path}", f"{where}.file") from None
     except Exception as exc:  # XML or graphml structure errors
-        raise InstanceError(f"unreadable graphml {path.name}: {exc.__class__.__name__}: {exc}",
-                            f"{where}.file") from None
+        raise InstanceError(
+            f"unreadable graphml {path.name}: {exc.__class__.__name__}: {exc}", f"{where}.file"
+        ) from None
     ids = list(g.nodes())
     if not ids:
-        raise InstanceError(f"graphml {path.name} has no nodes (a street graph needs at least one)", f"{where}.file")
+        raise InstanceError(
+            f"graphml {path.name} has no nodes (a street graph needs at least one)", f"{where}.file"
+        )
     index = {nid: i for i, nid in enumerate(ids)}
 
     def num(value, what, key):
         try:
             out = float(value)
         except (TypeError, ValueError):
-            raise InstanceError(f"{what} {value!r} is not a number in {path.name}", f"{where}.{key}") from None
+            raise InstanceError(
+                f"{what} {value!r} is not a number in {path.name}", f"{where}.{key}"
+            ) from None
         if not math.isfinite(out):
             raise InstanceError(f"{what} {value!r} is not finite in {path.name}", f"{where}.{key}")
         return out
 
     try:
-        x = np.array([num(g.nodes[v][x_attribute], f"node {v} {x_attribute}", "x_attribute") for v in ids])
-        y = np.array([num(g.nodes[v][y_attribute], f"node {v} {y_attribute}", "y_attribute") for v in ids])
+        x = np.array(
+            [num(g.nodes[v][x_attribute], f"node {v} {x_attribute}", "x_attribute") for v in ids]
+        )
+        y = np.array(
+            [num(g.nodes[v][y_attribute], f"node {v} {y_attribute}", "y_attribute") for v in ids]
+        )
     except KeyError as exc:
-        raise InstanceError(f"a node has no attribute {exc.args[0]!r} in {path.name}", f"{where}.x_attribute") from None
+        raise InstanceError(
+            f"a node has no attribute {exc.args[0]!r} in {path.name}", f"{where}.x_attribute"
+        ) from None
     if lonlat is None:
         crs = str(g.graph.get("crs", "")).lower().replace(" ", "")
         if "utm" in crs or "'units':'m'" in crs or "+units=m" in crs:
@@ -336,25 +392,38 @@ def read_graphml(path: str | os.PathLike, *, length_attribute: str = "length", u
         elif "4326" in crs or "longlat" in crs or "latlong" in crs:
             lonlat = True
         else:  # no usable crs: degrees only if every value is a plausible longitude/latitude
-            lonlat = bool(np.all(np.abs(x) <= 180) and np.all(np.abs(y) <= 90) and np.ptp(x) < 5 and np.ptp(y) < 5)
+            lonlat = bool(
+                np.all(np.abs(x) <= 180)
+                and np.all(np.abs(y) <= 90)
+                and np.ptp(x) < 5
+                and np.ptp(y) < 5
+            )
     xy = _lonlat_to_xy(x, y) if lonlat else np.column_stack([x, y])
     edges = []
     for u, v, data in g.edges(data=True):
         if length_attribute not in data:
-            raise InstanceError(f"edge {u}-{v} has no attribute {length_attribute!r} in {path.name}",
-                                f"{where}.length_attribute")
+            raise InstanceError(
+                f"edge {u}-{v} has no attribute {length_attribute!r} in {path.name}",
+                f"{where}.length_attribute",
+            )
         ln = num(data[length_attribute], f"edge {u}-{v} length", "length_attribute")
         if u == v:
             continue
         if ln <= 0:
-            raise InstanceError(f"edge {u}-{v} has length {ln} (must be > 0) in {path.name}",
-                                f"{where}.length_attribute")
+            raise InstanceError(
+                f"edge {u}-{v} has length {ln} (must be > 0) in {path.name}",
+                f"{where}.length_attribute",
+            )
         edges.append((index[u], index[v], ln))
     ue = None
     if ue_attribute:
         try:
-            ue = np.array([num(g.nodes[v].get(ue_attribute, 0.0), f"node {v} UE weight", "ue_attribute")
-                           for v in ids])
+            ue = np.array(
+                [
+                    num(g.nodes[v].get(ue_attribute, 0.0), f"node {v} UE weight", "ue_attribute")
+                    for v in ids
+                ]
+            )
         except InstanceError:
             raise
         if np.any(ue < 0):
@@ -367,4 +436,3 @@ def bfs_connected(adjacency: sp.csr_array) -> int:
     from scipy.sparse.csgraph import connected_components
 
     return int(connected_components(adjacency, directed=False)[0])
-

@@ -33,27 +33,45 @@ whether a tangent is *clear* (enters no other visiting circle and no obstacle).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
-from typing import Any, ClassVar, Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.results import Evaluation
 from mobopt.geometry import Arc, Line, RoundedPolygon, heading_gaps, path_from_json, path_length
-from mobopt.geometry.arcs import reading_arc_length
 from mobopt.geometry.intersect import (
-    _arcs_hit_polygon, _pad, _psd, _segments_hit_polygon,
+    _arcs_hit_polygon,
+    _pad,
+    _psd,
+    _segments_hit_polygon,
 )
 from mobopt.geometry.primitives import EPS, TWO_PI, angle_diff
 from mobopt.instances.schema import Fields
 
 __all__ = [
-    "SvppInstance", "Obstacle", "read_svpp", "read_ksvpp", "write_svpp", "evaluate_svpp", "evaluate_ksvpp",
-    "summarize_svpp", "generate_svpp", "generate_ksvpp", "reading_length_of", "pair_tangents",
-    "Tangents", "DEFAULT_RATES", "reading_vec", "arc_cost", "mod_angle", "ANGLE_SNAP",
+    "SvppInstance",
+    "Obstacle",
+    "read_svpp",
+    "read_ksvpp",
+    "write_svpp",
+    "evaluate_svpp",
+    "evaluate_ksvpp",
+    "summarize_svpp",
+    "generate_svpp",
+    "generate_ksvpp",
+    "reading_length_of",
+    "pair_tangents",
+    "Tangents",
+    "DEFAULT_RATES",
+    "reading_vec",
+    "arc_cost",
+    "mod_angle",
+    "ANGLE_SNAP",
 ]
 
 #: The thesis's rate staircase (§4.5.3): (upper distance in m, rate in KB/s); beyond the last step
@@ -62,8 +80,12 @@ DEFAULT_RATES: tuple[tuple[float, float], ...] = ((20.0, 250.0), (50.0, 19.2))
 KB_PER_MB = 1000.0  # SI megabyte
 
 
-def reading_length_of(data_mb: float, speed: float, turn_radius: float,
-                      rates: Sequence[tuple[float, float]] = DEFAULT_RATES) -> float:
+def reading_length_of(
+    data_mb: float,
+    speed: float,
+    turn_radius: float,
+    rates: Sequence[tuple[float, float]] = DEFAULT_RATES,
+) -> float:
     r"""The thesis's eq. (rlength): :math:`\ell = g\,v / r(R)`.
 
     ``data_mb`` :math:`g` in MB (1 MB = 1000 KB), ``speed`` :math:`v` in m/s, :math:`r(d)` the rate
@@ -72,7 +94,9 @@ def reading_length_of(data_mb: float, speed: float, turn_radius: float,
     for dmax, rate in rates:
         if turn_radius <= dmax:
             return float(data_mb) * KB_PER_MB * float(speed) / float(rate)
-    raise ValueError(f"no transmission at distance {turn_radius} m (the last rate step ends at {rates[-1][0]} m)")
+    raise ValueError(
+        f"no transmission at distance {turn_radius} m (the last rate step ends at {rates[-1][0]} m)"
+    )
 
 
 def reading_vec(arc, ell, R):
@@ -121,11 +145,11 @@ class Obstacle:
     """A disk (``center``, ``radius``) or a convex polygon (``points``, CCW after reading); the
     forbidden region is it grown by the safety distance (:attr:`region`)."""
 
-    kind: str                       # "disk" | "polygon"
+    kind: str  # "disk" | "polygon"
     center: tuple[float, float] | None = None
     radius: float | None = None
     points: tuple[tuple[float, float], ...] | None = None
-    given: tuple[tuple[float, float], ...] | None = None   # the points as written (orientation kept)
+    given: tuple[tuple[float, float], ...] | None = None  # the points as written (orientation kept)
     safety: float = 0.0
 
     @property
@@ -134,13 +158,17 @@ class Obstacle:
 
     @cached_property
     def region(self) -> RoundedPolygon | None:
-        return RoundedPolygon(np.array(self.points), self.safety) if self.kind == "polygon" else None
+        return (
+            RoundedPolygon(np.array(self.points), self.safety) if self.kind == "polygon" else None
+        )
 
     def distance(self, pts) -> np.ndarray:
         """Signed distance of points (..., 2) to the grown region (negative inside)."""
         p = np.asarray(pts, dtype=float)
         if self.kind == "disk":
-            return np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1]) - self.grown_radius
+            return (
+                np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1]) - self.grown_radius
+            )
         return np.asarray(self.region.distance(p))
 
     def segments_hit(self, A, B, tol) -> np.ndarray:
@@ -152,10 +180,20 @@ class Obstacle:
 
     def arc_hits(self, arc: Arc, tol) -> bool:
         if self.kind == "disk":
-            return bool(_pad(np.asarray(self.center), arc.center, arc.radius, arc.start_angle, arc.sweep)
-                        < self.grown_radius - tol)
-        return bool(_arcs_hit_polygon(np.asarray(arc.center)[None], arc.radius, arc.start_angle, arc.sweep,
-                                      self.region, tol)[0])
+            return bool(
+                _pad(np.asarray(self.center), arc.center, arc.radius, arc.start_angle, arc.sweep)
+                < self.grown_radius - tol
+            )
+        return bool(
+            _arcs_hit_polygon(
+                np.asarray(arc.center)[None],
+                arc.radius,
+                arc.start_angle,
+                arc.sweep,
+                self.region,
+                tol,
+            )[0]
+        )
 
     def to_doc(self) -> dict:
         if self.kind == "disk":
@@ -235,9 +273,14 @@ def _blocked_dense(c, R, tol, P1, P2, tails, heads):
     step = max(1, _BLOCK // max(n, 1))
     for k0 in range(0, M, step):
         k1 = min(M, k0 + step)
-        cand = ((cx >= lo[k0:k1, None, 0]) & (cx <= hi[k0:k1, None, 0])
-                & (cy >= lo[k0:k1, None, 1]) & (cy <= hi[k0:k1, None, 1])
-                & (cols != tails[k0:k1, None]) & (cols != heads[k0:k1, None]))
+        cand = (
+            (cx >= lo[k0:k1, None, 0])
+            & (cx <= hi[k0:k1, None, 0])
+            & (cy >= lo[k0:k1, None, 1])
+            & (cy <= hi[k0:k1, None, 1])
+            & (cols != tails[k0:k1, None])
+            & (cols != heads[k0:k1, None])
+        )
         a_, b_ = np.nonzero(cand)
         if a_.size:
             seg = k0 + a_
@@ -293,8 +336,8 @@ class SvppInstance:
     name: str = "unnamed"
     speed: float | None = None
     max_turn_rate: float | None = None
-    data: tuple | None = None            # per sensor: MB or None (as given)
-    given_ell: tuple | None = None       # per sensor: reading_length or None (as given)
+    data: tuple | None = None  # per sensor: MB or None (as given)
+    given_ell: tuple | None = None  # per sensor: reading_length or None (as given)
     rates: tuple = DEFAULT_RATES
     obstacles: tuple[Obstacle, ...] = ()
     safety_distance: float = 0.0
@@ -302,7 +345,7 @@ class SvppInstance:
     k: int | None = None
     problem: str = "svpp"
     description: str = ""
-    radius_given: bool = True            # written back as turn_radius (else speed/max_turn_rate only)
+    radius_given: bool = True  # written back as turn_radius (else speed/max_turn_rate only)
     PROBLEMS: ClassVar[tuple[str, str]] = ("svpp", "k-svpp")
 
     @property
@@ -317,8 +360,12 @@ class SvppInstance:
     def scale(self) -> float:
         s = max(1.0, float(np.abs(self.centers).max()) + self.R)
         for o in self.obstacles:
-            s = max(s, float(np.abs(o.center).max()) + o.grown_radius if o.kind == "disk"
-                    else float(np.abs(np.array(o.points)).max()) + o.safety)
+            s = max(
+                s,
+                float(np.abs(o.center).max()) + o.grown_radius
+                if o.kind == "disk"
+                else float(np.abs(np.array(o.points)).max()) + o.safety,
+            )
         return s
 
     @cached_property
@@ -381,7 +428,9 @@ class SvppInstance:
                 bad = _blocked_kdtree(c, R, self.tol, P1, P2, np.tile(tails, 4), np.tile(heads, 4))
             clear &= ~bad.reshape(4, m)
         for o in self.obstacles:
-            hit = o.segments_hit(np.nan_to_num(p1.reshape(-1, 2)), np.nan_to_num(p2.reshape(-1, 2)), self.tol)
+            hit = o.segments_hit(
+                np.nan_to_num(p1.reshape(-1, 2)), np.nan_to_num(p2.reshape(-1, 2)), self.tol
+            )
             clear &= ~hit.reshape(4, m)
         phi_out = np.arctan2(p1[..., 1] - c[tails][None, :, 1], p1[..., 0] - c[tails][None, :, 0])
         phi_in = np.arctan2(p2[..., 1] - c[heads][None, :, 1], p2[..., 0] - c[heads][None, :, 0])
@@ -403,8 +452,14 @@ class SvppInstance:
             out[:, off] = a
             return out
 
-        out = Tangents(fill(t.length, np.inf), fill(t.phi_out, 0.0), fill(t.phi_in, 0.0),
-                       fill(t.start, np.nan), fill(t.end, np.nan), fill(t.clear, False))
+        out = Tangents(
+            fill(t.length, np.inf),
+            fill(t.phi_out, 0.0),
+            fill(t.phi_in, 0.0),
+            fill(t.start, np.nan),
+            fill(t.end, np.nan),
+            fill(t.clear, False),
+        )
         blocked = ~out.clear
         blocked[:, np.arange(n), np.arange(n)] = False
         if blocked.any() and n <= 400:
@@ -416,7 +471,7 @@ class SvppInstance:
         r"""Legs that are not a single tangent, ``{(p, i, j): (search, node)}`` (computed with
         :attr:`tangents` for n <= 400; empty beyond); :meth:`route_pieces` turns one into pieces."""
         if self.n <= 400:
-            self.tangents
+            _ = self.tangents
         return self._routes
 
     @cached_property
@@ -443,8 +498,13 @@ class SvppInstance:
             pc = g.edge_piece(u, v)
             if pc is None:
                 continue
-            if (isinstance(pc, Arc) and pieces and isinstance(pieces[-1], Arc) and pieces[-1].center == pc.center
-                    and pieces[-1].direction == pc.direction):
+            if (
+                isinstance(pc, Arc)
+                and pieces
+                and isinstance(pieces[-1], Arc)
+                and pieces[-1].center == pc.center
+                and pieces[-1].direction == pc.direction
+            ):
                 prev = pieces.pop()
                 pc = Arc(prev.center, prev.radius, prev.start_angle, prev.sweep + pc.sweep)
             pieces.append(pc)
@@ -467,18 +527,24 @@ class SvppInstance:
 
         R = self.R
         n = self.n
-        obst = [(o.center, o.grown_radius) if o.kind == "disk" else o.region for o in self.obstacles]
+        obst = [
+            (o.center, o.grown_radius) if o.kind == "disk" else o.region for o in self.obstacles
+        ]
         g = build_tangent_graph([(tuple(c), R) for c in self.centers], obst, forbidden="all")
         routes = self._routes
         searches = self._searches
-        sign = np.array([1, 1, -1, -1])           # direction of the tail in pair p
-        head_sign = np.array([1, -1, 1, -1])      # direction of the head
-        rev = np.array([3, 1, 2, 0])              # pair of the reversed leg: (s_i, s_j) -> (-s_j, -s_i)
+        sign = np.array([1, 1, -1, -1])  # direction of the tail in pair p
+        head_sign = np.array([1, -1, 1, -1])  # direction of the head
+        rev = np.array([3, 1, 2, 0])  # pair of the reversed leg: (s_i, s_j) -> (-s_j, -s_i)
         # nodes grouped by (element, direction), each group in increasing node id
         key = g.node_element.astype(np.int64) * 3 + (g.node_direction.astype(np.int64) + 1)
         order = np.argsort(key, kind="stable")
         ks = key[order]
-        starts = np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]]) if len(ks) else np.zeros(0, dtype=np.int64)
+        starts = (
+            np.flatnonzero(np.r_[True, ks[1:] != ks[:-1]])
+            if len(ks)
+            else np.zeros(0, dtype=np.int64)
+        )
         ends = np.r_[starts[1:], len(ks)]
         slot = np.full(3 * (int(ks.max()) + 1) if len(ks) else 0, -1, dtype=np.int64)
         slot[ks[starts]] = np.arange(len(starts))
@@ -504,9 +570,10 @@ class SvppInstance:
                 gs = group(i, si)
                 if not len(ps) or gs < 0:
                     continue
-                src = order[starts[gs]:ends[gs]]
-                dist, pred, source = dijkstra(g.matrix, directed=True, indices=src, return_predecessors=True,
-                                              min_only=True)
+                src = order[starts[gs] : ends[gs]]
+                dist, pred, source = dijkstra(
+                    g.matrix, directed=True, indices=src, return_predecessors=True, min_only=True
+                )
                 searches.append((g, pred))
                 sid = len(searches) - 1
                 # the first node of least distance of every (element, direction) group
@@ -527,11 +594,22 @@ class SvppInstance:
                 if not len(K):
                     continue
                 S0 = source[K]
-                end_pt = np.stack([C[g.node_element[K], 0] + rad[g.node_element[K]] * np.cos(g.node_angle[K]),
-                                   C[g.node_element[K], 1] + rad[g.node_element[K]] * np.sin(g.node_angle[K])], -1)
-                start_pt = np.stack([C[g.node_element[S0], 0] + rad[g.node_element[S0]] * np.cos(g.node_angle[S0]),
-                                     C[g.node_element[S0], 1] + rad[g.node_element[S0]] * np.sin(g.node_angle[S0])],
-                                    -1)
+                end_pt = np.stack(
+                    [
+                        C[g.node_element[K], 0] + rad[g.node_element[K]] * np.cos(g.node_angle[K]),
+                        C[g.node_element[K], 1] + rad[g.node_element[K]] * np.sin(g.node_angle[K]),
+                    ],
+                    -1,
+                )
+                start_pt = np.stack(
+                    [
+                        C[g.node_element[S0], 0]
+                        + rad[g.node_element[S0]] * np.cos(g.node_angle[S0]),
+                        C[g.node_element[S0], 1]
+                        + rad[g.node_element[S0]] * np.sin(g.node_angle[S0]),
+                    ],
+                    -1,
+                )
                 t.length[P, i, J] = dist[K]
                 t.phi_out[P, i, J] = g.node_angle[S0]
                 t.phi_in[P, i, J] = g.node_angle[K]
@@ -574,10 +652,10 @@ class SvppInstance:
         A lower bound on every leg from :math:`C_i` to :math:`C_j`; used by the lower bounds."""
         c = self.centers
         d2 = ((c[:, None, :] - c[None, :, :]) ** 2).sum(-1)
-        w = np.sqrt(np.maximum(d2 - 4 * self.R ** 2, 0.0))
+        w = np.sqrt(np.maximum(d2 - 4 * self.R**2, 0.0))
         if self.n <= 400 and self.routes:
             # a routed leg rides round other elements: only its Euclidean span d - 2R is certain
-            for (_, i, j) in self.routes:
+            for _, i, j in self.routes:
                 w[i, j] = min(w[i, j], max(math.sqrt(d2[i, j]) - 2 * self.R, 0.0))
         np.fill_diagonal(w, np.inf)
         return w
@@ -600,14 +678,19 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         if not R > 0:
             raise f.error("turn_radius", f"the turning radius must be > 0, got {R!r}")
     if (speed is None) != (rate is None) and not has_r:
-        raise f.error("max_turn_rate" if rate is None else "speed",
-                      "give turn_radius, or both speed and max_turn_rate (R = speed / max_turn_rate)")
+        raise f.error(
+            "max_turn_rate" if rate is None else "speed",
+            "give turn_radius, or both speed and max_turn_rate (R = speed / max_turn_rate)",
+        )
     if not has_r:
         if speed is None:
             raise f.error("turn_radius", "required: give turn_radius, or speed with max_turn_rate")
         R = speed / rate
     elif speed is not None and rate is not None and not math.isclose(R, speed / rate, rel_tol=1e-9):
-        raise f.error("turn_radius", f"turn_radius {R} disagrees with speed / max_turn_rate = {speed / rate:g}")
+        raise f.error(
+            "turn_radius",
+            f"turn_radius {R} disagrees with speed / max_turn_rate = {speed / rate:g}",
+        )
     rates = DEFAULT_RATES
     if f.has("rates"):
         raw = f.req("rates", list)
@@ -615,8 +698,11 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
             rates = tuple((float(d), float(r)) for d, r in raw)
         except (TypeError, ValueError):
             raise f.error("rates", "expected a list of [distance_m, rate_KB_per_s] pairs") from None
-        if not rates or any(not (d > 0 and r > 0) for d, r in rates) or any(
-                a[0] >= b[0] for a, b in zip(rates[:-1], rates[1:])):
+        if (
+            not rates
+            or any(not (d > 0 and r > 0) for d, r in rates)
+            or any(a[0] >= b[0] for a, b in zip(rates[:-1], rates[1:]))
+        ):
             raise f.error("rates", "steps need increasing distances > 0 and rates > 0")
     items = f.items("sensors")
     if len(items) < 2:
@@ -637,7 +723,9 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
             raise s.error("data", "give reading_length (m) or data (MB), not both")
         if data is not None:
             if speed is None:
-                raise s.error("data", "data (MB) needs the robot's speed: give speed and max_turn_rate")
+                raise s.error(
+                    "data", "data (MB) needs the robot's speed: give speed and max_turn_rate"
+                )
             try:
                 value = reading_length_of(data, speed, R, rates)
             except ValueError as exc:
@@ -653,7 +741,7 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
     centers = np.array(xy, dtype=float)
     sd = f.opt("safety_distance", float, 0.0, min=0.0)
     obstacles = []
-    for k, o in enumerate(f.items("obstacles", [])):
+    for o in f.items("obstacles", []):
         if o.has("points"):
             pts = o.req("points", list)
             try:
@@ -662,14 +750,22 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
                 raise o.error("points", "expected a list of [x, y] pairs") from None
             if P.ndim != 2 or P.shape[1] != 2 or not np.all(np.isfinite(P)):
                 raise o.error("points", "expected a list of [x, y] pairs of finite numbers")
-            area = 0.5 * float(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1]))
+            area = 0.5 * float(
+                np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1])
+            )
             ccw = P if area >= 0 else P[::-1]
             try:
                 RoundedPolygon(ccw, sd)
             except ValueError as exc:
                 raise o.error("points", str(exc).replace("RoundedPolygon", "the polygon")) from None
-            obstacles.append(Obstacle("polygon", points=tuple(map(tuple, ccw.tolist())),
-                                      given=tuple(map(tuple, P.tolist())), safety=sd))
+            obstacles.append(
+                Obstacle(
+                    "polygon",
+                    points=tuple(map(tuple, ccw.tolist())),
+                    given=tuple(map(tuple, P.tolist())),
+                    safety=sd,
+                )
+            )
         else:
             cx, cy = o.req("x", float), o.req("y", float)
             r = o.req("radius", float, min=0.0)
@@ -679,7 +775,9 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
     start = None
     if isinstance(start_raw, str):
         if start_raw != "periodic":
-            raise f.error("start", f"must be 'periodic' or a mapping {{x, y, heading}}, got {start_raw!r}")
+            raise f.error(
+                "start", f"must be 'periodic' or a mapping {{x, y, heading}}, got {start_raw!r}"
+            )
     elif isinstance(start_raw, Mapping):
         st = f.sub("start")
         sx, sy, sh = st.req("x", float), st.req("y", float), st.req("heading", float)
@@ -687,26 +785,52 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         c0 = centers[0]
         r0 = math.hypot(sx - c0[0], sy - c0[1])
         if abs(r0 - R) > 1e-6 * max(1.0, R):
-            raise f.error("start", f"the start point must lie on the base's visiting circle (distance {r0:g} "
-                                   f"from the base, R = {R:g})")
+            raise f.error(
+                "start",
+                f"the start point must lie on the base's visiting circle (distance {r0:g} "
+                f"from the base, R = {R:g})",
+            )
         a = math.atan2(sy - c0[1], sx - c0[0])
         if min(angle_diff(sh, a + math.pi / 2), angle_diff(sh, a - math.pi / 2)) > 1e-6:
-            raise f.error("start.heading", "the heading must be tangent to the base's circle at the start point "
-                                           f"({(a + math.pi / 2) % TWO_PI:.6f} counter-clockwise or "
-                                           f"{(a - math.pi / 2) % TWO_PI:.6f} clockwise)")
+            raise f.error(
+                "start.heading",
+                "the heading must be tangent to the base's circle at the start point "
+                f"({(a + math.pi / 2) % TWO_PI:.6f} counter-clockwise or "
+                f"{(a - math.pi / 2) % TWO_PI:.6f} clockwise)",
+            )
         start = (sx, sy, sh)
     else:
-        raise f.error("start", f"must be 'periodic' or a mapping {{x, y, heading}}, got {type(start_raw).__name__}")
+        raise f.error(
+            "start",
+            f"must be 'periodic' or a mapping {{x, y, heading}}, got {type(start_raw).__name__}",
+        )
     k = None
     if problem == "k-svpp":
         k = f.req("k", int)
         if k < 1 or k > len(ids) - 1:
-            raise f.error("k", f"need 1 <= k <= {len(ids) - 1} (the sensors besides the base), got {k}")
+            raise f.error(
+                "k", f"need 1 <= k <= {len(ids) - 1} (the sensors besides the base), got {k}"
+            )
     description = f.opt("description", str, "")
-    inst = SvppInstance(tuple(ids), centers, np.array(ells), float(R), name=name, speed=speed,
-                        max_turn_rate=rate, data=tuple(datas), given_ell=tuple(givens), rates=rates,
-                        obstacles=tuple(obstacles), safety_distance=sd, start=start, k=k, problem=problem,
-                        description=description, radius_given=has_r)
+    inst = SvppInstance(
+        tuple(ids),
+        centers,
+        np.array(ells),
+        float(R),
+        name=name,
+        speed=speed,
+        max_turn_rate=rate,
+        data=tuple(datas),
+        given_ell=tuple(givens),
+        rates=rates,
+        obstacles=tuple(obstacles),
+        safety_distance=sd,
+        start=start,
+        k=k,
+        problem=problem,
+        description=description,
+        radius_given=has_r,
+    )
     _validate(inst, f)
     return inst
 
@@ -722,32 +846,54 @@ def _validate(inst: SvppInstance, f: Fields) -> None:
     if len(pairs):
         d = np.hypot(*(c[pairs[:, 0]] - c[pairs[:, 1]]).T)
         a, b = sorted(pairs[int(np.argmin(d))])
-        raise InstanceError(f"sensors {inst.ids[a]!r} and {inst.ids[b]!r} are {d.min():.6g} m apart, closer than "
-                            f"2R = {2 * R:g} m: their visiting circles overlap", f"sensors[{b}]", f.file)
+        raise InstanceError(
+            f"sensors {inst.ids[a]!r} and {inst.ids[b]!r} are {d.min():.6g} m apart, closer than "
+            f"2R = {2 * R:g} m: their visiting circles overlap",
+            f"sensors[{b}]",
+            f.file,
+        )
     for k, o in enumerate(inst.obstacles):
         bend = o.grown_radius if o.kind == "disk" else o.safety
         if bend < R * (1 - 1e-9):
-            what = "radius + safety distance" if o.kind == "disk" else "safety distance (its corner radius)"
-            raise InstanceError(f"obstacle {k}: its {what} {bend:g} m is below the turning radius {R:g} m, so its "
-                                "hull is curved more tightly than the robot can turn (the thesis's Assumption 1)",
-                                f"obstacles[{k}]", f.file)
+            what = (
+                "radius + safety distance"
+                if o.kind == "disk"
+                else "safety distance (its corner radius)"
+            )
+            raise InstanceError(
+                f"obstacle {k}: its {what} {bend:g} m is below the turning radius {R:g} m, so its "
+                "hull is curved more tightly than the robot can turn (the thesis's Assumption 1)",
+                f"obstacles[{k}]",
+                f.file,
+            )
         dist = o.distance(c)
         bad = np.nonzero(dist < R - tol)[0]
         if len(bad):
             i = int(bad[0])
             where = "inside" if dist[i] < 0 else "too close to"
-            raise InstanceError(f"sensor {inst.ids[i]!r} is {where} obstacle {k} (clearance {dist[i]:.6g} m, its "
-                                f"visiting circle needs R = {R:g} m beyond the safety distance)", f"sensors[{i}]", f.file)
+            raise InstanceError(
+                f"sensor {inst.ids[i]!r} is {where} obstacle {k} (clearance {dist[i]:.6g} m, its "
+                f"visiting circle needs R = {R:g} m beyond the safety distance)",
+                f"sensors[{i}]",
+                f.file,
+            )
         for k2 in range(k):
             o2 = inst.obstacles[k2]
             if _obstacles_overlap(o, o2, tol):
-                raise InstanceError(f"obstacles {k2} and {k} overlap once grown by the safety distance "
-                                    f"({inst.safety_distance:g} m)", f"obstacles[{k}]", f.file)
+                raise InstanceError(
+                    f"obstacles {k2} and {k} overlap once grown by the safety distance "
+                    f"({inst.safety_distance:g} m)",
+                    f"obstacles[{k}]",
+                    f.file,
+                )
 
 
 def _obstacles_overlap(a: Obstacle, b: Obstacle, tol: float) -> bool:
     if a.kind == "disk" and b.kind == "disk":
-        return math.hypot(a.center[0] - b.center[0], a.center[1] - b.center[1]) < a.grown_radius + b.grown_radius - tol
+        return (
+            math.hypot(a.center[0] - b.center[0], a.center[1] - b.center[1])
+            < a.grown_radius + b.grown_radius - tol
+        )
     if a.kind == "disk":
         a, b = b, a
     if b.kind == "disk":
@@ -756,9 +902,13 @@ def _obstacles_overlap(a: Obstacle, b: Obstacle, tol: float) -> bool:
     from mobopt.geometry.intersect import segment_segment_distance
 
     pa, pb = a.region, b.region
-    if np.any(pa.polygon_signed_distance(pb.vertices) <= 0) or np.any(pb.polygon_signed_distance(pa.vertices) <= 0):
+    if np.any(pa.polygon_signed_distance(pb.vertices) <= 0) or np.any(
+        pb.polygon_signed_distance(pa.vertices) <= 0
+    ):
         return True
-    dmin = min(segment_segment_distance(e[0], e[1], g[0], g[1]) for e in pa.edges() for g in pb.edges())
+    dmin = min(
+        segment_segment_distance(e[0], e[1], g[0], g[1]) for e in pa.edges() for g in pb.edges()
+    )
     return dmin < a.safety + b.safety - tol
 
 
@@ -786,7 +936,11 @@ def write_svpp(inst: SvppInstance) -> dict:
         doc["rates"] = [list(r) for r in inst.rates]
     sensors = []
     for i, sid in enumerate(inst.ids):
-        s: dict[str, Any] = {"id": sid, "x": float(inst.centers[i, 0]), "y": float(inst.centers[i, 1])}
+        s: dict[str, Any] = {
+            "id": sid,
+            "x": float(inst.centers[i, 0]),
+            "y": float(inst.centers[i, 1]),
+        }
         data = inst.data[i] if inst.data else None
         given = inst.given_ell[i] if inst.given_ell else float(inst.ell[i]) or None
         if data is not None:
@@ -799,8 +953,11 @@ def write_svpp(inst: SvppInstance) -> dict:
         doc["obstacles"] = [o.to_doc() for o in inst.obstacles]
     if inst.safety_distance:
         doc["safety_distance"] = inst.safety_distance
-    doc["start"] = "periodic" if inst.start is None else {"x": inst.start[0], "y": inst.start[1],
-                                                          "heading": inst.start[2]}
+    doc["start"] = (
+        "periodic"
+        if inst.start is None
+        else {"x": inst.start[0], "y": inst.start[1], "heading": inst.start[2]}
+    )
     if inst.k is not None:
         doc["k"] = inst.k
     return doc
@@ -816,9 +973,13 @@ def summarize_svpp(inst: SvppInstance) -> str:
         f" (safety distance {inst.safety_distance:g} m)",
         f"reading lengths: total {inst.ell.sum():.4g} m, max {inst.ell.max():.4g} m "
         f"(one loop = 2 pi R = {TWO_PI * inst.R:.4g} m)",
-        "start: " + ("periodic (closed tour, free start)" if inst.start is None else
-                     f"fixed at ({inst.start[0]:g}, {inst.start[1]:g}), heading {inst.start[2]:g} rad "
-                     f"({'counter-clockwise' if inst.start_direction == 1 else 'clockwise'} on the base)"),
+        "start: "
+        + (
+            "periodic (closed tour, free start)"
+            if inst.start is None
+            else f"fixed at ({inst.start[0]:g}, {inst.start[1]:g}), heading {inst.start[2]:g} rad "
+            f"({'counter-clockwise' if inst.start_direction == 1 else 'clockwise'} on the base)"
+        ),
     ]
     if inst.k is not None:
         lines.append(f"tours: k = {inst.k}")
@@ -841,8 +1002,9 @@ def _parse_path(sol: Mapping[str, Any], violations: list[str]):
         return None
 
 
-def evaluate_path(inst: SvppInstance, pieces, sensors: Sequence[int] | None = None,
-                  fixed_start: bool = True) -> tuple[float, list[str], dict]:
+def evaluate_path(
+    inst: SvppInstance, pieces, sensors: Sequence[int] | None = None, fixed_start: bool = True
+) -> tuple[float, list[str], dict]:
     r"""Judge one closed path: length and the list of violated conditions.
 
     Checks (tolerances relative to the instance's scale): every junction (and last → first)
@@ -896,8 +1058,10 @@ def evaluate_path(inst: SvppInstance, pieces, sensors: Sequence[int] | None = No
         np.minimum.at(mind, cj, dist)
         bad = np.nonzero(dist < R - tol)[0]
         for q in bad[:5]:
-            v.append(f"a line piece enters the visiting circle of sensor {inst.ids[cj[q]]!r} "
-                     f"(distance {dist[q]:.6g} m < R)")
+            v.append(
+                f"a line piece enters the visiting circle of sensor {inst.ids[cj[q]]!r} "
+                f"(distance {dist[q]:.6g} m < R)"
+            )
     if arcs:
         AC = np.array([a.center for a in arcs])
         Ar = np.array([a.radius for a in arcs])
@@ -922,8 +1086,10 @@ def evaluate_path(inst: SvppInstance, pieces, sensors: Sequence[int] | None = No
         if mind[j] > R + pos_tol and not own[j]:
             v.append(f"the path never reaches the visiting circle of sensor {inst.ids[j]!r}")
         elif read[j] < inst.ell[j] - pos_tol:
-            v.append(f"sensor {inst.ids[j]!r}: arc on its circle {read[j]:.6g} m < reading length "
-                     f"{inst.ell[j]:.6g} m")
+            v.append(
+                f"sensor {inst.ids[j]!r}: arc on its circle {read[j]:.6g} m < reading length "
+                f"{inst.ell[j]:.6g} m"
+            )
     if fixed_start and inst.start is not None:
         x, y, h = inst.start
         p0 = pieces[0].start_point
@@ -965,10 +1131,15 @@ def evaluate_svpp(inst: SvppInstance, solution: Mapping[str, Any]) -> Evaluation
     length, pv, extra = evaluate_path(inst, pieces)
     v += pv
     stated = solution.get("length")
-    if isinstance(stated, (int, float)) and not math.isclose(stated, length, rel_tol=1e-7, abs_tol=1e-6):
+    if isinstance(stated, (int, float)) and not math.isclose(
+        stated, length, rel_tol=1e-7, abs_tol=1e-6
+    ):
         v.append(f"stated length {stated} differs from the length of the pieces {length}")
-    metrics = {"n": inst.n, "pieces": len(pieces),
-               "loops": int(sum(1 for p in pieces if isinstance(p, Arc) and abs(p.sweep) > TWO_PI + 1e-9))}
+    metrics = {
+        "n": inst.n,
+        "pieces": len(pieces),
+        "loops": int(sum(1 for p in pieces if isinstance(p, Arc) and abs(p.sweep) > TWO_PI + 1e-9)),
+    }
     return Evaluation(not v, length if not v else length, tuple(v), metrics)
 
 
@@ -1008,7 +1179,9 @@ def evaluate_ksvpp(inst: SvppInstance, solution: Mapping[str, Any]) -> Evaluatio
         length, pv, _ = evaluate_path(inst, pieces, sensors=sorted(set(idx)))
         v += [f"tour {t}: {x}" for x in tv + pv]
         stated = tour.get("length")
-        if isinstance(stated, (int, float)) and not math.isclose(stated, length, rel_tol=1e-7, abs_tol=1e-6):
+        if isinstance(stated, (int, float)) and not math.isclose(
+            stated, length, rel_tol=1e-7, abs_tol=1e-6
+        ):
             v.append(f"tour {t}: stated length {stated} differs from the pieces' {length}")
         lengths.append(length)
     missing = [inst.ids[j] for j in range(1, inst.n) if j not in owner]
@@ -1018,7 +1191,9 @@ def evaluate_ksvpp(inst: SvppInstance, solution: Mapping[str, Any]) -> Evaluatio
         return Evaluation(False, None, tuple(v) or ("no tours",))
     obj = max(lengths)
     stated = solution.get("max_length")
-    if isinstance(stated, (int, float)) and not math.isclose(stated, obj, rel_tol=1e-7, abs_tol=1e-6):
+    if isinstance(stated, (int, float)) and not math.isclose(
+        stated, obj, rel_tol=1e-7, abs_tol=1e-6
+    ):
         v.append(f"stated max_length {stated} differs from the longest tour {obj}")
     return Evaluation(not v, obj, tuple(v), {"tour_lengths": lengths, "k": inst.k})
 
@@ -1041,10 +1216,22 @@ def _gen_obstacles(rng, count, side, sd, rmin=4.0, rmax=12.0):
     return obs
 
 
-def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_turn_rate: float = 1.0,
-                  side: float = 200.0, load: str = "uniform", data: float = 0.02, obstacles: int = 0,
-                  safety_distance: float = 2.0, connected: bool = True, start: str = "periodic",
-                  k: int | None = None, problem: str = "svpp") -> dict:
+def generate_svpp(
+    seed: int | None = 0,
+    *,
+    n: int = 20,
+    speed: float = 3.0,
+    max_turn_rate: float = 1.0,
+    side: float = 200.0,
+    load: str = "uniform",
+    data: float = 0.02,
+    obstacles: int = 0,
+    safety_distance: float = 2.0,
+    connected: bool = True,
+    start: str = "periodic",
+    k: int | None = None,
+    problem: str = "svpp",
+) -> dict:
     r"""A seeded instance on the thesis's field (§4.5.1).
 
     ``n`` visiting circles (the base first) uniform in a ``side`` × ``side`` square, every pair at
@@ -1063,13 +1250,19 @@ def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_
     if n < 2:
         raise InstanceError(f"n must be >= 2, got {n}", "n")
     rmin = max(4.0, R - safety_distance)  # a hull the robot can ride (Assumption 1)
-    obs = _gen_obstacles(rng, obstacles, side, safety_distance, rmin, max(12.0, rmin + 4.0)) if obstacles else []
+    obs = (
+        _gen_obstacles(rng, obstacles, side, safety_distance, rmin, max(12.0, rmin + 4.0))
+        if obstacles
+        else []
+    )
     pts: list[tuple[float, float]] = []
     tries = 0
     while len(pts) < n:
         tries += 1
         if tries > 200000:
-            raise InstanceError(f"could not place {n} sensors {2 * R:g} m apart in a {side:g} m field", "n")
+            raise InstanceError(
+                f"could not place {n} sensors {2 * R:g} m apart in a {side:g} m field", "n"
+            )
         x, y = rng.uniform(R, side - R, size=2)
         if pts:
             d = np.hypot(*(np.array(pts) - (x, y)).T)
@@ -1077,7 +1270,10 @@ def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_
                 continue
             if connected and d.min() > 50.0:
                 continue
-        if any(math.hypot(x - ox, y - oy) < orr + safety_distance + R * (1 + 1e-6) for ox, oy, orr in obs):
+        if any(
+            math.hypot(x - ox, y - oy) < orr + safety_distance + R * (1 + 1e-6)
+            for ox, oy, orr in obs
+        ):
             continue
         pts.append((round(float(x), 3), round(float(y), 3)))
     P = np.array(pts)
@@ -1097,12 +1293,20 @@ def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_
     else:
         raise InstanceError(f"unknown load {load!r}", "load")
     g[0] = 0.0
-    sensors = [{"id": i, "x": float(P[i, 0]), "y": float(P[i, 1]), "data": round(float(g[i]), 6)}
-               for i in range(n)]
+    sensors = [
+        {"id": i, "x": float(P[i, 0]), "y": float(P[i, 1]), "data": round(float(g[i]), 6)}
+        for i in range(n)
+    ]
     for s in sensors[:1]:
         del s["data"]
-    doc: dict[str, Any] = {"problem": problem, "name": f"{problem}-{load}-n{n}-v{speed:g}-s{seed}", "seed": seed,
-                           "speed": float(speed), "max_turn_rate": float(max_turn_rate), "sensors": sensors}
+    doc: dict[str, Any] = {
+        "problem": problem,
+        "name": f"{problem}-{load}-n{n}-v{speed:g}-s{seed}",
+        "seed": seed,
+        "speed": float(speed),
+        "max_turn_rate": float(max_turn_rate),
+        "sensors": sensors,
+    }
     if obs:
         doc["obstacles"] = [{"x": x, "y": y, "radius": round(r, 3)} for x, y, r in obs]
         doc["safety_distance"] = float(safety_distance)
@@ -1110,7 +1314,11 @@ def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_
         doc["start"] = "periodic"
     elif start in ("south", "north"):
         x0, y0 = P[0]
-        doc["start"] = {"x": float(x0 - R), "y": float(y0), "heading": 1.5 * math.pi if start == "south" else 0.5 * math.pi}
+        doc["start"] = {
+            "x": float(x0 - R),
+            "y": float(y0),
+            "heading": 1.5 * math.pi if start == "south" else 0.5 * math.pi,
+        }
     else:
         raise InstanceError(f"start must be periodic, south or north, got {start!r}", "start")
     if problem == "k-svpp":
@@ -1118,11 +1326,34 @@ def generate_svpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_
     return doc
 
 
-def generate_ksvpp(seed: int | None = 0, *, n: int = 20, speed: float = 3.0, max_turn_rate: float = 1.0,
-                   side: float = 200.0, load: str = "uniform", data: float = 0.02, obstacles: int = 0,
-                   safety_distance: float = 2.0, connected: bool = True, start: str = "periodic",
-                   k: int = 3) -> dict:
+def generate_ksvpp(
+    seed: int | None = 0,
+    *,
+    n: int = 20,
+    speed: float = 3.0,
+    max_turn_rate: float = 1.0,
+    side: float = 200.0,
+    load: str = "uniform",
+    data: float = 0.02,
+    obstacles: int = 0,
+    safety_distance: float = 2.0,
+    connected: bool = True,
+    start: str = "periodic",
+    k: int = 3,
+) -> dict:
     """As :func:`generate_svpp`, with ``k`` tours."""
-    return generate_svpp(seed, n=n, speed=speed, max_turn_rate=max_turn_rate, side=side, load=load, data=data,
-                         obstacles=obstacles, safety_distance=safety_distance, connected=connected, start=start,
-                         k=k, problem="k-svpp")
+    return generate_svpp(
+        seed,
+        n=n,
+        speed=speed,
+        max_turn_rate=max_turn_rate,
+        side=side,
+        load=load,
+        data=data,
+        obstacles=obstacles,
+        safety_distance=safety_distance,
+        connected=connected,
+        start=start,
+        k=k,
+        problem="k-svpp",
+    )

@@ -37,23 +37,43 @@ Probability models
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import cached_property
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from mobopt.core.errors import InstanceError
-from mobopt.physics.delivery import FAMILIES, Distribution, bvn_cdf, gaussian_delivery, general_delivery
-from mobopt.instances.schema import Fields
 from mobopt.core.results import Evaluation
+from mobopt.instances.schema import Fields
+from mobopt.physics.delivery import (
+    FAMILIES,
+    Distribution,
+    bvn_cdf,
+    gaussian_delivery,
+    general_delivery,
+)
 
 __all__ = [
-    "PROBLEM_ID", "Distribution", "Candidate", "BusLine", "SensorField", "TargetSelectionInstance",
-    "bvn_cdf", "gaussian_delivery", "delivery_probability", "requirement", "coverage_weights",
-    "set_probability", "evaluate_target_selection", "simulate_delivery", "radio_energy",
-    "generate_target_selection", "FEASIBILITY_RTOL",
+    "PROBLEM_ID",
+    "Distribution",
+    "Candidate",
+    "BusLine",
+    "SensorField",
+    "TargetSelectionInstance",
+    "bvn_cdf",
+    "gaussian_delivery",
+    "delivery_probability",
+    "requirement",
+    "coverage_weights",
+    "set_probability",
+    "evaluate_target_selection",
+    "simulate_delivery",
+    "radio_energy",
+    "generate_target_selection",
+    "FEASIBILITY_RTOL",
 ]
 
 PROBLEM_ID = "target-selection"
@@ -66,6 +86,7 @@ FEASIBILITY_RTOL = 1e-9
 # --------------------------------------------------------------------------------------------
 # data classes
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Candidate:
@@ -118,8 +139,11 @@ class SensorField:
     source: int
 
     def to_dict(self) -> dict:
-        return {"radius": self.radius, "source": self.source,
-                "positions": [[float(a), float(b)] for a, b in self.positions]}
+        return {
+            "radius": self.radius,
+            "source": self.source,
+            "positions": [[float(a), float(b)] for a, b in self.positions],
+        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,7 +187,9 @@ class TargetSelectionInstance:
         if self.beta < 0:
             raise InstanceError(f"must be >= 0, got {self.beta!r}", "beta")
         if self.probability_model not in PROBABILITY_MODELS:
-            raise InstanceError(f"must be one of {', '.join(PROBABILITY_MODELS)}", "probability_model")
+            raise InstanceError(
+                f"must be one of {', '.join(PROBABILITY_MODELS)}", "probability_model"
+            )
         if self.on_infeasible not in ON_INFEASIBLE:
             raise InstanceError(f"must be one of {', '.join(ON_INFEASIBLE)}", "on_infeasible")
         seen = set()
@@ -208,7 +234,9 @@ class TargetSelectionInstance:
         r""":math:`W = -\ln(1-\alpha)`."""
         return requirement(self.alpha)
 
-    def success(self, model: str | None = None, *, ignore_stop: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def success(
+        self, model: str | None = None, *, ignore_stop: bool = False
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Per-stop delivery probability and its complement ``(p, q)`` under ``model``."""
         key = (model or self.probability_model, bool(ignore_stop))
         cache = self.__dict__.setdefault("_success_cache", {})
@@ -221,7 +249,7 @@ class TargetSelectionInstance:
         _, q = self.success(model, ignore_stop=ignore_stop)
         return coverage_weights(q, self.requirement)
 
-    def with_model(self, model: str) -> "TargetSelectionInstance":
+    def with_model(self, model: str) -> TargetSelectionInstance:
         """The same instance under another probability model."""
         return replace(self, probability_model=model)
 
@@ -229,6 +257,7 @@ class TargetSelectionInstance:
 # --------------------------------------------------------------------------------------------
 # probabilities
 # --------------------------------------------------------------------------------------------
+
 
 def requirement(alpha: float) -> float:
     r""":math:`W = -\ln(1-\alpha)` for :math:`\alpha \in (0, 1)` (always finite)."""
@@ -250,8 +279,9 @@ def coverage_weights(q: np.ndarray, W: float) -> np.ndarray:
     return np.maximum(w, 0.0)
 
 
-def delivery_probability(inst: TargetSelectionInstance, model: str = "exact", *,
-                         ignore_stop: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def delivery_probability(
+    inst: TargetSelectionInstance, model: str = "exact", *, ignore_stop: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     r"""Per-stop delivery probability :math:`P_i` and failure probability :math:`1-P_i`.
 
     Parameters
@@ -275,11 +305,19 @@ def delivery_probability(inst: TargetSelectionInstance, model: str = "exact", *,
     if gauss.any():
         idx = np.flatnonzero(gauss)
         pg, qg = gaussian_delivery(
-            [cands[i].arrival.mean for i in idx], [cands[i].arrival.std for i in idx],
-            [stops[i].mean for i in idx], [stops[i].std for i in idx], inst.tau[idx], inst.delta, model)
+            [cands[i].arrival.mean for i in idx],
+            [cands[i].arrival.std for i in idx],
+            [stops[i].mean for i in idx],
+            [stops[i].std for i in idx],
+            inst.tau[idx],
+            inst.delta,
+            model,
+        )
         p[idx], q[idx] = pg, qg
     for i in np.flatnonzero(~gauss):
-        p[i], q[i] = general_delivery(cands[i].arrival, stops[i], float(inst.tau[i]), inst.delta, model)
+        p[i], q[i] = general_delivery(
+            cands[i].arrival, stops[i], float(inst.tau[i]), inst.delta, model
+        )
     return p, q
 
 
@@ -297,6 +335,7 @@ def set_probability(q: np.ndarray, members) -> tuple[float, float]:
 # --------------------------------------------------------------------------------------------
 # evaluator
 # --------------------------------------------------------------------------------------------
+
 
 def selection_indices(inst: TargetSelectionInstance, selected) -> tuple[list[int], list[str]]:
     """Indices of the selected ids, and the problems found (unknown or repeated ids)."""
@@ -351,7 +390,9 @@ def best_achievable(inst: TargetSelectionInstance, model: str | None = None) -> 
     return set_probability(q, np.flatnonzero(inst.eligible))[0]
 
 
-def evaluate_target_selection(inst: TargetSelectionInstance, solution: Mapping[str, Any]) -> Evaluation:
+def evaluate_target_selection(
+    inst: TargetSelectionInstance, solution: Mapping[str, Any]
+) -> Evaluation:
     r"""Independent judge of a selection: cost, deadline, reliability, reported probability.
 
     Feasible when every id exists once, every selected stop meets the deadline
@@ -371,15 +412,20 @@ def evaluate_target_selection(inst: TargetSelectionInstance, solution: Mapping[s
     if not _meets(inst, idx, inst.probability_model):
         violations.append(
             f"delivery probability {metrics['probability_model_value']:.9g} ({inst.probability_model} model) "
-            f"< alpha {inst.alpha:g}")
+            f"< alpha {inst.alpha:g}"
+        )
     claimed = solution.get("probability")
     if claimed is not None:
         try:
-            ok = math.isclose(float(claimed), metrics["probability_exact"], rel_tol=1e-9, abs_tol=1e-12)
+            ok = math.isclose(
+                float(claimed), metrics["probability_exact"], rel_tol=1e-9, abs_tol=1e-12
+            )
         except (TypeError, ValueError):
             ok = False
         if not ok:
-            violations.append(f"reported probability {claimed!r} != exact-model {metrics['probability_exact']!r}")
+            violations.append(
+                f"reported probability {claimed!r} != exact-model {metrics['probability_exact']!r}"
+            )
     return Evaluation(not violations, metrics["cost"], tuple(violations), metrics)
 
 
@@ -387,8 +433,16 @@ def evaluate_target_selection(inst: TargetSelectionInstance, solution: Mapping[s
 # Monte-Carlo simulator
 # --------------------------------------------------------------------------------------------
 
-def simulate_delivery(inst: TargetSelectionInstance, selected, *, trials: int = 10000, seed=0,
-                      confidence: float = 0.99, chunk: int = 20000) -> dict[str, Any]:
+
+def simulate_delivery(
+    inst: TargetSelectionInstance,
+    selected,
+    *,
+    trials: int = 10000,
+    seed=0,
+    confidence: float = 0.99,
+    chunk: int = 20000,
+) -> dict[str, Any]:
     r"""Monte-Carlo delivery of one selection: draw :math:`X_i, Y_i` for every target, per trial.
 
     A trial delivers the UM when some target :math:`i` has :math:`\tau_i \le \Delta`,
@@ -435,7 +489,9 @@ def simulate_delivery(inst: TargetSelectionInstance, selected, *, trials: int = 
         ratio_sq += float((cnt * cnt).sum())
         pickups += ok.sum(axis=0)
     rsd = delivered / trials
-    ci = stats.binomtest(int(delivered), int(trials)).proportion_ci(confidence_level=confidence, method="wilson")
+    ci = stats.binomtest(int(delivered), int(trials)).proportion_ci(
+        confidence_level=confidence, method="wilson"
+    )
     rsd_ci = (float(ci.low), float(ci.high))
     rpu = ratio_sum / trials if m else 0.0
     var = max(ratio_sq / trials - rpu * rpu, 0.0) if m else 0.0
@@ -451,15 +507,25 @@ def simulate_delivery(inst: TargetSelectionInstance, selected, *, trials: int = 
         return bool(ci[0] <= v <= ci[1])
 
     return {
-        "trials": int(trials), "seed": seed, "confidence": confidence, "targets": [inst.ids[i] for i in idx],
-        "rsd": rsd, "rsd_ci": list(rsd_ci), "rpu": rpu, "rpu_ci": list(rpu_ci),
-        "pickups_per_target": {str(inst.ids[i]): float(pickups[j] / trials) for j, i in enumerate(idx)},
-        "predicted_rsd_exact": met["probability_exact"], "predicted_rsd_thesis": met["probability_thesis"],
+        "trials": int(trials),
+        "seed": seed,
+        "confidence": confidence,
+        "targets": [inst.ids[i] for i in idx],
+        "rsd": rsd,
+        "rsd_ci": list(rsd_ci),
+        "rpu": rpu,
+        "rpu_ci": list(rpu_ci),
+        "pickups_per_target": {
+            str(inst.ids[i]): float(pickups[j] / trials) for j, i in enumerate(idx)
+        },
+        "predicted_rsd_exact": met["probability_exact"],
+        "predicted_rsd_thesis": met["probability_thesis"],
         "predicted_rpu_exact": pred_rpu,
         "exact_in_ci": inside(met["probability_exact"], rsd_ci),
         "thesis_in_ci": inside(met["probability_thesis"], rsd_ci),
         "rpu_exact_in_ci": inside(pred_rpu, rpu_ci),
-        "alpha": inst.alpha, "cost": met["cost"],
+        "alpha": inst.alpha,
+        "cost": met["cost"],
     }
 
 
@@ -546,12 +612,16 @@ def read_target_selection(f: Fields, *, name: str, base_dir=None) -> TargetSelec
         sensors = SensorField(pos, radius, source)
     else:
         f.raw("sensors", None)
-    return TargetSelectionInstance(tuple(cands), delta, alpha, beta, model, policy, tuple(lines), sensors, name)
+    return TargetSelectionInstance(
+        tuple(cands), delta, alpha, beta, model, policy, tuple(lines), sensors, name
+    )
 
 
 def write_target_selection(inst: TargetSelectionInstance) -> dict:
     doc: dict[str, Any] = {
-        "delta": inst.delta, "alpha": inst.alpha, "beta": inst.beta,
+        "delta": inst.delta,
+        "alpha": inst.alpha,
+        "beta": inst.beta,
         "probability_model": inst.probability_model,
     }
     if inst.on_infeasible != "none":
@@ -578,26 +648,28 @@ def summarize_target_selection(inst: TargetSelectionInstance) -> str:
         f"thesis {best_achievable(inst, 'thesis'):.9g}",
     ]
     order = np.argsort(-pe, kind="stable")[:12]
-    lines.append(f"{'id':>8} {'line':>6} {'cost':>10} {'hops':>4} {'tau':>6} {'P exact':>10} {'P thesis':>10}")
+    lines.append(
+        f"{'id':>8} {'line':>6} {'cost':>10} {'hops':>4} {'tau':>6} {'P exact':>10} {'P thesis':>10}"
+    )
     for i in order:
         c = inst.candidates[i]
-        lines.append(f"{str(c.id):>8} {str(c.line):>6} {c.cost:>10.4g} {c.hops:>4d} {inst.tau[i]:>6.1f} "
-                     f"{pe[i]:>10.6f} {pt[i]:>10.6f}")
+        lines.append(
+            f"{str(c.id):>8} {str(c.line):>6} {c.cost:>10.4g} {c.hops:>4d} {inst.tau[i]:>6.1f} "
+            f"{pe[i]:>10.6f} {pt[i]:>10.6f}"
+        )
     if inst.n > len(order):
         lines.append(f"... ({inst.n - len(order)} more, sorted by exact probability)")
     return "\n".join(lines)
-
-
 
 
 # --------------------------------------------------------------------------------------------
 # generator: the thesis's simulated setting
 # --------------------------------------------------------------------------------------------
 
-E_ELEC = 50e-9      # J/bit
-E_FS = 10e-12       # J/bit/m^2
-E_MP = 0.0013e-12   # J/bit/m^4
-D0 = 87.0           # m
+E_ELEC = 50e-9  # J/bit
+E_FS = 10e-12  # J/bit/m^2
+E_MP = 0.0013e-12  # J/bit/m^4
+D0 = 87.0  # m
 
 
 def radio_energy(bits: float, d) -> np.ndarray:
@@ -617,12 +689,28 @@ THESIS_HEADWAYS = (600.0, 360.0, 780.0, 480.0, 900.0)
 THESIS_LINES = ("418", "395", "303", "M50", "353")
 
 
-def generate_target_selection(seed=0, *, sensors: int = 400, stops: int = 37, width: float = 2000.0,
-                              height: float = 2000.0, radius: float = 200.0, headways=THESIS_HEADWAYS,
-                              line_names=None, delta: float = 90.0, alpha: float = 0.997, beta: float = 1.0,
-                              packet_bits: float = 4000.0, arrival_std=(10.0, 60.0), stop_mean=(10.0, 40.0),
-                              stop_std=(3.0, 10.0), source=None, probability_model: str = "exact",
-                              include_sensors: bool = True, name: str | None = None) -> dict:
+def generate_target_selection(
+    seed=0,
+    *,
+    sensors: int = 400,
+    stops: int = 37,
+    width: float = 2000.0,
+    height: float = 2000.0,
+    radius: float = 200.0,
+    headways=THESIS_HEADWAYS,
+    line_names=None,
+    delta: float = 90.0,
+    alpha: float = 0.997,
+    beta: float = 1.0,
+    packet_bits: float = 4000.0,
+    arrival_std=(10.0, 60.0),
+    stop_mean=(10.0, 40.0),
+    stop_std=(3.0, 10.0),
+    source=None,
+    probability_model: str = "exact",
+    include_sensors: bool = True,
+    name: str | None = None,
+) -> dict:
     r"""The thesis's simulated setting as an instance document.
 
     ``sensors`` nodes uniform on a ``width`` × ``height`` field (m) form a unit-disk graph of
@@ -644,8 +732,13 @@ def generate_target_selection(seed=0, *, sensors: int = 400, stops: int = 37, wi
         raise InstanceError("headways must be positive numbers", "generate.headways")
     if stops < 1 or sensors < 1:
         raise InstanceError("sensors and stops must be >= 1", "generate.stops")
-    names = list(line_names) if line_names else [
-        THESIS_LINES[j] if j < len(THESIS_LINES) else f"L{j + 1}" for j in range(len(headways))]
+    names = (
+        list(line_names)
+        if line_names
+        else [
+            THESIS_LINES[j] if j < len(THESIS_LINES) else f"L{j + 1}" for j in range(len(headways))
+        ]
+    )
     pos = np.column_stack([rng.uniform(0, width, sensors), rng.uniform(0, height, sensors)])
     if source is None:
         source = int(np.argmin(np.hypot(pos[:, 0] - width / 2, pos[:, 1] - height / 2)))
@@ -711,32 +804,58 @@ def generate_target_selection(seed=0, *, sensors: int = 400, stops: int = 37, wi
         if best_h is None:
             continue
         j = stop_line[s]
-        cands.append({
-            "id": f"B{s + 1}", "cost": float(f"{best_e:.6g}"), "hops": int(best_h), "line": names[j],
-            "arrival": {"mean": round(float(stop_sched[s]), 3),
-                        "std": round(float(rng.uniform(*arrival_std)), 3)},
-            "stop": {"mean": round(float(rng.uniform(*stop_mean)), 3),
-                     "std": round(float(rng.uniform(*stop_std)), 3)},
-            "x": round(float(xy[0]), 2), "y": round(float(xy[1]), 2),
-        })
+        cands.append(
+            {
+                "id": f"B{s + 1}",
+                "cost": float(f"{best_e:.6g}"),
+                "hops": int(best_h),
+                "line": names[j],
+                "arrival": {
+                    "mean": round(float(stop_sched[s]), 3),
+                    "std": round(float(rng.uniform(*arrival_std)), 3),
+                },
+                "stop": {
+                    "mean": round(float(rng.uniform(*stop_mean)), 3),
+                    "std": round(float(rng.uniform(*stop_std)), 3),
+                },
+                "x": round(float(xy[0]), 2),
+                "y": round(float(xy[1]), 2),
+            }
+        )
     if not cands:
-        raise InstanceError("no stop is reachable from the source; raise radius or sensors", "generate.radius")
+        raise InstanceError(
+            "no stop is reachable from the source; raise radius or sensors", "generate.radius"
+        )
     doc: dict[str, Any] = {
         "problem": PROBLEM_ID,
         "name": name or f"target-selection-s{seed}-n{len(cands)}",
         "seed": int(seed) if seed is not None else None,
-        "description": (f"thesis ch. 7 setting: {sensors} sensors on {width:g} x {height:g} m, range {radius:g} m, "
-                        f"{len(cands)} stops on {nl} lines (headways {', '.join(f'{h:g}' for h in headways)} s), "
-                        f"source sensor {source}, {packet_bits:g}-bit packets"),
-        "delta": float(delta), "alpha": float(alpha), "beta": float(beta),
+        "description": (
+            f"thesis ch. 7 setting: {sensors} sensors on {width:g} x {height:g} m, range {radius:g} m, "
+            f"{len(cands)} stops on {nl} lines (headways {', '.join(f'{h:g}' for h in headways)} s), "
+            f"source sensor {source}, {packet_bits:g}-bit packets"
+        ),
+        "delta": float(delta),
+        "alpha": float(alpha),
+        "beta": float(beta),
         "probability_model": probability_model,
         "candidates": cands,
-        "lines": [{"id": names[j], "headway": headways[j],
-                   "path": [[round(float(routes[j][0][0]), 2), round(float(routes[j][0][1]), 2)],
-                            [round(float(routes[j][1][0]), 2), round(float(routes[j][1][1]), 2)]]}
-                  for j in range(nl)],
+        "lines": [
+            {
+                "id": names[j],
+                "headway": headways[j],
+                "path": [
+                    [round(float(routes[j][0][0]), 2), round(float(routes[j][0][1]), 2)],
+                    [round(float(routes[j][1][0]), 2), round(float(routes[j][1][1]), 2)],
+                ],
+            }
+            for j in range(nl)
+        ],
     }
     if include_sensors:
-        doc["sensors"] = {"radius": float(radius), "source": int(source),
-                          "positions": [[round(float(a), 2), round(float(b), 2)] for a, b in pos]}
+        doc["sensors"] = {
+            "radius": float(radius),
+            "source": int(source),
+            "positions": [[round(float(a), 2), round(float(b), 2)] for a, b in pos],
+        }
     return doc

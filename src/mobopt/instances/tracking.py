@@ -42,10 +42,11 @@ Instance YAML (``docs/contract.md``, ``tracking``)::
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -54,9 +55,20 @@ from mobopt.core.results import Evaluation
 from mobopt.instances.schema import Fields
 
 __all__ = [
-    "PROBLEM_ID", "FILTERS", "DOMAINS", "MOTIONS", "TrackingInstance", "Truth", "motion_truth",
-    "constant_acceleration_position", "read_tracking", "write_tracking", "generate_tracking",
-    "summarize_tracking", "evaluate_tracking", "layout_positions",
+    "PROBLEM_ID",
+    "FILTERS",
+    "DOMAINS",
+    "MOTIONS",
+    "TrackingInstance",
+    "Truth",
+    "motion_truth",
+    "constant_acceleration_position",
+    "read_tracking",
+    "write_tracking",
+    "generate_tracking",
+    "summarize_tracking",
+    "evaluate_tracking",
+    "layout_positions",
 ]
 
 PROBLEM_ID = "tracking"
@@ -87,12 +99,16 @@ class Truth:
 def constant_acceleration_position(t, start, velocity, acceleration) -> np.ndarray:
     r""":math:`p(t) = p_0 + v_0 t + \tfrac12 a t^2` for times ``t`` (K,), as (K, 2)."""
     t = np.asarray(t, dtype=float)[:, None]
-    return np.asarray(start, float)[None] + np.asarray(velocity, float)[None] * t + \
-        0.5 * np.asarray(acceleration, float)[None] * t * t
+    return (
+        np.asarray(start, float)[None]
+        + np.asarray(velocity, float)[None] * t
+        + 0.5 * np.asarray(acceleration, float)[None] * t * t
+    )
 
 
-def _random_motion(spec: Mapping[str, Any], width: float, height: float, dt: float, samples: int,
-                   seed: int) -> Truth:
+def _random_motion(
+    spec: Mapping[str, Any], width: float, height: float, dt: float, samples: int, seed: int
+) -> Truth:
     """Random direction with sharp turns at the boundary (the thesis's Motion 3).
 
     Segments of a uniform random duration in ``segment``; on each a uniform random heading and a
@@ -155,7 +171,9 @@ def _random_motion(spec: Mapping[str, Any], width: float, height: float, dt: flo
     return Truth(times, pos, vel, tuple(turns))
 
 
-def motion_truth(spec: Mapping[str, Any], width: float, height: float, dt: float, seed: int) -> Truth:
+def motion_truth(
+    spec: Mapping[str, Any], width: float, height: float, dt: float, seed: int
+) -> Truth:
     """The truth of one motion spec (see the module docstring), sampled every ``dt``."""
     samples = int(round(spec["duration"] / dt))
     t = np.arange(samples + 1) * dt
@@ -172,7 +190,9 @@ def motion_truth(spec: Mapping[str, Any], width: float, height: float, dt: float
     return _random_motion(spec, width, height, dt, samples, seed)
 
 
-def layout_positions(layout: Mapping[str, Any], width: float, height: float, seed: int) -> np.ndarray:
+def layout_positions(
+    layout: Mapping[str, Any], width: float, height: float, seed: int
+) -> np.ndarray:
     """Node positions (n, 2) of a ``grid`` (rows x cols, corners included) or ``random`` layout."""
     if layout["layout"] == "grid":
         xs = np.linspace(0.0, width, layout["cols"])
@@ -229,49 +249,95 @@ class TrackingInstance:
     problem: str = field(default=PROBLEM_ID, init=False)
 
     def __post_init__(self):
-        checks = (("field.width", self.width), ("field.height", self.height), ("radio_range", self.radio_range),
-                  ("sensing.d0", self.d0), ("sensing.a", self.a), ("dt", self.dt), ("weights.N", self.weight_n),
-                  ("weights.Q", self.weight_q), ("weights.R", self.weight_r), ("p_guard.limit", self.p_limit))
+        checks = (
+            ("field.width", self.width),
+            ("field.height", self.height),
+            ("radio_range", self.radio_range),
+            ("sensing.d0", self.d0),
+            ("sensing.a", self.a),
+            ("dt", self.dt),
+            ("weights.N", self.weight_n),
+            ("weights.Q", self.weight_q),
+            ("weights.R", self.weight_r),
+            ("p_guard.limit", self.p_limit),
+        )
         for key, val in checks:
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
                 raise InstanceError(f"must be a positive finite number, got {val!r}", key)
         if not self.a < self.d0:
-            raise InstanceError(f"the break point a = {self.a:g} must be below the sensing range d0 = {self.d0:g} "
-                                "(0 < a < d0)", "sensing.a")
-        for key, val in (("epsilon", self.epsilon), ("sensing.eta", self.eta), ("sensing.xi", self.xi),
-                         ("sensing.noise", self.noise), ("gamma", self.gamma)):
+            raise InstanceError(
+                f"the break point a = {self.a:g} must be below the sensing range d0 = {self.d0:g} "
+                "(0 < a < d0)",
+                "sensing.a",
+            )
+        for key, val in (
+            ("epsilon", self.epsilon),
+            ("sensing.eta", self.eta),
+            ("sensing.xi", self.xi),
+            ("sensing.noise", self.noise),
+            ("gamma", self.gamma),
+        ):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val >= 0):
                 raise InstanceError(f"must be a finite number >= 0, got {val!r}", key)
         if not isinstance(self.horizon, int) or self.horizon < 1:
-            raise InstanceError(f"must be an integer >= 1 (samples ahead), got {self.horizon!r}", "horizon")
-        for key, val, allowed in (("filter", self.filter, FILTERS), ("domain", self.domain, DOMAINS),
-                                  ("state_model", self.state_model, STATE_MODELS),
-                                  ("integrator", self.integrator, INTEGRATORS), ("p_guard.mode", self.p_guard, GUARDS),
-                                  ("physical_measurement", self.physical_measurement, MEASUREMENTS)):
+            raise InstanceError(
+                f"must be an integer >= 1 (samples ahead), got {self.horizon!r}", "horizon"
+            )
+        for key, val, allowed in (
+            ("filter", self.filter, FILTERS),
+            ("domain", self.domain, DOMAINS),
+            ("state_model", self.state_model, STATE_MODELS),
+            ("integrator", self.integrator, INTEGRATORS),
+            ("p_guard.mode", self.p_guard, GUARDS),
+            ("physical_measurement", self.physical_measurement, MEASUREMENTS),
+        ):
             if val not in allowed:
                 raise InstanceError(f"must be one of {', '.join(allowed)}; got {val!r}", key)
-        if not (self.tpm_scale in ("raw", "links") or (isinstance(self.tpm_scale, (int, float))
-                                                         and math.isfinite(self.tpm_scale) and self.tpm_scale > 0)):
-            raise InstanceError(f"must be raw, links or a positive number; got {self.tpm_scale!r}", "tpm_scale")
+        if not (
+            self.tpm_scale in ("raw", "links")
+            or (
+                isinstance(self.tpm_scale, (int, float))
+                and math.isfinite(self.tpm_scale)
+                and self.tpm_scale > 0
+            )
+        ):
+            raise InstanceError(
+                f"must be raw, links or a positive number; got {self.tpm_scale!r}", "tpm_scale"
+            )
         n = len(self.xy)
         if n < 3:
             raise InstanceError(f"at least 3 nodes are needed, got {n}", "nodes")
         if not isinstance(self.back_map_k, int) or not 1 <= self.back_map_k <= n:
-            raise InstanceError(f"must be an integer in 1..{n}, got {self.back_map_k!r}", "back_map_k")
+            raise InstanceError(
+                f"must be an integer in 1..{n}, got {self.back_map_k!r}", "back_map_k"
+            )
         xy = np.asarray(self.xy)
         if not np.all(np.isfinite(xy)):
             raise InstanceError("node positions must be finite", "nodes")
-        if np.any(xy < -1e-9) or np.any(xy[:, 0] > self.width + 1e-9) or np.any(xy[:, 1] > self.height + 1e-9):
-            raise InstanceError(f"every node must lie in the field [0, {self.width:g}] x [0, {self.height:g}]", "nodes")
+        if (
+            np.any(xy < -1e-9)
+            or np.any(xy[:, 0] > self.width + 1e-9)
+            or np.any(xy[:, 1] > self.height + 1e-9)
+        ):
+            raise InstanceError(
+                f"every node must lie in the field [0, {self.width:g}] x [0, {self.height:g}]",
+                "nodes",
+            )
         samples = self.motion["duration"] / self.dt
         if not 1 <= samples <= MAX_SAMPLES:
-            raise InstanceError(f"duration / dt = {samples:g} samples; must be in 1..{MAX_SAMPLES:,}", "motion.duration")
+            raise InstanceError(
+                f"duration / dt = {samples:g} samples; must be in 1..{MAX_SAMPLES:,}",
+                "motion.duration",
+            )
         start = self.motion["start"]
         if not (0 <= start[0] <= self.width and 0 <= start[1] <= self.height):
             raise InstanceError(f"the start {list(start)} is outside the field", "motion.start")
         if self.horizon >= int(round(samples)):
-            raise InstanceError(f"horizon {self.horizon} leaves no sample to predict in a run of "
-                                f"{int(round(samples))} samples", "horizon")
+            raise InstanceError(
+                f"horizon {self.horizon} leaves no sample to predict in a run of "
+                f"{int(round(samples))} samples",
+                "horizon",
+            )
         count = len(self.anchor_ids) if self.anchor_ids is not None else self.anchor_count
         if count < 3:
             raise InstanceError(f"a topology map needs at least 3 anchors, got {count}", "anchors")
@@ -296,13 +362,17 @@ class TrackingInstance:
         anchors = self.anchors
         comps = sorted({int(labels[a]) for a in anchors})
         if len(comps) > 1:
-            msg = (f"the anchors lie in {len(comps)} different connected parts of the radio graph "
-                   f"(radio_range {self.radio_range:g} m): hop counts between them are infinite")
+            msg = (
+                f"the anchors lie in {len(comps)} different connected parts of the radio graph "
+                f"(radio_range {self.radio_range:g} m): hop counts between them are infinite"
+            )
         else:
             lost = int(len(labels) - sizes[comps[0]])
             first = self.node_ids[int(np.flatnonzero(labels != comps[0])[0])]
-            msg = (f"{lost} node(s) (first: {first!r}) cannot reach the anchors over radio links of "
-                   f"{self.radio_range:g} m: raise radio_range or move them")
+            msg = (
+                f"{lost} node(s) (first: {first!r}) cannot reach the anchors over radio links of "
+                f"{self.radio_range:g} m: raise radio_range or move them"
+            )
         raise InstanceError(msg, "anchors")
 
     # -- derived data ----------------------------------------------------------------------------
@@ -340,14 +410,21 @@ class TrackingInstance:
         from mobopt.physics.tpm import build_tpm
 
         try:
-            return build_tpm(self.xy, self.radio_range, self.anchors, scale=self.tpm_scale, graph=self.graph)
+            return build_tpm(
+                self.xy, self.radio_range, self.anchors, scale=self.tpm_scale, graph=self.graph
+            )
         except ValueError as exc:
             raise InstanceError(str(exc), "anchors") from None
 
     def truth(self, seed: int | None = None) -> Truth:
         """The sink's true motion (the random motion draws from ``seed``, default the instance's)."""
-        return motion_truth(self.motion, self.width, self.height, self.dt,
-                            self.motion.get("seed", self.seed) if seed is None else seed)
+        return motion_truth(
+            self.motion,
+            self.width,
+            self.height,
+            self.dt,
+            self.motion.get("seed", self.seed) if seed is None else seed,
+        )
 
     @cached_property
     def default_truth(self) -> Truth:
@@ -416,11 +493,15 @@ def evaluate_tracking(inst: TrackingInstance, solution: Mapping[str, Any]) -> Ev
         if est_t is None or pred_t is None:
             return Evaluation(False, None, tuple(violations))
         k = int(solution.get("back_map_k", inst.back_map_k))
-        for key, mapped, given in (("estimates", inst.tpm.back_map(est_t, k), est),
-                                   ("predictions", inst.tpm.back_map(pred_t, k), pred)):
+        for key, mapped, given in (
+            ("estimates", inst.tpm.back_map(est_t, k), est),
+            ("predictions", inst.tpm.back_map(pred_t, k), pred),
+        ):
             worst = float(np.max(np.hypot(*(mapped - given).T)))
             if worst > 1e-6:
-                violations.append(f"{key} differ from the back-map of {key}_tpm by up to {worst:.3g} m")
+                violations.append(
+                    f"{key} differ from the back-map of {key}_tpm by up to {worst:.3g} m"
+                )
         truth_t = inst.truth_tpm(truth)
         err_t = np.hypot(*(pred_t - truth_t[m:]).T)
         metrics["estimation_error_tpm_mean"] = float(np.mean(np.hypot(*(est_t - truth_t).T)))
@@ -430,16 +511,18 @@ def evaluate_tracking(inst: TrackingInstance, solution: Mapping[str, Any]) -> Ev
     perr = np.hypot(*(pred - truth.pos[m:]).T)
     if domain == "physical":
         req = required_nodes(tree, pred, perr)
-    metrics.update({
-        "estimation_error_mean": float(err.mean()),
-        "estimation_error_max": float(err.max()),
-        "estimation_error_steady": float(err[min(5, rows - 1):].mean()),
-        "prediction_error_mean": float(perr.mean()),
-        "prediction_error_max": float(perr.max()),
-        "required_nodes_mean": float(req.mean()),
-        "nodes_for_full_detection": int(req.max()),
-        "samples": rows,
-    })
+    metrics.update(
+        {
+            "estimation_error_mean": float(err.mean()),
+            "estimation_error_max": float(err.max()),
+            "estimation_error_steady": float(err[min(5, rows - 1) :].mean()),
+            "prediction_error_mean": float(perr.mean()),
+            "prediction_error_max": float(perr.max()),
+            "required_nodes_mean": float(req.mean()),
+            "nodes_for_full_detection": int(req.max()),
+            "samples": rows,
+        }
+    )
     return Evaluation(not violations, float(err.mean()), tuple(violations), metrics)
 
 
@@ -461,7 +544,10 @@ def _pair(f: Fields, key: str, default=None, *, positive=False) -> tuple[float, 
 def _read_motion(f: Fields, width: float, height: float) -> dict:
     mf = f.sub("motion")
     model = mf.req("model", str, choices=MOTIONS)
-    spec: dict[str, Any] = {"model": model, "duration": mf.req("duration", float, min=0, min_exclusive=True)}
+    spec: dict[str, Any] = {
+        "model": model,
+        "duration": mf.req("duration", float, min=0, min_exclusive=True),
+    }
     spec["start"] = _pair(mf, "start", [width / 2.0, height / 2.0] if model == "random" else None)
     if model in ("cv", "ca"):
         spec["velocity"] = _pair(mf, "velocity")
@@ -494,7 +580,11 @@ def read_tracking(f: Fields, *, name: str, base_dir: Path) -> TrackingInstance:
         nf = f.sub("nodes")
         kind = nf.req("layout", str, choices=("grid", "random"))
         if kind == "grid":
-            layout = {"layout": "grid", "rows": nf.req("rows", int, min=2), "cols": nf.req("cols", int, min=2)}
+            layout = {
+                "layout": "grid",
+                "rows": nf.req("rows", int, min=2),
+                "cols": nf.req("cols", int, min=2),
+            }
         else:
             layout = {"layout": "random", "count": nf.req("count", int, min=3)}
             s = nf.opt("seed", int, None, min=0)
@@ -548,24 +638,40 @@ def read_tracking(f: Fields, *, name: str, base_dir: Path) -> TrackingInstance:
     if isinstance(scale, str) and scale not in ("raw", "links"):
         raise f.error("tpm_scale", f"must be raw, links or a positive number; got {scale!r}")
     return TrackingInstance(
-        width=width, height=height, xy=xy, node_ids=ids, layout=layout, radio_range=radio,
-        anchor_ids=anchor_ids, anchor_count=anchor_count, anchor_rule=rule, d0=d0, a=a, eta=eta, xi=xi,
-        noise=noise, motion=motion,
+        width=width,
+        height=height,
+        xy=xy,
+        node_ids=ids,
+        layout=layout,
+        radio_range=radio,
+        anchor_ids=anchor_ids,
+        anchor_count=anchor_count,
+        anchor_rule=rule,
+        d0=d0,
+        a=a,
+        eta=eta,
+        xi=xi,
+        noise=noise,
+        motion=motion,
         dt=f.opt("dt", float, 1.0, min=0, min_exclusive=True),
         filter=f.opt("filter", str, "rekf", choices=FILTERS),
         epsilon=f.opt("epsilon", float, 0.1),
         domain=f.opt("domain", str, "physical", choices=DOMAINS),
         horizon=f.opt("horizon", int, 1),
-        weight_n=wn, weight_q=wq, weight_r=wr,
+        weight_n=wn,
+        weight_q=wq,
+        weight_r=wr,
         gamma=f.opt("gamma", float, 0.7),
         state_model=f.opt("state_model", str, "cv", choices=STATE_MODELS),
         integrator=f.opt("integrator", str, "discrete", choices=INTEGRATORS),
-        p_guard=mode, p_limit=limit,
+        p_guard=mode,
+        p_limit=limit,
         tpm_scale=scale,
         back_map_k=f.opt("back_map_k", int, 3),
         physical_measurement=f.opt("physical_measurement", str, "distance", choices=MEASUREMENTS),
         reacquire=f.opt("reacquire", bool, True),
-        name=name, seed=seed,
+        name=name,
+        seed=seed,
     )
 
 
@@ -574,21 +680,42 @@ def write_tracking(inst: TrackingInstance) -> dict:
     if inst.layout is not None:
         doc["nodes"] = dict(inst.layout)
     else:
-        doc["nodes"] = [{"id": i, "x": float(x), "y": float(y)} for i, (x, y) in zip(inst.node_ids, inst.xy)]
+        doc["nodes"] = [
+            {"id": i, "x": float(x), "y": float(y)} for i, (x, y) in zip(inst.node_ids, inst.xy)
+        ]
     doc["radio_range"] = inst.radio_range
-    doc["anchors"] = list(inst.anchor_ids) if inst.anchor_ids is not None else \
-        {"count": inst.anchor_count, "rule": inst.anchor_rule}
-    doc["sensing"] = {"d0": inst.d0, "a": inst.a, "eta": inst.eta, "xi": inst.xi, "noise": inst.noise}
+    doc["anchors"] = (
+        list(inst.anchor_ids)
+        if inst.anchor_ids is not None
+        else {"count": inst.anchor_count, "rule": inst.anchor_rule}
+    )
+    doc["sensing"] = {
+        "d0": inst.d0,
+        "a": inst.a,
+        "eta": inst.eta,
+        "xi": inst.xi,
+        "noise": inst.noise,
+    }
     motion = {k: (list(v) if isinstance(v, tuple) else v) for k, v in inst.motion.items()}
     doc["motion"] = motion
-    doc.update({
-        "dt": inst.dt, "filter": inst.filter, "epsilon": inst.epsilon, "domain": inst.domain,
-        "horizon": inst.horizon, "weights": {"N": inst.weight_n, "Q": inst.weight_q, "R": inst.weight_r},
-        "gamma": inst.gamma, "state_model": inst.state_model, "integrator": inst.integrator,
-        "p_guard": {"mode": inst.p_guard, "limit": inst.p_limit}, "tpm_scale": inst.tpm_scale,
-        "back_map_k": inst.back_map_k, "physical_measurement": inst.physical_measurement,
-        "reacquire": inst.reacquire,
-    })
+    doc.update(
+        {
+            "dt": inst.dt,
+            "filter": inst.filter,
+            "epsilon": inst.epsilon,
+            "domain": inst.domain,
+            "horizon": inst.horizon,
+            "weights": {"N": inst.weight_n, "Q": inst.weight_q, "R": inst.weight_r},
+            "gamma": inst.gamma,
+            "state_model": inst.state_model,
+            "integrator": inst.integrator,
+            "p_guard": {"mode": inst.p_guard, "limit": inst.p_limit},
+            "tpm_scale": inst.tpm_scale,
+            "back_map_k": inst.back_map_k,
+            "physical_measurement": inst.physical_measurement,
+            "reacquire": inst.reacquire,
+        }
+    )
     return doc
 
 
@@ -605,26 +732,63 @@ def summarize_tracking(inst: TrackingInstance) -> str:
     )
 
 
-def generate_tracking(seed: int = 0, *, layout: str = "grid", rows: int = 25, cols: int = 22, count: int = 550,
-                      width: float = 30.0, height: float = 30.0, radio_range: float = 1.5, anchors: int = 5,
-                      d0: float = 1.5, a: float = 0.75, motion: str = "random", duration: float = 100.0,
-                      epsilon: float = 0.1, domain: str = "physical", horizon: int = 1,
-                      name: str | None = None) -> dict:
+def generate_tracking(
+    seed: int = 0,
+    *,
+    layout: str = "grid",
+    rows: int = 25,
+    cols: int = 22,
+    count: int = 550,
+    width: float = 30.0,
+    height: float = 30.0,
+    radio_range: float = 1.5,
+    anchors: int = 5,
+    d0: float = 1.5,
+    a: float = 0.75,
+    motion: str = "random",
+    duration: float = 100.0,
+    epsilon: float = 0.1,
+    domain: str = "physical",
+    horizon: int = 1,
+    name: str | None = None,
+) -> dict:
     """A tracking instance document (the thesis's 550-node setting by default); ``seed`` seeds the
     random layout and the random motion."""
-    nodes: dict[str, Any] = ({"layout": "grid", "rows": rows, "cols": cols} if layout == "grid"
-                             else {"layout": "random", "count": count})
+    nodes: dict[str, Any] = (
+        {"layout": "grid", "rows": rows, "cols": cols}
+        if layout == "grid"
+        else {"layout": "random", "count": count}
+    )
     if motion == "cv":
-        mot: dict[str, Any] = {"model": "cv", "start": [1.0, 1.0], "velocity": [0.4, 0.45], "duration": duration}
+        mot: dict[str, Any] = {
+            "model": "cv",
+            "start": [1.0, 1.0],
+            "velocity": [0.4, 0.45],
+            "duration": duration,
+        }
     elif motion == "ca":
-        mot = {"model": "ca", "start": [1.0, 1.0], "velocity": [1.2, 0.48], "acceleration": [-0.04, 0.0],
-               "duration": duration}
+        mot = {
+            "model": "ca",
+            "start": [1.0, 1.0],
+            "velocity": [1.2, 0.48],
+            "acceleration": [-0.04, 0.0],
+            "duration": duration,
+        }
     else:
         mot = {"model": "random", "duration": duration, "speed": [0.5, 1.5], "segment": [5.0, 15.0]}
     return {
-        "problem": PROBLEM_ID, "name": name or f"tracking-{layout}-{motion}-s{seed}", "seed": seed,
-        "field": {"width": width, "height": height}, "nodes": nodes, "radio_range": radio_range,
+        "problem": PROBLEM_ID,
+        "name": name or f"tracking-{layout}-{motion}-s{seed}",
+        "seed": seed,
+        "field": {"width": width, "height": height},
+        "nodes": nodes,
+        "radio_range": radio_range,
         "anchors": {"count": anchors, "rule": "ens"},
         "sensing": {"d0": d0, "a": a, "eta": 0.05, "xi": 10.0, "noise": 0.1},
-        "motion": mot, "dt": 1.0, "filter": "rekf", "epsilon": epsilon, "domain": domain, "horizon": horizon,
+        "motion": mot,
+        "dt": 1.0,
+        "filter": "rekf",
+        "epsilon": epsilon,
+        "domain": domain,
+        "horizon": horizon,
     }

@@ -7,7 +7,7 @@ the violated ones lazily; MTZ is compact and is what ``mobopt export`` writes.
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import pyomo.environ as pyo
 
@@ -28,7 +28,9 @@ def _base(inst: AtspInstance, name: str, *, relax: bool = False) -> pyo.Concrete
     c = inst.cost
     m.V = pyo.Set(initialize=range(n), ordered=True)
     m.A = pyo.Set(initialize=arcs_of(inst), dimen=2, ordered=True)
-    m.c = pyo.Param(m.A, initialize={(i, j): float(c[i, j]) for (i, j) in m.A}, within=pyo.NonNegativeReals)
+    m.c = pyo.Param(
+        m.A, initialize={(i, j): float(c[i, j]) for (i, j) in m.A}, within=pyo.NonNegativeReals
+    )
     m.x = pyo.Var(m.A, within=pyo.UnitInterval if relax else pyo.Binary)
 
     @m.Objective(sense=pyo.minimize)
@@ -46,8 +48,9 @@ def _base(inst: AtspInstance, name: str, *, relax: bool = False) -> pyo.Concrete
     return m
 
 
-def build_atsp_dfj(inst: AtspInstance, subsets: Iterable[Sequence[int]] = (), *,
-                   relax: bool = False) -> pyo.ConcreteModel:
+def build_atsp_dfj(
+    inst: AtspInstance, subsets: Iterable[Sequence[int]] = (), *, relax: bool = False
+) -> pyo.ConcreteModel:
     r"""Dantzig–Fulkerson–Johnson model of the ATSP, with a given family of subtour cuts.
 
     .. math::
@@ -175,7 +178,9 @@ def build_atsp_mtz(inst: AtspInstance) -> pyo.ConcreteModel:
     n = inst.n
     m.W = pyo.Set(initialize=range(1, n), ordered=True)
     m.u = pyo.Var(m.W, bounds=(1, max(1, n - 1)))
-    m.A1 = pyo.Set(initialize=[(i, j) for (i, j) in m.A if i != 0 and j != 0], dimen=2, ordered=True)
+    m.A1 = pyo.Set(
+        initialize=[(i, j) for (i, j) in m.A if i != 0 and j != 0], dimen=2, ordered=True
+    )
 
     @m.Constraint(m.A1)
     def order(m, i, j):

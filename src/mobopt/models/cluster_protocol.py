@@ -47,14 +47,23 @@ def lp_data(inst: ClusterProtocolInstance, head, energy, tree_next=None) -> dict
                 sink.add(u)
             elif v >= 0:
                 links[(u, v)] = 0.0
-    for (u, v) in links:
+    for u, v in links:
         links[(u, v)] = float(r.transmit(ld, float(np.hypot(*(xy[u] - xy[v])))))
     to_ms = {u: float(r.transmit(ld, float(inst.route_distance[u]))) for u in sorted(sink)}
-    return {"heads": heads.tolist(), "members": idx[cm].tolist(), "fixed": fixed, "energy": np.asarray(energy, float),
-            "links": links, "to_ms": to_ms, "rx": float(r.receive(ld))}
+    return {
+        "heads": heads.tolist(),
+        "members": idx[cm].tolist(),
+        "fixed": fixed,
+        "energy": np.asarray(energy, float),
+        "links": links,
+        "to_ms": to_ms,
+        "rx": float(r.receive(ld)),
+    }
 
 
-def build_cluster_protocol_lp(inst: ClusterProtocolInstance, head, energy, tree_next=None) -> pyo.ConcreteModel:
+def build_cluster_protocol_lp(
+    inst: ClusterProtocolInstance, head, energy, tree_next=None
+) -> pyo.ConcreteModel:
     r"""Maximum-lifetime routing of a fixed clustering: how many rounds can the heads' packets be
     routed before some node runs out of energy?
 
@@ -122,7 +131,7 @@ def build_cluster_protocol_lp(inst: ClusterProtocolInstance, head, energy, tree_
     m.g = pyo.Var(m.S, domain=pyo.NonNegativeReals)
     out = {u: [] for u in data["heads"]}
     inc = {u: [] for u in data["heads"]}
-    for (u, v) in data["links"]:
+    for u, v in data["links"]:
         out[u].append(v)
         inc[v].append(u)
     fixed, E, rx = data["fixed"], data["energy"], data["rx"]

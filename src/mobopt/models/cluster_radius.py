@@ -18,9 +18,14 @@ from mobopt.core.errors import InstanceError
 from mobopt.instances.cluster_radius import ClusterRadiusInstance, hop_count, ring_hop_sum
 
 __all__ = [
-    "ContinuousEnergyModel", "ExactHopEnergyModel", "HopBand",
-    "build_cluster_radius_continuous", "build_cluster_radius_exact_hop", "build_cluster_radius",
-    "formulation_builders", "build_cluster_radius_lp",
+    "ContinuousEnergyModel",
+    "ExactHopEnergyModel",
+    "HopBand",
+    "build_cluster_radius_continuous",
+    "build_cluster_radius_exact_hop",
+    "build_cluster_radius",
+    "formulation_builders",
+    "build_cluster_radius_lp",
 ]
 
 
@@ -45,7 +50,7 @@ class ContinuousEnergyModel:
     @staticmethod
     def _poly(c, r):
         r = np.asarray(r, dtype=float)
-        return c[0] * r + c[1] / r + c[2] / r ** 2 + c[3]
+        return c[0] * r + c[1] / r + c[2] / r**2 + c[3]
 
     def energy(self, r):
         """Total energy at radius ``r`` (scalar or array)."""
@@ -60,7 +65,7 @@ class ContinuousEnergyModel:
     def derivative(self, r):
         r"""``E'(R) = a1 - a2/R^2 - 2 a3/R^3``."""
         r = np.asarray(r, dtype=float)
-        return self.a1 - self.a2 / r ** 2 - 2.0 * self.a3 / r ** 3
+        return self.a1 - self.a2 / r**2 - 2.0 * self.a3 / r**3
 
     @property
     def stationary_cubic(self) -> tuple[float, float, float, float]:
@@ -105,19 +110,21 @@ class ExactHopEnergyModel:
     def energy(self, r, hops=None):
         r = np.asarray(r, dtype=float)
         h = self.hops_of(r) if hops is None else np.asarray(hops)
-        return self.k(h) / r ** 2 + self.a / r - self.b
+        return self.k(h) / r**2 + self.a / r - self.b
 
     def energy_intra(self, r, hops=None):
         r = np.asarray(r, dtype=float)
         h = self.hops_of(r) if hops is None else np.asarray(hops)
-        return self.k(h) / r ** 2
+        return self.k(h) / r**2
 
     def energy_inter(self, r):
         r = np.asarray(r, dtype=float)
         return self.a / r - self.b
 
 
-def build_cluster_radius_continuous(inst: ClusterRadiusInstance, *, a4: str | None = None) -> ContinuousEnergyModel:
+def build_cluster_radius_continuous(
+    inst: ClusterRadiusInstance, *, a4: str | None = None
+) -> ContinuousEnergyModel:
     r"""Continuous cluster-radius model: the ring model with ``h = R/R0`` substituted.
 
     .. math::
@@ -187,7 +194,9 @@ def build_cluster_radius_continuous(inst: ClusterRadiusInstance, *, a4: str | No
     n, t, p, m = inst.nodes, inst.tour_time, inst.hop_power, inst.measurements
     lw, l_, r0 = inst.area, inst.length, inst.hop_range
     intra = (2 * n * t * p / (3 * r0), -n * t * p * r0 / 6, -lw * t * p / math.pi, n * t * p / 2)
-    inter_const = -2 * l_ * m * t * p / (math.pi * r0) if variant == "corrected" else -2 * l_ / (math.pi * r0)
+    inter_const = (
+        -2 * l_ * m * t * p / (math.pi * r0) if variant == "corrected" else -2 * l_ / (math.pi * r0)
+    )
     inter = (0.0, 2 * lw * m * t * p / (math.pi * r0), 0.0, inter_const)
     a1, a2, a3, a4v = (intra[i] + inter[i] for i in range(4))
     return ContinuousEnergyModel(a1, a2, a3, a4v, inst.r_min, inst.r_max, intra, inter, variant)
@@ -253,7 +262,7 @@ def build_cluster_radius_exact_hop(inst: ClusterRadiusInstance) -> ExactHopEnerg
     lw, l_, r0 = inst.area, inst.length, inst.hop_range
     a = 2 * lw * m * t * p / (math.pi * r0)
     b = 2 * l_ * m * t * p / (math.pi * r0)
-    k_of = (t * p * n * r0 ** 2, -t * p * lw / math.pi)
+    k_of = (t * p * n * r0**2, -t * p * lw / math.pi)
     h_lo, h_hi = hop_count(inst.r_min, r0), hop_count(inst.r_max, r0)
     bands = []
     for h in range(h_lo, h_hi + 1):
@@ -288,4 +297,6 @@ def build_cluster_radius_lp(inst: ClusterRadiusInstance):
     raise InstanceError(
         "cluster-radius has no LP/MPS model to export: its exact method is a proven enumeration "
         "of stationary points and hop bands in one variable (see 'mobopt show INSTANCE --formulation'; "
-        "solve it with 'mobopt solve INSTANCE')", "export")
+        "solve it with 'mobopt solve INSTANCE')",
+        "export",
+    )

@@ -19,12 +19,17 @@ and the solvers in :mod:`mobopt.solvers.coverage` share the result.
 
 from __future__ import annotations
 
-
 import numpy as np
 import scipy.sparse as sp
 
+from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
+
 __all__ = [
-    "CoverageData", "coverage_data", "build_max_cover", "build_partial_cover", "max_cover_args",
+    "CoverageData",
+    "coverage_data",
+    "build_max_cover",
+    "build_partial_cover",
+    "max_cover_args",
     "TARGET_RTOL",
 ]
 
@@ -39,20 +44,22 @@ def max_cover_args(objective: str, k) -> int:
         raise ValueError("k must be >= 0")
     return k
 
-from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
-
 
 def _site_lists(data: CoverageData, points: np.ndarray) -> list[list[int]]:
     t = data.sites_of_point
     ind, ptr = t.indices.tolist(), t.indptr
-    return [ind[ptr[w]:ptr[w + 1]] for w in points.tolist()]
+    return [ind[ptr[w] : ptr[w + 1]] for w in points.tolist()]
 
 
 def _add_site_constraints(m, data: CoverageData, pairs: np.ndarray, cliques: sp.csr_array) -> None:
     import pyomo.environ as pyo
 
-    m.P = pyo.Set(initialize=[(int(u), int(v)) for u, v in pairs], dimen=2, ordered=True,
-                  doc="conflicting pairs of eligible sites")
+    m.P = pyo.Set(
+        initialize=[(int(u), int(v)) for u, v in pairs],
+        dimen=2,
+        ordered=True,
+        doc="conflicting pairs of eligible sites",
+    )
 
     @m.Constraint(m.P)
     def conflict(m, u, v):
@@ -63,12 +70,21 @@ def _add_site_constraints(m, data: CoverageData, pairs: np.ndarray, cliques: sp.
 
     @m.Constraint(m.Q)
     def clique(m, q):
-        return pyo.quicksum(m.z[v] for v in q_ind[q_ptr[q]:q_ptr[q + 1]]) <= 1
+        return pyo.quicksum(m.z[v] for v in q_ind[q_ptr[q] : q_ptr[q + 1]]) <= 1
 
 
-def build_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, eligible=None,
-                    objective: str = "coverage", exactly_k: bool = False,
-                    prune_conflicts: bool = True):
+def build_max_cover(
+    coverage,
+    weights,
+    k: int,
+    *,
+    conflicts=None,
+    cliques=None,
+    eligible=None,
+    objective: str = "coverage",
+    exactly_k: bool = False,
+    prune_conflicts: bool = True,
+):
     r"""Maximal k-cover with conflicts: choose at most (or exactly) k sites to cover most weight.
 
     .. math::
@@ -160,10 +176,12 @@ def build_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
         total = pyo.quicksum(m.z[v] for v in elig)
         return total == k if exactly_k else total <= k
 
-    _add_site_constraints(m, data, data.conflict_pairs(prune_with_cliques=prune_conflicts),
-                          data.clique_rows())
+    _add_site_constraints(
+        m, data, data.conflict_pairs(prune_with_cliques=prune_conflicts), data.clique_rows()
+    )
     rho = data.weights
     if objective == "coverage":
+
         @m.Objective(sense=pyo.maximize)
         def value(m):
             return pyo.quicksum(float(rho[w]) * m.y[w] for w in m.W)
@@ -173,11 +191,21 @@ def build_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
         @m.Objective(sense=pyo.maximize)
         def value(m):
             return pyo.quicksum(float(bw[v]) * m.z[v] for v in elig if bw[v] != 0)
+
     return m
 
 
-def build_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, conflicts=None,
-                        cliques=None, eligible=None, prune_conflicts: bool = True):
+def build_partial_cover(
+    coverage,
+    weights,
+    gamma: float = 1.0,
+    *,
+    costs=None,
+    conflicts=None,
+    cliques=None,
+    eligible=None,
+    prune_conflicts: bool = True,
+):
     r"""Minimum-cost (partial) set cover: the cheapest sites covering a share γ of the weight.
 
     .. math::
@@ -240,8 +268,9 @@ def build_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
     gamma = float(gamma)
     if not (0.0 <= gamma <= 1.0):
         raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
-    data = coverage_data(coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible,
-                         costs=costs)
+    data = coverage_data(
+        coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible, costs=costs
+    )
     m = pyo.ConcreteModel(name="partial_cover")
     m.data = data
     m.gamma = gamma
@@ -253,8 +282,10 @@ def build_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
     if gamma >= 1.0:
         missing = np.flatnonzero(positive & ~data.coverable)
         if missing.size:
-            raise ValueError(f"point {int(missing[0])} (and {missing.size - 1} more) has positive weight "
-                             "but no eligible site covers it: the cover is infeasible")
+            raise ValueError(
+                f"point {int(missing[0])} (and {missing.size - 1} more) has positive weight "
+                "but no eligible site covers it: the cover is infeasible"
+            )
         rows = np.flatnonzero(positive)
         m.R = pyo.Set(initialize=rows.tolist(), ordered=True, doc="points to cover")
         lists = dict(zip(rows.tolist(), _site_lists(data, rows)))
@@ -267,7 +298,9 @@ def build_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
 
     else:
         points = np.flatnonzero(positive & data.coverable)
-        m.W = pyo.Set(initialize=points.tolist(), ordered=True, doc="points with weight and a cover")
+        m.W = pyo.Set(
+            initialize=points.tolist(), ordered=True, doc="points with weight and a cover"
+        )
         m.y = pyo.Var(m.W, bounds=(0, 1), doc="1 if a point is covered")
         lists = dict(zip(points.tolist(), _site_lists(data, points)))
         rho = data.weights
@@ -281,8 +314,9 @@ def build_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
         def target(m):
             return pyo.quicksum(float(rho[w]) * m.y[w] for w in m.W) >= need
 
-    _add_site_constraints(m, data, data.conflict_pairs(prune_with_cliques=prune_conflicts),
-                          data.clique_rows())
+    _add_site_constraints(
+        m, data, data.conflict_pairs(prune_with_cliques=prune_conflicts), data.clique_rows()
+    )
     c = data.costs
     elig = np.flatnonzero(data.eligible).tolist()
 

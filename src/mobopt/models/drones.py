@@ -11,8 +11,15 @@ from __future__ import annotations
 
 from mobopt.models.coverage import build_max_cover, build_partial_cover
 
-__all__ = ["build_sdd", "build_kdd", "build_kdd_thesis_literal", "build_ekdd", "build_mindd", "build_drones",
-           "builders_for"]
+__all__ = [
+    "build_sdd",
+    "build_kdd",
+    "build_kdd_thesis_literal",
+    "build_ekdd",
+    "build_mindd",
+    "build_drones",
+    "builders_for",
+]
 
 
 def build_sdd(inst, slot: int | None = None):
@@ -67,9 +74,15 @@ def build_kdd(inst, slot: int | None = None):
     .. [1] Church, R., and C. ReVelle. 1974. "The Maximal Covering Location Problem." Papers of the
        Regional Science Association 32: 101-118. doi:10.1007/BF01942293
     """
-    return build_max_cover(inst.coverage, inst.weights(slot) * inst.objective_scale, inst.k,
-                           conflicts=inst.conflicts, cliques=inst.cliques, eligible=inst.eligible,
-                           exactly_k=inst.exactly_k)
+    return build_max_cover(
+        inst.coverage,
+        inst.weights(slot) * inst.objective_scale,
+        inst.k,
+        conflicts=inst.conflicts,
+        cliques=inst.cliques,
+        eligible=inst.eligible,
+        exactly_k=inst.exactly_k,
+    )
 
 
 def build_kdd_thesis_literal(inst, slot: int | None = None):
@@ -91,9 +104,16 @@ def build_kdd_thesis_literal(inst, slot: int | None = None):
     overlapping areas (as far as beta allows). It reproduces the thesis's eq. (optimization2) and
     (optimization4); the default model counts each UE once.
     """
-    return build_max_cover(inst.coverage, inst.weights(slot) * inst.objective_scale, inst.k,
-                           conflicts=inst.conflicts, cliques=inst.cliques, eligible=inst.eligible,
-                           objective="thesis-literal", exactly_k=inst.exactly_k)
+    return build_max_cover(
+        inst.coverage,
+        inst.weights(slot) * inst.objective_scale,
+        inst.k,
+        conflicts=inst.conflicts,
+        cliques=inst.cliques,
+        eligible=inst.eligible,
+        objective="thesis-literal",
+        exactly_k=inst.exactly_k,
+    )
 
 
 def build_ekdd(inst, slot: int | None = None):
@@ -146,8 +166,13 @@ def build_mindd(inst, slot: int | None = None):
     Thesis ch. 8, problem MinDD. With :math:`\beta > 0` a share :math:`\gamma` may be unreachable;
     the model is then infeasible (HiGHS proves it), where the thesis's Algorithm 3 never ends.
     """
-    return build_partial_cover(inst.coverage, inst.weights(slot), inst.gamma, conflicts=inst.conflicts,
-                               cliques=inst.cliques)
+    return build_partial_cover(
+        inst.coverage,
+        inst.weights(slot),
+        inst.gamma,
+        conflicts=inst.conflicts,
+        cliques=inst.cliques,
+    )
 
 
 def builders_for(inst):
@@ -166,4 +191,3 @@ def build_drones(inst, slot: int | None = None):
     if slot is None and inst.slot == "all":
         slot = inst.slots[0]
     return builders_for(inst)(inst, slot)
-

@@ -20,8 +20,13 @@ from typing import Any
 import numpy as np
 
 __all__ = [
-    "build_basis_pursuit", "basis_pursuit_lp", "build_basis_pursuit_conic", "build_bpdn_socp",
-    "build_lasso", "ConicModel", "formulations",
+    "build_basis_pursuit",
+    "basis_pursuit_lp",
+    "build_basis_pursuit_conic",
+    "build_bpdn_socp",
+    "build_lasso",
+    "ConicModel",
+    "formulations",
 ]
 
 

@@ -17,7 +17,15 @@ from scipy.spatial import cKDTree
 from mobopt.core.errors import InstanceError
 from mobopt.instances.min_threat import MinThreatInstance, threat_at
 
-__all__ = ["Links", "crossings", "obstacle_links", "MinThreatModel", "build_min_threat", "build_min_threat_lp", "formulation_builders"]
+__all__ = [
+    "Links",
+    "crossings",
+    "obstacle_links",
+    "MinThreatModel",
+    "build_min_threat",
+    "build_min_threat_lp",
+    "formulation_builders",
+]
 
 
 # --- links -----------------------------------------------------------------------------------------
@@ -170,8 +178,14 @@ def build_min_threat(inst: MinThreatInstance) -> MinThreatModel:
     """
     L = obstacle_links(inst)
     ts, tf = threat_at(inst, [inst.start, inst.destination])
-    return MinThreatModel(inst.n, inst.region.n_edges, np.sort(L.level[L.kind == 2]),
-                          np.sort(L.level[L.kind == 1]), float(ts), float(tf))
+    return MinThreatModel(
+        inst.n,
+        inst.region.n_edges,
+        np.sort(L.level[L.kind == 2]),
+        np.sort(L.level[L.kind == 1]),
+        float(ts),
+        float(tf),
+    )
 
 
 def formulation_builders(inst: MinThreatInstance):
@@ -190,4 +204,6 @@ def build_min_threat_lp(inst: MinThreatInstance):
     raise InstanceError(
         "min-threat has no LP/MPS model to export: its exact method is a proven enumeration of critical "
         "threat levels (one connectivity sweep) followed by Dijkstra in the tangent graph; see "
-        "`mobopt show INSTANCE --formulation` and `mobopt solve INSTANCE`", "export")
+        "`mobopt show INSTANCE --formulation` and `mobopt solve INSTANCE`",
+        "export",
+    )

@@ -8,7 +8,7 @@ loops of :func:`fixed_order_dp` are the reference the tests compare the fast DP 
 from __future__ import annotations
 
 import math
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 import pyomo.environ as pyo
@@ -16,7 +16,14 @@ import pyomo.environ as pyo
 from mobopt.geometry.primitives import TWO_PI
 from mobopt.instances.svpp import SvppInstance, arc_cost, reading_vec
 
-__all__ = ["build_svpp_milp", "add_subtour_cut", "tour_values", "fixed_order_dp", "tangent_data", "SNAP"]
+__all__ = [
+    "build_svpp_milp",
+    "add_subtour_cut",
+    "tour_values",
+    "fixed_order_dp",
+    "tangent_data",
+    "SNAP",
+]
 
 SNAP = 1e-9
 _FIRST = (0, 0, 1, 1)
@@ -69,16 +76,15 @@ def transition_data(inst: SvppInstance, T):
     unless :math:`n=2`) with their reading-adjusted arc length on :math:`C_j`."""
     t = inst.tangents
     n = inst.n
-    have = set(T)
     into = {j: [] for j in range(n)}
     out_of = {j: [] for j in range(n)}
-    for (i, j, p) in T:
+    for i, j, p in T:
         into[j].append((i, p))
         out_of[i].append((j, p))
     keys, cin, cout, jj, dd = [], [], [], [], []
     for j in range(n):
-        for (i, pin) in into[j]:
-            for (k, pout) in out_of[j]:
+        for i, pin in into[j]:
+            for k, pout in out_of[j]:
                 if _SECOND[pin] != _FIRST[pout] or (i == k and n > 2):
                     continue
                 keys.append((i, j, k, pin, pout))
@@ -88,14 +94,27 @@ def transition_data(inst: SvppInstance, T):
                 dd.append(_FIRST[pout])
     jj = np.array(jj, dtype=np.int64)
     fixed = inst.start is not None
-    cost = arc_cost(inst.R, inst.ell[jj], np.array(cin), np.array(cout), np.array(dd, dtype=np.int64),
-                    inst.start_angle if fixed else None, jj == 0)
+    cost = arc_cost(
+        inst.R,
+        inst.ell[jj],
+        np.array(cin),
+        np.array(cout),
+        np.array(dd, dtype=np.int64),
+        inst.start_angle if fixed else None,
+        jj == 0,
+    )
     return keys, {k: float(c) for k, c in zip(keys, cost)}
 
 
-def build_svpp_milp(inst: SvppInstance, subsets: Iterable[Sequence[int]] = (), *, strengthen: bool = True,
-                    mtz: bool = False, formulation: str = "transition", symmetry: bool = True
-                    ) -> pyo.ConcreteModel:
+def build_svpp_milp(
+    inst: SvppInstance,
+    subsets: Iterable[Sequence[int]] = (),
+    *,
+    strengthen: bool = True,
+    mtz: bool = False,
+    formulation: str = "transition",
+    symmetry: bool = True,
+) -> pyo.ConcreteModel:
     r"""The compact MILP of SVPP (periodic or fixed start), with a given family of subtour cuts.
 
     .. math::
@@ -204,10 +223,18 @@ def build_svpp_milp(inst: SvppInstance, subsets: Iterable[Sequence[int]] = (), *
     @m.Expression(m.V)
     def arc(m, j):
         if fixed and j == 0:
-            return R * (sum(A[t] * m.x[t] for t in out_of[0]) + sum(B[t] * m.x[t] for t in into[0])) \
+            return (
+                R * (sum(A[t] * m.x[t] for t in out_of[0]) + sum(B[t] * m.x[t] for t in into[0]))
                 + TWO_PI * R * m.z[0]
-        return R * (sum(psi_out[t] * m.x[t] for t in out_of[j]) - sum(psi_in[t] * m.x[t] for t in into[j])) \
+            )
+        return (
+            R
+            * (
+                sum(psi_out[t] * m.x[t] for t in out_of[j])
+                - sum(psi_in[t] * m.x[t] for t in into[j])
+            )
             + TWO_PI * R * m.z[j]
+        )
 
     if formulation == "transition":
         keys, cost = transition_data(inst, T)
@@ -230,8 +257,11 @@ def build_svpp_milp(inst: SvppInstance, subsets: Iterable[Sequence[int]] = (), *
 
         @m.Objective(sense=pyo.minimize)
         def length(m):
-            return pyo.quicksum(L[t] * m.x[t] for t in m.T) + pyo.quicksum(cost[key] * m.w[key] for key in m.W)
+            return pyo.quicksum(L[t] * m.x[t] for t in m.T) + pyo.quicksum(
+                cost[key] * m.w[key] for key in m.W
+            )
     else:
+
         @m.Objective(sense=pyo.minimize)
         def length(m):
             return pyo.quicksum(L[t] * m.x[t] for t in m.T) + pyo.quicksum(m.arc[j] for j in m.V)
@@ -351,7 +381,10 @@ def tour_values(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -
         x[t] = 1.0
         used.append(t)
     y = {i: 1.0 if d[i] == 0 else 0.0 for i in range(n)}
-    w = [(used[k - 1][0], int(order[k]), used[k][1], used[k - 1][2], used[k][2]) for k in range(len(order))]
+    w = [
+        (used[k - 1][0], int(order[k]), used[k][1], used[k - 1][2], used[k][2])
+        for k in range(len(order))
+    ]
     z = {}
     for k in range(len(order)):
         j = int(order[k])

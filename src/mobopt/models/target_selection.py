@@ -10,15 +10,23 @@ from mobopt.instances.target_selection import TargetSelectionInstance
 __all__ = ["build_target_selection", "model_data"]
 
 
-def model_data(inst: TargetSelectionInstance, *, probability_model: str | None = None,
-               ignore_stop: bool = False) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+def model_data(
+    inst: TargetSelectionInstance,
+    *,
+    probability_model: str | None = None,
+    ignore_stop: bool = False,
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
     r"""``(c, w, W, eligible)``: costs, capped weights :math:`\min(w_i, W)`, :math:`W`, deadline mask."""
     w = inst.weights(probability_model, ignore_stop=ignore_stop)
     return inst.costs, w, inst.requirement, inst.eligible
 
 
-def build_target_selection(inst: TargetSelectionInstance, *, probability_model: str | None = None,
-                           ignore_stop: bool = False) -> pyo.ConcreteModel:
+def build_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    probability_model: str | None = None,
+    ignore_stop: bool = False,
+) -> pyo.ConcreteModel:
     r"""Minimum-cost target bus-stop selection with a delivery-probability requirement.
 
     .. math::
@@ -75,7 +83,9 @@ def build_target_selection(inst: TargetSelectionInstance, *, probability_model: 
        Delivery Path Construction for Wireless Sensor Networks with Mobile Sinks." IEEE Internet
        of Things Journal 4 (5): 1528-1536.
     """
-    c, w, W, eligible = model_data(inst, probability_model=probability_model, ignore_stop=ignore_stop)
+    c, w, W, eligible = model_data(
+        inst, probability_model=probability_model, ignore_stop=ignore_stop
+    )
     n = inst.n
     m = pyo.ConcreteModel(name=f"target_selection[{inst.name}]")
     m.R = pyo.RangeSet(0, n - 1)
@@ -93,7 +103,9 @@ def build_target_selection(inst: TargetSelectionInstance, *, probability_model: 
     @m.Constraint()
     def reliability(m):
         terms = [i for i in m.R if m.w[i] > 0]
-        if not terms:  # no stop can deliver: keep an (infeasible) row 0 >= W over x instead of a constant
+        if (
+            not terms
+        ):  # no stop can deliver: keep an (infeasible) row 0 >= W over x instead of a constant
             return 0 * m.x[m.R.first()] >= m.W
         return pyo.quicksum(m.w[i] * m.x[i] for i in terms) >= m.W
 

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from scipy import integrate, special, stats
@@ -101,7 +102,9 @@ def bvn_cdf(h, k, rho) -> np.ndarray:
     .. [1] Owen, D. B. 1956. "Tables for Computing Bivariate Normal Probabilities." Annals of
        Mathematical Statistics 27 (4): 1075-1090. doi:10.1214/aoms/1177728074
     """
-    h, k, rho = np.broadcast_arrays(np.asarray(h, float), np.asarray(k, float), np.asarray(rho, float))
+    h, k, rho = np.broadcast_arrays(
+        np.asarray(h, float), np.asarray(k, float), np.asarray(rho, float)
+    )
     h, k, rho = h.ravel(), k.ravel(), rho.ravel()
     out = np.zeros(h.shape)
     Phi = special.ndtr
@@ -110,15 +113,20 @@ def bvn_cdf(h, k, rho) -> np.ndarray:
     m = (h == -np.inf) | (k == -np.inf)
     done |= m  # out = 0
     m = ~done & (h == np.inf)
-    out[m] = Phi(k[m]); done |= m
+    out[m] = Phi(k[m])
+    done |= m
     m = ~done & (k == np.inf)
-    out[m] = Phi(h[m]); done |= m
+    out[m] = Phi(h[m])
+    done |= m
     m = ~done & (rho >= 1.0)
-    out[m] = Phi(np.minimum(h[m], k[m])); done |= m
+    out[m] = Phi(np.minimum(h[m], k[m]))
+    done |= m
     m = ~done & (rho <= -1.0)
-    out[m] = np.maximum(Phi(h[m]) - Phi(-k[m]), 0.0); done |= m
+    out[m] = np.maximum(Phi(h[m]) - Phi(-k[m]), 0.0)
+    done |= m
     m = ~done & (h == 0) & (k == 0)
-    out[m] = 0.25 + np.arcsin(rho[m]) / (2 * np.pi); done |= m
+    out[m] = 0.25 + np.arcsin(rho[m]) / (2 * np.pi)
+    done |= m
     g = ~done
     if g.any():
         hh, kk, rr = h[g], k[g], rho[g]
@@ -137,16 +145,22 @@ def bvn_cdf(h, k, rho) -> np.ndarray:
 def _ndtr_diff(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     """``Phi(hi) - Phi(lo)`` for ``lo <= hi`` without cancellation in the upper tail."""
     upper = lo > 0
-    return np.where(upper, special.ndtr(-lo) - special.ndtr(-hi), special.ndtr(hi) - special.ndtr(lo))
+    return np.where(
+        upper, special.ndtr(-lo) - special.ndtr(-hi), special.ndtr(hi) - special.ndtr(lo)
+    )
 
 
-def gaussian_delivery(mx, sx, my, sy, tau, delta, model: str = "exact") -> tuple[np.ndarray, np.ndarray]:
+def gaussian_delivery(
+    mx, sx, my, sy, tau, delta, model: str = "exact"
+) -> tuple[np.ndarray, np.ndarray]:
     r"""Delivery probability and failure probability ``(p, q)`` for Gaussian arrival and stop.
 
     Vectorised over stops. Zero standard deviations (fixed times) are handled exactly. Stops
     with :math:`\tau > \Delta` get ``p = 0, q = 1``.
     """
-    mx, sx, my, sy, tau = (np.asarray(a, float).ravel() for a in np.broadcast_arrays(mx, sx, my, sy, tau))
+    mx, sx, my, sy, tau = (
+        np.asarray(a, float).ravel() for a in np.broadcast_arrays(mx, sx, my, sy, tau)
+    )
     D = float(delta)
     n = mx.size
     p, q = np.zeros(n), np.ones(n)
@@ -206,8 +220,9 @@ def gaussian_delivery(mx, sx, my, sy, tau, delta, model: str = "exact") -> tuple
     return np.clip(p, 0, 1), np.clip(q, 0, 1)
 
 
-_BREAK_QUANTILES = np.array([1e-12, 1e-8, 1e-5, 1e-3, 0.02, 0.16, 0.5, 0.84, 0.98, 0.999,
-                             1 - 1e-5, 1 - 1e-8, 1 - 1e-12])
+_BREAK_QUANTILES = np.array(
+    [1e-12, 1e-8, 1e-5, 1e-3, 0.02, 0.16, 0.5, 0.84, 0.98, 0.999, 1 - 1e-5, 1 - 1e-8, 1 - 1e-12]
+)
 
 
 _GL = {n: np.polynomial.legendre.leggauss(n) for n in (32, 64)}
@@ -238,13 +253,20 @@ def _quad(f, a: float, b: float, points: Sequence[float] = ()) -> float:
         else:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", integrate.IntegrationWarning)
-                total += integrate.quad(lambda t: float(f(np.array([t]))[0]), float(lo[j]), float(hi[j]),
-                                        epsabs=1e-16, epsrel=1e-11, limit=200)[0]
+                total += integrate.quad(
+                    lambda t: float(f(np.array([t]))[0]),
+                    float(lo[j]),
+                    float(hi[j]),
+                    epsabs=1e-16,
+                    epsrel=1e-11,
+                    limit=200,
+                )[0]
     return float(total)
 
 
-def general_delivery(X: Distribution, Y: Distribution, tau: float, delta: float,
-                     model: str = "exact") -> tuple[float, float]:
+def general_delivery(
+    X: Distribution, Y: Distribution, tau: float, delta: float, model: str = "exact"
+) -> tuple[float, float]:
     r"""``(p, q)`` for arbitrary arrival and stop laws, by one-dimensional quadrature.
 
     Exact: :math:`p = \int_0^{F_X(\Delta)} \bar F_Y(\tau - F_X^{-1}(u))\,du` and
@@ -261,8 +283,12 @@ def general_delivery(X: Distribution, Y: Distribution, tau: float, delta: float,
             return Y.cdf(t - X.mean)
         if dy is None:
             return X.cdf(t - Y.mean)
-        return _quad(lambda u: dy.cdf(t - dx.ppf(u)), 0.0, 1.0,
-                     [float(dx.cdf(t - y)) for y in dy.ppf(_BREAK_QUANTILES)])
+        return _quad(
+            lambda u: dy.cdf(t - dx.ppf(u)),
+            0.0,
+            1.0,
+            [float(dx.cdf(t - y)) for y in dy.ppf(_BREAK_QUANTILES)],
+        )
 
     if model == "thesis":
         fx_t, fx_d, fz_t = X.cdf(tau), X.cdf(delta), conv_cdf(tau)

@@ -24,16 +24,28 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 __all__ = [
-    "E_ELEC", "E_FS", "E_MP", "E_SENS", "E_AGGR", "D0", "D0_THESIS", "crossover_distance",
-    "RadioEnergy", "THESIS_RADIO", "transmit", "receive", "sense", "aggregate",
+    "E_ELEC",
+    "E_FS",
+    "E_MP",
+    "E_SENS",
+    "E_AGGR",
+    "D0",
+    "D0_THESIS",
+    "crossover_distance",
+    "RadioEnergy",
+    "THESIS_RADIO",
+    "transmit",
+    "receive",
+    "sense",
+    "aggregate",
 ]
 
-E_ELEC = 50e-9       #: electronics, J/bit
-E_FS = 10e-12        #: free-space amplifier, J/bit/m^2
-E_MP = 0.0013e-12    #: multipath amplifier, J/bit/m^4
-E_SENS = 1e-9        #: sensing, J/bit
-E_AGGR = 5e-9        #: aggregation, J/bit/packet
-D0_THESIS = 87.0     #: the thesis's printed threshold, m
+E_ELEC = 50e-9  #: electronics, J/bit
+E_FS = 10e-12  #: free-space amplifier, J/bit/m^2
+E_MP = 0.0013e-12  #: multipath amplifier, J/bit/m^4
+E_SENS = 1e-9  #: sensing, J/bit
+E_AGGR = 5e-9  #: aggregation, J/bit/packet
+D0_THESIS = 87.0  #: the thesis's printed threshold, m
 
 
 def crossover_distance(e_fs: float = E_FS, e_mp: float = E_MP) -> float:
@@ -64,10 +76,17 @@ class RadioEnergy:
             v = getattr(self, f.name)
             if v is None and f.name == "d0":
                 continue
-            if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0):
+            if not (
+                isinstance(v, (int, float))
+                and not isinstance(v, bool)
+                and math.isfinite(v)
+                and v >= 0
+            ):
                 raise ValueError(f"radio.{f.name} must be a finite number >= 0, got {v!r}")
         if self.d0 is None and (self.e_fs <= 0 or self.e_mp <= 0):
-            raise ValueError("radio.d0 must be given when e_fs or e_mp is 0 (the crossover is undefined)")
+            raise ValueError(
+                "radio.d0 must be given when e_fs or e_mp is 0 (the crossover is undefined)"
+            )
 
     @property
     def threshold(self) -> float:

@@ -87,14 +87,26 @@ from functools import lru_cache
 import numpy as np
 
 __all__ = [
-    "RHO_W_TABLE", "weak_threshold",
-    "crosspolytope_external_angle", "simplex_internal_angle", "l1_descent_cone_intrinsic_volumes",
+    "RHO_W_TABLE",
+    "weak_threshold",
+    "crosspolytope_external_angle",
+    "simplex_internal_angle",
+    "l1_descent_cone_intrinsic_volumes",
     "bp_success_probability",
 ]
 
 #: Donoho–Tanner weak threshold for signed signals, rho_W(delta) (the published table).
-RHO_W_TABLE = {0.1: 0.1894, 0.2: 0.2433, 0.3: 0.2908, 0.4: 0.3373, 0.5: 0.3857,
-               0.6: 0.4384, 0.7: 0.4988, 0.8: 0.5733, 0.9: 0.6782}
+RHO_W_TABLE = {
+    0.1: 0.1894,
+    0.2: 0.2433,
+    0.3: 0.2908,
+    0.4: 0.3373,
+    0.5: 0.3857,
+    0.6: 0.4384,
+    0.7: 0.4988,
+    0.8: 0.5733,
+    0.9: 0.6782,
+}
 
 
 @lru_cache(maxsize=256)
@@ -153,8 +165,10 @@ def _mp(dps: int):
     try:
         import mpmath
     except ImportError:  # only the optional high-precision path needs it (the dev extra has it)
-        raise ImportError("dps= needs mpmath (pip install mpmath, or the 'dev' extra); "
-                          "without dps the angles are computed in double precision") from None
+        raise ImportError(
+            "dps= needs mpmath (pip install mpmath, or the 'dev' extra); "
+            "without dps the angles are computed in double precision"
+        ) from None
 
     ctx = mpmath.mp.clone()
     ctx.dps = int(dps)
@@ -184,7 +198,9 @@ def _quad_sum(f, pts) -> float:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IntegrationWarning)
-        val = sum(quad(f, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0] for a, b in zip(pts, pts[1:]))
+        val = sum(
+            quad(f, a, b, epsabs=0.0, epsrel=1e-13, limit=200)[0] for a, b in zip(pts, pts[1:])
+        )
         val += quad(f, pts[-1], math.inf, epsabs=1e-300, epsrel=1e-13, limit=200)[0]
     return val
 
@@ -212,7 +228,7 @@ def _log_gamma_float(n: int, dim: int) -> float:
     u0 = _gamma_peak(n, p)
     log_g = lambda u: -n * u * u + p * math.log(erf(u)) if u > 0 else -math.inf  # noqa: E731
     peak = log_g(u0)
-    width = 1.0 / math.sqrt(2.0 * n + 2.0 * p * (1.0 + 1.0 / u0 ** 2))
+    width = 1.0 / math.sqrt(2.0 * n + 2.0 * p * (1.0 + 1.0 / u0**2))
     pts = sorted({0.0, *(max(u0 + c * width, 0.0) for c in (-40, -12, -4, -1, 0, 1, 4, 12, 40))})
     f = lambda u: math.exp(log_g(u) - peak)  # noqa: E731
     val = _quad_sum(f, pts)
@@ -226,14 +242,18 @@ def _gamma_mp(n: int, dim: int, dps: int):
     if p == 0:
         return mp.mpf(1) / 2
     u0 = mp.mpf(_gamma_peak(n, p))
-    u0 = abs(mp.findroot(lambda u: p * 2 / mp.sqrt(mp.pi) * mp.exp(-u * u) - 2 * n * u * mp.erf(u), u0))
+    u0 = abs(
+        mp.findroot(lambda u: p * 2 / mp.sqrt(mp.pi) * mp.exp(-u * u) - 2 * n * u * mp.erf(u), u0)
+    )
 
     def log_g(u):
         return -n * u * u + p * mp.log(mp.erf(u))
 
     peak = log_g(u0)  # dividing by the peak makes mpmath's absolute tolerance a relative one
-    width = 1 / mp.sqrt(2 * n + 2 * p * (1 + 1 / u0 ** 2))
-    pts = sorted({mp.mpf(0), *(max(u0 + c * width, 0) for c in (-40, -12, -4, -1, 0, 1, 4, 12, 40))}) + [mp.inf]
+    width = 1 / mp.sqrt(2 * n + 2 * p * (1 + 1 / u0**2))
+    pts = sorted(
+        {mp.mpf(0), *(max(u0 + c * width, 0) for c in (-40, -12, -4, -1, 0, 1, 4, 12, 40))}
+    ) + [mp.inf]
     val = mp.quad(lambda u: mp.exp(log_g(u) - peak) if u > 0 else mp.mpf(0), pts)
     return mp.sqrt(n / mp.pi) * val * mp.exp(peak)
 
@@ -370,7 +390,9 @@ def simplex_internal_angle(k: int, n: int, *, dps: int | None = None, log: bool 
 
 
 # --------------------------------------------------------------------------- intrinsic volumes
-def l1_descent_cone_intrinsic_volumes(n: int, k: int, *, dps: int | None = None) -> tuple[list, float]:
+def l1_descent_cone_intrinsic_volumes(
+    n: int, k: int, *, dps: int | None = None
+) -> tuple[list, float]:
     r"""Conic intrinsic volumes :math:`v_0,\dots,v_N` (N = ``n``) of the descent cone of the
     :math:`\ell_1` norm at a point with ``k`` nonzeros (1 <= k <= n):
     :math:`v_{k-1+r}=\binom{N-k}{r}2^r\beta(k,k+r)\gamma(k+r,N)` for r = 0 … N − k, and
@@ -397,20 +419,27 @@ def l1_descent_cone_intrinsic_volumes(n: int, k: int, *, dps: int | None = None)
         mp = _mp(dps)
         vols = [mp.mpf(0)] * (n + 1)
         for r in range(0, n - k + 1):
-            vols[k - 1 + r] = (mp.binomial(n - k, r) * mp.mpf(2) ** r * _beta_mp(k, k + r, int(dps))
-                               * _gamma_mp(k + r, n, int(dps)))
+            vols[k - 1 + r] = (
+                mp.binomial(n - k, r)
+                * mp.mpf(2) ** r
+                * _beta_mp(k, k + r, int(dps))
+                * _gamma_mp(k + r, n, int(dps))
+            )
         vols[n] = 1 - mp.fsum(vols[:n])
         return vols, float(mp.fsum((-1) ** j * v for j, v in enumerate(vols)))
     vols = [0.0] * (n + 1)
     for r in range(0, n - k + 1):
         log_c = math.lgamma(n - k + 1) - math.lgamma(r + 1) - math.lgamma(n - k - r + 1)
-        vols[k - 1 + r] = math.exp(log_c + r * math.log(2.0) + _log_beta_float(k, k + r)
-                                   + _log_gamma_float(k + r, n))
+        vols[k - 1 + r] = math.exp(
+            log_c + r * math.log(2.0) + _log_beta_float(k, k + r) + _log_gamma_float(k + r, n)
+        )
     vols[n] = 1.0 - math.fsum(vols[:n])
     return vols, math.fsum((-1) ** j * v for j, v in enumerate(vols))
 
 
-def bp_success_probability(n: int, m: int, k: int, *, dps: int | None = None, check: float = 1e-10) -> float:
+def bp_success_probability(
+    n: int, m: int, k: int, *, dps: int | None = None, check: float = 1e-10
+) -> float:
     r"""Probability that basis pursuit recovers a fixed k-sparse vector from M = ``m`` Gaussian
     measurements in dimension N = ``n``:
 
@@ -439,6 +468,8 @@ def bp_success_probability(n: int, m: int, k: int, *, dps: int | None = None, ch
         return 1.0
     vols, residual = l1_descent_cone_intrinsic_volumes(n, k, dps=dps)
     if abs(residual) > check:
-        raise ArithmeticError(f"Gauss-Bonnet residual {residual:.3g} > {check:g} at n = {n}, k = {k}")
+        raise ArithmeticError(
+            f"Gauss-Bonnet residual {residual:.3g} > {check:g} at n = {n}, k = {k}"
+        )
     fail = 2.0 * math.fsum(float(vols[j]) for j in range(m + 1, n + 1, 2))
     return min(max(1.0 - fail, 0.0), 1.0)

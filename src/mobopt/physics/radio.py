@@ -71,11 +71,16 @@ class RadioModel:
     #: radius 10^(.../B) overflow; P_tx above 60 dBm is a 1 kW transmitter; negative altitudes
     #: or bandwidths have no meaning), so that every derived quantity stays finite.
     RANGES = {
-        "a_los": (0.0, 300.0, False), "a_nlos": (0.0, 300.0, False),
-        "b_los": (1.0, 100.0, False), "b_nlos": (1.0, 100.0, False),
-        "p_tx_dbm": (-50.0, 60.0, False), "noise_dbm": (-200.0, 0.0, False),
-        "altitude_m": (0.0, 10_000.0, False), "snr_threshold_db": (-50.0, 100.0, False),
-        "bandwidth_mhz": (0.0, 100_000.0, True), "max_ue_bandwidth_mhz": (0.0, 100_000.0, True),
+        "a_los": (0.0, 300.0, False),
+        "a_nlos": (0.0, 300.0, False),
+        "b_los": (1.0, 100.0, False),
+        "b_nlos": (1.0, 100.0, False),
+        "p_tx_dbm": (-50.0, 60.0, False),
+        "noise_dbm": (-200.0, 0.0, False),
+        "altitude_m": (0.0, 10_000.0, False),
+        "snr_threshold_db": (-50.0, 100.0, False),
+        "bandwidth_mhz": (0.0, 100_000.0, True),
+        "max_ue_bandwidth_mhz": (0.0, 100_000.0, True),
     }
 
     #: Largest spatial reach d_max accepted (m): 1000 km, far beyond any drone link; above it
@@ -114,8 +119,9 @@ class RadioModel:
         if exponent > math.log10(self.MAX_REACH_M / 1000.0):
             raise ValueError(
                 f"the radio model gives d_max = 10^{exponent:.3g} km, beyond the {self.MAX_REACH_M / 1000:g} km "
-                "a drone link can reach (check p_tx_dbm, noise_dbm, snr_threshold_db and the path-loss A, B)")
-        return 1000.0 * 10.0 ** exponent
+                "a drone link can reach (check p_tx_dbm, noise_dbm, snr_threshold_db and the path-loss A, B)"
+            )
+        return 1000.0 * 10.0**exponent
 
     @property
     def g_max_m(self) -> float:

@@ -27,7 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = [
-    "check_sensing", "receive_probability", "receive_slope", "receive_gradient",
+    "check_sensing",
+    "receive_probability",
+    "receive_slope",
+    "receive_gradient",
     "receive_probability_uncertain",
 ]
 
@@ -91,9 +94,17 @@ def receive_gradient(point, nodes, d0: float, a: float):
     return c, slope[:, None] * unit
 
 
-def receive_probability_uncertain(d, d0: float, a: float, *, eta: float = 0.05, xi: float = 10.0,
-                                  noise_std: float = 0.0, rng: np.random.Generator | None = None,
-                                  clip: bool = True):
+def receive_probability_uncertain(
+    d,
+    d0: float,
+    a: float,
+    *,
+    eta: float = 0.05,
+    xi: float = 10.0,
+    noise_std: float = 0.0,
+    rng: np.random.Generator | None = None,
+    clip: bool = True,
+):
     r"""A sensor's report under eq. 25: :math:`C(d) + \eta\sin(\xi d) + v` inside the sensing disc.
 
     ``v`` is white Gaussian noise of standard deviation ``noise_std`` (the thesis's covariance

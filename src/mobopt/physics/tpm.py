@@ -21,8 +21,14 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
-    "radio_graph", "hop_counts", "connected", "ens_anchors", "topology_coordinates", "TopologyMap",
-    "build_tpm", "sink_virtual_coordinates",
+    "radio_graph",
+    "hop_counts",
+    "connected",
+    "ens_anchors",
+    "topology_coordinates",
+    "TopologyMap",
+    "build_tpm",
+    "sink_virtual_coordinates",
 ]
 
 
@@ -186,7 +192,9 @@ class TopologyMap:
         return out[0] if one else out
 
 
-def build_tpm(xy, radio_range: float, anchors, *, scale: str | float = "raw", graph=None) -> TopologyMap:
+def build_tpm(
+    xy, radio_range: float, anchors, *, scale: str | float = "raw", graph=None
+) -> TopologyMap:
     r"""Build the TPM of a deployment.
 
     Parameters

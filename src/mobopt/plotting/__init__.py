@@ -7,7 +7,8 @@ function that draws their instances, and :func:`mobopt.problems.plot` dispatches
 from __future__ import annotations
 
 import os
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from mobopt.core.errors import InstanceError
 
@@ -22,7 +23,9 @@ def pyplot():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
-        raise InstanceError("plotting needs matplotlib: pip install 'mobopt[plot]'", "plot") from None
+        raise InstanceError(
+            "plotting needs matplotlib: pip install 'mobopt[plot]'", "plot"
+        ) from None
     return plt
 
 

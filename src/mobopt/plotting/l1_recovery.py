@@ -3,8 +3,9 @@ phase-transition and real-data figures of the benchmark report."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -33,7 +34,9 @@ def plot_l1_recovery(inst, results, path: str, *, node: int | None = None, **opt
     target = inst.target
     fig, axes = plt.subplots(2, 2, figsize=(12, 8), constrained_layout=True)
     vmax = float(np.abs(target).max()) or 1.0
-    im = axes[0, 0].imshow(target, aspect="auto", cmap="RdBu_r", vmin=-vmax, vmax=vmax, interpolation="nearest")
+    im = axes[0, 0].imshow(
+        target, aspect="auto", cmap="RdBu_r", vmin=-vmax, vmax=vmax, interpolation="nearest"
+    )
     axes[0, 0].set_title("target X" + (" - slot means" if inst.center else ""))
     axes[0, 0].set_xlabel("slot")
     axes[0, 0].set_ylabel("node")
@@ -41,8 +44,14 @@ def plot_l1_recovery(inst, results, path: str, *, node: int | None = None, **opt
     ax = axes[0, 1]
     if recs:
         name, x_hat = recs[0]
-        im = ax.imshow(x_hat - inst.slot_means[None, :], aspect="auto", cmap="RdBu_r", vmin=-vmax, vmax=vmax,
-                       interpolation="nearest")
+        im = ax.imshow(
+            x_hat - inst.slot_means[None, :],
+            aspect="auto",
+            cmap="RdBu_r",
+            vmin=-vmax,
+            vmax=vmax,
+            interpolation="nearest",
+        )
         ax.set_title(f"recovered ({name})")
         fig.colorbar(im, ax=ax)
     else:
@@ -74,8 +83,9 @@ def plot_l1_recovery(inst, results, path: str, *, node: int | None = None, **opt
     plt.close(fig)
 
 
-def plot_phase_transition(points: Sequence[Mapping[str, Any]], path: str, *, rho_w: Mapping[float, float],
-                          title: str = "") -> None:
+def plot_phase_transition(
+    points: Sequence[Mapping[str, Any]], path: str, *, rho_w: Mapping[float, float], title: str = ""
+) -> None:
     """Fitted 50 % points rho_50(delta) per method and amplitude law against rho_W(delta).
 
     ``points``: rows with ``method``, ``amplitudes``, ``delta``, ``rho50`` and optionally
@@ -88,7 +98,13 @@ def plot_phase_transition(points: Sequence[Mapping[str, Any]], path: str, *, rho
     try:
         from mobopt.instances.l1_recovery import weak_threshold
 
-        ax.plot(fine, [weak_threshold(d) for d in fine], color="k", lw=2, label=r"$\rho_W(\delta)$ (theory)")
+        ax.plot(
+            fine,
+            [weak_threshold(d) for d in fine],
+            color="k",
+            lw=2,
+            label=r"$\rho_W(\delta)$ (theory)",
+        )
     except Exception:  # pragma: no cover
         pass
     ax.plot(deltas, [rho_w[d] for d in deltas], "ks", ms=4, label=r"$\rho_W$ table (Donoho–Tanner)")
@@ -104,8 +120,16 @@ def plot_phase_transition(points: Sequence[Mapping[str, Any]], path: str, *, rho
         hi = np.array([r.get("rho50_hi", np.nan) or np.nan for r in rows], dtype=float)
         yerr = np.vstack([r50 - lo, hi - r50])
         yerr = np.where(np.isfinite(yerr), yerr, 0.0)
-        ax.errorbar(d, r50, yerr=yerr, marker=markers.get(amp, "o"), ms=4, lw=1, capsize=2,
-                    label=f"{method}, {'±1' if amp == 'sign' else 'Gaussian'} amplitudes")
+        ax.errorbar(
+            d,
+            r50,
+            yerr=yerr,
+            marker=markers.get(amp, "o"),
+            ms=4,
+            lw=1,
+            capsize=2,
+            label=f"{method}, {'±1' if amp == 'sign' else 'Gaussian'} amplitudes",
+        )
     ax.set_xlabel(r"$\delta = M/N$")
     ax.set_ylabel(r"$\rho = k/M$ at 50 % success")
     ax.set_xlim(0, 1)
@@ -129,12 +153,16 @@ def plot_real_sweep(rows: Iterable[Mapping[str, Any]], path: str, *, title: str 
     ref = sorted({(r["M"], r["kterm"], r.get("mterm")) for r in rows})
     if ref:
         ms = [x[0] for x in ref]
-        ax.plot(ms, [x[1] for x in ref], "k--", lw=2, label=r"best k-term, $k=\lfloor\rho_W M\rfloor$")
+        ax.plot(
+            ms, [x[1] for x in ref], "k--", lw=2, label=r"best k-term, $k=\lfloor\rho_W M\rfloor$"
+        )
         if all(x[2] is not None for x in ref):
             ax.plot(ms, [x[2] for x in ref], "k:", lw=1.5, label="best M-term")
     for method, rs in sorted(by.items()):
         rs = sorted(rs, key=lambda r: r["M"])
-        ax.plot([r["M"] for r in rs], [r["relative_error"] for r in rs], marker="o", ms=4, label=method)
+        ax.plot(
+            [r["M"] for r in rs], [r["relative_error"] for r in rs], marker="o", ms=4, label=method
+        )
     ax.set_xlabel("measurements M")
     ax.set_ylabel("relative error (mean removed)")
     ax.set_yscale("log")

@@ -36,13 +36,23 @@ def plot_min_threat(inst, results, path, *, theta: float | None = None) -> None:
         ax.add_patch(plt.Circle((x, y), R, fill=False, ls=":", color="C3", lw=0.8))
         ax.add_patch(plt.Circle((x, y), R * (1 - th), color="C3", alpha=0.25, lw=0))
         ax.plot([x], [y], "x", color="C3", ms=5)
-        ax.annotate(str(aid), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7, color="C3")
+        ax.annotate(
+            str(aid), (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7, color="C3"
+        )
     sx, sy = inst.start
     ax.plot([sx], [sy], "o", color="C2", ms=7, label="start")
     if inst.heading is not None:
-        ax.arrow(sx, sy, 4 * inst.turn_radius * math.cos(inst.heading) / 2, 4 * inst.turn_radius *
-                 math.sin(inst.heading) / 2, head_width=inst.turn_radius / 2, color="C2")
-    ax.plot([inst.destination[0]], [inst.destination[1]], "*", color="C1", ms=12, label="destination")
+        ax.arrow(
+            sx,
+            sy,
+            4 * inst.turn_radius * math.cos(inst.heading) / 2,
+            4 * inst.turn_radius * math.sin(inst.heading) / 2,
+            head_width=inst.turn_radius / 2,
+            color="C2",
+        )
+    ax.plot(
+        [inst.destination[0]], [inst.destination[1]], "*", color="C1", ms=12, label="destination"
+    )
     for k, r in enumerate(results):
         sol = r.solution or {}
         pts = _polyline(sol.get("path") or [])
@@ -56,8 +66,10 @@ def plot_min_threat(inst, results, path, *, theta: float | None = None) -> None:
     pad = 0.03 * max(x1 - x0, y1 - y0)
     ax.set_xlim(x0 - pad, x1 + pad)
     ax.set_ylim(y0 - pad, y1 + pad)
-    ax.set_title(f"{inst.name}: {inst.n} agents, disks shown at theta = {th:.4g} (dotted: full radius)",
-                 fontsize=10)
+    ax.set_title(
+        f"{inst.name}: {inst.n} agents, disks shown at theta = {th:.4g} (dotted: full radius)",
+        fontsize=10,
+    )
     ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

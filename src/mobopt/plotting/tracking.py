@@ -22,19 +22,27 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
     for res in results:
         if res.solution and res.solution.get("estimates") is not None:
             est = np.asarray(res.solution["estimates"], float)
-            est_t = np.asarray(res.solution["estimates_tpm"], float) if res.solution.get("estimates_tpm") else None
+            est_t = (
+                np.asarray(res.solution["estimates_tpm"], float)
+                if res.solution.get("estimates_tpm")
+                else None
+            )
             runs.append((f"{res.method} ({res.solution.get('domain', inst.domain)})", est, est_t))
     if not runs:
         for dom in ("physical", "tpm"):
             run = run_filter(inst, _config(inst, domain=dom), seed=0 if seed is None else seed)
-            runs.append((f"rekf ({dom})", run.estimates_xy, run.estimates if dom == "tpm" else None))
+            runs.append(
+                (f"rekf ({dom})", run.estimates_xy, run.estimates if dom == "tpm" else None)
+            )
     tree = inst.tpm.tree_xy
     det = sorted({i for p in truth.pos for i in tree.query_ball_point(p, inst.d0)})
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 6))
     ax.scatter(inst.xy[:, 0], inst.xy[:, 1], s=6, c="0.75", label=f"{inst.n} nodes")
     ax.scatter(inst.xy[det, 0], inst.xy[det, 1], s=10, c="C0", label="nodes that detect the sink")
     anc = inst.anchors
-    ax.scatter(inst.xy[anc, 0], inst.xy[anc, 1], s=60, marker="^", c="C3", label="anchors", zorder=4)
+    ax.scatter(
+        inst.xy[anc, 0], inst.xy[anc, 1], s=60, marker="^", c="C3", label="anchors", zorder=4
+    )
     ax.plot(truth.pos[:, 0], truth.pos[:, 1], "k-", lw=2, label="truth")
     for i, (label, est, _) in enumerate(runs):
         ax.plot(est[:, 0], est[:, 1], "-", lw=1.2, color=f"C{i + 1}", label=label)
@@ -54,7 +62,9 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
     ax2.set_aspect("equal")
     ax2.set_xlabel("TC 1")
     ax2.set_ylabel("TC 2")
-    ax2.set_title(f"topology-preserving map ({len(anc)} anchors, scale {inst.tpm.scale:.3g})", fontsize=10)
+    ax2.set_title(
+        f"topology-preserving map ({len(anc)} anchors, scale {inst.tpm.scale:.3g})", fontsize=10
+    )
     ax2.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

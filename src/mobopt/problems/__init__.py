@@ -15,20 +15,34 @@ model builder, its solvers and its plot, then one module here with its ``Problem
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
-
+from typing import Any
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.problem import Problem, Registry
 from mobopt.core.results import json_safe
 from mobopt.instances.schema import (
-    COMMON_KEYS, SCHEMA_VERSION, Fields, read_yaml, resolve_bundled, write_text_atomic,
+    COMMON_KEYS,
+    SCHEMA_VERSION,
+    Fields,
+    read_yaml,
+    resolve_bundled,
+    write_text_atomic,
 )
 
 __all__ = [
-    "REGISTRY", "FAMILIES", "FILE_SUFFIXES", "get_problem", "problems", "load_instance", "instance_from_dict", "instance_to_dict",
-    "dump_instance", "generate", "plot",
+    "REGISTRY",
+    "FAMILIES",
+    "FILE_SUFFIXES",
+    "get_problem",
+    "problems",
+    "load_instance",
+    "instance_from_dict",
+    "instance_to_dict",
+    "dump_instance",
+    "generate",
+    "plot",
 ]
 
 #: Problem id (or alias) → the module of this package that declares it.
@@ -67,7 +81,9 @@ def problems() -> dict[str, Problem]:
     return REGISTRY.problems()
 
 
-def instance_from_dict(data: Any, *, file: str | None = None, base_dir: str | os.PathLike | None = None):
+def instance_from_dict(
+    data: Any, *, file: str | None = None, base_dir: str | os.PathLike | None = None
+):
     """Build a validated instance from a parsed YAML document."""
     if data is None:
         raise InstanceError("file is empty", None, file)
@@ -84,7 +100,7 @@ def instance_from_dict(data: Any, *, file: str | None = None, base_dir: str | os
     try:
         inst = spec.read(f, name=name, base_dir=Path(base_dir) if base_dir else Path.cwd())
     except InstanceError as exc:
-        raise exc.with_file(file) if file else exc
+        raise (exc.with_file(file) if file else exc) from None
     f.done(COMMON_KEYS)
     return inst
 
@@ -123,14 +139,24 @@ def dump_instance(doc_or_inst: Any, path: str | os.PathLike, *, binary: str = "a
         raise InstanceError(f"must be one of {', '.join(FORMATS)}; got {binary!r}", "--format")
     doc = doc_or_inst if isinstance(doc_or_inst, Mapping) else instance_to_dict(doc_or_inst)
     path = Path(path)
-    spec = REGISTRY.problems().get(str(doc.get("problem"))) if isinstance(doc.get("problem"), str) else None
+    spec = (
+        REGISTRY.problems().get(str(doc.get("problem")))
+        if isinstance(doc.get("problem"), str)
+        else None
+    )
     arrays = None
-    npz = path.with_suffix(".npz") if path.suffix.lower() != ".npz" else path.with_name(path.name + ".npz")
+    npz = (
+        path.with_suffix(".npz")
+        if path.suffix.lower() != ".npz"
+        else path.with_name(path.name + ".npz")
+    )
     if spec is not None and spec.binary is not None:
         regular = not os.path.exists(path) or os.path.isfile(path)
         doc, arrays = spec.binary(doc, npz.name, binary if regular or binary == "npz" else "yaml")
     elif binary == "npz":
-        raise InstanceError(f"problem {doc.get('problem')!r} has no binary companion format", "--format")
+        raise InstanceError(
+            f"problem {doc.get('problem')!r} has no binary companion format", "--format"
+        )
     import yaml
 
     text = yaml.safe_dump(json_safe(doc), sort_keys=False, default_flow_style=None, width=100)

@@ -11,16 +11,28 @@ from mobopt.solvers import cluster_protocol as solvers
 
 __all__ = ["PROBLEM"]
 
-UNTIL = Options(Option("until", str, "hnd", "run until the first death (fnd), half dead (hnd) or all dead (all)",
-                       choices=solvers.UNTIL))
+UNTIL = Options(
+    Option(
+        "until",
+        str,
+        "hnd",
+        "run until the first death (fnd), half dead (hnd) or all dead (all)",
+        choices=solvers.UNTIL,
+    )
+)
 
 GENERATOR_OPTIONS = Options(
     Option("count", int, 250, "number of sensors", min=1, max=1_000_000),
     Option("layout", str, "uniform", "node layout", choices=data.LAYOUTS),
     Option("width", float, 100.0, "field width (m)", min=0.0, min_exclusive=True),
     Option("height", float, 100.0, "field height (m)", min=0.0, min_exclusive=True),
-    Option("route", str, "bottom", "bus route: along y = 0, through the middle, or a loop",
-           choices=("bottom", "middle", "loop")),
+    Option(
+        "route",
+        str,
+        "bottom",
+        "bus route: along y = 0, through the middle, or a loop",
+        choices=("bottom", "middle", "loop"),
+    ),
     Option("ms_range", float, 30.0, "range of the mobile sink (m)", min=0.0, min_exclusive=True),
     Option("alpha", float, 0.4, "cover range weight alpha", min=0.0, max=1.0),
     Option("R0", float, 30.0, "node communication range R0 (m)", min=0.0, min_exclusive=True),
@@ -50,23 +62,56 @@ PROBLEM = Problem(
     methods=(
         # not in `compare` by default: its objective and bound are about one frozen clustering,
         # a different (shorter) lifetime than the re-clustering protocol the heuristics run
-        Method("exact", solvers.exact_cluster_protocol, "exact",
-               "first cycle's clustering frozen: eta-rule FND (incumbent) and the max-lifetime LP bound",
-               default=True, in_compare=False, preload=("pyomo.environ",)),
-        Method("corrected", solvers.corrected_cluster_protocol, "heuristic",
-               "the protocol with the errata fixed (cover range, ties by id, strictly lower hop)", options=UNTIL),
-        Method("thesis", solvers.thesis_cluster_protocol, "heuristic",
-               "the protocol as printed (literal cover range, strict ties, no larger hop)", options=UNTIL),
-        Method("eeuc", solvers.eeuc_cluster_protocol, "heuristic",
-               "EEUC baseline: competition radius from the Euclidean distance to the route", options=UNTIL),
-        Method("leach", solvers.leach_cluster_protocol, "heuristic",
-               "LEACH baseline: p = 0.05 heads per cycle, heads send straight to the route", options=UNTIL),
+        Method(
+            "exact",
+            solvers.exact_cluster_protocol,
+            "exact",
+            "first cycle's clustering frozen: eta-rule FND (incumbent) and the max-lifetime LP bound",
+            default=True,
+            in_compare=False,
+            preload=("pyomo.environ",),
+        ),
+        Method(
+            "corrected",
+            solvers.corrected_cluster_protocol,
+            "heuristic",
+            "the protocol with the errata fixed (cover range, ties by id, strictly lower hop)",
+            options=UNTIL,
+        ),
+        Method(
+            "thesis",
+            solvers.thesis_cluster_protocol,
+            "heuristic",
+            "the protocol as printed (literal cover range, strict ties, no larger hop)",
+            options=UNTIL,
+        ),
+        Method(
+            "eeuc",
+            solvers.eeuc_cluster_protocol,
+            "heuristic",
+            "EEUC baseline: competition radius from the Euclidean distance to the route",
+            options=UNTIL,
+        ),
+        Method(
+            "leach",
+            solvers.leach_cluster_protocol,
+            "heuristic",
+            "LEACH baseline: p = 0.05 heads per cycle, heads send straight to the route",
+            options=UNTIL,
+        ),
     ),
     model=Model(_first_cycle_lp, lambda inst: build_cluster_protocol_lp),
-    generator=Generator(data.generate_cluster_protocol, "cluster-protocol instance (thesis ch. 5 settings)",
-                        GENERATOR_OPTIONS),
+    generator=Generator(
+        data.generate_cluster_protocol,
+        "cluster-protocol instance (thesis ch. 5 settings)",
+        GENERATOR_OPTIONS,
+    ),
     plot=plot_cluster_protocol,
     actions={"simulate": solvers.simulate_cluster_protocol},
-    examples=("cluster-protocol-small", "cluster-protocol-uniform-250", "cluster-protocol-nonuniform-250",
-              "cluster-protocol-shuttle"),
+    examples=(
+        "cluster-protocol-small",
+        "cluster-protocol-uniform-250",
+        "cluster-protocol-nonuniform-250",
+        "cluster-protocol-shuttle",
+    ),
 )

@@ -11,8 +11,13 @@ from mobopt.solvers import l1_recovery as solvers
 
 __all__ = ["PROBLEM"]
 
-OUTPUT = Option("output", str, None, "file or folder for the recovered matrix (CSV); default: "
-                "$MOBOPT_OUTPUT_DIR, else nothing is written")
+OUTPUT = Option(
+    "output",
+    str,
+    None,
+    "file or folder for the recovered matrix (CSV); default: "
+    "$MOBOPT_OUTPUT_DIR, else nothing is written",
+)
 CONIC = Option("solver", str, "clarabel", "cvxpy back-end", choices=("clarabel", "scs"))
 
 GENERATOR_OPTIONS = Options(
@@ -39,38 +44,93 @@ PROBLEM = Problem(
     evaluate=data.evaluate_l1_recovery,
     summary=data.summarize_l1_recovery,
     methods=(
-        Method("bp-highs", solvers.solve_bp_highs, "exact",
-               "basis pursuit LP per column, HiGHS dual simplex, model built once (certificate)", default=True,
-               options=Options(Option("warm", str, "auto", "basis reuse across columns", choices=solvers.WARM_MODES),
-                               OUTPUT, THREADS, SOLVER_OPTIONS)),
-        Method("bp-clarabel", solvers.solve_bp_clarabel, "exact",
-               "basis pursuit per column, cvxpy + Clarabel with a Parameter for y (certificate)",
-               options=Options(OUTPUT, CONIC, SOLVER_OPTIONS), preload=("cvxpy",)),
-        Method("socp", solvers.solve_socp, "exact",
-               "basis pursuit denoising ||As-y|| <= eps per column, cvxpy + Clarabel (certificate)",
-               options=Options(OUTPUT, CONIC, SOLVER_OPTIONS), preload=("cvxpy",)),
-        Method("lasso", solvers.solve_lasso, "exact",
-               "LASSO per column with OSQP, lambda searched so that ||As-y|| meets eps (certificate)",
-               options=Options(OUTPUT,
-                               Option("lam", float, None, "fixed lambda (default: searched)", min=0.0),
-                               Option("lam_ratio", float, 0.001, "first lambda as a share of lambda_max", min=0.0,
-                                      min_exclusive=True),
-                               Option("max_solves", int, 12, "lambda search steps", min=1),
-                               Option("rtol", float, 0.01, "relative tolerance of the residual target", min=0.0),
-                               SOLVER_OPTIONS), preload=("cvxpy",)),
-        Method("omp", solvers.solve_omp, "heuristic",
-               "orthogonal matching pursuit, batched over columns, support cap ~ rho_W(delta) M",
-               options=Options(OUTPUT,
-                               Option("support_cap", float, 1.0, "cap factor on rho_W(delta) M", min=0.0,
-                                      min_exclusive=True),
-                               Option("max_support", int, None, "explicit support cap", min=1))),
-        Method("cosamp", solvers.solve_cosamp, "heuristic", "CoSaMP (Needell-Tropp), batched proxies, iteration cap",
-               options=Options(OUTPUT,
-                               Option("sparsity", int, None, "target sparsity (default: by M and N)", min=1),
-                               Option("max_iter", int, 50, "iteration cap", min=1))),
+        Method(
+            "bp-highs",
+            solvers.solve_bp_highs,
+            "exact",
+            "basis pursuit LP per column, HiGHS dual simplex, model built once (certificate)",
+            default=True,
+            options=Options(
+                Option(
+                    "warm", str, "auto", "basis reuse across columns", choices=solvers.WARM_MODES
+                ),
+                OUTPUT,
+                THREADS,
+                SOLVER_OPTIONS,
+            ),
+        ),
+        Method(
+            "bp-clarabel",
+            solvers.solve_bp_clarabel,
+            "exact",
+            "basis pursuit per column, cvxpy + Clarabel with a Parameter for y (certificate)",
+            options=Options(OUTPUT, CONIC, SOLVER_OPTIONS),
+            preload=("cvxpy",),
+        ),
+        Method(
+            "socp",
+            solvers.solve_socp,
+            "exact",
+            "basis pursuit denoising ||As-y|| <= eps per column, cvxpy + Clarabel (certificate)",
+            options=Options(OUTPUT, CONIC, SOLVER_OPTIONS),
+            preload=("cvxpy",),
+        ),
+        Method(
+            "lasso",
+            solvers.solve_lasso,
+            "exact",
+            "LASSO per column with OSQP, lambda searched so that ||As-y|| meets eps (certificate)",
+            options=Options(
+                OUTPUT,
+                Option("lam", float, None, "fixed lambda (default: searched)", min=0.0),
+                Option(
+                    "lam_ratio",
+                    float,
+                    0.001,
+                    "first lambda as a share of lambda_max",
+                    min=0.0,
+                    min_exclusive=True,
+                ),
+                Option("max_solves", int, 12, "lambda search steps", min=1),
+                Option("rtol", float, 0.01, "relative tolerance of the residual target", min=0.0),
+                SOLVER_OPTIONS,
+            ),
+            preload=("cvxpy",),
+        ),
+        Method(
+            "omp",
+            solvers.solve_omp,
+            "heuristic",
+            "orthogonal matching pursuit, batched over columns, support cap ~ rho_W(delta) M",
+            options=Options(
+                OUTPUT,
+                Option(
+                    "support_cap",
+                    float,
+                    1.0,
+                    "cap factor on rho_W(delta) M",
+                    min=0.0,
+                    min_exclusive=True,
+                ),
+                Option("max_support", int, None, "explicit support cap", min=1),
+            ),
+        ),
+        Method(
+            "cosamp",
+            solvers.solve_cosamp,
+            "heuristic",
+            "CoSaMP (Needell-Tropp), batched proxies, iteration cap",
+            options=Options(
+                OUTPUT,
+                Option("sparsity", int, None, "target sparsity (default: by M and N)", min=1),
+                Option("max_iter", int, 50, "iteration cap", min=1),
+            ),
+        ),
     ),
     model=Model(build_basis_pursuit, formulations),
-    generator=Generator(data.generate_l1_recovery, "synthetic sparse-signal instance", GENERATOR_OPTIONS),
+    generator=Generator(
+        data.generate_l1_recovery, "synthetic sparse-signal instance", GENERATOR_OPTIONS
+    ),
     plot=plot_l1_recovery,
     examples=("l1-tiny-dct", "l1-noisy-haar", "l1-intel-temperature"),
     aliases=("l1",),

@@ -11,27 +11,62 @@ from mobopt.solvers import svpp as solvers
 
 __all__ = ["PROBLEMS", "SVPP", "KSVPP"]
 
-BOUND = Option("bound", bool, True, "compute the certified lower bound (TSP over inner tangents + arcs)")
-BOUND_TSP = Option("bound_tsp", str, "exact", "the bound's TSP: solved exactly (capped at 10 s), or only its "
-                   "subtour LP (cheaper, about 1 % weaker)", choices=("exact", "subtour-lp"))
-ORDER = Option("order", str, "thesis", "how the SVPP tour that is split is ordered",
-               choices=("thesis", "local-search"))
+BOUND = Option(
+    "bound", bool, True, "compute the certified lower bound (TSP over inner tangents + arcs)"
+)
+BOUND_TSP = Option(
+    "bound_tsp",
+    str,
+    "exact",
+    "the bound's TSP: solved exactly (capped at 10 s), or only its "
+    "subtour LP (cheaper, about 1 % weaker)",
+    choices=("exact", "subtour-lp"),
+)
+ORDER = Option(
+    "order",
+    str,
+    "thesis",
+    "how the SVPP tour that is split is ordered",
+    choices=("thesis", "local-search"),
+)
 
 
 def _generator_options(with_k: bool) -> Options:
     opts = [
         Option("n", int, 20, "visiting circles, the base included", min=2, max=5000),
-        Option("speed", float, 3.0, "robot speed v (m/s); R = v / max_turn_rate", min=0.0, min_exclusive=True),
+        Option(
+            "speed",
+            float,
+            3.0,
+            "robot speed v (m/s); R = v / max_turn_rate",
+            min=0.0,
+            min_exclusive=True,
+        ),
         Option("max_turn_rate", float, 1.0, "u_M (rad/s)", min=0.0, min_exclusive=True),
         Option("side", float, 200.0, "side of the square field (m)", min=0.0, min_exclusive=True),
-        Option("load", str, "uniform", "data loads: the same for all, a Gaussian event, random low/high, none",
-               choices=("uniform", "central", "southwest", "r-low", "r-high", "none")),
+        Option(
+            "load",
+            str,
+            "uniform",
+            "data loads: the same for all, a Gaussian event, random low/high, none",
+            choices=("uniform", "central", "southwest", "r-low", "r-high", "none"),
+        ),
         Option("data", float, 0.02, "data per sensor for load=uniform (MB)", min=0.0),
         Option("obstacles", int, 0, "disk obstacles (radius 4-12 m)", min=0, max=200),
         Option("safety_distance", float, 2.0, "obstacle safety margin d_safe (m)", min=0.0),
-        Option("connected", bool, True, "every sensor within 50 m of an earlier one (connected network)"),
-        Option("start", str, "periodic", "periodic, or X_0 at the base's west point heading south/north",
-               choices=("periodic", "south", "north")),
+        Option(
+            "connected",
+            bool,
+            True,
+            "every sensor within 50 m of an earlier one (connected network)",
+        ),
+        Option(
+            "start",
+            str,
+            "periodic",
+            "periodic, or X_0 at the base's west point heading south/north",
+            choices=("periodic", "south", "north"),
+        ),
     ]
     if with_k:
         opts.append(Option("k", int, 3, "tours from the base", min=1))
@@ -47,36 +82,91 @@ SVPP = Problem(
     evaluate=data.evaluate_svpp,
     summary=data.summarize_svpp,
     methods=(
-        Method("exact", solvers.svpp_exact, "exact",
-               "MILP (tangent binaries, exact arc per transition) with lazy subtour cuts; HiGHS", default=True,
-               options=Options(
-                   THREADS, WARM_START,
-                   Option("lp_cuts", bool, True, "separate subtour cuts on the LP relaxation first (min cuts)"),
-                   Option("strengthen", bool, True, "add the 2-cycle and total-turn rows (and wrap rows, compact)"),
-                   Option("formulation", str, "transition", "arc per transition (tight) or one wrap integer "
-                          "per circle (compact, weak)", choices=("transition", "compact")),
-                   SOLVER_OPTIONS), preload=("pyomo.environ",)),
-        Method("held-karp", solvers.svpp_held_karp, "exact",
-               "dynamic programming over (visited set, last tangent); small n",
-               options=Options(Option("max_n", int, 11, "refuse larger instances (memory ~ 2^n n^3)", min=2,
-                                      max=14))),
-        Method("brute-force", solvers.svpp_brute_force, "exact", "every order x every direction vector; tiny n",
-               options=Options(Option("max_n", int, 8, "refuse larger instances", min=2, max=10))),
-        Method("thesis", solvers.svpp_thesis, "heuristic",
-               "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
-               options=Options(BOUND, BOUND_TSP)),
-        Method("thesis-exact-order", solvers.svpp_thesis_exact_order, "heuristic",
-               "the thesis's ATSP matrix solved exactly (DFJ), then the DP", options=Options(BOUND, BOUND_TSP)),
-        Method("local-search", solvers.svpp_local_search, "heuristic",
-               "2-opt / Or-opt on the order, every move scored by the exact DP",
-               options=Options(
-                   Option("start", str, "best", "starting order", choices=("fgm", "atsp-exact", "best")),
-                   Option("max_rounds", int, 200, "improving moves at most", min=0),
-                   BOUND, BOUND_TSP)),
+        Method(
+            "exact",
+            solvers.svpp_exact,
+            "exact",
+            "MILP (tangent binaries, exact arc per transition) with lazy subtour cuts; HiGHS",
+            default=True,
+            options=Options(
+                THREADS,
+                WARM_START,
+                Option(
+                    "lp_cuts",
+                    bool,
+                    True,
+                    "separate subtour cuts on the LP relaxation first (min cuts)",
+                ),
+                Option(
+                    "strengthen",
+                    bool,
+                    True,
+                    "add the 2-cycle and total-turn rows (and wrap rows, compact)",
+                ),
+                Option(
+                    "formulation",
+                    str,
+                    "transition",
+                    "arc per transition (tight) or one wrap integer per circle (compact, weak)",
+                    choices=("transition", "compact"),
+                ),
+                SOLVER_OPTIONS,
+            ),
+            preload=("pyomo.environ",),
+        ),
+        Method(
+            "held-karp",
+            solvers.svpp_held_karp,
+            "exact",
+            "dynamic programming over (visited set, last tangent); small n",
+            options=Options(
+                Option(
+                    "max_n", int, 11, "refuse larger instances (memory ~ 2^n n^3)", min=2, max=14
+                )
+            ),
+        ),
+        Method(
+            "brute-force",
+            solvers.svpp_brute_force,
+            "exact",
+            "every order x every direction vector; tiny n",
+            options=Options(Option("max_n", int, 8, "refuse larger instances", min=2, max=10)),
+        ),
+        Method(
+            "thesis",
+            solvers.svpp_thesis,
+            "heuristic",
+            "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
+            options=Options(BOUND, BOUND_TSP),
+        ),
+        Method(
+            "thesis-exact-order",
+            solvers.svpp_thesis_exact_order,
+            "heuristic",
+            "the thesis's ATSP matrix solved exactly (DFJ), then the DP",
+            options=Options(BOUND, BOUND_TSP),
+        ),
+        Method(
+            "local-search",
+            solvers.svpp_local_search,
+            "heuristic",
+            "2-opt / Or-opt on the order, every move scored by the exact DP",
+            options=Options(
+                Option(
+                    "start", str, "best", "starting order", choices=("fgm", "atsp-exact", "best")
+                ),
+                Option("max_rounds", int, 200, "improving moves at most", min=0),
+                BOUND,
+                BOUND_TSP,
+            ),
+        ),
     ),
     model=Model(solvers.export_model, solvers.formulation_builders),
-    generator=Generator(data.generate_svpp, "the thesis's field: 200 m x 200 m, spacing rules, data loads",
-                        _generator_options(False)),
+    generator=Generator(
+        data.generate_svpp,
+        "the thesis's field: 200 m x 200 m, spacing rules, data loads",
+        _generator_options(False),
+    ),
     plot=plot_svpp,
     examples=("svpp-tiny6", "svpp-fixed7", "svpp-obstacles8", "svpp-thesis20"),
 )
@@ -90,22 +180,54 @@ KSVPP = Problem(
     evaluate=data.evaluate_ksvpp,
     summary=data.summarize_svpp,
     methods=(
-        Method("exact", ksolvers.ksvpp_exact, "exact", "every partition into k clusters x Held-Karp; small n",
-               default=True, options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12))),
-        Method("k-svpp", ksolvers.ksvpp_corrected, "heuristic",
-               "k-SPLITOUR clusters, per cluster the shorter of kept and re-planned (corrected rule)",
-               options=Options(ORDER, Option("replan", str, "local-search", "how a cluster is re-planned",
-                                             choices=("thesis", "local-search")))),
-        Method("k-svpp-thesis", ksolvers.ksvpp_thesis, "heuristic",
-               "thesis k-SVPP as printed: k-SPLITOUR clusters re-planned by SVPP", options=Options(ORDER)),
-        Method("k-splitour", ksolvers.ksvpp_splitour, "heuristic",
-               "viable k-SPLITOUR: clusters keep the split's order", options=Options(ORDER)),
+        Method(
+            "exact",
+            ksolvers.ksvpp_exact,
+            "exact",
+            "every partition into k clusters x Held-Karp; small n",
+            default=True,
+            options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12)),
+        ),
+        Method(
+            "k-svpp",
+            ksolvers.ksvpp_corrected,
+            "heuristic",
+            "k-SPLITOUR clusters, per cluster the shorter of kept and re-planned (corrected rule)",
+            options=Options(
+                ORDER,
+                Option(
+                    "replan",
+                    str,
+                    "local-search",
+                    "how a cluster is re-planned",
+                    choices=("thesis", "local-search"),
+                ),
+            ),
+        ),
+        Method(
+            "k-svpp-thesis",
+            ksolvers.ksvpp_thesis,
+            "heuristic",
+            "thesis k-SVPP as printed: k-SPLITOUR clusters re-planned by SVPP",
+            options=Options(ORDER),
+        ),
+        Method(
+            "k-splitour",
+            ksolvers.ksvpp_splitour,
+            "heuristic",
+            "viable k-SPLITOUR: clusters keep the split's order",
+            options=Options(ORDER),
+        ),
     ),
-    generator=Generator(data.generate_ksvpp, "the thesis's field with k tours", _generator_options(True)),
+    generator=Generator(
+        data.generate_ksvpp, "the thesis's field with k tours", _generator_options(True)
+    ),
     plot=plot_svpp,
     examples=("k-svpp-tiny7", "k-svpp-thesis50"),
-    absent={"model": "the exact method enumerates partitions and solves each cluster by Held-Karp; "
-                     "no MILP is declared for k-SVPP yet"},
+    absent={
+        "model": "the exact method enumerates partitions and solves each cluster by Held-Karp; "
+        "no MILP is declared for k-SVPP yet"
+    },
 )
 
 PROBLEMS = (SVPP, KSVPP)

@@ -11,31 +11,76 @@ from mobopt.solvers import target_selection as solvers
 
 __all__ = ["PROBLEM"]
 
-ON_INFEASIBLE = Option("on_infeasible", str, None,
-                       "when alpha cannot be reached: report infeasible (none) or select all / all eligible stops "
-                       "(default: the instance's on_infeasible)", choices=("none", "select-all", "select-eligible"))
-BACKEND = Option("backend", str, "auto", "HiGHS path: the declared Pyomo model, or the highspy matrix (auto)",
-                 choices=("auto", "pyomo", "highspy"))
-HEURISTIC_BACKEND = Option("backend", str, None, "HiGHS path for the infeasibility check (default: the highspy matrix)",
-                           choices=("auto", "pyomo", "highspy"))
+ON_INFEASIBLE = Option(
+    "on_infeasible",
+    str,
+    None,
+    "when alpha cannot be reached: report infeasible (none) or select all / all eligible stops "
+    "(default: the instance's on_infeasible)",
+    choices=("none", "select-all", "select-eligible"),
+)
+BACKEND = Option(
+    "backend",
+    str,
+    "auto",
+    "HiGHS path: the declared Pyomo model, or the highspy matrix (auto)",
+    choices=("auto", "pyomo", "highspy"),
+)
+HEURISTIC_BACKEND = Option(
+    "backend",
+    str,
+    None,
+    "HiGHS path for the infeasibility check (default: the highspy matrix)",
+    choices=("auto", "pyomo", "highspy"),
+)
 
 GENERATOR_OPTIONS = Options(
     Option("sensors", int, 400, "sensor nodes of the unit-disk graph", min=1, max=1_000_000),
     Option("stops", int, 37, "bus stops", min=1, max=1_000_000),
     Option("width", float, 2000.0, "field width (m)", min=0.0, min_exclusive=True),
     Option("height", float, 2000.0, "field height (m)", min=0.0, min_exclusive=True),
-    Option("radius", float, 200.0, "radio range of the unit-disk graph (m)", min=0.0, min_exclusive=True),
-    Option("headways", list, None, "bus line headways (s); default the thesis's 600, 360, 780, 480, 900"),
+    Option(
+        "radius",
+        float,
+        200.0,
+        "radio range of the unit-disk graph (m)",
+        min=0.0,
+        min_exclusive=True,
+    ),
+    Option(
+        "headways",
+        list,
+        None,
+        "bus line headways (s); default the thesis's 600, 360, 780, 480, 900",
+    ),
     Option("line_names", list, None, "bus line names"),
     Option("delta", float, 90.0, "allowed latency Delta (s)", min=0.0, min_exclusive=True),
-    Option("alpha", float, 0.997, "required success probability", min=0.0, min_exclusive=True, max=1.0),
+    Option(
+        "alpha", float, 0.997, "required success probability", min=0.0, min_exclusive=True, max=1.0
+    ),
     Option("beta", float, 1.0, "time per hop (s)", min=0.0),
     Option("packet_bits", float, 4000.0, "urgent message size (bit)", min=0.0, min_exclusive=True),
-    Option("arrival_std", list, None, "range [lo, hi] of the arrival-time standard deviation (s); default [10, 60]"),
-    Option("stop_mean", list, None, "range [lo, hi] of the mean stop duration (s); default [10, 40]"),
-    Option("stop_std", list, None, "range [lo, hi] of the stop-duration standard deviation (s); default [3, 10]"),
-    Option("source", int, None, "index of the source sensor (default: nearest the field centre)", min=0),
-    Option("probability_model", str, "exact", "success probability model", choices=("exact", "thesis")),
+    Option(
+        "arrival_std",
+        list,
+        None,
+        "range [lo, hi] of the arrival-time standard deviation (s); default [10, 60]",
+    ),
+    Option(
+        "stop_mean", list, None, "range [lo, hi] of the mean stop duration (s); default [10, 40]"
+    ),
+    Option(
+        "stop_std",
+        list,
+        None,
+        "range [lo, hi] of the stop-duration standard deviation (s); default [3, 10]",
+    ),
+    Option(
+        "source", int, None, "index of the source sensor (default: nearest the field centre)", min=0
+    ),
+    Option(
+        "probability_model", str, "exact", "success probability model", choices=("exact", "thesis")
+    ),
     Option("include_sensors", bool, True, "store sensor positions in the instance (for plots)"),
     Option("name", str, None, "instance name"),
 )
@@ -58,19 +103,42 @@ PROBLEM = Problem(
     evaluate=data.evaluate_target_selection,
     summary=data.summarize_target_selection,
     methods=(
-        Method("exact", solvers.solve_target_selection, "exact",
-               "covering-knapsack BLP with HiGHS (highspy matrix; the Pyomo model with backend=pyomo)", default=True,
-               options=Options(MIP_GAP, THREADS, BACKEND, ON_INFEASIBLE, SOLVER_OPTIONS)),
-        Method("greedy", solvers.greedy_target_selection, "heuristic",
-               "largest w/c first, completion step, redundancy clean-up", options=Options(ON_INFEASIBLE, HEURISTIC_BACKEND)),
-        Method("umdpc", solvers.umdpc_target_selection, "heuristic",
-               "thesis baseline UMDPC: same BLP with stop durations ignored", options=Options(ON_INFEASIBLE, BACKEND)),
-        Method("stash", solvers.stash_target_selection, "heuristic",
-               "baseline Stash: cheapest reachable stop per bus line", options=Options(ON_INFEASIBLE, HEURISTIC_BACKEND)),
+        Method(
+            "exact",
+            solvers.solve_target_selection,
+            "exact",
+            "covering-knapsack BLP with HiGHS (highspy matrix; the Pyomo model with backend=pyomo)",
+            default=True,
+            options=Options(MIP_GAP, THREADS, BACKEND, ON_INFEASIBLE, SOLVER_OPTIONS),
+        ),
+        Method(
+            "greedy",
+            solvers.greedy_target_selection,
+            "heuristic",
+            "largest w/c first, completion step, redundancy clean-up",
+            options=Options(ON_INFEASIBLE, HEURISTIC_BACKEND),
+        ),
+        Method(
+            "umdpc",
+            solvers.umdpc_target_selection,
+            "heuristic",
+            "thesis baseline UMDPC: same BLP with stop durations ignored",
+            options=Options(ON_INFEASIBLE, BACKEND),
+        ),
+        Method(
+            "stash",
+            solvers.stash_target_selection,
+            "heuristic",
+            "baseline Stash: cheapest reachable stop per bus line",
+            options=Options(ON_INFEASIBLE, HEURISTIC_BACKEND),
+        ),
     ),
     model=Model(build_target_selection),
-    generator=Generator(generate, "thesis ch. 7 setting: sensors on a unit-disk graph, stops on bus lines",
-                        GENERATOR_OPTIONS),
+    generator=Generator(
+        generate,
+        "thesis ch. 7 setting: sensors on a unit-disk graph, stops on bus lines",
+        GENERATOR_OPTIONS,
+    ),
     plot=plot_target_selection,
     actions={"simulate": solvers.simulate_target_selection},
     examples=("target-selection-small", "target-selection-thesis", "target-selection-infeasible"),

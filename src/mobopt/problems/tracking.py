@@ -25,24 +25,37 @@ __all__ = ["PROBLEM"]
 
 
 def _opt_domain():
-    return Option("domain", str, None, "physical | tpm (default: the instance's domain)", choices=data.DOMAINS)
+    return Option(
+        "domain", str, None, "physical | tpm (default: the instance's domain)", choices=data.DOMAINS
+    )
 
 
 def _opt_integrator():
-    return Option("integrator", str, None, "discrete (information form) | continuous (solve_ivp); "
-                  "default: the instance's", choices=data.INTEGRATORS)
+    return Option(
+        "integrator",
+        str,
+        None,
+        "discrete (information form) | continuous (solve_ivp); default: the instance's",
+        choices=data.INTEGRATORS,
+    )
 
 
 def _opt_epsilon():
-    return Option("epsilon", float, None, "uncertainty gain, K = epsilon I (default: the instance's)", min=0.0)
+    return Option(
+        "epsilon", float, None, "uncertainty gain, K = epsilon I (default: the instance's)", min=0.0
+    )
 
 
 def _opt_horizon():
-    return Option("horizon", int, None, "prediction horizon in samples (default: the instance's)", min=1)
+    return Option(
+        "horizon", int, None, "prediction horizon in samples (default: the instance's)", min=1
+    )
 
 
 def _opt_motion_seed():
-    return Option("motion_seed", int, None, "seed of the random motion (default: the instance's)", min=0)
+    return Option(
+        "motion_seed", int, None, "seed of the random motion (default: the instance's)", min=0
+    )
 
 
 GENERATOR_OPTIONS = Options(
@@ -52,7 +65,14 @@ GENERATOR_OPTIONS = Options(
     Option("count", int, 550, "nodes of a random layout", min=3),
     Option("width", float, 30.0, "field width (m)", min=0.0, min_exclusive=True),
     Option("height", float, 30.0, "field height (m)", min=0.0, min_exclusive=True),
-    Option("radio_range", float, 1.5, "radio range of the hop-count graph (m)", min=0.0, min_exclusive=True),
+    Option(
+        "radio_range",
+        float,
+        1.5,
+        "radio range of the hop-count graph (m)",
+        min=0.0,
+        min_exclusive=True,
+    ),
     Option("anchors", int, 5, "anchors chosen by the extreme-node rule", min=3),
     Option("d0", float, 1.5, "sensing range d0 (m)", min=0.0, min_exclusive=True),
     Option("a", float, 0.75, "break point a of C(d) (m), 0 < a < d0", min=0.0, min_exclusive=True),
@@ -68,33 +88,59 @@ PROBLEM = Problem(
     id="tracking",
     sense="min",
     description="sink tracking with a topology-preserving map and a robust EKF; objective: mean "
-                "estimation error in m (ch. 3)",
+    "estimation error in m (ch. 3)",
     read=data.read_tracking,
     write=data.write_tracking,
     evaluate=data.evaluate_tracking,
     summary=data.summarize_tracking,
     methods=(
-        Method("rekf", solvers.rekf_tracking, "heuristic",
-               "robust EKF, corrected Riccati equation (AP + PA^T), discrete information form or solve_ivp",
-               options=Options(_opt_domain(), _opt_integrator(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed()),
-               default=True),
-        Method("rekf-thesis", solvers.rekf_thesis_tracking, "heuristic",
-               "robust EKF with eq. 21 as printed (A^T P + P A): the covariance diverges; P is kept finite "
-               "only by the instance's p_guard",
-               options=Options(_opt_domain(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed())),
-        Method("ekf", solvers.ekf_tracking, "heuristic", "extended Kalman filter (the robust EKF with epsilon = 0)",
-               options=Options(_opt_domain(), _opt_integrator(), _opt_horizon(), _opt_motion_seed())),
-        Method("exact", solvers.exact_tracking, "exact",
-               "the corrected robust EKF with the only bound valid for every estimator of a realised run, 0 "
-               "(no filter is provably optimal here; see the problem's docstring)",
-               options=Options(_opt_domain(), _opt_integrator(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed()),
-               in_compare=False),
+        Method(
+            "rekf",
+            solvers.rekf_tracking,
+            "heuristic",
+            "robust EKF, corrected Riccati equation (AP + PA^T), discrete information form or solve_ivp",
+            options=Options(
+                _opt_domain(), _opt_integrator(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed()
+            ),
+            default=True,
+        ),
+        Method(
+            "rekf-thesis",
+            solvers.rekf_thesis_tracking,
+            "heuristic",
+            "robust EKF with eq. 21 as printed (A^T P + P A): the covariance diverges; P is kept finite "
+            "only by the instance's p_guard",
+            options=Options(_opt_domain(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed()),
+        ),
+        Method(
+            "ekf",
+            solvers.ekf_tracking,
+            "heuristic",
+            "extended Kalman filter (the robust EKF with epsilon = 0)",
+            options=Options(_opt_domain(), _opt_integrator(), _opt_horizon(), _opt_motion_seed()),
+        ),
+        Method(
+            "exact",
+            solvers.exact_tracking,
+            "exact",
+            "the corrected robust EKF with the only bound valid for every estimator of a realised run, 0 "
+            "(no filter is provably optimal here; see the problem's docstring)",
+            options=Options(
+                _opt_domain(), _opt_integrator(), _opt_epsilon(), _opt_horizon(), _opt_motion_seed()
+            ),
+            in_compare=False,
+        ),
     ),
-    generator=Generator(data.generate_tracking, "tracking instance (the thesis's 550-node setting by default)",
-                        GENERATOR_OPTIONS),
+    generator=Generator(
+        data.generate_tracking,
+        "tracking instance (the thesis's 550-node setting by default)",
+        GENERATOR_OPTIONS,
+    ),
     plot=plot_tracking,
     actions={"simulate": solvers.simulate_tracking},
     examples=("tracking-small", "tracking-thesis"),
-    absent={"model": "a filter is an algorithm, not an optimisation model: there is no declarative model to "
-                     "show or export, and no estimator is provably optimal for a realised run"},
+    absent={
+        "model": "a filter is an algorithm, not an optimisation model: there is no declarative model to "
+        "show or export, and no estimator is provably optimal for a realised run"
+    },
 )

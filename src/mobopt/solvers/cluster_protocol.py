@@ -47,22 +47,41 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.cluster_protocol import (
-    EEUC_PROBABILITY, ENERGY_RTOL, LEACH_P, MS, PROBLEM_ID, ClusterProtocolInstance, competition_ranges,
-    cover_ranges, evaluate_cluster_protocol,
+    EEUC_PROBABILITY,
+    ENERGY_RTOL,
+    LEACH_P,
+    MS,
+    PROBLEM_ID,
+    ClusterProtocolInstance,
+    competition_ranges,
+    cover_ranges,
+    evaluate_cluster_protocol,
 )
 
 __all__ = [
-    "Run", "Network", "simulate_run", "first_cycle", "frozen_lifetime", "relay_counts", "lifetime_bound",
-    "corrected_cluster_protocol", "thesis_cluster_protocol", "leach_cluster_protocol", "eeuc_cluster_protocol",
-    "exact_cluster_protocol", "simulate_cluster_protocol", "UNTIL",
+    "Run",
+    "Network",
+    "simulate_run",
+    "first_cycle",
+    "frozen_lifetime",
+    "relay_counts",
+    "lifetime_bound",
+    "corrected_cluster_protocol",
+    "thesis_cluster_protocol",
+    "leach_cluster_protocol",
+    "eeuc_cluster_protocol",
+    "exact_cluster_protocol",
+    "simulate_cluster_protocol",
+    "UNTIL",
 ]
 
 UNTIL = ("fnd", "hnd", "all")
@@ -84,20 +103,20 @@ class Network:
     rule: Any
     ca: np.ndarray
     cb: np.ndarray
-    cov: Any                    # scipy CSR, rows = listeners, cols = senders
+    cov: Any  # scipy CSR, rows = listeners, cols = senders
     cov_ptr: np.ndarray
     cov_a: np.ndarray
     cov_d: np.ndarray
-    near: Any                   # scipy CSR of the pairs within gamma R0
+    near: Any  # scipy CSR of the pairs within gamma R0
     near_ptr: np.ndarray
     near_b: np.ndarray
     near_d: np.ndarray
-    tx_range: np.ndarray        # control broadcast over the node's own range (J)
-    tx_gamma: float             # control broadcast over gamma R0 (J)
-    dense: Any = None           # cov as a dense array for small networks (faster products)
+    tx_range: np.ndarray  # control broadcast over the node's own range (J)
+    tx_gamma: float  # control broadcast over gamma R0 (J)
+    dense: Any = None  # cov as a dense array for small networks (faster products)
 
     @classmethod
-    def build(cls, inst: ClusterProtocolInstance, variant: str) -> "Network":
+    def build(cls, inst: ClusterProtocolInstance, variant: str) -> Network:
         from scipy.sparse import csr_matrix
         from scipy.spatial import cKDTree
 
@@ -115,7 +134,9 @@ class Network:
         from mobopt.core.limits import check_memory
 
         area = min(math.pi * reach * reach, inst.width * inst.height) / (inst.width * inst.height)
-        check_memory(120.0 * n * n * area, f"the pair lists of {n:,} nodes within {reach:g} m", "nodes")
+        check_memory(
+            120.0 * n * n * area, f"the pair lists of {n:,} nodes within {reach:g} m", "nodes"
+        )
         pairs = cKDTree(inst.xy).query_pairs(reach, output_type="ndarray")
         if len(pairs):
             pairs = pairs[on[pairs[:, 0]] & on[pairs[:, 1]]]
@@ -135,9 +156,25 @@ class Network:
         ptr = np.searchsorted(cb[order], np.arange(n + 1))
         by_sender = ca[order]
         dense = cov.toarray() if n <= 2000 else None
-        return cls(inst, variant, R, rule, ca, cb, cov, ptr, by_sender, cd[order], near,
-                   np.searchsorted(na, np.arange(n + 1)), nb, nd, r.transmit(p.control_bits, np.maximum(R, 0.0)),
-                   float(r.transmit(p.control_bits, p.gamma * p.R0)), dense)
+        return cls(
+            inst,
+            variant,
+            R,
+            rule,
+            ca,
+            cb,
+            cov,
+            ptr,
+            by_sender,
+            cd[order],
+            near,
+            np.searchsorted(na, np.arange(n + 1)),
+            nb,
+            nd,
+            r.transmit(p.control_bits, np.maximum(R, 0.0)),
+            float(r.transmit(p.control_bits, p.gamma * p.R0)),
+            dense,
+        )
 
     def heard(self, x: np.ndarray) -> np.ndarray:
         """For every node, how many of the senders marked in ``x`` reach it with their range."""
@@ -168,8 +205,8 @@ class Cycle:
     next: np.ndarray
     candidates: np.ndarray
     blocked: np.ndarray
-    ctrl: np.ndarray            # clustering energy per node
-    e: np.ndarray               # energy of one data round per node
+    ctrl: np.ndarray  # clustering energy per node
+    e: np.ndarray  # energy of one data round per node
     messages: int
     heads: int
     delivered: int
@@ -219,7 +256,7 @@ def _elect(net: Network, alive: np.ndarray, cand: np.ndarray, E: np.ndarray, str
 def _leach_heads(alive: np.ndarray, last_head: np.ndarray, c: int, rng) -> np.ndarray:
     epoch = max(1, int(round(1.0 / LEACH_P)))
     thr = LEACH_P / (1.0 - LEACH_P * (c % epoch))
-    eligible = alive & (c - last_head >= epoch)   # not a head in the last 1/p cycles
+    eligible = alive & (c - last_head >= epoch)  # not a head in the last 1/p cycles
     mu = rng.random(len(alive))
     return eligible & (mu < thr)
 
@@ -260,7 +297,9 @@ def relay_counts(heads: np.ndarray, nxt: np.ndarray, n: int):
     return sent, got, delivered, lost
 
 
-def _cycle(net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_head: np.ndarray) -> Cycle | None:
+def _cycle(
+    net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_head: np.ndarray
+) -> Cycle | None:
     inst, variant = net.inst, net.variant
     p, r = inst.protocol, inst.radio
     n = inst.n
@@ -273,11 +312,13 @@ def _cycle(net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_hea
     quit_ = np.zeros(n, bool)
     if variant == "leach":
         ch = _leach_heads(alive, last_head, c, rng)
-        for _ in range(20):  # nobody volunteered (the epoch's eligible set ran dry): a fresh draw, all eligible
+        for _ in range(
+            20
+        ):  # nobody volunteered (the epoch's eligible set ran dry): a fresh draw, all eligible
             if ch.any():
                 break
             ch = alive & (rng.random(n) < LEACH_P)
-        if not ch.any():     # a tiny network: the node with the most energy serves alone
+        if not ch.any():  # a tiny network: the node with the most energy serves alone
             ch = np.zeros(n, bool)
             ch[np.flatnonzero(alive)[np.argmax(E[alive])]] = True
     else:
@@ -289,9 +330,14 @@ def _cycle(net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_hea
         if not cand.any():
             if variant == "thesis":
                 return None
-            cand = alive.copy()    # nobody passes mu e > beta: every alive node competes
-        ch, quit_, blocked = _elect(net, alive, cand, E, strict=(variant == "thesis"
-                                                                or (variant == "corrected" and p.tie_break == "strict")))
+            cand = alive.copy()  # nobody passes mu e > beta: every alive node competes
+        ch, quit_, blocked = _elect(
+            net,
+            alive,
+            cand,
+            E,
+            strict=(variant == "thesis" or (variant == "corrected" and p.tie_break == "strict")),
+        )
         if not ch.any():
             return None
     cm = alive & ~ch
@@ -357,7 +403,9 @@ def _cycle(net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_hea
         sel = sel[np.argsort(pa[sel], kind="stable")]
         f = _first_per(pa[sel])
         nxt[pa[sel[f]]] = pb[sel[f]]
-    dn = np.where(nxt[heads] == MS, rd[heads], np.hypot(*(xy[heads] - xy[np.maximum(nxt[heads], 0)]).T))
+    dn = np.where(
+        nxt[heads] == MS, rd[heads], np.hypot(*(xy[heads] - xy[np.maximum(nxt[heads], 0)]).T)
+    )
     dnext = np.zeros(n)
     dnext[heads] = dn
     # --- clustering messages (energy and count)
@@ -366,43 +414,65 @@ def _cycle(net: Network, alive: np.ndarray, E: np.ndarray, rng, c: int, last_hea
         diag = math.hypot(inst.width, inst.height)
         m = int(ch.sum())
         ctrl[ch] += float(tx(lc, diag))
-        ctrl[alive] += rx * (m - ch[alive].astype(float))            # every ADV, own excluded
-        ctrl[cm] += tx(lc, dh[cm])                                   # join request
+        ctrl[alive] += rx * (m - ch[alive].astype(float))  # every ADV, own excluded
+        ctrl[cm] += tx(lc, dh[cm])  # join request
         np.add.at(ctrl, head[cm], rx)
         far = np.zeros(n)
         np.maximum.at(far, head[cm], dh[cm])
         tdma = ch & (members > 0)
-        ctrl[tdma] += tx(lc, far[tdma])                              # TDMA schedule
+        ctrl[tdma] += tx(lc, far[tdma])  # TDMA schedule
         ctrl[cm] += rx
         messages = m + int(cm.sum()) + int(tdma.sum())
     else:
         fc, fh, fq = cand.astype(float), ch.astype(float), quit_.astype(float)
-        ctrl += net.tx_range * (fc + 2.0 * fh + fq)            # Compete; Win and Offer; Quit
+        ctrl += net.tx_range * (fc + 2.0 * fh + fq)  # Compete; Win and Offer; Quit
         heard_ch = net.heard(fh)
-        ctrl += rx * np.where(cand, net.heard(fc + fq) + heard_ch, 0.0)   # Compete and Quit; Win
-        ctrl[cm] += rx * heard_ch[cm]                          # CM-CH-Offer
-        ctrl[cm] += tx(lc, dh[cm]) + rx                        # CM-CH-Request sent, Confirm received
+        ctrl += rx * np.where(cand, net.heard(fc + fq) + heard_ch, 0.0)  # Compete and Quit; Win
+        ctrl[cm] += rx * heard_ch[cm]  # CM-CH-Offer
+        ctrl[cm] += tx(lc, dh[cm]) + rx  # CM-CH-Request sent, Confirm received
         np.add.at(ctrl, head[cm], rx + tx(lc, dh[cm]))
-        ctrl[ch] += net.tx_gamma                               # CH-CH-Offer
-        np.add.at(ctrl, pa, rx)                                # each head hears every head near it
+        ctrl[ch] += net.tx_gamma  # CH-CH-Offer
+        np.add.at(ctrl, pa, rx)  # each head hears every head near it
         conf = heads[nxt[heads] >= 0]
-        ctrl[conf] += tx(lc, dnext[conf])                      # CH-CH-Confirm
+        ctrl[conf] += tx(lc, dnext[conf])  # CH-CH-Confirm
         np.add.at(ctrl, nxt[conf], rx)
-        messages = (int(cand.sum()) + 2 * int(ch.sum()) + int(quit_.sum()) + 2 * int(cm.sum())
-                    + int(ch.sum()) + len(conf))
+        messages = (
+            int(cand.sum())
+            + 2 * int(ch.sum())
+            + int(quit_.sum())
+            + 2 * int(cm.sum())
+            + int(ch.sum())
+            + len(conf)
+        )
     # --- one data round
     sent, got, delivered, lost = relay_counts(heads, nxt, n)
     e = np.zeros(n)
     e[alive] = float(r.sense(ld))
     e[cm] += tx(ld, dh[cm])
-    e[ch] += (members[ch] * float(r.receive(ld)) + r.aggregate(ld, members[ch] + 1.0)
-              + sent[ch] * tx(ld, dnext[ch]) + got[ch] * float(r.receive(ld)))
+    e[ch] += (
+        members[ch] * float(r.receive(ld))
+        + r.aggregate(ld, members[ch] + 1.0)
+        + sent[ch] * tx(ld, dnext[ch])
+        + got[ch] * float(r.receive(ld))
+    )
     nxt_out = np.where(ch, nxt, -2)
-    return Cycle(head, nxt_out, np.flatnonzero(cand), np.flatnonzero(blocked), ctrl, e, messages,
-                 int(ch.sum()), delivered, lost)
+    return Cycle(
+        head,
+        nxt_out,
+        np.flatnonzero(cand),
+        np.flatnonzero(blocked),
+        ctrl,
+        e,
+        messages,
+        int(ch.sum()),
+        delivered,
+        lost,
+    )
 
 
-def check_clustering(inst: ClusterProtocolInstance, cyc: Cycle, alive: np.ndarray, variant: str) -> list[str]:
+def check_clustering(
+    inst: ClusterProtocolInstance, cyc: Cycle, alive: np.ndarray, variant: str
+) -> list[str]:
     """The checks made after every clustering: each alive node in exactly one cluster, the head
     graph acyclic with strictly decreasing hop (corrected) or distance (EEUC), every alive node
     reaching the MS. Returns the failures (the thesis variant may loop: reported, not failed)."""
@@ -415,7 +485,9 @@ def check_clustering(inst: ClusterProtocolInstance, cyc: Cycle, alive: np.ndarra
     nx = cyc.next[heads]
     if variant == "corrected" and np.any(inst.hops[nx[nx >= 0]] >= inst.hops[heads[nx >= 0]]):
         out.append("a head forwards to a head of no lower hop")
-    if variant == "eeuc" and np.any(inst.route_distance[nx[nx >= 0]] >= inst.route_distance[heads[nx >= 0]]):
+    if variant == "eeuc" and np.any(
+        inst.route_distance[nx[nx >= 0]] >= inst.route_distance[heads[nx >= 0]]
+    ):
         out.append("a head forwards to a head no nearer the route")
     if variant != "thesis" and cyc.lost:
         out.append("a packet does not reach the MS")
@@ -444,14 +516,32 @@ class Run:
     wall_time: float = 0.0
 
     def solution(self) -> dict:
-        return {"variant": self.variant, "cover_rule": self.cover_rule, "frozen": self.frozen,
-                "fnd": self.fnd, "hnd": self.hnd, "alive": list(self.alive), "clusters": list(self.clusters),
-                "death_round": self.death_round.tolist(), "stopped": self.stopped, "cycles": self.cycles}
+        return {
+            "variant": self.variant,
+            "cover_rule": self.cover_rule,
+            "frozen": self.frozen,
+            "fnd": self.fnd,
+            "hnd": self.hnd,
+            "alive": list(self.alive),
+            "clusters": list(self.clusters),
+            "death_round": self.death_round.tolist(),
+            "stopped": self.stopped,
+            "cycles": self.cycles,
+        }
 
 
-def simulate_run(inst: ClusterProtocolInstance, variant: str = "corrected", *, seed=0, until: str = "hnd",
-                 frozen: bool = False, record: bool = True, checks: bool = True, net: Network | None = None,
-                 on_cycle=None) -> Run:
+def simulate_run(
+    inst: ClusterProtocolInstance,
+    variant: str = "corrected",
+    *,
+    seed=0,
+    until: str = "hnd",
+    frozen: bool = False,
+    record: bool = True,
+    checks: bool = True,
+    net: Network | None = None,
+    on_cycle=None,
+) -> Run:
     """Simulate one run of ``variant`` (see the module docstring) until ``until`` (``fnd``: the
     first death; ``hnd``: half the reachable nodes dead; ``all``) or ``max_rounds``.
 
@@ -469,13 +559,18 @@ def simulate_run(inst: ClusterProtocolInstance, variant: str = "corrected", *, s
     rng = np.random.default_rng(seed)
     net = net or Network.build(inst, variant)
     tol = ENERGY_RTOL * p.initial_energy
-    E = p.initial_energy - inst.initial_energy_spent   # out-of-reach nodes keep theirs
+    E = p.initial_energy - inst.initial_energy_spent  # out-of-reach nodes keep theirs
     alive = inst.reachable & (E >= -tol)
     reach = int(inst.reachable.sum())
     death = np.zeros(n, dtype=np.int64)
     run = Run(variant=variant, cover_rule=net.rule, frozen=frozen)
-    spent = {"initial": float(inst.initial_energy_spent.sum()), "control": 0.0, "head": 0.0, "member": 0.0}
-    last_head = np.full(n, -10 ** 9, dtype=np.int64)
+    spent = {
+        "initial": float(inst.initial_energy_spent.sum()),
+        "control": 0.0,
+        "head": 0.0,
+        "member": 0.0,
+    }
+    last_head = np.full(n, -(10**9), dtype=np.int64)
     rnd = 0
     c = 0
     k = p.rounds_per_cycle
@@ -495,15 +590,24 @@ def simulate_run(inst: ClusterProtocolInstance, variant: str = "corrected", *, s
         spent["control"] += float(cyc.ctrl.sum())
         if on_cycle is not None:
             on_cycle(c, cyc, E.copy(), alive.copy())
-        rec = {"start_round": rnd + 1, "head": cyc.head.tolist(), "next": cyc.next.tolist(),
-               "candidates": cyc.candidates.tolist(), "blocked": cyc.blocked.tolist()} if record else None
+        rec = (
+            {
+                "start_round": rnd + 1,
+                "head": cyc.head.tolist(),
+                "next": cyc.next.tolist(),
+                "candidates": cyc.candidates.tolist(),
+                "blocked": cyc.blocked.tolist(),
+            }
+            if record
+            else None
+        )
         run.clusters.append(cyc.heads)
         run.messages.append(cyc.messages)
         c += 1
         died = alive & (E < -tol)
         if died.any():
             death[died] = rnd + 1
-            spent["control"] += float(E[died].sum())   # a dying node spends only what it had
+            spent["control"] += float(E[died].sum())  # a dying node spends only what it had
             E[died] = 0.0
             alive = alive & ~died
             if record:
@@ -552,8 +656,12 @@ def simulate_run(inst: ClusterProtocolInstance, variant: str = "corrected", *, s
     below = np.flatnonzero(arr < reach)
     run.fnd = int(below[0]) if below.size else len(arr)
     half = np.flatnonzero(arr < reach / 2.0)
-    run.hnd = None if frozen else (int(half[0]) if half.size else len(arr))   # a frozen run stops at FND
-    if not below.size and not run.stopped:   # (a first death in the clustering messages is a normal end)
+    run.hnd = (
+        None if frozen else (int(half[0]) if half.size else len(arr))
+    )  # a frozen run stops at FND
+    if (
+        not below.size and not run.stopped
+    ):  # (a first death in the clustering messages is a normal end)
         if rnd >= p.max_rounds:
             run.stopped = f"max_rounds {p.max_rounds} reached with every node alive"
         elif frozen:
@@ -571,9 +679,9 @@ def first_cycle(inst: ClusterProtocolInstance, seed=0, variant: str = "corrected
     p = inst.protocol
     net = Network.build(inst, variant)
     rng = np.random.default_rng(seed)
-    E = p.initial_energy - inst.initial_energy_spent   # out-of-reach nodes keep theirs
+    E = p.initial_energy - inst.initial_energy_spent  # out-of-reach nodes keep theirs
     alive = inst.reachable & (E >= -ENERGY_RTOL * p.initial_energy)
-    cyc = _cycle(net, alive, E, rng, 0, np.full(inst.n, -10 ** 9, dtype=np.int64))
+    cyc = _cycle(net, alive, E, rng, 0, np.full(inst.n, -(10**9), dtype=np.int64))
     if cyc is None:
         return None, E, net
     return cyc, E - cyc.ctrl, net
@@ -589,8 +697,14 @@ def frozen_lifetime(energy: np.ndarray, per_round: np.ndarray, alive: np.ndarray
     return int(np.floor((energy[live] + tol) / per_round[live]).min())
 
 
-def lifetime_bound(inst: ClusterProtocolInstance, head: np.ndarray, energy: np.ndarray, tree_next=None, *,
-                   time_limit: float | None = None):
+def lifetime_bound(
+    inst: ClusterProtocolInstance,
+    head: np.ndarray,
+    energy: np.ndarray,
+    tree_next=None,
+    *,
+    time_limit: float | None = None,
+):
     """Solve the maximum-lifetime LP of a fixed clustering (:func:`build_cluster_protocol_lp`).
 
     Returns ``(outcome, model)``; ``model.T.value`` is the LP optimum (rounds, fractional).
@@ -604,17 +718,52 @@ def lifetime_bound(inst: ClusterProtocolInstance, head: np.ndarray, energy: np.n
 
 
 # ------------------------------------------------------------------------------------- methods
-def _result(inst, method: str, run: Run, seed, params: Mapping[str, Any], *, bound=None, status=Status.FEASIBLE,
-            stop=Stop.COMPLETED, message: str = "", solver="mobopt", version="") -> Result:
-    metrics = {"fnd": run.fnd, "hnd": run.hnd, "rounds": len(run.alive), "cycles": len(run.clusters),
-               "mean_clusters": float(np.mean(run.clusters)) if run.clusters else 0.0,
-               "energy_initial": run.spent.get("initial"), "energy_control": run.spent.get("control"),
-               "energy_heads": run.spent.get("head"), "energy_members": run.spent.get("member"),
-               "lost_packets_per_round": run.loops, "simulation_s": run.wall_time}
+def _result(
+    inst,
+    method: str,
+    run: Run,
+    seed,
+    params: Mapping[str, Any],
+    *,
+    bound=None,
+    status=Status.FEASIBLE,
+    stop=Stop.COMPLETED,
+    message: str = "",
+    solver="mobopt",
+    version="",
+) -> Result:
+    metrics = {
+        "fnd": run.fnd,
+        "hnd": run.hnd,
+        "rounds": len(run.alive),
+        "cycles": len(run.clusters),
+        "mean_clusters": float(np.mean(run.clusters)) if run.clusters else 0.0,
+        "energy_initial": run.spent.get("initial"),
+        "energy_control": run.spent.get("control"),
+        "energy_heads": run.spent.get("head"),
+        "energy_members": run.spent.get("member"),
+        "lost_packets_per_round": run.loops,
+        "simulation_s": run.wall_time,
+    }
     msg = "; ".join(x for x in (message, run.stopped) if x)
-    return Result(PROBLEM_ID, inst.name, method, status, stop, float(run.fnd), bound, run.solution(),
-                  run.wall_time, sense="max", seed=seed, solver=solver, solver_version=version,
-                  params=dict(params), metrics=metrics, message=msg)
+    return Result(
+        PROBLEM_ID,
+        inst.name,
+        method,
+        status,
+        stop,
+        float(run.fnd),
+        bound,
+        run.solution(),
+        run.wall_time,
+        sense="max",
+        seed=seed,
+        solver=solver,
+        solver_version=version,
+        params=dict(params),
+        metrics=metrics,
+        message=msg,
+    )
 
 
 def _heuristic(inst, variant: str, method: str, seed, until: str) -> Result:
@@ -622,28 +771,37 @@ def _heuristic(inst, variant: str, method: str, seed, until: str) -> Result:
     return _result(inst, method, run, seed, {"variant": variant, "until": until})
 
 
-def corrected_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd") -> Result:
+def corrected_cluster_protocol(
+    inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd"
+) -> Result:
     """The protocol with the errata fixed (the instance's cover range rule and tie break)."""
     return _heuristic(inst, "corrected", "corrected", seed, until)
 
 
-def thesis_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd") -> Result:
+def thesis_cluster_protocol(
+    inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd"
+) -> Result:
     """The protocol as printed: literal cover range, strict ties, "no larger hop"."""
     return _heuristic(inst, "thesis", "thesis", seed, until)
 
 
-def leach_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd") -> Result:
+def leach_cluster_protocol(
+    inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd"
+) -> Result:
     """LEACH with p = 0.05 per cycle, heads straight to the route."""
     return _heuristic(inst, "leach", "leach", seed, until)
 
 
-def eeuc_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd") -> Result:
+def eeuc_cluster_protocol(
+    inst: ClusterProtocolInstance, *, seed: int | None = None, until: str = "hnd"
+) -> Result:
     """EEUC (competition radius from the Euclidean distance to the route), multi-hop heads."""
     return _heuristic(inst, "eeuc", "eeuc", seed, until)
 
 
-def exact_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = None,
-                           time_limit: float | None = None) -> Result:
+def exact_cluster_protocol(
+    inst: ClusterProtocolInstance, *, seed: int | None = None, time_limit: float | None = None
+) -> Result:
     r"""Certified lifetime bound of the first cycle's clustering, with the η-rule as incumbent.
 
     The corrected protocol's first clustering (seeded) is frozen: the same heads and members for
@@ -661,8 +819,20 @@ def exact_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = 
     cyc, E1, net = first_cycle(inst, s, "corrected")
     params = {"variant": "corrected", "frozen": True}
     if cyc is None:
-        return Result(PROBLEM_ID, inst.name, "exact", Status.NO_SOLUTION, Stop.COMPLETED, None, None, None,
-                      time.perf_counter() - t0, sense="max", seed=seed, message="no cluster head in the first cycle")
+        return Result(
+            PROBLEM_ID,
+            inst.name,
+            "exact",
+            Status.NO_SOLUTION,
+            Stop.COMPLETED,
+            None,
+            None,
+            None,
+            time.perf_counter() - t0,
+            sense="max",
+            seed=seed,
+            message="no cluster head in the first cycle",
+        )
     left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 1e-3)
     out, model = lifetime_bound(inst, cyc.head, E1, cyc.next, time_limit=left)
     from mobopt.solvers.highs import highs_version
@@ -673,23 +843,50 @@ def exact_cluster_protocol(inst: ClusterProtocolInstance, *, seed: int | None = 
         bound = float(run.fnd)
     status = Status.OPTIMAL if bound is not None and bound == run.fnd else Status.FEASIBLE
     stop = out.stop if bound is None else Stop.COMPLETED
-    msg = (f"first-cycle clustering frozen ({cyc.heads} heads); eta-rule FND {run.fnd} rounds, LP bound "
-           f"{t_star:.3f} rounds over every routing of this clustering (not a bound on re-clustering)"
-           if t_star is not None else f"LP not solved: {out.message}")
-    res = _result(inst, "exact", run, seed, params, bound=bound, status=status, stop=stop, message=msg,
-                  solver="highs", version=highs_version())
-    return res.replace(runtime_s=time.perf_counter() - t0,
-                       metrics={**res.metrics, "lp_rounds": t_star, "first_cycle_heads": cyc.heads})
+    msg = (
+        f"first-cycle clustering frozen ({cyc.heads} heads); eta-rule FND {run.fnd} rounds, LP bound "
+        f"{t_star:.3f} rounds over every routing of this clustering (not a bound on re-clustering)"
+        if t_star is not None
+        else f"LP not solved: {out.message}"
+    )
+    res = _result(
+        inst,
+        "exact",
+        run,
+        seed,
+        params,
+        bound=bound,
+        status=status,
+        stop=stop,
+        message=msg,
+        solver="highs",
+        version=highs_version(),
+    )
+    return res.replace(
+        runtime_s=time.perf_counter() - t0,
+        metrics={**res.metrics, "lp_rounds": t_star, "first_cycle_heads": cyc.heads},
+    )
 
 
 # ------------------------------------------------------------------------------- simulate action
 def _stats(values):
     v = np.asarray(values, float)
-    return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max())}
+    return {
+        "mean": float(v.mean()),
+        "std": float(v.std()),
+        "min": float(v.min()),
+        "max": float(v.max()),
+    }
 
 
-def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[Result] = (), *, trials: int = 10,
-                              seed: int | None = 0, **options: Any) -> dict:
+def simulate_cluster_protocol(
+    inst: ClusterProtocolInstance,
+    results: Sequence[Result] = (),
+    *,
+    trials: int = 10,
+    seed: int | None = 0,
+    **options: Any,
+) -> dict:
     """Run the protocol variants over ``trials`` seeds and report lifetimes.
 
     Options: ``variants`` (default ``corrected,thesis,eeuc,leach``), ``until`` (``hnd``),
@@ -704,14 +901,18 @@ def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[R
     known = {"variants", "until", "lp_bound", "lp_cycles"}
     for key in options:
         if key not in known:
-            raise InstanceError(f"unknown option {key!r} for simulate; known: {', '.join(sorted(known))}",
-                                f"option {key}")
+            raise InstanceError(
+                f"unknown option {key!r} for simulate; known: {', '.join(sorted(known))}",
+                f"option {key}",
+            )
     variants = options.get("variants", "corrected,thesis,eeuc,leach")
     if isinstance(variants, str):
         variants = [v.strip() for v in variants.split(",") if v.strip()]
     for v in variants:
         if v not in ("corrected", "thesis", "eeuc", "leach"):
-            raise InstanceError(f"unknown variant {v!r}; known: corrected, thesis, eeuc, leach", "option variants")
+            raise InstanceError(
+                f"unknown variant {v!r}; known: corrected, thesis, eeuc, leach", "option variants"
+            )
     until = options.get("until", "hnd")
     if until not in UNTIL:
         raise InstanceError(f"must be one of {', '.join(UNTIL)}; got {until!r}", "option until")
@@ -719,38 +920,63 @@ def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[R
     try:
         lp_cycles = int(options.get("lp_cycles", 0))
     except (TypeError, ValueError):
-        raise InstanceError(f"must be an integer >= 0, got {options.get('lp_cycles')!r}", "option lp_cycles") from None
+        raise InstanceError(
+            f"must be an integer >= 0, got {options.get('lp_cycles')!r}", "option lp_cycles"
+        ) from None
     if lp_cycles < 0:
         raise InstanceError(f"must be an integer >= 0, got {lp_cycles}", "option lp_cycles")
     if not isinstance(trials, int) or trials < 1:
         raise InstanceError(f"must be an integer >= 1, got {trials!r}", "--trials")
     base = 0 if seed is None else int(seed)
-    report: dict[str, Any] = {"problem": PROBLEM_ID, "instance": inst.name, "trials": trials, "seed": base,
-                              "variants": {}}
-    lines = [f"{inst.name}: {int(inst.reachable.sum())} reachable nodes, {trials} seeds, until {until}",
-             f"{'variant':<10} {'FND mean':>9} {'std':>7} {'min':>6} {'max':>6} {'HND mean':>9} "
-             f"{'clusters':>9} {'s/run':>7}"]
-    from mobopt.solvers.cluster_protocol_batch import simulate_runs   # batched for corrected and thesis
+    report: dict[str, Any] = {
+        "problem": PROBLEM_ID,
+        "instance": inst.name,
+        "trials": trials,
+        "seed": base,
+        "variants": {},
+    }
+    lines = [
+        f"{inst.name}: {int(inst.reachable.sum())} reachable nodes, {trials} seeds, until {until}",
+        f"{'variant':<10} {'FND mean':>9} {'std':>7} {'min':>6} {'max':>6} {'HND mean':>9} "
+        f"{'clusters':>9} {'s/run':>7}",
+    ]
+    from mobopt.solvers.cluster_protocol_batch import (
+        simulate_runs,
+    )  # batched for corrected and thesis
 
     for vi, v in enumerate(variants):
         runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
         fnd = [r.fnd for r in runs]
         hnd = [r.hnd for r in runs]
-        entry = {"fnd": fnd, "hnd": hnd, "fnd_stats": _stats(fnd), "hnd_stats": _stats(hnd),
-                 "mean_clusters": float(np.mean([np.mean(r.clusters) if r.clusters else 0 for r in runs])),
-                 "seconds_per_run": float(np.mean([r.wall_time for r in runs])),
-                 "energy": {k: float(np.mean([r.spent[k] for r in runs])) for k in runs[0].spent},
-                 "stopped": [r.stopped for r in runs if r.stopped][:3]}
+        entry = {
+            "fnd": fnd,
+            "hnd": hnd,
+            "fnd_stats": _stats(fnd),
+            "hnd_stats": _stats(hnd),
+            "mean_clusters": float(
+                np.mean([np.mean(r.clusters) if r.clusters else 0 for r in runs])
+            ),
+            "seconds_per_run": float(np.mean([r.wall_time for r in runs])),
+            "energy": {k: float(np.mean([r.spent[k] for r in runs])) for k in runs[0].spent},
+            "stopped": [r.stopped for r in runs if r.stopped][:3],
+        }
         report["variants"][v] = entry
         hnd_text = "-" if until == "fnd" else f"{entry['hnd_stats']['mean']:.1f}"
-        lines.append(f"{v:<10} {entry['fnd_stats']['mean']:>9.1f} {entry['fnd_stats']['std']:>7.1f} "
-                     f"{entry['fnd_stats']['min']:>6.0f} {entry['fnd_stats']['max']:>6.0f} "
-                     f"{hnd_text:>9} {entry['mean_clusters']:>9.1f} "
-                     f"{entry['seconds_per_run']:>7.3f}")
+        lines.append(
+            f"{v:<10} {entry['fnd_stats']['mean']:>9.1f} {entry['fnd_stats']['std']:>7.1f} "
+            f"{entry['fnd_stats']['min']:>6.0f} {entry['fnd_stats']['max']:>6.0f} "
+            f"{hnd_text:>9} {entry['mean_clusters']:>9.1f} "
+            f"{entry['seconds_per_run']:>7.3f}"
+        )
         if vi == 0:
             first = runs[0]
-            report.update(fnd=first.fnd, hnd=first.hnd, alive=list(first.alive), clusters=list(first.clusters),
-                          variant=v)
+            report.update(
+                fnd=first.fnd,
+                hnd=first.hnd,
+                alive=list(first.alive),
+                clusters=list(first.clusters),
+                variant=v,
+            )
     report["lifetime_bound"] = None
     if want_lp:
         cyc, E1, _ = first_cycle(inst, base, "corrected")
@@ -761,8 +987,10 @@ def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[R
             if out.status == Status.OPTIMAL:
                 report["lifetime_bound"] = float(model.T.value)
                 report["frozen_eta_fnd"] = eta
-                lines.append(f"first cycle frozen: eta-rule FND {eta} rounds, LP bound {model.T.value:.2f} rounds "
-                             f"({cyc.heads} heads)")
+                lines.append(
+                    f"first cycle frozen: eta-rule FND {eta} rounds, LP bound {model.T.value:.2f} rounds "
+                    f"({cyc.heads} heads)"
+                )
     if lp_cycles:
         rows: list[dict] = []
 
@@ -771,26 +999,49 @@ def simulate_cluster_protocol(inst: ClusterProtocolInstance, results: Sequence[R
                 eta = frozen_lifetime(E, cyc.e, alive)
                 out, model = lifetime_bound(inst, cyc.head, E, cyc.next)
                 lp = float(model.T.value) if out.status == Status.OPTIMAL else None
-                rows.append({"cycle": k + 1, "heads": cyc.heads, "eta_fnd": eta, "lp_bound": lp,
-                             "gap": None if lp is None else (math.floor(lp + 1e-9) - eta) / max(math.floor(lp + 1e-9), 1)})
+                rows.append(
+                    {
+                        "cycle": k + 1,
+                        "heads": cyc.heads,
+                        "eta_fnd": eta,
+                        "lp_bound": lp,
+                        "gap": None
+                        if lp is None
+                        else (math.floor(lp + 1e-9) - eta) / max(math.floor(lp + 1e-9), 1),
+                    }
+                )
 
         simulate_run(inst, "corrected", seed=base, until=until, record=False, on_cycle=compare)
         report["lp_cycles"] = rows
         lines.append("cycle by cycle (corrected, first seed): frozen eta-rule FND / LP bound")
-        lines.extend(f"  cycle {r['cycle']:>3}: {r['heads']:>3} heads, {r['eta_fnd']:>5} / "
-                     f"{r['lp_bound'] if r['lp_bound'] is None else round(r['lp_bound'], 1)}" for r in rows)
+        lines.extend(
+            f"  cycle {r['cycle']:>3}: {r['heads']:>3} heads, {r['eta_fnd']:>5} / "
+            f"{r['lp_bound'] if r['lp_bound'] is None else round(r['lp_bound'], 1)}"
+            for r in rows
+        )
     replay = []
     for res in results:
         if res.solution:
             ev = evaluate_cluster_protocol(inst, res.solution)
-            replay.append({"method": res.method, "feasible": ev.feasible, "fnd": ev.objective,
-                           "hnd": ev.metrics.get("hnd"), "violations": list(ev.violations[:3])})
-            lines.append(f"result {res.method}: ledger FND {ev.objective}, HND {ev.metrics.get('hnd')}, "
-                         f"{'consistent' if ev.feasible else 'INCONSISTENT: ' + '; '.join(ev.violations[:2])}")
+            replay.append(
+                {
+                    "method": res.method,
+                    "feasible": ev.feasible,
+                    "fnd": ev.objective,
+                    "hnd": ev.metrics.get("hnd"),
+                    "violations": list(ev.violations[:3]),
+                }
+            )
+            lines.append(
+                f"result {res.method}: ledger FND {ev.objective}, HND {ev.metrics.get('hnd')}, "
+                f"{'consistent' if ev.feasible else 'INCONSISTENT: ' + '; '.join(ev.violations[:2])}"
+            )
     report["results"] = replay
     report["text"] = "\n".join(lines)
     return report
 
 
 simulate_cluster_protocol.default_trials = 10
-simulate_cluster_protocol.trials_per_second = 2.0   # 250-node runs to HND, four variants, loaded machine
+simulate_cluster_protocol.trials_per_second = (
+    2.0  # 250-node runs to HND, four variants, loaded machine
+)

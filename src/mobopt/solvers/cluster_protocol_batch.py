@@ -36,8 +36,8 @@ Limits: the ``corrected`` and ``thesis`` variants, no frozen runs and no per-cyc
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -50,10 +50,12 @@ __all__ = ["MAX_NODES", "BATCH_VARIANTS", "BatchNetwork", "simulate_batch", "sim
 MAX_NODES = 2000
 #: Variants the batched simulator runs.
 BATCH_VARIANTS = ("corrected", "thesis")
-_FLAT_SHARE = 0.08  # the election's sweeps go over to pair lists below this share of undecided nodes
-_ALL_PAIRS_COST = 8   # head pairs: cost of one all-pairs entry against one mask entry (measured)
-_COLUMNS = 8         # election: sender columns gathered together
-_RNG_CHUNK = 8      # clusterings drawn ahead per seed (one random(n) each; same stream)
+_FLAT_SHARE = (
+    0.08  # the election's sweeps go over to pair lists below this share of undecided nodes
+)
+_ALL_PAIRS_COST = 8  # head pairs: cost of one all-pairs entry against one mask entry (measured)
+_COLUMNS = 8  # election: sender columns gathered together
+_RNG_CHUNK = 8  # clusterings drawn ahead per seed (one random(n) each; same stream)
 
 
 def _segments(ptr: np.ndarray, rows: np.ndarray):
@@ -74,26 +76,36 @@ class BatchNetwork:
 
     net: Network
     strict: bool
-    D: np.ndarray            # node-to-node distances (m)
-    TXc: np.ndarray          # control packet over D (J)
-    TXd: np.ndarray          # data packet over D (J)
-    txd_rd: np.ndarray       # data packet to the route
-    cov_rank: np.ndarray     # per sender-grouped cover entry: its rank in (listener, distance, sender) order
+    D: np.ndarray  # node-to-node distances (m)
+    TXc: np.ndarray  # control packet over D (J)
+    TXd: np.ndarray  # data packet over D (J)
+    txd_rd: np.ndarray  # data packet to the route
+    cov_rank: (
+        np.ndarray
+    )  # per sender-grouped cover entry: its rank in (listener, distance, sender) order
     sender_by_rank: np.ndarray
-    near_a: np.ndarray       # gamma R0 pairs, grouped by listener, nearest first
-    near_link: np.ndarray    # the pair may carry a head's packets (hop rule and hop > 1)
-    nbr_cols: np.ndarray     # (most senders heard, n): column t = each node's t-th sender, nodes by degree
-    nbr_from: np.ndarray     # column t: the first node (by degree) that hears more than t senders
-    by_degree: np.ndarray    # nodes by the number of senders they hear
-    lcb: np.ndarray          # cover pairs grouped by listener: the senders, CSR pointer lptr
+    near_a: np.ndarray  # gamma R0 pairs, grouped by listener, nearest first
+    near_link: np.ndarray  # the pair may carry a head's packets (hop rule and hop > 1)
+    nbr_cols: (
+        np.ndarray
+    )  # (most senders heard, n): column t = each node's t-th sender, nodes by degree
+    nbr_from: np.ndarray  # column t: the first node (by degree) that hears more than t senders
+    by_degree: np.ndarray  # nodes by the number of senders they hear
+    lcb: np.ndarray  # cover pairs grouped by listener: the senders, CSR pointer lptr
     lptr: np.ndarray
-    near_pos: np.ndarray     # (n * n): position of pair (i, j) at i * n + j in the gamma R0 list, -1 if not within
-    cov32: object            # the cover matrix (rows listeners, columns senders) in float32
+    near_pos: (
+        np.ndarray
+    )  # (n * n): position of pair (i, j) at i * n + j in the gamma R0 list, -1 if not within
+    cov32: object  # the cover matrix (rows listeners, columns senders) in float32
 
     @classmethod
-    def build(cls, inst: ClusterProtocolInstance, variant: str, net: Network | None = None) -> "BatchNetwork":
+    def build(
+        cls, inst: ClusterProtocolInstance, variant: str, net: Network | None = None
+    ) -> BatchNetwork:
         if variant not in BATCH_VARIANTS:
-            raise ValueError(f"the batched simulator runs {', '.join(BATCH_VARIANTS)}, not {variant!r}")
+            raise ValueError(
+                f"the batched simulator runs {', '.join(BATCH_VARIANTS)}, not {variant!r}"
+            )
         if inst.n > MAX_NODES:
             raise ValueError(f"the batched simulator takes at most {MAX_NODES} nodes, not {inst.n}")
         net = net or Network.build(inst, variant)
@@ -120,11 +132,25 @@ class BatchNetwork:
         by_degree = np.argsort(deg, kind="stable")
         near_pos = np.full(n * n, -1, dtype=np.int32)
         near_pos[near_a * n + nb] = np.arange(nb.size)
-        return cls(net, strict, D, r.transmit(p.control_bits, D), r.transmit(p.data_bits, D),
-                   r.transmit(p.data_bits, rd), rank, sender[o], near_a,
-                   ok & (hops[near_a] > 1), np.ascontiguousarray(nbr[by_degree].T),
-                   np.searchsorted(deg[by_degree], np.arange(nbr.shape[1]), side="right"), by_degree,
-                   lcb, lptr, near_pos, net.cov.astype(np.float32))
+        return cls(
+            net,
+            strict,
+            D,
+            r.transmit(p.control_bits, D),
+            r.transmit(p.data_bits, D),
+            r.transmit(p.data_bits, rd),
+            rank,
+            sender[o],
+            near_a,
+            ok & (hops[near_a] > 1),
+            np.ascontiguousarray(nbr[by_degree].T),
+            np.searchsorted(deg[by_degree], np.arange(nbr.shape[1]), side="right"),
+            by_degree,
+            lcb,
+            lptr,
+            near_pos,
+            net.cov.astype(np.float32),
+        )
 
     def heard(self, X: np.ndarray) -> np.ndarray:
         """Per seed and node, how many senders marked in ``X`` (S, n; small whole numbers) reach it
@@ -139,18 +165,23 @@ def _keys(E: np.ndarray, strict: bool) -> np.ndarray:
     Strict ties: the dense rank of the energy (equal energies, equal keys). Ties by id: the rank
     of (higher energy, lower index), all keys distinct. Higher key, stronger candidate."""
     S, n = E.shape
-    if strict:   # the order among equal energies does not matter: they get equal keys
+    if strict:  # the order among equal energies does not matter: they get equal keys
         order = np.argsort(E, axis=1)
         Es = np.take_along_axis(E, order, axis=1)
-        dense = np.concatenate([np.zeros((S, 1), dtype=np.int16),
-                                np.cumsum(Es[:, 1:] != Es[:, :-1], axis=1, dtype=np.int16)], axis=1)
+        dense = np.concatenate(
+            [
+                np.zeros((S, 1), dtype=np.int16),
+                np.cumsum(Es[:, 1:] != Es[:, :-1], axis=1, dtype=np.int16),
+            ],
+            axis=1,
+        )
         key = np.empty((S, n), dtype=np.int16)
         np.put_along_axis(key, order, dense, axis=1)
         return key
     order = np.argsort(-E, axis=1)
     Es = np.take_along_axis(E, order, axis=1)
     tied = (Es[:, 1:] == Es[:, :-1]).any(axis=1)
-    if tied.any():   # equal energies: the lower index first, as the single run's lexsort
+    if tied.any():  # equal energies: the lower index first, as the single run's lexsort
         order[tied] = np.argsort(-E[tied], axis=1, kind="stable")
     key = np.empty((S, n), dtype=np.int16)
     np.put_along_axis(key, order, np.arange(n - 1, -1, -1, dtype=np.int16)[None, :], axis=1)
@@ -171,7 +202,7 @@ def _elect(B: BatchNetwork, cand: np.ndarray, E: np.ndarray):
     S, n = cand.shape
     net = B.net
     keyT = np.ascontiguousarray(_keys(E, B.strict).T)
-    und = cand.T.copy()                 # (n, S); flat index node * S + seed
+    und = cand.T.copy()  # (n, S); flat index node * S + seed
     ch = np.zeros((n, S), bool)
     quit_ = np.zeros((n, S), bool)
     uf, chf, quf, key = und.ravel(), ch.ravel(), quit_.ravel(), keyT.ravel()
@@ -189,10 +220,16 @@ def _elect(B: BatchNetwork, cand: np.ndarray, E: np.ndarray):
     left = int(uf.sum())
     while left and left > _FLAT_SHARE * uf.size:
         np.copyto(Ke[:n], np.where(und, keyT, np.int16(-1)))
-        bs = np.full((n, S), -1, dtype=np.int16)   # listeners by degree: columns t.., the suffix with > t senders
-        for t in range(0, B.nbr_cols.shape[0], _COLUMNS):   # a few columns at a time: gathers that stay in cache
+        bs = np.full(
+            (n, S), -1, dtype=np.int16
+        )  # listeners by degree: columns t.., the suffix with > t senders
+        for t in range(
+            0, B.nbr_cols.shape[0], _COLUMNS
+        ):  # a few columns at a time: gathers that stay in cache
             a = B.nbr_from[t]
-            np.maximum(bs[a:], Ke.take(B.nbr_cols[t:t + _COLUMNS, a:], axis=0).max(axis=0), out=bs[a:])
+            np.maximum(
+                bs[a:], Ke.take(B.nbr_cols[t : t + _COLUMNS, a:], axis=0).max(axis=0), out=bs[a:]
+            )
         best[B.by_degree] = bs
         win = und & (keyT > best)
         if not win.any():
@@ -248,7 +285,9 @@ def _head_pairs(B: BatchNetwork, ch: np.ndarray, hs: np.ndarray, hh: np.ndarray)
     return ps, B.near_a[q], B.net.near_b[q], q
 
 
-def _relay(hs: np.ndarray, hh: np.ndarray, nxt: np.ndarray, S: int, n: int, max_steps: int | None = None):
+def _relay(
+    hs: np.ndarray, hh: np.ndarray, nxt: np.ndarray, S: int, n: int, max_steps: int | None = None
+):
     """:func:`mobopt.solvers.cluster_protocol.relay_counts` for the heads ``(hs, hh)`` of all seeds;
     ``nxt`` is (S, n). Returns (sent, got) as (S, n) and the lost packets per seed.
 
@@ -294,7 +333,9 @@ def _relay(hs: np.ndarray, hh: np.ndarray, nxt: np.ndarray, S: int, n: int, max_
     return sent.reshape(S, n), got.reshape(S, n), lost
 
 
-def _cycles(B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive, E, mu, checks: bool, c: int):
+def _cycles(
+    B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive, E, mu, checks: bool, c: int
+):
     """One clustering for every seed (rows of ``alive``, ``E``, ``mu``), as the single run's ``_cycle``.
 
     Returns ``(ok, ctrl, e, heads, messages, lost, ch)``: ``ok`` is False for the seeds where no
@@ -310,20 +351,20 @@ def _cycles(B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive,
         if variant == "thesis":
             ok &= ~none
         else:
-            cand[none] = alive[none]   # nobody passes mu e > beta: every alive node competes
+            cand[none] = alive[none]  # nobody passes mu e > beta: every alive node competes
     cand &= ok[:, None]
     ch, quit_, blocked = _elect(B, cand, E)
     ok &= ch.any(axis=1)
     cm = alive & ~ch & ok[:, None]
     chf, cmf = ch.ravel(), cm.ravel()
-    hf = np.flatnonzero(chf)                 # heads, by seed then index (the single run's order)
+    hf = np.flatnonzero(chf)  # heads, by seed then index (the single run's order)
     hs, hh = np.divmod(hf, n)
     head = np.full(S * n, -1, dtype=np.int64)
     head[hf] = hh
     # --- members join the nearest head whose offer reaches them (ties: the lower index)
     q, owner = _segments(net.cov_ptr, hh)
     lf = hs[owner] * n + net.cov_a[q]
-    heard_ch = np.bincount(lf, minlength=S * n).astype(float)   # heads whose offer reaches each node
+    heard_ch = np.bincount(lf, minlength=S * n).astype(float)  # heads whose offer reaches each node
     keep = cmf[lf]
     lf, q = lf[keep], q[keep]
     big = B.cov_rank.size
@@ -332,11 +373,11 @@ def _cycles(B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive,
     got_one = np.flatnonzero(best < big)
     head[got_one] = B.sender_by_rank[best[got_one]]
     lone = np.flatnonzero(cmf & (head < 0))
-    for a in range(0, lone.size, 4096):      # nobody's offer reached them: the nearest head
-        s_, i_ = np.divmod(lone[a:a + 4096], n)
+    for a in range(0, lone.size, 4096):  # nobody's offer reached them: the nearest head
+        s_, i_ = np.divmod(lone[a : a + 4096], n)
         dd = np.where(ch[s_], B.D[i_], np.inf)
-        head[lone[a:a + 4096]] = np.argmin(dd, axis=1)
-    mf = np.flatnonzero(cmf)                 # members, by seed then index
+        head[lone[a : a + 4096]] = np.argmin(dd, axis=1)
+    mf = np.flatnonzero(cmf)  # members, by seed then index
     ms = mf // n
     mi = mf - ms * n
     mh = head[mf]
@@ -387,7 +428,7 @@ def _cycles(B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive,
     ctrl += rx * np.where(cand, B.heard(fc + fq) + heard_ch.reshape(S, n), 0.0)
     ctrl = ctrl.ravel()
     ctrl[mf] += rx * heard_ch[mf]
-    mpair = mi * n + mh                      # (member, head) into the n x n tables
+    mpair = mi * n + mh  # (member, head) into the n x n tables
     txm = B.TXc.ravel()[mpair]
     ctrl[mf] += txm + rx
     np.add.at(ctrl, mhf, rx + txm)
@@ -398,16 +439,25 @@ def _cycles(B: BatchNetwork, inst: ClusterProtocolInstance, variant: str, alive,
     ctrl[hf[conf]] += B.TXc[ci, cn]
     np.add.at(ctrl, cs * n + cn, rx)
     nc, nh = cand.sum(axis=1), ch.sum(axis=1)
-    messages = nc + 2 * nh + quit_.sum(axis=1) + 2 * cm.sum(axis=1) + nh + np.bincount(cs, minlength=S)
+    messages = (
+        nc + 2 * nh + quit_.sum(axis=1) + 2 * cm.sum(axis=1) + nh + np.bincount(cs, minlength=S)
+    )
     # --- one data round
-    sent, got, lost = _relay(hs, hh, nxt.reshape(S, n), S, n, inst.h_max if variant == "corrected" else None)
+    sent, got, lost = _relay(
+        hs, hh, nxt.reshape(S, n), S, n, inst.h_max if variant == "corrected" else None
+    )
     rxd = float(r.receive(p.data_bits))
     e = np.zeros(S * n)
     e[alive.ravel()] = float(r.sense(p.data_bits))
     e[mf] += B.TXd.ravel()[mpair]
     mc = members[hf]
     txn = np.where(to_ms, B.txd_rd[hh], B.TXd[hh, hn0])
-    e[hf] += (mc * rxd + r.aggregate(p.data_bits, mc + 1.0) + sent.ravel()[hf] * txn + got.ravel()[hf] * rxd)
+    e[hf] += (
+        mc * rxd
+        + r.aggregate(p.data_bits, mc + 1.0)
+        + sent.ravel()[hf] * txn
+        + got.ravel()[hf] * rxd
+    )
     if checks:
         _check(inst, variant, alive, ch, head.reshape(S, n), hs, hh, hn, lost, ok, c)
     return ok, ctrl.reshape(S, n), e.reshape(S, n), nh, messages, lost, ch
@@ -436,9 +486,17 @@ def _check(inst, variant, alive, ch, head, hs, hh, hn, lost, ok, c):
         raise AssertionError(f"{variant} cycle {c} (batch row {s}): " + "; ".join(bad[s]))
 
 
-def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[int], *, until: str = "fnd",
-                   checks: bool = True, energy_by_role: bool = True, net: Network | None = None,
-                   batch: BatchNetwork | None = None) -> list[Run]:
+def simulate_batch(
+    inst: ClusterProtocolInstance,
+    variant: str,
+    seeds: Sequence[int],
+    *,
+    until: str = "fnd",
+    checks: bool = True,
+    energy_by_role: bool = True,
+    net: Network | None = None,
+    batch: BatchNetwork | None = None,
+) -> list[Run]:
     """Simulate ``variant`` on ``inst`` for every seed of ``seeds`` at once; one :class:`Run` per seed,
     equal to ``simulate_run(inst, variant, seed=s, until=until, record=False)``.
 
@@ -463,8 +521,8 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
     spent0 = float(inst.initial_energy_spent.sum())
     for run in runs:
         run.spent = {"initial": spent0, "control": 0.0, "head": 0.0, "member": 0.0}
-    log: list = []        # per cycle: (runs, heads, messages, lost packets) of the rows that clustered
-    curve: list = []      # per cycle: (runs, alive count, rounds at that count): the alive curve
+    log: list = []  # per cycle: (runs, heads, messages, lost packets) of the rows that clustered
+    curve: list = []  # per cycle: (runs, alive count, rounds at that count): the alive curve
     # state of the active seeds (rows), and which run each row is
     row_run = np.arange(S)
     rngs = [np.random.default_rng(s) for s in seeds]
@@ -489,8 +547,14 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
         if not live_rows.all():
             finish(np.flatnonzero(~live_rows))
             keep = live_rows
-            row_run, E, alive, death, rnd, MU = (row_run[keep], E[keep], alive[keep], death[keep], rnd[keep],
-                                                 MU[keep])
+            row_run, E, alive, death, rnd, MU = (
+                row_run[keep],
+                E[keep],
+                alive[keep],
+                death[keep],
+                rnd[keep],
+                MU[keep],
+            )
             if not row_run.size:
                 break
         if c % _RNG_CHUNK == 0:
@@ -499,7 +563,9 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
         ok, ctrl, e, heads, messages, lost, ch = _cycles(B, inst, variant, alive, E, mu, checks, c)
         stop = ~ok
         for j in np.flatnonzero(stop):
-            runs[int(row_run[j])].stopped = f"no cluster head could be elected at round {int(rnd[j]) + 1}"
+            runs[
+                int(row_run[j])
+            ].stopped = f"no cluster head could be elected at round {int(rnd[j]) + 1}"
         log.append((row_run[ok], heads[ok], messages[ok], lost[ok]))
         E = np.where(ok[:, None], E - ctrl, E)
         if energy_by_role:
@@ -518,7 +584,7 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
             alive = alive & ~died
             if until == "fnd":
                 stop |= dead_rows
-        go = ok & ~dead_rows      # rows that run data rounds this cycle
+        go = ok & ~dead_rows  # rows that run data rounds this cycle
         dying_rows = np.zeros(row_run.size, bool)
         if go.any():
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -557,8 +623,13 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
                 rnd = rnd + dying_rows
                 death[dying] = (rnd[:, None] + np.zeros((1, n), dtype=np.int64))[dying]
                 alive = np.where(dying_rows[:, None], survivors, alive)
-                curve.append((row_run[dying_rows], alive.sum(axis=1)[dying_rows],
-                              np.ones(int(dying_rows.sum()), dtype=np.int64)))
+                curve.append(
+                    (
+                        row_run[dying_rows],
+                        alive.sum(axis=1)[dying_rows],
+                        np.ones(int(dying_rows.sum()), dtype=np.int64),
+                    )
+                )
                 if until == "fnd":
                     stop |= dying_rows
         if until == "hnd":
@@ -566,11 +637,19 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
         if stop.any():
             finish(np.flatnonzero(stop))
             keep = ~stop
-            row_run, E, alive, death, rnd, MU = (row_run[keep], E[keep], alive[keep], death[keep], rnd[keep],
-                                                 MU[keep])
+            row_run, E, alive, death, rnd, MU = (
+                row_run[keep],
+                E[keep],
+                alive[keep],
+                death[keep],
+                rnd[keep],
+                MU[keep],
+            )
     wall = (time.perf_counter() - t0) / max(S, 1)
-    cols = [np.concatenate(x) if log else np.zeros(0, dtype=np.int64) for x in zip(*log)] or [np.zeros(0, int)] * 4
-    o = np.argsort(cols[0], kind="stable")         # by run, each run's cycles in order
+    cols = [np.concatenate(x) if log else np.zeros(0, dtype=np.int64) for x in zip(*log)] or [
+        np.zeros(0, int)
+    ] * 4
+    o = np.argsort(cols[0], kind="stable")  # by run, each run's cycles in order
     per = np.split(o, np.searchsorted(cols[0][o], np.arange(1, S)))
     ccols = [np.concatenate(x) for x in zip(*curve)] if curve else [np.zeros(0, dtype=np.int64)] * 3
     oc = np.argsort(ccols[0], kind="stable")
@@ -585,7 +664,9 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
         run.fnd = int(below[0]) if below.size else len(arr)
         half = np.flatnonzero(arr < reach / 2.0)
         run.hnd = int(half[0]) if half.size else len(arr)
-        if not below.size and not run.stopped and last_round[i] >= p.max_rounds:   # the single run's wording
+        if (
+            not below.size and not run.stopped and last_round[i] >= p.max_rounds
+        ):  # the single run's wording
             run.stopped = f"max_rounds {p.max_rounds} reached with every node alive"
         if not energy_by_role:
             run.spent = {}
@@ -593,12 +674,24 @@ def simulate_batch(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[
     return runs
 
 
-def simulate_runs(inst: ClusterProtocolInstance, variant: str, seeds: Sequence[int], *, until: str = "fnd",
-                  checks: bool = True, energy_by_role: bool = True, net: Network | None = None) -> list[Run]:
+def simulate_runs(
+    inst: ClusterProtocolInstance,
+    variant: str,
+    seeds: Sequence[int],
+    *,
+    until: str = "fnd",
+    checks: bool = True,
+    energy_by_role: bool = True,
+    net: Network | None = None,
+) -> list[Run]:
     """One run per seed, batched when the variant and size allow it (:func:`simulate_batch`),
     otherwise one :func:`~mobopt.solvers.cluster_protocol.simulate_run` per seed."""
     if variant in BATCH_VARIANTS and inst.n <= MAX_NODES and len(seeds) > 1:
-        return simulate_batch(inst, variant, seeds, until=until, checks=checks, energy_by_role=energy_by_role,
-                              net=net)
+        return simulate_batch(
+            inst, variant, seeds, until=until, checks=checks, energy_by_role=energy_by_role, net=net
+        )
     net = net or Network.build(inst, variant)
-    return [simulate_run(inst, variant, seed=s, until=until, record=False, checks=checks, net=net) for s in seeds]
+    return [
+        simulate_run(inst, variant, seed=s, until=until, record=False, checks=checks, net=net)
+        for s in seeds
+    ]

@@ -21,23 +21,42 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from mobopt import __version__
 from mobopt.core.errors import InstanceError
-from mobopt.instances.cluster_radius import ClusterRadiusInstance, evaluate_cluster_radius, hop_count
-from mobopt.models.cluster_radius import (
-    ContinuousEnergyModel, ExactHopEnergyModel, build_cluster_radius, build_cluster_radius_continuous,
-)
 from mobopt.core.results import Result, Status, Stop
+from mobopt.instances.cluster_radius import (
+    ClusterRadiusInstance,
+    evaluate_cluster_radius,
+    hop_count,
+)
+from mobopt.models.cluster_radius import (
+    ContinuousEnergyModel,
+    ExactHopEnergyModel,
+    build_cluster_radius,
+    build_cluster_radius_continuous,
+)
 
 __all__ = [
-    "cubic_real_roots", "stationary_points", "solve_continuous", "solve_exact_hop",
-    "exact_cluster_radius", "grid_cluster_radius", "numeric_cluster_radius",
-    "Deployment", "deploy", "deployment_from_xy", "elect_i1", "elect_i2", "tour_load", "simulate_cluster_radius",
+    "cubic_real_roots",
+    "stationary_points",
+    "solve_continuous",
+    "solve_exact_hop",
+    "exact_cluster_radius",
+    "grid_cluster_radius",
+    "numeric_cluster_radius",
+    "Deployment",
+    "deploy",
+    "deployment_from_xy",
+    "elect_i1",
+    "elect_i2",
+    "tour_load",
+    "simulate_cluster_radius",
 ]
 
 PROBLEM = "cluster-radius"
@@ -108,7 +127,7 @@ def solve_continuous(model: ContinuousEnergyModel, hop_range: float) -> Optimum:
     radius. O(1).
     """
     cands = [("r_min", model.r_min), ("r_max", model.r_max)]
-    for i, r in enumerate(stationary_points(model)):
+    for _i, r in enumerate(stationary_points(model)):
         if model.r_min < r < model.r_max:
             kind = "local_min" if model.derivative(r * (1 + 1e-7)) > 0 else "local_max"
             cands.append((f"stationary:{kind}", float(r)))
@@ -123,7 +142,9 @@ def solve_exact_hop(model: ExactHopEnergyModel) -> Optimum:
     Exact by the band argument of :func:`build_cluster_radius_exact_hop` (energy strictly
     decreasing on each band). O(number of bands) = O(R_max / R0).
     """
-    rows = tuple((f"band_end:h={b.hops}", b.hi, float(model.energy(b.hi, hops=b.hops))) for b in model.bands)
+    rows = tuple(
+        (f"band_end:h={b.hops}", b.hi, float(model.energy(b.hi, hops=b.hops))) for b in model.bands
+    )
     best_i = min(range(len(rows)), key=lambda i: (rows[i][2], rows[i][1]))
     return Optimum(rows[best_i][1], model.bands[best_i].hops, rows[best_i][2], rows)
 
@@ -132,15 +153,46 @@ def _solution(inst: ClusterRadiusInstance, radius: float, hops: int) -> dict:
     return {"radius": float(radius), "clusters": float(inst.clusters(radius)), "hops": int(hops)}
 
 
-def _result(inst, method, status, objective, bound, solution, t0, params, metrics, seed=None, solver="mobopt",
-            version=__version__):
-    return Result(PROBLEM, inst.name, method, status, Stop.COMPLETED, objective, bound, solution,
-                  time.perf_counter() - t0, sense="min", seed=seed, solver=solver, solver_version=version,
-                  params=params, metrics=metrics)
+def _result(
+    inst,
+    method,
+    status,
+    objective,
+    bound,
+    solution,
+    t0,
+    params,
+    metrics,
+    seed=None,
+    solver="mobopt",
+    version=__version__,
+):
+    return Result(
+        PROBLEM,
+        inst.name,
+        method,
+        status,
+        Stop.COMPLETED,
+        objective,
+        bound,
+        solution,
+        time.perf_counter() - t0,
+        sense="min",
+        seed=seed,
+        solver=solver,
+        solver_version=version,
+        params=params,
+        metrics=metrics,
+    )
 
 
-def exact_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | None = None,
-                         seed: int | None = None, **options: Any) -> Result:
+def exact_cluster_radius(
+    inst: ClusterRadiusInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    **options: Any,
+) -> Result:
     r"""Proven global optimum of the instance's energy model.
 
     Continuous models: compares ``E`` at ``R_min``, ``R_max`` and the stationary points inside
@@ -161,22 +213,43 @@ def exact_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | Non
     if isinstance(model, ExactHopEnergyModel):
         opt = solve_exact_hop(model)
         cont = solve_continuous(build_cluster_radius_continuous(inst), inst.hop_range)
-        metrics.update({
-            "continuous_radius": cont.radius, "continuous_energy": cont.energy,
-            "at_multiple_of_hop_range": bool(math.isclose(opt.radius, opt.hops * inst.hop_range, rel_tol=1e-12)),
-            "bands": len(model.bands),
-        })
+        metrics.update(
+            {
+                "continuous_radius": cont.radius,
+                "continuous_energy": cont.energy,
+                "at_multiple_of_hop_range": bool(
+                    math.isclose(opt.radius, opt.hops * inst.hop_range, rel_tol=1e-12)
+                ),
+                "bands": len(model.bands),
+            }
+        )
         method_note = "hop-band enumeration"
     else:
         opt = solve_continuous(model, inst.hop_range)
-        metrics.update({
-            "a1": model.a1, "a2": model.a2, "a3": model.a3, "a4": model.a4, "a4_variant": model.a4_variant,
-            "stationary_points": [float(r) for r in stationary_points(model)],
-        })
+        metrics.update(
+            {
+                "a1": model.a1,
+                "a2": model.a2,
+                "a3": model.a3,
+                "a4": model.a4,
+                "a4_variant": model.a4_variant,
+                "stationary_points": [float(r) for r in stationary_points(model)],
+            }
+        )
         method_note = "cubic stationary points + domain ends"
     metrics["candidates"] = [{"kind": k, "radius": r, "energy": e} for k, r, e in opt.candidates]
-    return _result(inst, "exact", Status.OPTIMAL, opt.energy, opt.energy, _solution(inst, opt.radius, opt.hops),
-                   t0, {"model": inst.model, "certificate": method_note}, metrics, seed)
+    return _result(
+        inst,
+        "exact",
+        Status.OPTIMAL,
+        opt.energy,
+        opt.energy,
+        _solution(inst, opt.radius, opt.hops),
+        t0,
+        {"model": inst.model, "certificate": method_note},
+        metrics,
+        seed,
+    )
 
 
 def _energy_fn(inst):
@@ -184,8 +257,13 @@ def _energy_fn(inst):
     return model, (lambda r: model.energy(r))
 
 
-def grid_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | None = None,
-                        seed: int | None = None, points: int = 2001) -> Result:
+def grid_cluster_radius(
+    inst: ClusterRadiusInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    points: int = 2001,
+) -> Result:
     """Best radius on a uniform grid of ``points`` radii over ``[R_min, R_max]`` (ends included).
 
     Notes
@@ -202,12 +280,27 @@ def grid_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | None
     values = fn(grid)
     i = int(np.argmin(values))
     r = float(grid[i])
-    return _result(inst, "grid", Status.FEASIBLE, float(values[i]), None,
-                   _solution(inst, r, hop_count(r, inst.hop_range)), t0, {"points": points}, {}, seed)
+    return _result(
+        inst,
+        "grid",
+        Status.FEASIBLE,
+        float(values[i]),
+        None,
+        _solution(inst, r, hop_count(r, inst.hop_range)),
+        t0,
+        {"points": points},
+        {},
+        seed,
+    )
 
 
-def numeric_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | None = None,
-                           seed: int | None = None, start_radius: float | None = None) -> Result:
+def numeric_cluster_radius(
+    inst: ClusterRadiusInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    start_radius: float | None = None,
+) -> Result:
     """A local scalar minimiser from scipy, for comparison with ``exact``.
 
     Without ``start_radius``: ``minimize_scalar(method="bounded")`` (Brent's method on the domain).
@@ -220,8 +313,8 @@ def numeric_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | N
     at the end of a non-optimal band, and L-BFGS-B (numerical gradient) stops at the first band
     end it meets. Complexity: O(iterations) energy evaluations.
     """
-    from scipy import optimize
     import scipy
+    from scipy import optimize
 
     t0 = time.perf_counter()
     _, fn = _energy_fn(inst)
@@ -231,19 +324,36 @@ def numeric_cluster_radius(inst: ClusterRadiusInstance, *, time_limit: float | N
         r, it = lo, 0
         params["algorithm"] = "none (single-point domain)"
     elif start_radius is None:
-        res = optimize.minimize_scalar(lambda x: float(fn(x)), bounds=(lo, hi), method="bounded",
-                                       options={"xatol": 1e-10 * hi, "maxiter": 1000})
+        res = optimize.minimize_scalar(
+            lambda x: float(fn(x)),
+            bounds=(lo, hi),
+            method="bounded",
+            options={"xatol": 1e-10 * hi, "maxiter": 1000},
+        )
         r, it = float(res.x), int(res.nfev)
         params["algorithm"] = "minimize_scalar(bounded)"
     else:
         x0 = min(max(float(start_radius), lo), hi)
-        res = optimize.minimize(lambda x: float(fn(x[0])), [x0], method="L-BFGS-B", bounds=[(lo, hi)])
+        res = optimize.minimize(
+            lambda x: float(fn(x[0])), [x0], method="L-BFGS-B", bounds=[(lo, hi)]
+        )
         r, it = float(res.x[0]), int(res.nfev)
         params.update({"algorithm": "minimize(L-BFGS-B)", "start": x0})
     r = min(max(r, lo), hi)
-    return _result(inst, "numeric", Status.FEASIBLE, float(fn(r)), None,
-                   _solution(inst, r, hop_count(r, inst.hop_range)), t0, params, {"evaluations": it}, seed,
-                   solver="scipy", version=scipy.__version__)
+    return _result(
+        inst,
+        "numeric",
+        Status.FEASIBLE,
+        float(fn(r)),
+        None,
+        _solution(inst, r, hop_count(r, inst.hop_range)),
+        t0,
+        params,
+        {"evaluations": it},
+        seed,
+        solver="scipy",
+        version=scipy.__version__,
+    )
 
 
 # --- simulation --------------------------------------------------------------------------------
@@ -270,19 +380,28 @@ class Deployment:
         return len(self.xy)
 
 
-def deploy(inst: ClusterRadiusInstance, rng: np.random.Generator, *, initial_energy: float = 5000.0,
-           energy_spread: float = 0.1) -> Deployment:
+def deploy(
+    inst: ClusterRadiusInstance,
+    rng: np.random.Generator,
+    *,
+    initial_energy: float = 5000.0,
+    energy_spread: float = 0.1,
+) -> Deployment:
     """Uniform random deployment with its unit-disk graph (see :func:`deployment_from_xy`).
 
     Initial energies are uniform in ``initial_energy * [1 - spread, 1 + spread]`` (the thesis:
     "around 5000 units, not necessarily identical").
     """
     xy = rng.uniform((0.0, 0.0), (inst.length, inst.width), size=(inst.nodes, 2))
-    energy0 = initial_energy * rng.uniform(1.0 - energy_spread, 1.0 + energy_spread, size=inst.nodes)
+    energy0 = initial_energy * rng.uniform(
+        1.0 - energy_spread, 1.0 + energy_spread, size=inst.nodes
+    )
     return deployment_from_xy(inst, xy, energy0)
 
 
-def deployment_from_xy(inst: ClusterRadiusInstance, xy: np.ndarray, energy0: np.ndarray | None = None) -> Deployment:
+def deployment_from_xy(
+    inst: ClusterRadiusInstance, xy: np.ndarray, energy0: np.ndarray | None = None
+) -> Deployment:
     """Unit-disk graph of range ``R0`` on positions ``xy`` (cKDTree), all-pairs BFS and BFS to the MS
     (scipy.sparse.csgraph). O(N^2) memory for the hop matrix; the MS is not a relay between sensors."""
     from scipy.sparse import coo_array
@@ -298,13 +417,20 @@ def deployment_from_xy(inst: ClusterRadiusInstance, xy: np.ndarray, energy0: np.
     j = np.concatenate([pairs[:, 1], strip]).astype(np.int64)
     full = coo_array((np.ones(len(i)), (i, j)), shape=(n + 1, n + 1)).tocsr()
     sensors = full[:n, :n]
-    hops, pred = shortest_path(sensors, method="D", directed=False, unweighted=True, return_predecessors=True)
-    sink_d, sink_p = shortest_path(full, method="D", directed=False, unweighted=True, indices=n,
-                                   return_predecessors=True)
-    return Deployment(xy, hops, pred.astype(np.int32), sink_d[:n], sink_p[:n].astype(np.int64), energy0)
+    hops, pred = shortest_path(
+        sensors, method="D", directed=False, unweighted=True, return_predecessors=True
+    )
+    sink_d, sink_p = shortest_path(
+        full, method="D", directed=False, unweighted=True, indices=n, return_predecessors=True
+    )
+    return Deployment(
+        xy, hops, pred.astype(np.int32), sink_d[:n], sink_p[:n].astype(np.int64), energy0
+    )
 
 
-def elect_i1(n: int, clusters: float, rng: np.random.Generator, max_draws: int = 10000) -> tuple[np.ndarray, int]:
+def elect_i1(
+    n: int, clusters: float, rng: np.random.Generator, max_draws: int = 10000
+) -> tuple[np.ndarray, int]:
     """I1: every node becomes a head with probability ``p* = C*/N`` (LEACH-style).
 
     When nobody volunteers the draw is repeated (the thesis leaves this case open); returns the
@@ -354,14 +480,21 @@ class TourLoad:
 
     raw: np.ndarray
     meas: np.ndarray
-    member_hops: np.ndarray      # hop count of every member to its head
-    bridged_raw: int             # member -> head pairs not connected in the unit-disk graph
-    bridged_meas: int            # head -> next pairs not connected
-    uploaders: int               # heads sending straight to the MS
+    member_hops: np.ndarray  # hop count of every member to its head
+    bridged_raw: int  # member -> head pairs not connected in the unit-disk graph
+    bridged_meas: int  # head -> next pairs not connected
+    uploaders: int  # heads sending straight to the MS
 
 
-def tour_load(inst: ClusterRadiusInstance, dep: Deployment, heads: np.ndarray, radius: float,
-              rng: np.random.Generator, *, hops_mode: str = "graph") -> TourLoad:
+def tour_load(
+    inst: ClusterRadiusInstance,
+    dep: Deployment,
+    heads: np.ndarray,
+    radius: float,
+    rng: np.random.Generator,
+    *,
+    hops_mode: str = "graph",
+) -> TourLoad:
     r"""Who transmits what in one tour, for heads ``heads`` and design radius ``radius``.
 
     * attachment: every member joins the nearest head (the strongest Invitation; isolated nodes
@@ -382,7 +515,7 @@ def tour_load(inst: ClusterRadiusInstance, dep: Deployment, heads: np.ndarray, r
     euclid = hops_mode == "euclidean"
     raw = np.zeros(n, dtype=np.int64)
     meas = np.zeros(n, dtype=np.int64)
-    if heads.size <= 64:   # a few heads: one (N, C) distance matrix beats building a tree
+    if heads.size <= 64:  # a few heads: one (N, C) distance matrix beats building a tree
         d2 = ((dep.xy[:, None, :] - dep.xy[heads][None, :, :]) ** 2).sum(axis=2)
         idx = np.argmin(d2, axis=1)
     else:
@@ -403,7 +536,11 @@ def tour_load(inst: ClusterRadiusInstance, dep: Deployment, heads: np.ndarray, r
     # heads: MS hop counts (bridged: ceil(y/R0)), closer neighbours, next hop
     y = dep.xy[heads, 1]
     ring_sink = np.maximum(1, np.ceil(y / r0 - 1e-9))
-    hh = ring_sink if euclid else np.where(np.isfinite(dep.sink_hops[heads]), dep.sink_hops[heads], ring_sink)
+    hh = (
+        ring_sink
+        if euclid
+        else np.where(np.isfinite(dep.sink_hops[heads]), dep.sink_hops[heads], ring_sink)
+    )
     dmat = np.linalg.norm(dep.xy[heads][:, None, :] - dep.xy[heads][None, :, :], axis=2)
     nxt = np.full(len(heads), -1, dtype=np.int64)
     for a in range(len(heads)):
@@ -439,11 +576,28 @@ def _stats(values) -> dict:
     a = np.asarray(values, dtype=float)
     if a.size == 0:
         return {"mean": None, "std": None, "min": None, "max": None}
-    return {"mean": float(a.mean()), "std": float(a.std(ddof=1)) if a.size > 1 else 0.0,
-            "min": float(a.min()), "max": float(a.max())}
+    return {
+        "mean": float(a.mean()),
+        "std": float(a.std(ddof=1)) if a.size > 1 else 0.0,
+        "min": float(a.min()),
+        "max": float(a.max()),
+    }
 
 
-def _one_seed(inst, dep, scheme, radius, clusters, rng, *, hops_mode, compete, neighbours, lifetime, max_rounds):
+def _one_seed(
+    inst,
+    dep,
+    scheme,
+    radius,
+    clusters,
+    rng,
+    *,
+    hops_mode,
+    compete,
+    neighbours,
+    lifetime,
+    max_rounds,
+):
     t, p, m = inst.tour_time, inst.hop_power, inst.measurements
     residual = dep.energy0.copy()
     first = None
@@ -490,19 +644,31 @@ def _options(options: Mapping[str, Any]) -> dict:
         "max_rounds": opts.pop("max_rounds", 100000),
     }
     if opts:
-        raise InstanceError(f"unknown option(s) {', '.join(sorted(opts))}; known: {', '.join(out)}", "simulate")
+        raise InstanceError(
+            f"unknown option(s) {', '.join(sorted(opts))}; known: {', '.join(out)}", "simulate"
+        )
     schemes = out["schemes"]
     schemes = [s.strip() for s in schemes.split(",")] if isinstance(schemes, str) else list(schemes)
     if not schemes or any(s not in ("I1", "I2") for s in schemes):
-        raise InstanceError(f"schemes must be a subset of I1,I2, got {out['schemes']!r}", "simulate.schemes")
+        raise InstanceError(
+            f"schemes must be a subset of I1,I2, got {out['schemes']!r}", "simulate.schemes"
+        )
     out["schemes"] = schemes
     if out["hops"] not in ("graph", "euclidean"):
-        raise InstanceError(f"hops must be graph or euclidean, got {out['hops']!r}", "simulate.hops")
+        raise InstanceError(
+            f"hops must be graph or euclidean, got {out['hops']!r}", "simulate.hops"
+        )
     if out["compete"] not in ("range", "hops"):
-        raise InstanceError(f"compete must be range or hops, got {out['compete']!r}", "simulate.compete")
+        raise InstanceError(
+            f"compete must be range or hops, got {out['compete']!r}", "simulate.compete"
+        )
     for key, lo in (("initial_energy", 0.0), ("energy_spread", 0.0)):
         v = out[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (v > lo or (key == "energy_spread" and v == 0)):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float))
+            or not (v > lo or (key == "energy_spread" and v == 0))
+        ):
             raise InstanceError(f"must be a number > {lo:g}, got {v!r}", f"simulate.{key}")
     if not 0 <= out["energy_spread"] < 1:
         raise InstanceError("must be in [0, 1)", "simulate.energy_spread")
@@ -519,8 +685,14 @@ def _fmt_stats(s: Mapping[str, Any], nd: int = 4) -> str:
     return f"{s['mean']:.{nd}g} ± {s['std']:.2g} [{s['min']:.{nd}g}, {s['max']:.{nd}g}]"
 
 
-def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Result] = (), *, trials: int = 30,
-                            seed: int | None = 0, **options: Any) -> dict:
+def simulate_cluster_radius(
+    inst: ClusterRadiusInstance,
+    results: Sequence[Result] = (),
+    *,
+    trials: int = 30,
+    seed: int | None = 0,
+    **options: Any,
+) -> dict:
     r"""Monte-Carlo check of the analytic model with the two distributed clusterings I1 and I2.
 
     For each of ``trials`` seeds: a uniform deployment of ``N`` nodes, its unit-disk graph
@@ -571,8 +743,12 @@ def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Resul
     isolated = []
     for child in children:
         s_dep, s_i1, s_i2 = child.spawn(3)
-        dep = deploy(inst, np.random.default_rng(s_dep), initial_energy=float(opts["initial_energy"]),
-                     energy_spread=float(opts["energy_spread"]))
+        dep = deploy(
+            inst,
+            np.random.default_rng(s_dep),
+            initial_energy=float(opts["initial_energy"]),
+            energy_spread=float(opts["energy_spread"]),
+        )
         isolated.append(float(np.mean(~np.isfinite(dep.sink_hops))))
         neighbours = None
         if "I2" in opts["schemes"]:
@@ -583,10 +759,21 @@ def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Resul
                 neighbours = [np.flatnonzero(dep.hops[v] <= 2 * h_star) for v in range(dep.n)]
         for scheme, ss in (("I1", s_i1), ("I2", s_i2)):
             if scheme in opts["schemes"]:
-                per_seed[scheme].append(_one_seed(
-                    inst, dep, scheme, radius, clusters, np.random.default_rng(ss), hops_mode=opts["hops"],
-                    compete=opts["compete"], neighbours=neighbours, lifetime=opts["lifetime"],
-                    max_rounds=opts["max_rounds"]))
+                per_seed[scheme].append(
+                    _one_seed(
+                        inst,
+                        dep,
+                        scheme,
+                        radius,
+                        clusters,
+                        np.random.default_rng(ss),
+                        hops_mode=opts["hops"],
+                        compete=opts["compete"],
+                        neighbours=neighbours,
+                        lifetime=opts["lifetime"],
+                        max_rounds=opts["max_rounds"],
+                    )
+                )
     analytic = {
         "clusters": clusters,
         "ahd": ev.metrics["avg_member_hops"],
@@ -594,12 +781,30 @@ def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Resul
         "intra_per_node": ev.metrics["energy_intra"] / inst.nodes,
         "inter_per_node": ev.metrics["energy_inter"] / inst.nodes,
     }
-    keys = ["clusters", "ahd", "energy_per_node", "intra_per_node", "inter_per_node", "max_node_energy",
-            "lifetime", "bridged_share", "uploaders", "empty_draws"]
+    keys = [
+        "clusters",
+        "ahd",
+        "energy_per_node",
+        "intra_per_node",
+        "inter_per_node",
+        "max_node_energy",
+        "lifetime",
+        "bridged_share",
+        "uploaders",
+        "empty_draws",
+    ]
     report: dict[str, Any] = {
-        "problem": PROBLEM, "instance": inst.name, "model": inst.model, "radius": radius, "radius_source": source,
-        "clusters_model": clusters, "hops_model": h_star, "trials": trials, "seed": seed,
-        "options": {k: v for k, v in opts.items()}, "analytic": analytic,
+        "problem": PROBLEM,
+        "instance": inst.name,
+        "model": inst.model,
+        "radius": radius,
+        "radius_source": source,
+        "clusters_model": clusters,
+        "hops_model": h_star,
+        "trials": trials,
+        "seed": seed,
+        "options": {k: v for k, v in opts.items()},
+        "analytic": analytic,
         "disconnected_from_sink_share": _stats(isolated),
     }
     for scheme, rows in per_seed.items():
@@ -607,25 +812,38 @@ def simulate_cluster_radius(inst: ClusterRadiusInstance, results: Sequence[Resul
     report["per_seed"] = {s: rows for s, rows in per_seed.items()}
     report["runtime_s"] = time.perf_counter() - t_start
     # text table
-    labels = [("clusters", "CH number"), ("ahd", "AHD (member hops)"), ("energy_per_node", "energy/node/tour"),
-              ("intra_per_node", "  intra-cluster"), ("inter_per_node", "  inter-cluster"),
-              ("max_node_energy", "max node energy/tour"), ("lifetime", "lifetime (tours)"),
-              ("bridged_share", "bridged member links")]
+    labels = [
+        ("clusters", "CH number"),
+        ("ahd", "AHD (member hops)"),
+        ("energy_per_node", "energy/node/tour"),
+        ("intra_per_node", "  intra-cluster"),
+        ("inter_per_node", "  inter-cluster"),
+        ("max_node_energy", "max node energy/tour"),
+        ("lifetime", "lifetime (tours)"),
+        ("bridged_share", "bridged member links"),
+    ]
     head = ["metric", "analytic"] + [f"{s} mean ± sd [min, max]" for s in per_seed]
     rows = [head]
     for key, label in labels:
         a = analytic.get(key)
-        rows.append([label, f"{a:.4g}" if a is not None else "-"] + [_fmt_stats(report[s][key]) for s in per_seed])
+        rows.append(
+            [label, f"{a:.4g}" if a is not None else "-"]
+            + [_fmt_stats(report[s][key]) for s in per_seed]
+        )
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * w for w in widths))
-    title = (f"cluster-radius simulation: {inst.name}, N = {inst.nodes}, field {inst.length:g} x {inst.width:g}, "
-             f"R* = {radius:.4g} ({source}), C* = {clusters:.3g}, h* = {h_star}; {trials} seeds from seed {seed}, "
-             f"hops = {opts['hops']}, I2 competition = {opts['compete']}")
-    foot = (f"nodes without a unit-disk path to the MS: {100 * report['disconnected_from_sink_share']['mean']:.1f}% "
-            f"(mean); lifetime = tours completed before the first node runs out "
-            f"(initial energy {opts['initial_energy']:g} ± {100 * opts['energy_spread']:g}%); "
-            f"{report['runtime_s']:.1f} s")
+    title = (
+        f"cluster-radius simulation: {inst.name}, N = {inst.nodes}, field {inst.length:g} x {inst.width:g}, "
+        f"R* = {radius:.4g} ({source}), C* = {clusters:.3g}, h* = {h_star}; {trials} seeds from seed {seed}, "
+        f"hops = {opts['hops']}, I2 competition = {opts['compete']}"
+    )
+    foot = (
+        f"nodes without a unit-disk path to the MS: {100 * report['disconnected_from_sink_share']['mean']:.1f}% "
+        f"(mean); lifetime = tours completed before the first node runs out "
+        f"(initial energy {opts['initial_energy']:g} ± {100 * opts['energy_spread']:g}%); "
+        f"{report['runtime_s']:.1f} s"
+    )
     report["text"] = "\n".join([title, *lines, foot])
     return report
 

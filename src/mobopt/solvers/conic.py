@@ -29,16 +29,22 @@ from __future__ import annotations
 import functools
 import time
 import warnings
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from mobopt.core.errors import SolverUnavailableError
 from mobopt.core.results import Result, Status, Stop, relative_gap
 
 __all__ = ["ConicOutcome", "solve_conic", "conic_result", "solver_version", "map_cvxpy_status"]
 
-_TIME_OPTION = {"CLARABEL": "time_limit", "OSQP": "time_limit", "SCS": "time_limit_secs",
-                "ECOS": None, "HIGHS": "time_limit"}
+_TIME_OPTION = {
+    "CLARABEL": "time_limit",
+    "OSQP": "time_limit",
+    "SCS": "time_limit_secs",
+    "ECOS": None,
+    "HIGHS": "time_limit",
+}
 
 
 @dataclass
@@ -70,7 +76,9 @@ def solver_version(name: str) -> str:
         return "unavailable"
 
 
-def map_cvxpy_status(raw: str, *, has_values: bool, used_time: float, time_limit: float | None) -> tuple[Status, Stop, str]:
+def map_cvxpy_status(
+    raw: str, *, has_values: bool, used_time: float, time_limit: float | None
+) -> tuple[Status, Stop, str]:
     """Map a cvxpy status string to ``(Status, Stop, message)`` (see the module table)."""
     import cvxpy as cp
 
@@ -78,18 +86,32 @@ def map_cvxpy_status(raw: str, *, has_values: bool, used_time: float, time_limit
     if raw == s.OPTIMAL:
         return Status.OPTIMAL, Stop.CONVERGED, ""
     if raw == s.OPTIMAL_INACCURATE:
-        return (Status.FEASIBLE if has_values else Status.NO_SOLUTION), Stop.CONVERGED, \
-            "solver reports optimal_inaccurate (reduced accuracy)"
+        return (
+            (Status.FEASIBLE if has_values else Status.NO_SOLUTION),
+            Stop.CONVERGED,
+            "solver reports optimal_inaccurate (reduced accuracy)",
+        )
     if raw in (s.INFEASIBLE, s.INFEASIBLE_INACCURATE):
-        return Status.INFEASIBLE, Stop.CONVERGED, "" if raw == s.INFEASIBLE else "infeasible (inaccurate)"
+        return (
+            Status.INFEASIBLE,
+            Stop.CONVERGED,
+            "" if raw == s.INFEASIBLE else "infeasible (inaccurate)",
+        )
     if raw in (s.UNBOUNDED, s.UNBOUNDED_INACCURATE):
-        return Status.UNBOUNDED, Stop.CONVERGED, "" if raw == s.UNBOUNDED else "unbounded (inaccurate)"
+        return (
+            Status.UNBOUNDED,
+            Stop.CONVERGED,
+            "" if raw == s.UNBOUNDED else "unbounded (inaccurate)",
+        )
     if raw == getattr(s, "INFEASIBLE_OR_UNBOUNDED", "infeasible_or_unbounded"):
         return Status.INFEASIBLE, Stop.CONVERGED, "infeasible or unbounded (not told apart)"
     if raw == s.USER_LIMIT:
         hit_time = time_limit is not None and used_time >= 0.8 * time_limit
-        return (Status.FEASIBLE if has_values else Status.NO_SOLUTION), \
-            (Stop.TIME_LIMIT if hit_time else Stop.ITERATION_LIMIT), f"solver stopped at a limit ({raw})"
+        return (
+            (Status.FEASIBLE if has_values else Status.NO_SOLUTION),
+            (Stop.TIME_LIMIT if hit_time else Stop.ITERATION_LIMIT),
+            f"solver stopped at a limit ({raw})",
+        )
     return Status.ERROR, Stop.ERROR, f"solver status {raw}"
 
 
@@ -102,8 +124,14 @@ def installed_conic_solvers() -> tuple[str, ...]:
     return tuple(cp.installed_solvers())
 
 
-def solve_conic(problem, *, solver: str = "clarabel", time_limit: float | None = None,
-                solver_options: Mapping[str, Any] | None = None, warm_start: bool = False) -> ConicOutcome:
+def solve_conic(
+    problem,
+    *,
+    solver: str = "clarabel",
+    time_limit: float | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+    warm_start: bool = False,
+) -> ConicOutcome:
     """Solve ``problem`` (a ``cvxpy.Problem``) with ``solver`` and map the result.
 
     Parameters
@@ -126,8 +154,9 @@ def solve_conic(problem, *, solver: str = "clarabel", time_limit: float | None =
 
     name = solver.upper()
     if name not in installed_conic_solvers():
-        raise SolverUnavailableError(f"cvxpy solver {solver} is not installed "
-                                     f"(have: {', '.join(installed_conic_solvers())})")
+        raise SolverUnavailableError(
+            f"cvxpy solver {solver} is not installed (have: {', '.join(installed_conic_solvers())})"
+        )
     opts: dict[str, Any] = dict(solver_options or {})
     key = _TIME_OPTION.get(name)
     if time_limit is not None and key:
@@ -138,23 +167,58 @@ def solve_conic(problem, *, solver: str = "clarabel", time_limit: float | None =
             warnings.simplefilter("ignore", UserWarning)
             problem.solve(solver=name, warm_start=warm_start, **opts)
     except cp.error.SolverError as exc:
-        return ConicOutcome(Status.ERROR, Stop.ERROR, None, False, time.perf_counter() - t0, solver.lower(),
-                            solver_version(solver), "solver_error", options=opts, message=f"{name} failed: {exc}")
+        return ConicOutcome(
+            Status.ERROR,
+            Stop.ERROR,
+            None,
+            False,
+            time.perf_counter() - t0,
+            solver.lower(),
+            solver_version(solver),
+            "solver_error",
+            options=opts,
+            message=f"{name} failed: {exc}",
+        )
     wall = time.perf_counter() - t0
     raw = str(problem.status)
     has_values = all(v.value is not None for v in problem.variables())
-    status, stop, msg = map_cvxpy_status(raw, has_values=has_values, used_time=wall, time_limit=time_limit)
+    status, stop, msg = map_cvxpy_status(
+        raw, has_values=has_values, used_time=wall, time_limit=time_limit
+    )
     value = problem.value
-    objective = float(value) if has_values and value is not None and status in (Status.OPTIMAL, Status.FEASIBLE) else None
+    objective = (
+        float(value)
+        if has_values and value is not None and status in (Status.OPTIMAL, Status.FEASIBLE)
+        else None
+    )
     stats = problem.solver_stats
-    return ConicOutcome(status, stop, objective, has_values and status in (Status.OPTIMAL, Status.FEASIBLE),
-                        wall, solver.lower(), solver_version(solver), raw,
-                        getattr(stats, "num_iters", None), opts, msg)
+    return ConicOutcome(
+        status,
+        stop,
+        objective,
+        has_values and status in (Status.OPTIMAL, Status.FEASIBLE),
+        wall,
+        solver.lower(),
+        solver_version(solver),
+        raw,
+        getattr(stats, "num_iters", None),
+        opts,
+        msg,
+    )
 
 
-def conic_result(outcome: ConicOutcome, *, problem_id: str, instance: str, method: str,
-                 solution: Mapping[str, Any] | None, bound: float | None = None, sense: str = "min",
-                 params: Mapping[str, Any] | None = None, seed: int | None = None) -> Result:
+def conic_result(
+    outcome: ConicOutcome,
+    *,
+    problem_id: str,
+    instance: str,
+    method: str,
+    solution: Mapping[str, Any] | None,
+    bound: float | None = None,
+    sense: str = "min",
+    params: Mapping[str, Any] | None = None,
+    seed: int | None = None,
+) -> Result:
     """A :class:`Result` from one :class:`ConicOutcome` (for problems that are one cvxpy solve).
 
     ``bound`` defaults to the objective when the solver proved optimality; an
@@ -166,7 +230,20 @@ def conic_result(outcome: ConicOutcome, *, problem_id: str, instance: str, metho
     gap = relative_gap(outcome.objective, bound)
     if status == Status.OPTIMAL and gap is not None and gap > 1e-6:
         status = Status.FEASIBLE
-    return Result(problem_id, instance, method, status, outcome.stop, outcome.objective, bound,
-                  solution if outcome.has_solution else None, outcome.wall_time, sense=sense, seed=seed,
-                  solver=outcome.solver, solver_version=outcome.solver_version,
-                  params={**dict(params or {}), "solver_options": outcome.options}, message=outcome.message)
+    return Result(
+        problem_id,
+        instance,
+        method,
+        status,
+        outcome.stop,
+        outcome.objective,
+        bound,
+        solution if outcome.has_solution else None,
+        outcome.wall_time,
+        sense=sense,
+        seed=seed,
+        solver=outcome.solver,
+        solver_version=outcome.solver_version,
+        params={**dict(params or {}), "solver_options": outcome.options},
+        message=outcome.message,
+    )

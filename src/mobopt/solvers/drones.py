@@ -11,47 +11,93 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
 from mobopt import __version__
 from mobopt.core.errors import InstanceError
+from mobopt.core.results import Result, Status, Stop
 from mobopt.solvers import coverage as cov
 from mobopt.solvers.coverage import greedy_max_cover
-from mobopt.core.results import Result, Status, Stop
 
 MAX_PROBLEMS = ("kdd", "ekdd")
 ALL = ("sdd", "kdd", "ekdd", "mindd")
 
 
+def _result(
+    inst,
+    method: str,
+    status,
+    stop,
+    objective,
+    bound,
+    solution,
+    wall,
+    *,
+    solver="mobopt",
+    version=__version__,
+    params=None,
+    message="",
+    seed=None,
+    metrics=None,
+) -> Result:
+    return Result(
+        problem=inst.problem,
+        instance=inst.name,
+        method=method,
+        status=status,
+        stop=stop,
+        objective=objective,
+        bound=bound,
+        solution=solution,
+        runtime_s=wall,
+        sense="min" if inst.problem == "mindd" else "max",
+        seed=seed,
+        solver=solver,
+        solver_version=version,
+        params=dict(params or {}),
+        message=message,
+        metrics=dict(metrics or {}),
+    )
 
-def _result(inst, method: str, status, stop, objective, bound, solution, wall, *, solver="mobopt",
-            version=__version__, params=None, message="", seed=None, metrics=None) -> Result:
-    return Result(problem=inst.problem, instance=inst.name, method=method, status=status, stop=stop,
-                  objective=objective, bound=bound, solution=solution, runtime_s=wall,
-                  sense="min" if inst.problem == "mindd" else "max", seed=seed, solver=solver,
-                  solver_version=version, params=dict(params or {}), message=message, metrics=dict(metrics or {}))
 
-
-def _per_slot(inst, method: str, run_slot: Callable[[int], dict], *, seed=None, params=None) -> Result:
+def _per_slot(
+    inst, method: str, run_slot: Callable[[int], dict], *, seed=None, params=None
+) -> Result:
     """Run ``run_slot(t) -> dict(status, stop, sites, objective, bound, solver, version, message)``
     for every slot of the instance and combine the outcomes into one Result."""
     t0 = time.perf_counter()
     outs = [(t, run_slot(t)) for t in inst.slots]
     wall = time.perf_counter() - t0
-    worst = {Status.OPTIMAL: 0, Status.FEASIBLE: 1, Status.NO_SOLUTION: 2, Status.INFEASIBLE: 3,
-             Status.UNBOUNDED: 4, Status.ERROR: 5}
+    worst = {
+        Status.OPTIMAL: 0,
+        Status.FEASIBLE: 1,
+        Status.NO_SOLUTION: 2,
+        Status.INFEASIBLE: 3,
+        Status.UNBOUNDED: 4,
+        Status.ERROR: 5,
+    }
     status = max((o["status"] for _, o in outs), key=lambda s: worst[s])
     stops = [o["stop"] for _, o in outs]
     stop = next((s for s in stops if s not in (Stop.COMPLETED, Stop.CONVERGED)), stops[0])
-    have = all(o.get("sites") is not None for _, o in outs) and status in (Status.OPTIMAL, Status.FEASIBLE)
-    objective = sum(o["objective"] for _, o in outs) if have and all(o.get("objective") is not None
-                                                                     for _, o in outs) else None
+    have = all(o.get("sites") is not None for _, o in outs) and status in (
+        Status.OPTIMAL,
+        Status.FEASIBLE,
+    )
+    objective = (
+        sum(o["objective"] for _, o in outs)
+        if have and all(o.get("objective") is not None for _, o in outs)
+        else None
+    )
     bounds = [o.get("bound") for _, o in outs]
     bound = sum(bounds) if all(b is not None for b in bounds) else None
     if inst.slot == "all":
-        solution = {"slots": [{"slot": t, "sites": inst.site_ids(o["sites"])} for t, o in outs]} if have else None
+        solution = (
+            {"slots": [{"slot": t, "sites": inst.site_ids(o["sites"])} for t, o in outs]}
+            if have
+            else None
+        )
     else:
         solution = {"sites": inst.site_ids(outs[0][1]["sites"])} if have else None
     first = outs[0][1]
@@ -61,16 +107,36 @@ def _per_slot(inst, method: str, run_slot: Callable[[int], dict], *, seed=None, 
         extra = first["metrics"]
     if any("bound_s" in o for _, o in outs):
         extra = {**extra, "bound_s": sum(o.get("bound_s", 0.0) for _, o in outs)}
-    return _result(inst, method, status, stop, objective, bound, solution, wall, solver=first.get("solver", "mobopt"),
-                   version=first.get("version", __version__), params=params, message=msg, seed=seed, metrics=extra)
+    return _result(
+        inst,
+        method,
+        status,
+        stop,
+        objective,
+        bound,
+        solution,
+        wall,
+        solver=first.get("solver", "mobopt"),
+        version=first.get("version", __version__),
+        params=params,
+        message=msg,
+        seed=seed,
+        metrics=extra,
+    )
 
 
 def _scaled_weights(inst, t: int) -> np.ndarray:
     return inst.weights(t) * inst.objective_scale
 
 
-def _certify(inst, t: int, sites, time_budget: float | None = None, deadline: float | None = None,
-             iterations: int | None = None) -> float | None:
+def _certify(
+    inst,
+    t: int,
+    sites,
+    time_budget: float | None = None,
+    deadline: float | None = None,
+    iterations: int | None = None,
+) -> float | None:
     """Proven upper bound for a placement: :func:`mobopt.solvers.coverage.lagrangian_bound`.
 
     It starts from the submodularity bound f(S) + the k largest marginal gains and only goes
@@ -84,8 +150,11 @@ def _certify(inst, t: int, sites, time_budget: float | None = None, deadline: fl
     sites = list(sites)
     data = inst.coverage_for(w)
     steps = cov.CERTIFICATE_ITERATIONS if iterations is None else int(iterations)
-    return float(cov.lagrangian_bound(data, w, inst.k, sites, iterations=steps, time_budget=time_budget,
-                                      deadline=deadline).bound)
+    return float(
+        cov.lagrangian_bound(
+            data, w, inst.k, sites, iterations=steps, time_budget=time_budget, deadline=deadline
+        ).bound
+    )
 
 
 def _stopped_build(inst, t: int) -> dict:
@@ -102,15 +171,29 @@ def _stopped_build(inst, t: int) -> dict:
         picked, _ = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
         if picked and (not inst.exactly_k or len(picked) == inst.k):
             sites = sorted(int(v) for v in picked)
-            value = float((data.coverage[sites] @ data.weights).sum()) if inst.objective == "thesis-literal" \
+            value = (
+                float((data.coverage[sites] @ data.weights).sum())
+                if inst.objective == "thesis-literal"
                 else data.covered_weight(sites)
-    msg = (f"time limit reached while building the coverage ({p:,} of {inst.graph.n:,} sites done): "
-           + ("lazy greedy on those sites" if sites is not None else "no placement") + ", bound = total UE weight"
-           + (" x k" if inst.objective == "thesis-literal" else ""))
-    return {"status": Status.FEASIBLE if sites is not None else Status.NO_SOLUTION, "stop": Stop.TIME_LIMIT,
-            "sites": sites, "objective": value, "bound": bound, "message": msg,
-            "metrics": {"coverage_build": f"stopped by the time limit ({p} of {inst.graph.n} sites)",
-                        "built_sites": int(p)}}
+            )
+    msg = (
+        f"time limit reached while building the coverage ({p:,} of {inst.graph.n:,} sites done): "
+        + ("lazy greedy on those sites" if sites is not None else "no placement")
+        + ", bound = total UE weight"
+        + (" x k" if inst.objective == "thesis-literal" else "")
+    )
+    return {
+        "status": Status.FEASIBLE if sites is not None else Status.NO_SOLUTION,
+        "stop": Stop.TIME_LIMIT,
+        "sites": sites,
+        "objective": value,
+        "bound": bound,
+        "message": msg,
+        "metrics": {
+            "coverage_build": f"stopped by the time limit ({p} of {inst.graph.n} sites)",
+            "built_sites": int(p),
+        },
+    }
 
 
 def _value_max(inst, t: int, sites) -> float:
@@ -136,9 +219,19 @@ def _time_left(deadline: float | None) -> float | None:
     return None if deadline is None else max(deadline - time.perf_counter(), 1e-3)
 
 
-def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = None, threads: int | None = None,
-              seed: int | None = None, backend: str = "auto", solver_options: dict | None = None,
-              warm_start: bool = True, reduction: str = "auto", reduction_iterations: int = 1000) -> Result:
+def exact_kdd(
+    inst,
+    *,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    backend: str = "auto",
+    solver_options: dict | None = None,
+    warm_start: bool = True,
+    reduction: str = "auto",
+    reduction_iterations: int = 1000,
+) -> Result:
     """Exact kDD / EkDD: the model of :func:`mobopt.models.drones.build_kdd` solved by HiGHS.
 
     By default (``reduction="auto"``) the greedy start is improved by 1-swap local search and
@@ -156,10 +249,22 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
         if warm_start:
             start, _ = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
         left = _time_left(deadline)
-        out = cov.solve_max_cover(data, data.weights, inst.k, objective=inst.objective,
-                                  exactly_k=inst.exactly_k, time_limit=left, mip_gap=mip_gap, threads=threads,
-                                  seed=seed, warm_start=start, backend=backend, solver_options=solver_options,
-                                  reduction=reduction, reduction_iterations=int(reduction_iterations))
+        out = cov.solve_max_cover(
+            data,
+            data.weights,
+            inst.k,
+            objective=inst.objective,
+            exactly_k=inst.exactly_k,
+            time_limit=left,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            warm_start=start,
+            backend=backend,
+            solver_options=solver_options,
+            reduction=reduction,
+            reduction_iterations=int(reduction_iterations),
+        )
         res = _outcome(out)
         res["metrics"] = {k: out.params[k] for k in _REDUCTION_KEYS if k in out.params}
         # a stopped solve may hold no finite dual bound yet: the Lagrangian bound of the greedy
@@ -170,8 +275,9 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
         if start is not None and res["status"] in (Status.FEASIBLE, Status.NO_SOLUTION):
             if deadline is not None and time.perf_counter() >= deadline:
                 res["metrics"]["certification"] = "skipped (time limit)"
-                res["message"] = (res["message"] + "; " if res["message"] else "") + \
-                    "Lagrangian certification skipped: no time left"
+                res["message"] = (
+                    res["message"] + "; " if res["message"] else ""
+                ) + "Lagrangian certification skipped: no time left"
             else:
                 sites = out.sites if out.sites and res["status"] == Status.FEASIBLE else start
                 cert = _certify(inst, t, sites, deadline=deadline)
@@ -179,28 +285,66 @@ def exact_kdd(inst, *, time_limit: float | None = None, mip_gap: float | None = 
                     res["bound"] = cert if res["bound"] is None else min(res["bound"], cert)
         return res
 
-    return _per_slot(inst, "exact", run, seed=seed, params={"time_limit": time_limit, "mip_gap": mip_gap,
-                                                            "backend": backend, "warm_start": warm_start,
-                                                            "reduction": reduction,
-                                                            "reduction_iterations": reduction_iterations})
+    return _per_slot(
+        inst,
+        "exact",
+        run,
+        seed=seed,
+        params={
+            "time_limit": time_limit,
+            "mip_gap": mip_gap,
+            "backend": backend,
+            "warm_start": warm_start,
+            "reduction": reduction,
+            "reduction_iterations": reduction_iterations,
+        },
+    )
 
 
 #: What the exact kDD reports of its Lagrangian reduction (first slot) in ``metrics``.
-_REDUCTION_KEYS = ("reduction", "incumbent_value", "local_search_swaps", "lagrangian_bound", "submodular_bound",
-                   "lagrangian_iterations", "kept_sites", "eligible_sites", "kept_points", "lagrangian_s",
-                   "local_search_s", "solver_options", "decomposed_bound", "decomposed_s",
-                   "decomposed_iterations")
+_REDUCTION_KEYS = (
+    "reduction",
+    "incumbent_value",
+    "local_search_swaps",
+    "lagrangian_bound",
+    "submodular_bound",
+    "lagrangian_iterations",
+    "kept_sites",
+    "eligible_sites",
+    "kept_points",
+    "lagrangian_s",
+    "local_search_s",
+    "solver_options",
+    "decomposed_bound",
+    "decomposed_s",
+    "decomposed_iterations",
+)
 
 
 def _outcome(out) -> dict:
-    return {"status": out.status, "stop": out.stop, "sites": out.sites if out.sites is not None else None,
-            "objective": out.objective, "bound": out.bound, "solver": out.solver, "version": out.solver_version,
-            "message": out.message}
+    return {
+        "status": out.status,
+        "stop": out.stop,
+        "sites": out.sites if out.sites is not None else None,
+        "objective": out.objective,
+        "bound": out.bound,
+        "solver": out.solver,
+        "version": out.solver_version,
+        "message": out.message,
+    }
 
 
-def exact_mindd(inst, *, time_limit: float | None = None, mip_gap: float | None = None, threads: int | None = None,
-                seed: int | None = None, backend: str = "auto", solver_options: dict | None = None,
-                warm_start: bool = True) -> Result:
+def exact_mindd(
+    inst,
+    *,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    backend: str = "auto",
+    solver_options: dict | None = None,
+    warm_start: bool = True,
+) -> Result:
     """Exact MinDD: the model of :func:`mobopt.models.drones.build_mindd` solved by HiGHS."""
     deadline = _deadline(time_limit)
 
@@ -211,9 +355,18 @@ def exact_mindd(inst, *, time_limit: float | None = None, mip_gap: float | None 
             sites, _, reached = cov.greedy_partial_cover(data, data.weights, inst.gamma, lazy=True)
             start = sites if reached else None
         left = _time_left(deadline)
-        out = cov.solve_partial_cover(data, data.weights, inst.gamma, time_limit=left, mip_gap=mip_gap,
-                                      threads=threads, seed=seed, warm_start=start, backend=backend,
-                                      solver_options=solver_options)
+        out = cov.solve_partial_cover(
+            data,
+            data.weights,
+            inst.gamma,
+            time_limit=left,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            warm_start=start,
+            backend=backend,
+            solver_options=solver_options,
+        )
         res = _outcome(out)
         if res["status"] in (Status.FEASIBLE, Status.NO_SOLUTION):
             # each drone serves at most max_v B(v): ceil(gamma W / max B) drones are needed
@@ -225,8 +378,13 @@ def exact_mindd(inst, *, time_limit: float | None = None, mip_gap: float | None 
                 res["bound"] = simple if res["bound"] is None else max(res["bound"], simple)
         return res
 
-    return _per_slot(inst, "exact", run, seed=seed, params={"time_limit": time_limit, "mip_gap": mip_gap,
-                                                            "backend": backend})
+    return _per_slot(
+        inst,
+        "exact",
+        run,
+        seed=seed,
+        params={"time_limit": time_limit, "mip_gap": mip_gap, "backend": backend},
+    )
 
 
 def exact_sdd(inst) -> Result:
@@ -239,17 +397,24 @@ def exact_sdd(inst) -> Result:
         benefit = inst.coverage @ inst.weights(t)
         v = int(np.argmax(benefit))
         val = float(benefit[v])
-        return {"status": Status.OPTIMAL, "stop": Stop.COMPLETED, "sites": [v], "objective": val, "bound": val}
+        return {
+            "status": Status.OPTIMAL,
+            "stop": Stop.COMPLETED,
+            "sites": [v],
+            "objective": val,
+            "bound": val,
+        }
 
     return _per_slot(inst, "exact", run)
 
 
 # ----------------------------------------------------------------------------- heuristics
-def _greedy(inst, method: str, *, variant: str, lazy: bool, beta: bool = True, certify: bool = True) -> Result:
+def _greedy(
+    inst, method: str, *, variant: str, lazy: bool, beta: bool = True, certify: bool = True
+) -> Result:
     def run(t):
         data = inst.coverage_for(_scaled_weights(inst, t), beta=beta)
-        sites, _ = cov.greedy_max_cover(data, data.weights, inst.k,
-                                        variant=variant, lazy=lazy)
+        sites, _ = cov.greedy_max_cover(data, data.weights, inst.k, variant=variant, lazy=lazy)
         tb = time.perf_counter()
         bound = _certify(inst, t, sites) if certify else None
         bound_s = time.perf_counter() - tb
@@ -258,11 +423,22 @@ def _greedy(inst, method: str, *, variant: str, lazy: bool, beta: bool = True, c
             msg = f"placed {len(sites)} of k = {inst.k} drones (the printed counter is spent on rejected points)"
         if not beta and inst.conflicts is not None:
             msg = "beta ignored (plain max-k-cover); the placement may break the separation constraint"
-        return {"status": Status.FEASIBLE, "stop": Stop.COMPLETED, "sites": sites,
-                "objective": _value_max(inst, t, sites), "bound": bound, "message": msg, "bound_s": bound_s}
+        return {
+            "status": Status.FEASIBLE,
+            "stop": Stop.COMPLETED,
+            "sites": sites,
+            "objective": _value_max(inst, t, sites),
+            "bound": bound,
+            "message": msg,
+            "bound_s": bound_s,
+        }
 
-    return _per_slot(inst, method, run, params={"variant": variant, "lazy": lazy, "beta": beta,
-                                                "certify": certify})
+    return _per_slot(
+        inst,
+        method,
+        run,
+        params={"variant": variant, "lazy": lazy, "beta": beta, "certify": certify},
+    )
 
 
 def greedy_thesis_kdd(inst, *, certify: bool = True) -> Result:
@@ -286,8 +462,9 @@ def greedy_lazy_kdd(inst, *, certify: bool = True) -> Result:
     return _greedy(inst, "greedy-lazy", variant="corrected", lazy=True, certify=certify)
 
 
-def lagrangian_kdd(inst, *, time_limit: float | None = None, iterations: int = 800,
-                   local_search: bool = True) -> Result:
+def lagrangian_kdd(
+    inst, *, time_limit: float | None = None, iterations: int = 800, local_search: bool = True
+) -> Result:
     """Lazy greedy, then the budget-decomposed Lagrangian bound and its heuristic, then 1-swap
     local search: a placement with a certified gap (coverage objective).
 
@@ -300,7 +477,9 @@ def lagrangian_kdd(inst, *, time_limit: float | None = None, iterations: int = 8
     held). Like every heuristic it reports ``feasible``; the bound is its certificate.
     """
     if inst.problem not in MAX_PROBLEMS or inst.objective != "coverage":
-        raise InstanceError("the lagrangian method bounds the coverage objective only (kdd, ekdd)", "objective")
+        raise InstanceError(
+            "the lagrangian method bounds the coverage objective only (kdd, ekdd)", "objective"
+        )
     deadline = _deadline(time_limit)
 
     def run(t):
@@ -312,19 +491,30 @@ def lagrangian_kdd(inst, *, time_limit: float | None = None, iterations: int = 8
         sites, value = cov.greedy_max_cover(data, data.weights, inst.k, lazy=True)
         t_greedy = time.perf_counter() - t0
         if inst.exactly_k and len(sites) != inst.k:
-            return {"status": Status.NO_SOLUTION, "stop": Stop.COMPLETED, "sites": None, "objective": None,
-                    "bound": None, "message": f"greedy placed {len(sites)} of exactly k = {inst.k} drones"}
+            return {
+                "status": Status.NO_SOLUTION,
+                "stop": Stop.COMPLETED,
+                "sites": None,
+                "objective": None,
+                "bound": None,
+                "message": f"greedy placed {len(sites)} of exactly k = {inst.k} drones",
+            }
         t0 = time.perf_counter()
-        dec = cov.decomposed_bound(data, data.weights, inst.k, sites, iterations=int(iterations), deadline=deadline)
+        dec = cov.decomposed_bound(
+            data, data.weights, inst.k, sites, iterations=int(iterations), deadline=deadline
+        )
         t_bound = time.perf_counter() - t0
-        heuristic = dec.value > value + 1e-12 * max(1.0, value) and \
-            (not inst.exactly_k or len(dec.placement) == inst.k)
+        heuristic = dec.value > value + 1e-12 * max(1.0, value) and (
+            not inst.exactly_k or len(dec.placement) == inst.k
+        )
         if heuristic:
             sites, value = list(dec.placement), dec.value
         swaps, t_ls = 0, 0.0
         if local_search and (deadline is None or time.perf_counter() < deadline):
             t0 = time.perf_counter()
-            sites, value, swaps = cov.swap_local_search(data, data.weights, sites, deadline=deadline)
+            sites, value, swaps = cov.swap_local_search(
+                data, data.weights, sites, deadline=deadline
+            )
             t_ls = time.perf_counter() - t0
         sites = sorted(int(v) for v in sites)
         bound = max(dec.bound, value)
@@ -332,17 +522,36 @@ def lagrangian_kdd(inst, *, time_limit: float | None = None, iterations: int = 8
         # a heuristic reports `feasible` like every other one: the bound is the proof (a gap of
         # at most 1e-6 when it meets the placement)
         status, stop = Status.FEASIBLE, Stop.TIME_LIMIT if stopped else Stop.COMPLETED
-        metrics = {"lagrangian_lambda": dec.lam, "lagrangian_components": dec.components,
-                   "lagrangian_sites": dec.sites, "lagrangian_iterations": dec.iterations,
-                   "lagrangian_s": round(t_bound, 6), "greedy_s": round(t_greedy, 6),
-                   "heuristic_improved": bool(heuristic), "local_search_swaps": int(swaps),
-                   "local_search_s": round(t_ls, 6)}
-        return {"status": status, "stop": stop, "sites": sites, "objective": float(value), "bound": float(bound),
-                "message": "" if not stopped else "time limit reached: the bound and placement held then",
-                "metrics": metrics, "bound_s": t_bound}
+        metrics = {
+            "lagrangian_lambda": dec.lam,
+            "lagrangian_components": dec.components,
+            "lagrangian_sites": dec.sites,
+            "lagrangian_iterations": dec.iterations,
+            "lagrangian_s": round(t_bound, 6),
+            "greedy_s": round(t_greedy, 6),
+            "heuristic_improved": bool(heuristic),
+            "local_search_swaps": int(swaps),
+            "local_search_s": round(t_ls, 6),
+        }
+        return {
+            "status": status,
+            "stop": stop,
+            "sites": sites,
+            "objective": float(value),
+            "bound": float(bound),
+            "message": ""
+            if not stopped
+            else "time limit reached: the bound and placement held then",
+            "metrics": metrics,
+            "bound_s": t_bound,
+        }
 
-    return _per_slot(inst, "lagrangian", run, params={"iterations": iterations, "local_search": local_search,
-                                                      "time_limit": time_limit})
+    return _per_slot(
+        inst,
+        "lagrangian",
+        run,
+        params={"iterations": iterations, "local_search": local_search, "time_limit": time_limit},
+    )
 
 
 def maxkcover_kdd(inst) -> Result:
@@ -358,8 +567,13 @@ def random_drones(inst, *, seed: int | None = 0) -> Result:
     def run(t):
         data = inst.coverage_for(_scaled_weights(inst, t))
         sites, _ = cov.random_max_cover(data, data.weights, k, seed=rng)
-        return {"status": Status.FEASIBLE, "stop": Stop.COMPLETED, "sites": sites,
-                "objective": _value_max(inst, t, sites), "bound": None}
+        return {
+            "status": Status.FEASIBLE,
+            "stop": Stop.COMPLETED,
+            "sites": sites,
+            "objective": _value_max(inst, t, sites),
+            "bound": None,
+        }
 
     return _per_slot(inst, "random", run, seed=seed, params={"seed": seed})
 
@@ -367,14 +581,26 @@ def random_drones(inst, *, seed: int | None = 0) -> Result:
 def _greedy_min(inst, method: str, *, variant: str, lazy: bool) -> Result:
     def run(t):
         data = inst.coverage_for(inst.weights(t))
-        sites, value, reached = cov.greedy_partial_cover(data, data.weights, inst.gamma, variant=variant,
-                                                         lazy=lazy)
+        sites, value, reached = cov.greedy_partial_cover(
+            data, data.weights, inst.gamma, variant=variant, lazy=lazy
+        )
         if not reached:
-            return {"status": Status.NO_SOLUTION, "stop": Stop.COMPLETED, "sites": None, "objective": None,
-                    "bound": None, "message": f"greedy stopped at {value:.6g} UE weight, short of gamma = "
-                                              f"{inst.gamma} (no remaining compatible site adds coverage)"}
-        return {"status": Status.FEASIBLE, "stop": Stop.COMPLETED, "sites": sites, "objective": float(len(sites)),
-                "bound": None}
+            return {
+                "status": Status.NO_SOLUTION,
+                "stop": Stop.COMPLETED,
+                "sites": None,
+                "objective": None,
+                "bound": None,
+                "message": f"greedy stopped at {value:.6g} UE weight, short of gamma = "
+                f"{inst.gamma} (no remaining compatible site adds coverage)",
+            }
+        return {
+            "status": Status.FEASIBLE,
+            "stop": Stop.COMPLETED,
+            "sites": sites,
+            "objective": float(len(sites)),
+            "bound": None,
+        }
 
     return _per_slot(inst, method, run, params={"variant": variant, "lazy": lazy})
 
@@ -397,8 +623,17 @@ def greedy_lazy_mindd(inst) -> Result:
 
 # ------------------------------------------------------------------ instance search
 
-def search_greedy_trap(problem: str = "kdd", *, seed=0, n: int = 9, k: int = 2, tries: int = 2000,
-                       threshold: float = 1 - 1 / math.e, name: str | None = None) -> dict:
+
+def search_greedy_trap(
+    problem: str = "kdd",
+    *,
+    seed=0,
+    n: int = 9,
+    k: int = 2,
+    tries: int = 2000,
+    threshold: float = 1 - 1 / math.e,
+    name: str | None = None,
+) -> dict:
     """Search seeded random instances for one where greedy falls below ``threshold`` x optimum.
 
     Each try draws a random geometric graph of ``n`` street points with random integer UE weights,
@@ -421,8 +656,17 @@ def search_greedy_trap(problem: str = "kdd", *, seed=0, n: int = 9, k: int = 2, 
         ue = rng.integers(0, 10, size=len(ids)).astype(float)
         radius = float(rng.uniform(20.0, 70.0))
         beta = float(rng.uniform(20.0, 120.0))
-        doc = drone_document("kdd", ids, xy, edges, lengths, ue, coverage_radius=round(radius, 3),
-                             beta=round(beta, 3), k=k)
+        doc = drone_document(
+            "kdd",
+            ids,
+            xy,
+            edges,
+            lengths,
+            ue,
+            coverage_radius=round(radius, 3),
+            beta=round(beta, 3),
+            k=k,
+        )
         inst = drone_instance(doc)
         cov, w, conf = inst.coverage, inst.weights(), inst.conflicts
         dense_conf = conf.toarray() if conf is not None else np.zeros((len(ids),) * 2, dtype=bool)
@@ -437,9 +681,14 @@ def search_greedy_trap(problem: str = "kdd", *, seed=0, n: int = 9, k: int = 2, 
         if best > 0 and greedy < threshold * best:
             doc["name"] = name or f"kdd-trap-search-s{seed}"
             doc["seed"] = int(seed) if seed is not None else None
-            doc["description"] = (f"found by trap-search (try {attempt}): greedy {greedy:g} vs optimum {best:g}, "
-                                  f"ratio {greedy / best:.4f} < {threshold:.4f}")
-            doc["best_known"] = {"objective": best, "source": "enumeration of every conflict-free placement"}
+            doc["description"] = (
+                f"found by trap-search (try {attempt}): greedy {greedy:g} vs optimum {best:g}, "
+                f"ratio {greedy / best:.4f} < {threshold:.4f}"
+            )
+            doc["best_known"] = {
+                "objective": best,
+                "source": "enumeration of every conflict-free placement",
+            }
             if problem == "ekdd":
                 raise InstanceError("trap-search builds kdd instances", "problem")
             return doc

@@ -32,15 +32,27 @@ import contextlib
 import functools
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 from mobopt.core.errors import SolverUnavailableError
 from mobopt.core.results import Status, Stop
 
 __all__ = [
-    "HighsOutcome", "MatrixRun", "solve_with_highs", "solve_matrix", "highs_version", "highs_options",
-    "new_highs", "apply_options", "model_status", "close_gap", "OPTIMAL_GAP", "watching", "attach_watch",
+    "HighsOutcome",
+    "MatrixRun",
+    "solve_with_highs",
+    "solve_matrix",
+    "highs_version",
+    "highs_options",
+    "new_highs",
+    "apply_options",
+    "model_status",
+    "close_gap",
+    "OPTIMAL_GAP",
+    "watching",
+    "attach_watch",
 ]
 
 #: ``optimal`` is reported only when the relative gap |bound - objective| / max(|objective|, 1e-9)
@@ -48,13 +60,21 @@ __all__ = [
 OPTIMAL_GAP = 1e-6
 
 
-def highs_options(*, time_limit: float | None = None, mip_gap: float | None = None, threads: int | None = None,
-                  seed: int | None = None, solver_options: Mapping[str, Any] | None = None,
-                  mip: bool = True) -> dict[str, Any]:
+def highs_options(
+    *,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+    mip: bool = True,
+) -> dict[str, Any]:
     """mobopt's option vocabulary as HiGHS options (raw ``solver_options`` are kept; named ones win)."""
     opts: dict[str, Any] = dict(solver_options or {})
     if mip:
-        opts["mip_rel_gap"] = float(mip_gap) if mip_gap is not None else float(opts.get("mip_rel_gap", OPTIMAL_GAP))
+        opts["mip_rel_gap"] = (
+            float(mip_gap) if mip_gap is not None else float(opts.get("mip_rel_gap", OPTIMAL_GAP))
+        )
     if time_limit is not None:
         opts["time_limit"] = float(max(float(time_limit), 1e-3))
     if threads is not None:
@@ -66,9 +86,9 @@ def highs_options(*, time_limit: float | None = None, mip_gap: float | None = No
 
 @dataclass
 class _Watch:
-    log: Any = None                       # a text stream: HiGHS's log lines are appended to it
-    progress: Any = None                  # callable(dict): incumbent, bound, gap, time_s
-    every: float = 0.5                    # seconds between two progress calls
+    log: Any = None  # a text stream: HiGHS's log lines are appended to it
+    progress: Any = None  # callable(dict): incumbent, bound, gap, time_s
+    every: float = 0.5  # seconds between two progress calls
     last: float = field(default=-math.inf)
 
 
@@ -109,14 +129,21 @@ def attach_watch(h) -> bool:
 
         h.cbLogging += _log
     if w.progress is not None:
+
         def _mip(e, _w=w):
             now = time.perf_counter()
             if now - _w.last < _w.every:
                 return
             _w.last = now
             d = e.data_out
-            _w.progress({"incumbent": _finite(d.mip_primal_bound), "bound": _finite(d.mip_dual_bound),
-                         "gap": _finite(d.mip_gap), "time_s": float(d.running_time)})
+            _w.progress(
+                {
+                    "incumbent": _finite(d.mip_primal_bound),
+                    "bound": _finite(d.mip_dual_bound),
+                    "gap": _finite(d.mip_gap),
+                    "time_s": float(d.running_time),
+                }
+            )
 
         h.cbMipInterrupt += _mip
     return w.log is not None
@@ -171,8 +198,9 @@ def model_status(ms, has_solution: bool) -> tuple[Status, Stop]:
     return (Status.FEASIBLE if has_solution else Status.ERROR), Stop.ERROR
 
 
-def close_gap(status: Status, objective: float | None, bound: float | None,
-              sense: str) -> tuple[Status, float | None]:
+def close_gap(
+    status: Status, objective: float | None, bound: float | None, sense: str
+) -> tuple[Status, float | None]:
     """The closed-gap rule: ``optimal`` needs |bound - objective| <= OPTIMAL_GAP * max(|objective|, 1e-9).
 
     A bound that the (recomputed) objective beats by less than that tolerance is moved onto the
@@ -208,25 +236,46 @@ class MatrixRun:
     run_time: float
 
 
-def solve_matrix(lp, *, time_limit: float | None = None, mip_gap: float | None = None,
-                 threads: int | None = None, seed: int | None = None, start=None,
-                 solver_options: Mapping[str, Any] | None = None) -> MatrixRun:
+def solve_matrix(
+    lp,
+    *,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    start=None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> MatrixRun:
     """Solve a ``highspy.HighsLp`` (a MIP when it has integrality) under mobopt's rules.
 
     ``start`` is a full column-value vector handed to HiGHS as a MIP start. The objective in the
     result is recomputed from the returned point (``c @ x + offset``).
     """
-    import numpy as np
     import highspy
+    import numpy as np
 
     sense = "max" if lp.sense_ == highspy.ObjSense.kMaximize else "min"
-    opts = highs_options(time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed,
-                         solver_options=solver_options)
+    opts = highs_options(
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        solver_options=solver_options,
+    )
     h = new_highs()
     apply_options(h, opts)
     if h.passModel(lp) == highspy.HighsStatus.kError:
-        return MatrixRun(Status.ERROR, Stop.ERROR, None, None, None, "HiGHS rejected the model", opts,
-                         highs_version(), 0.0)
+        return MatrixRun(
+            Status.ERROR,
+            Stop.ERROR,
+            None,
+            None,
+            None,
+            "HiGHS rejected the model",
+            opts,
+            highs_version(),
+            0.0,
+        )
     if start is not None:
         sol = highspy.HighsSolution()
         sol.col_value = np.asarray(start, dtype=float)
@@ -241,12 +290,26 @@ def solve_matrix(lp, *, time_limit: float | None = None, mip_gap: float | None =
     objective = None
     if x is not None:
         objective = float(np.dot(np.asarray(lp.col_cost_, dtype=float), x) + float(lp.offset_))
-        if start is not None and not math.isclose(objective, float(info.objective_function_value),
-                                                  rel_tol=1e-7, abs_tol=1e-6):
-            left = None if time_limit is None else max(float(time_limit) - (time.perf_counter() - t_run), 1e-3)
-            again = solve_matrix(lp, time_limit=left, mip_gap=mip_gap, threads=threads, seed=seed, start=None,
-                                 solver_options=solver_options)
-            again.message += f"; re-solved without the MIP start (HiGHS returned a point of value {objective:g})"
+        if start is not None and not math.isclose(
+            objective, float(info.objective_function_value), rel_tol=1e-7, abs_tol=1e-6
+        ):
+            left = (
+                None
+                if time_limit is None
+                else max(float(time_limit) - (time.perf_counter() - t_run), 1e-3)
+            )
+            again = solve_matrix(
+                lp,
+                time_limit=left,
+                mip_gap=mip_gap,
+                threads=threads,
+                seed=seed,
+                start=None,
+                solver_options=solver_options,
+            )
+            again.message += (
+                f"; re-solved without the MIP start (HiGHS returned a point of value {objective:g})"
+            )
             again.run_time += float(h.getRunTime())
             return again
     bound = float(info.mip_dual_bound) if lp.integrality_ else float(info.objective_function_value)
@@ -256,8 +319,17 @@ def solve_matrix(lp, *, time_limit: float | None = None, mip_gap: float | None =
     if status == Status.INFEASIBLE:
         x, objective, bound = None, None, None
     status, bound = close_gap(status, objective, bound, sense)
-    return MatrixRun(status, stop, x, objective, bound, h.modelStatusToString(ms), opts, highs_version(),
-                     float(h.getRunTime()))
+    return MatrixRun(
+        status,
+        stop,
+        x,
+        objective,
+        bound,
+        h.modelStatusToString(ms),
+        opts,
+        highs_version(),
+        float(h.getRunTime()),
+    )
 
 
 @contextlib.contextmanager
@@ -298,7 +370,7 @@ class HighsOutcome:
     highs: Any = None  # the underlying highspy.Highs object (for inspection in tests)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def highs_version() -> str:
     """HiGHS version of the installed highspy, from its version constants (no banner, and no
     import of ``importlib.metadata``, which costs an ATSP process about 50 ms), else from the
@@ -321,7 +393,9 @@ def _interface():
     try:
         from pyomo.contrib.solver.solvers.highs import Highs
     except ImportError as exc:  # pragma: no cover
-        raise SolverUnavailableError("Pyomo's HiGHS interface is not available: " + str(exc))
+        raise SolverUnavailableError(
+            "Pyomo's HiGHS interface is not available: " + str(exc)
+        ) from exc
     opt = Highs()
     if not opt.available():
         raise SolverUnavailableError("highspy is not installed (pip install highspy)")
@@ -374,10 +448,16 @@ def solve_with_highs(
         # point must reproduce the reported objective; otherwise solve again without the start.
         loaded = _loaded_objective(model)
         if loaded is None or not math.isclose(loaded, out.objective, rel_tol=1e-7, abs_tol=1e-6):
-            left = None if time_limit is None else max(float(time_limit) - (time.perf_counter() - t0), 1e-3)
+            left = (
+                None
+                if time_limit is None
+                else max(float(time_limit) - (time.perf_counter() - t0), 1e-3)
+            )
             out = _solve_once(opt, model, left, threads, options, None, tee, t0)
-            out.message += (f"; re-solved without the MIP start (HiGHS returned a point of value {loaded} "
-                            f"for a reported incumbent)")
+            out.message += (
+                f"; re-solved without the MIP start (HiGHS returned a point of value {loaded} "
+                f"for a reported incumbent)"
+            )
     return out
 
 
@@ -426,11 +506,20 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         res = opt.solve(model, **kwargs)
     except Exception as exc:  # solver-side failure: report, do not raise
         return HighsOutcome(
-            Status.ERROR, Stop.ERROR, None, None, False, time.perf_counter() - t0,
-            highs_version(), options, message=f"HiGHS failed: {exc}", highs=hs,
+            Status.ERROR,
+            Stop.ERROR,
+            None,
+            None,
+            False,
+            time.perf_counter() - t0,
+            highs_version(),
+            options,
+            message=f"HiGHS failed: {exc}",
+            highs=hs,
         )
     wall = time.perf_counter() - t0
-    from pyomo.contrib.solver.common.results import SolutionStatus, TerminationCondition as TC
+    from pyomo.contrib.solver.common.results import SolutionStatus
+    from pyomo.contrib.solver.common.results import TerminationCondition as TC
 
     tc = res.termination_condition
     has_sol = res.solution_status in (SolutionStatus.optimal, SolutionStatus.feasible)
@@ -463,6 +552,14 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         if abs(bound - objective) / max(abs(objective), 1e-9) > OPTIMAL_GAP + 1e-12:
             status = Status.FEASIBLE
     return HighsOutcome(
-        status, stop, objective, bound, has_sol, wall, highs_version(), options,
-        message=str(tc.name), highs=hs,
+        status,
+        stop,
+        objective,
+        bound,
+        has_sol,
+        wall,
+        highs_version(),
+        options,
+        message=str(tc.name),
+        highs=hs,
     )

@@ -27,10 +27,9 @@ the legs break the triangle inequality); the bound is the max over :math:`i`.
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -39,11 +38,23 @@ from mobopt.core.results import Result, Status, Stop
 from mobopt.geometry.primitives import TWO_PI
 from mobopt.instances.svpp import SvppInstance
 from mobopt.solvers.svpp import (
-    build_path, dp_order, held_karp, local_search_order, solution_of, thesis_order,
+    build_path,
+    dp_order,
+    held_karp,
+    local_search_order,
+    solution_of,
+    thesis_order,
 )
 
-__all__ = ["ksplit", "ksvpp_lower_bound", "ksvpp_splitour", "ksvpp_thesis", "ksvpp_corrected", "ksvpp_exact",
-           "prefix_lengths"]
+__all__ = [
+    "ksplit",
+    "ksvpp_lower_bound",
+    "ksvpp_splitour",
+    "ksvpp_thesis",
+    "ksvpp_corrected",
+    "ksvpp_exact",
+    "prefix_lengths",
+]
 
 
 def ksvpp_lower_bound(inst: SvppInstance) -> float:
@@ -79,7 +90,9 @@ def prefix_lengths(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]
     return out
 
 
-def ksplit(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int], k: int) -> list[list[int]]:
+def ksplit(
+    inst: SvppInstance, order: Sequence[int], dirs: Sequence[int], k: int
+) -> list[list[int]]:
     """The k-SPLITOUR clusters (lists of parent indices, the base first in each)."""
     n = len(order)
     pieces = build_path(inst, order, dirs)
@@ -100,7 +113,7 @@ def ksplit(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int], k: int
     bounds = [0] + cuts + [n - 1]
     clusters = []
     for a, b in zip(bounds[:-1], bounds[1:]):
-        clusters.append([int(order[0])] + [int(v) for v in order[a + 1:b + 1]])
+        clusters.append([int(order[0])] + [int(v) for v in order[a + 1 : b + 1]])
     return clusters
 
 
@@ -119,20 +132,56 @@ def _replan(inst, cluster, how):
     return _tour(inst, order)
 
 
-def _result(inst, method, tours, t0, *, status=Status.FEASIBLE, stop=Stop.COMPLETED, bound=None, metrics=None,
-            params=None, message=""):
+def _result(
+    inst,
+    method,
+    tours,
+    t0,
+    *,
+    status=Status.FEASIBLE,
+    stop=Stop.COMPLETED,
+    bound=None,
+    metrics=None,
+    params=None,
+    message="",
+):
     if any(not math.isfinite(c) for c, _, _ in tours):
-        return Result(inst.problem, inst.name, method, Status.NO_SOLUTION, stop, None, bound, None,
-                      time.perf_counter() - t0, sense="min", params=dict(params or {}), metrics=dict(metrics or {}),
-                      message=(message + "; " if message else "") + "a cluster has no tour with clear tangents")
+        return Result(
+            inst.problem,
+            inst.name,
+            method,
+            Status.NO_SOLUTION,
+            stop,
+            None,
+            bound,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+            params=dict(params or {}),
+            metrics=dict(metrics or {}),
+            message=(message + "; " if message else "")
+            + "a cluster has no tour with clear tangents",
+        )
     sols = [solution_of(inst, order, dirs) for _, order, dirs in tours]
     lengths = [s["length"] for s in sols]
     obj = max(lengths)
     if bound is not None and bound > obj * (1 + 1e-9) + 1e-9:
         bound = None
-    return Result(inst.problem, inst.name, method, status, stop, obj, bound,
-                  {"tours": sols, "max_length": obj}, time.perf_counter() - t0, sense="min",
-                  params=dict(params or {}), metrics={"tour_lengths": lengths, **(metrics or {})}, message=message)
+    return Result(
+        inst.problem,
+        inst.name,
+        method,
+        status,
+        stop,
+        obj,
+        bound,
+        {"tours": sols, "max_length": obj},
+        time.perf_counter() - t0,
+        sense="min",
+        params=dict(params or {}),
+        metrics={"tour_lengths": lengths, **(metrics or {})},
+        message=message,
+    )
 
 
 def _split_from_svpp(inst, order_method):
@@ -151,8 +200,15 @@ def ksvpp_splitour(inst: SvppInstance, *, order: str = "thesis") -> Result:
     o, d, L = _split_from_svpp(inst, order)
     clusters = ksplit(inst, o, d, inst.k)
     tours = [_tour(inst, c) for c in clusters]
-    return _result(inst, "k-splitour", tours, t0, bound=ksvpp_lower_bound(inst), params={"order": order},
-                   metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]})
+    return _result(
+        inst,
+        "k-splitour",
+        tours,
+        t0,
+        bound=ksvpp_lower_bound(inst),
+        params={"order": order},
+        metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]},
+    )
 
 
 def ksvpp_thesis(inst: SvppInstance, *, order: str = "thesis") -> Result:
@@ -161,11 +217,20 @@ def ksvpp_thesis(inst: SvppInstance, *, order: str = "thesis") -> Result:
     o, d, L = _split_from_svpp(inst, order)
     clusters = ksplit(inst, o, d, inst.k)
     tours = [_replan(inst, c, "thesis") for c in clusters]
-    return _result(inst, "k-svpp-thesis", tours, t0, bound=ksvpp_lower_bound(inst), params={"order": order},
-                   metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]})
+    return _result(
+        inst,
+        "k-svpp-thesis",
+        tours,
+        t0,
+        bound=ksvpp_lower_bound(inst),
+        params={"order": order},
+        metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]},
+    )
 
 
-def ksvpp_corrected(inst: SvppInstance, *, order: str = "thesis", replan: str = "local-search") -> Result:
+def ksvpp_corrected(
+    inst: SvppInstance, *, order: str = "thesis", replan: str = "local-search"
+) -> Result:
     """The corrected rule: per cluster the shorter of the kept and the re-planned tour (never
     worse than viable k-SPLITOUR). ``replan``: the thesis pipeline, or it plus order local search."""
     t0 = time.perf_counter()
@@ -178,10 +243,19 @@ def ksvpp_corrected(inst: SvppInstance, *, order: str = "thesis", replan: str = 
         new = _replan(inst, c, replan)
         tours.append(new if new[0] < kept[0] else kept)
         replanned_better += int(new[0] < kept[0])
-    return _result(inst, "k-svpp", tours, t0, bound=ksvpp_lower_bound(inst),
-                   params={"order": order, "replan": replan},
-                   metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters],
-                            "replanned_kept": replanned_better})
+    return _result(
+        inst,
+        "k-svpp",
+        tours,
+        t0,
+        bound=ksvpp_lower_bound(inst),
+        params={"order": order, "replan": replan},
+        metrics={
+            "svpp_length": L,
+            "clusters": [len(c) - 1 for c in clusters],
+            "replanned_kept": replanned_better,
+        },
+    )
 
 
 def _partitions(items, k):
@@ -207,8 +281,10 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
     """Exact for small n: every partition into k clusters, each solved by Held–Karp (cached)."""
     t0 = time.perf_counter()
     if inst.n > max_n:
-        raise InstanceError(f"the exact k-SVPP enumeration is for n <= {max_n} (this instance has {inst.n})",
-                            "method")
+        raise InstanceError(
+            f"the exact k-SVPP enumeration is for n <= {max_n} (this instance has {inst.n})",
+            "method",
+        )
     deadline = None if time_limit is None else t0 + time_limit
     cache: dict[frozenset, tuple] = {}
     best, best_tours = math.inf, None
@@ -232,11 +308,38 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
         if worst < best and len(tours) == len(part):
             best, best_tours = worst, tours
     if best_tours is None:
-        return Result(inst.problem, inst.name, "exact", Status.NO_SOLUTION if not complete else Status.INFEASIBLE,
-                      Stop.TIME_LIMIT if not complete else Stop.COMPLETED, None, lb, None,
-                      time.perf_counter() - t0, sense="min")
+        return Result(
+            inst.problem,
+            inst.name,
+            "exact",
+            Status.NO_SOLUTION if not complete else Status.INFEASIBLE,
+            Stop.TIME_LIMIT if not complete else Stop.COMPLETED,
+            None,
+            lb,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+        )
     if complete:
-        return _result(inst, "exact", best_tours, t0, status=Status.OPTIMAL, stop=Stop.COMPLETED, bound=best,
-                       params={"max_n": max_n}, metrics={"clusters_solved": len(cache)})
-    return _result(inst, "exact", best_tours, t0, status=Status.FEASIBLE, stop=Stop.TIME_LIMIT, bound=lb,
-                   params={"max_n": max_n}, metrics={"clusters_solved": len(cache)})
+        return _result(
+            inst,
+            "exact",
+            best_tours,
+            t0,
+            status=Status.OPTIMAL,
+            stop=Stop.COMPLETED,
+            bound=best,
+            params={"max_n": max_n},
+            metrics={"clusters_solved": len(cache)},
+        )
+    return _result(
+        inst,
+        "exact",
+        best_tours,
+        t0,
+        status=Status.FEASIBLE,
+        stop=Stop.TIME_LIMIT,
+        bound=lb,
+        params={"max_n": max_n},
+        metrics={"clusters_solved": len(cache)},
+    )

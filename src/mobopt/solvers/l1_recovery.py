@@ -25,29 +25,47 @@ least-squares solution :math:`A^+\tilde y_t` (feasible) and the dual point
 
 from __future__ import annotations
 
-import math
 import functools
+import math
 import os
 import re
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
+from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.l1_recovery import (
-    FEAS_RTOL, PROBLEM_ID, L1RecoveryInstance, certificate_bound, column_tolerance, recovery_metrics,
-    weak_threshold, write_matrix_csv,
+    FEAS_RTOL,
+    PROBLEM_ID,
+    L1RecoveryInstance,
+    certificate_bound,
+    column_tolerance,
+    recovery_metrics,
+    weak_threshold,
+    write_matrix_csv,
 )
 from mobopt.models.l1_recovery import (
-    basis_pursuit_lp, build_basis_pursuit_conic, build_bpdn_socp, build_lasso,
+    basis_pursuit_lp,
+    build_basis_pursuit_conic,
+    build_bpdn_socp,
+    build_lasso,
 )
-from mobopt.core.results import Result, Status, Stop
 
 __all__ = [
-    "ColumnRun", "BasisPursuitHighs", "bp_highs_columns", "bp_conic_columns", "bpdn_socp_columns",
-    "lasso_columns", "omp_columns", "cosamp_columns", "omp_support_cap", "cosamp_default_sparsity",
+    "ColumnRun",
+    "BasisPursuitHighs",
+    "bp_highs_columns",
+    "bp_conic_columns",
+    "bpdn_socp_columns",
+    "lasso_columns",
+    "omp_columns",
+    "cosamp_columns",
+    "omp_support_cap",
+    "cosamp_default_sparsity",
 ]
 
 WARM_MODES = ("auto", "logical", "previous", "cold")
@@ -59,9 +77,9 @@ AUTO_COSINE = 0.9
 class ColumnRun:
     """Per-column outcome of one method (arrays over the T columns)."""
 
-    s: np.ndarray                      # N x T coefficients
-    z: np.ndarray | None               # M x T dual vectors (exact methods), unscaled
-    solved: np.ndarray                 # bool (T,): the method's own answer, not the fallback
+    s: np.ndarray  # N x T coefficients
+    z: np.ndarray | None  # M x T dual vectors (exact methods), unscaled
+    solved: np.ndarray  # bool (T,): the method's own answer, not the fallback
     statuses: list[str]
     iterations: np.ndarray
     column_times: np.ndarray
@@ -76,7 +94,9 @@ def _deadline(time_limit: float | None) -> float:
     return math.inf if time_limit is None else time.perf_counter() + float(time_limit)
 
 
-def _fallback_column(a: np.ndarray, y: np.ndarray, pinv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _fallback_column(
+    a: np.ndarray, y: np.ndarray, pinv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Minimum-norm solution (feasible for As = y) and a dual-feasible z for an unsolved column."""
     s = pinv @ y
     g = np.abs(a.T @ y).max(initial=0.0)
@@ -112,8 +132,13 @@ class BasisPursuitHighs:
     whose consecutive slots differ little, ``previous`` needs a handful of iterations.
     """
 
-    def __init__(self, a: np.ndarray, *, solver_options: Mapping[str, Any] | None = None,
-                 threads: int | None = None):
+    def __init__(
+        self,
+        a: np.ndarray,
+        *,
+        solver_options: Mapping[str, Any] | None = None,
+        threads: int | None = None,
+    ):
         import highspy
 
         self.a = np.asarray(a, dtype=float)
@@ -124,8 +149,14 @@ class BasisPursuitHighs:
         # A = Phi Psi has columns of unit norm on average: HiGHS's scaling only adds iterations
         # (57 instead of 74 simplex iterations per column at N = 256, M = 77). HiGHS refuses a
         # thread count that differs from its running scheduler, so threads is set only when given.
-        apply_options(h, highs_options(threads=threads, mip=False,
-                                       solver_options={"simplex_scale_strategy": 0, **dict(solver_options or {})}))
+        apply_options(
+            h,
+            highs_options(
+                threads=threads,
+                mip=False,
+                solver_options={"simplex_scale_strategy": 0, **dict(solver_options or {})},
+            ),
+        )
         h.passModel(basis_pursuit_lp(self.a))
         self.h = h
         self._rows = np.arange(self.m, dtype=np.int32)
@@ -152,21 +183,27 @@ class BasisPursuitHighs:
             h.setBasis(self._logical)
         elif warm == "cold":
             h.clearSolver()
-        h.setOptionValue("time_limit", float(h.getRunTime() + max(time_limit, 1e-3)) if time_limit is not None
-                         else float("inf"))
+        h.setOptionValue(
+            "time_limit",
+            float(h.getRunTime() + max(time_limit, 1e-3))
+            if time_limit is not None
+            else float("inf"),
+        )
         run_status = h.run()
         status = h.getModelStatus()
         iters = int(h.getInfo().simplex_iteration_count)
         self._has_basis = status == self._optimal
         if status != self._optimal:
-            name = "time_limit" if status == self._time_limit_status else h.modelStatusToString(status)
+            name = (
+                "time_limit" if status == self._time_limit_status else h.modelStatusToString(status)
+            )
             if run_status == self._error:
                 name = f"error ({name})"
             return None, None, name, iters
         sol = h.getSolution()
         x = np.asarray(sol.col_value)
         z = np.asarray(sol.row_dual)
-        return x[: self.n] - x[self.n:], z, "optimal", iters
+        return x[: self.n] - x[self.n :], z, "optimal", iters
 
 
 def highs_version() -> str:
@@ -175,8 +212,15 @@ def highs_version() -> str:
     return _v()
 
 
-def bp_highs_columns(a: np.ndarray, y: np.ndarray, *, warm: str = "auto", time_limit: float | None = None,
-                     solver_options: Mapping[str, Any] | None = None, threads: int | None = None) -> ColumnRun:
+def bp_highs_columns(
+    a: np.ndarray,
+    y: np.ndarray,
+    *,
+    warm: str = "auto",
+    time_limit: float | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+    threads: int | None = None,
+) -> ColumnRun:
     """Basis pursuit for every column of ``y`` with one :class:`BasisPursuitHighs` (see there)."""
     if warm not in WARM_MODES:
         raise ValueError(f"warm must be one of {', '.join(WARM_MODES)}, got {warm!r}")
@@ -205,8 +249,9 @@ def bp_highs_columns(a: np.ndarray, y: np.ndarray, *, warm: str = "auto", time_l
                     cos = float(prev @ y[:, t] / den) if den > 0 else 0.0
                 mode = "previous" if cos >= AUTO_COSINE else "logical"
                 used_previous += mode == "previous"
-            col_s, col_z, st, iters[t] = lp.solve(y[:, t], warm=mode,
-                                                  time_limit=None if math.isinf(remaining) else remaining)
+            col_s, col_z, st, iters[t] = lp.solve(
+                y[:, t], warm=mode, time_limit=None if math.isinf(remaining) else remaining
+            )
         if st == "optimal":
             s[:, t], z[:, t], solved[t] = col_s, col_z, True
         else:
@@ -221,8 +266,18 @@ def bp_highs_columns(a: np.ndarray, y: np.ndarray, *, warm: str = "auto", time_l
     extra: dict[str, Any] = {"warm": warm}
     if warm == "auto":
         extra["previous_basis_share"] = used_previous / max(t_cols, 1)
-    return ColumnRun(s, z, solved, statuses, iters, times, stop=stop, solver="highs",
-                     solver_version=highs_version(), extra=extra)
+    return ColumnRun(
+        s,
+        z,
+        solved,
+        statuses,
+        iters,
+        times,
+        stop=stop,
+        solver="highs",
+        solver_version=highs_version(),
+        extra=extra,
+    )
 
 
 # --------------------------------------------------------------------------- cvxpy back-ends
@@ -230,13 +285,24 @@ def _inaccurate_note(statuses: list[str], messages: set[str]) -> str:
     notes = {m for m in messages if "optimal_inaccurate" not in m}
     k = sum(st == "optimal_inaccurate" for st in statuses)
     if k:
-        notes.add(f"{k} of {len(statuses)} columns optimal_inaccurate (trusted only through the certificate)")
+        notes.add(
+            f"{k} of {len(statuses)} columns optimal_inaccurate (trusted only through the certificate)"
+        )
     return "; ".join(sorted(notes))
 
 
-def _conic_column_loop(a: np.ndarray, y: np.ndarray, model, *, solver: str, time_limit: float | None,
-                       solver_options: Mapping[str, Any] | None, extract, trivial=None,
-                       failure_messages: bool = True) -> ColumnRun:
+def _conic_column_loop(
+    a: np.ndarray,
+    y: np.ndarray,
+    model,
+    *,
+    solver: str,
+    time_limit: float | None,
+    solver_options: Mapping[str, Any] | None,
+    extract,
+    trivial=None,
+    failure_messages: bool = True,
+) -> ColumnRun:
     """The per-column loop of the cvxpy back-ends: set the Parameter ``model.y``, solve, and take
     ``(s, z) = extract(outcome, y_t)`` from a solved model (``extract`` returns None when the model
     holds no usable answer); otherwise, or when the time budget is spent, the column gets the
@@ -266,8 +332,12 @@ def _conic_column_loop(a: np.ndarray, y: np.ndarray, model, *, solver: str, time
         out = None
         if remaining > 0:
             model.y.value = yt
-            out = solve_conic(model.problem, solver=solver, time_limit=None if math.isinf(remaining) else remaining,
-                              solver_options=solver_options)
+            out = solve_conic(
+                model.problem,
+                solver=solver,
+                time_limit=None if math.isinf(remaining) else remaining,
+                solver_options=solver_options,
+            )
             iters[t] = out.iterations or 0
         col = extract(out, yt) if out is not None and out.has_solution else None
         if col is not None:
@@ -286,12 +356,28 @@ def _conic_column_loop(a: np.ndarray, y: np.ndarray, model, *, solver: str, time
             elif failure_messages and out.message:
                 messages.add(out.message)
         times[t] = time.perf_counter() - t0
-    return ColumnRun(s, z, solved, statuses, iters, times, stop=stop, message=_inaccurate_note(statuses, messages),
-                     solver=solver.lower(), solver_version=solver_version(solver))
+    return ColumnRun(
+        s,
+        z,
+        solved,
+        statuses,
+        iters,
+        times,
+        stop=stop,
+        message=_inaccurate_note(statuses, messages),
+        solver=solver.lower(),
+        solver_version=solver_version(solver),
+    )
 
 
-def bp_conic_columns(a: np.ndarray, y: np.ndarray, *, solver: str = "clarabel", time_limit: float | None = None,
-                     solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
+def bp_conic_columns(
+    a: np.ndarray,
+    y: np.ndarray,
+    *,
+    solver: str = "clarabel",
+    time_limit: float | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> ColumnRun:
     """Basis pursuit per column through cvxpy (one compiled problem, ``y`` a Parameter)."""
     model = build_basis_pursuit_conic(a)
     (measure,) = model.constraints
@@ -301,12 +387,26 @@ def bp_conic_columns(a: np.ndarray, y: np.ndarray, *, solver: str = "clarabel", 
             return None
         return model.s.value, -np.asarray(measure.dual_value, dtype=float)
 
-    return _conic_column_loop(a, y, model, solver=solver, time_limit=time_limit, solver_options=solver_options,
-                              extract=extract)
+    return _conic_column_loop(
+        a,
+        y,
+        model,
+        solver=solver,
+        time_limit=time_limit,
+        solver_options=solver_options,
+        extract=extract,
+    )
 
 
-def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: str = "clarabel",
-                      time_limit: float | None = None, solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
+def bpdn_socp_columns(
+    a: np.ndarray,
+    y: np.ndarray,
+    epsilon: float,
+    *,
+    solver: str = "clarabel",
+    time_limit: float | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> ColumnRun:
     r"""Basis pursuit denoising (SOCP) per column; the certificate is the vector part of the
     cone's dual (or :math:`z=r/\lVert A^{\mathsf T}r\rVert_\infty` from the residual when the
     solver gives none).
@@ -315,8 +415,12 @@ def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: s
     (:func:`bp_conic_columns`) is solved instead.
     """
     if epsilon <= 0:
-        run = bp_conic_columns(a, y, solver=solver, time_limit=time_limit, solver_options=solver_options)
-        run.message = "; ".join(filter(None, [run.message, "epsilon = 0: solved as basis pursuit (equality)"]))
+        run = bp_conic_columns(
+            a, y, solver=solver, time_limit=time_limit, solver_options=solver_options
+        )
+        run.message = "; ".join(
+            filter(None, [run.message, "epsilon = 0: solved as basis pursuit (equality)"])
+        )
         return run
     m = a.shape[0]
     model = build_bpdn_socp(a)
@@ -328,13 +432,23 @@ def bpdn_socp_columns(a: np.ndarray, y: np.ndarray, epsilon: float, *, solver: s
         dual = fit.dual_value
         vec = None
         if dual is not None:
-            vec = np.asarray(dual[1] if isinstance(dual, (list, tuple)) else np.ravel(dual)[1:], dtype=float).ravel()
+            vec = np.asarray(
+                dual[1] if isinstance(dual, (list, tuple)) else np.ravel(dual)[1:], dtype=float
+            ).ravel()
         return s_t, (vec if vec is not None and vec.size == m else _residual_dual(a, yt, s_t))
 
     # s = 0 is feasible, hence optimal, when ||y_t|| <= epsilon; z = 0 proves it
-    return _conic_column_loop(a, y, model, solver=solver, time_limit=time_limit, solver_options=solver_options,
-                              extract=extract, trivial=lambda yt: np.linalg.norm(yt) <= epsilon,
-                              failure_messages=False)
+    return _conic_column_loop(
+        a,
+        y,
+        model,
+        solver=solver,
+        time_limit=time_limit,
+        solver_options=solver_options,
+        extract=extract,
+        trivial=lambda yt: np.linalg.norm(yt) <= epsilon,
+        failure_messages=False,
+    )
 
 
 def _osqp_polish_key() -> str:
@@ -348,10 +462,20 @@ def _osqp_polish_key() -> str:
     return "polishing" if major >= 1 else "polish"
 
 
-def lasso_columns(a: np.ndarray, y: np.ndarray, targets: np.ndarray, *, epsilon: float = 0.0,
-                  lam: float | None = None, lam_ratio: float = 1e-3, solver: str = "osqp", max_solves: int = 12,
-                  rtol: float = 1e-2, time_limit: float | None = None,
-                  solver_options: Mapping[str, Any] | None = None) -> ColumnRun:
+def lasso_columns(
+    a: np.ndarray,
+    y: np.ndarray,
+    targets: np.ndarray,
+    *,
+    epsilon: float = 0.0,
+    lam: float | None = None,
+    lam_ratio: float = 1e-3,
+    solver: str = "osqp",
+    max_solves: int = 12,
+    rtol: float = 1e-2,
+    time_limit: float | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> ColumnRun:
     r"""LASSO per column: :math:`\lambda` searched on the Pareto curve (noisy data) or a small
     :math:`\lambda` followed by a least-squares refit (noiseless data).
 
@@ -396,8 +520,13 @@ def lasso_columns(a: np.ndarray, y: np.ndarray, targets: np.ndarray, *, epsilon:
         rem = deadline - time.perf_counter()
         if rem <= 0:
             return None, None
-        out = solve_conic(model.problem, solver=solver, time_limit=None if math.isinf(rem) else rem,
-                          solver_options=opts, warm_start=True)
+        out = solve_conic(
+            model.problem,
+            solver=solver,
+            time_limit=None if math.isinf(rem) else rem,
+            solver_options=opts,
+            warm_start=True,
+        )
         if not out.has_solution:
             return None, out
         return np.asarray(model.s.value, dtype=float), out
@@ -408,7 +537,7 @@ def lasso_columns(a: np.ndarray, y: np.ndarray, targets: np.ndarray, *, epsilon:
         target = float(targets[t])
         ynorm = float(np.linalg.norm(yt))
         lam_max = float(np.abs(a.T @ yt).max(initial=0.0))
-        best = None      # (lambda, lasso solution, estimate)
+        best = None  # (lambda, lasso solution, estimate)
         nsolve = 0
         raw = "optimal"
         if ynorm <= target or lam_max == 0:
@@ -483,11 +612,22 @@ def lasso_columns(a: np.ndarray, y: np.ndarray, targets: np.ndarray, *, epsilon:
         if timed_out:
             stop = Stop.TIME_LIMIT
         times[t] = time.perf_counter() - t0
-    return ColumnRun(s, z, solved, statuses, iters, times, stop=stop, solver=solver.lower(),
-                     solver_version=solver_version(solver),
-                     extra={"lambda_median": float(np.nanmedian(lams)) if np.any(np.isfinite(lams)) else None,
-                            "solves_per_column": float(iters.mean()) if t_cols else 0.0,
-                            "refits": refits})
+    return ColumnRun(
+        s,
+        z,
+        solved,
+        statuses,
+        iters,
+        times,
+        stop=stop,
+        solver=solver.lower(),
+        solver_version=solver_version(solver),
+        extra={
+            "lambda_median": float(np.nanmedian(lams)) if np.any(np.isfinite(lams)) else None,
+            "solves_per_column": float(iters.mean()) if t_cols else 0.0,
+            "refits": refits,
+        },
+    )
 
 
 # --------------------------------------------------------------------------- greedy pursuits
@@ -504,7 +644,11 @@ def _least_squares(a_sub: np.ndarray, y: np.ndarray) -> np.ndarray:
         c = cho_factor(g, check_finite=False)
         d = np.diag(c[0])
         if d.size and d.min() > 1e-6 * d.max():
-            return cho_solve(c, a_sub.T @ y, check_finite=False) if tall else a_sub.T @ cho_solve(c, y, check_finite=False)
+            return (
+                cho_solve(c, a_sub.T @ y, check_finite=False)
+                if tall
+                else a_sub.T @ cho_solve(c, y, check_finite=False)
+            )
     except LinAlgError:
         pass
     return np.linalg.lstsq(a_sub, y, rcond=None)[0]
@@ -588,10 +732,20 @@ def omp_columns(a: np.ndarray, y: np.ndarray, tol: np.ndarray, cap: int) -> Colu
     elapsed = time.perf_counter() - t0
     resid = np.linalg.norm(a @ s - y, axis=0)
     solved = resid <= tol
-    statuses = ["converged" if ok_ else ("support_cap" if size[t] >= cap else "dependent_atom")
-                for t, ok_ in enumerate(solved)]
-    return ColumnRun(s, None, solved, statuses, size.copy(), np.full(t_cols, elapsed / max(t_cols, 1)),
-                     stop=Stop.COMPLETED, extra={"support_cap": cap})
+    statuses = [
+        "converged" if ok_ else ("support_cap" if size[t] >= cap else "dependent_atom")
+        for t, ok_ in enumerate(solved)
+    ]
+    return ColumnRun(
+        s,
+        None,
+        solved,
+        statuses,
+        size.copy(),
+        np.full(t_cols, elapsed / max(t_cols, 1)),
+        stop=Stop.COMPLETED,
+        extra={"support_cap": cap},
+    )
 
 
 def cosamp_default_sparsity(m: int, n: int) -> int:
@@ -600,8 +754,15 @@ def cosamp_default_sparsity(m: int, n: int) -> int:
     return int(max(1, min(math.floor(weak_threshold(m / n) * m), m // 3)))
 
 
-def cosamp_columns(a: np.ndarray, y: np.ndarray, sparsity: int, tol: np.ndarray, *, max_iter: int = 50,
-                   time_limit: float | None = None) -> ColumnRun:
+def cosamp_columns(
+    a: np.ndarray,
+    y: np.ndarray,
+    sparsity: int,
+    tol: np.ndarray,
+    *,
+    max_iter: int = 50,
+    time_limit: float | None = None,
+) -> ColumnRun:
     r"""Compressive sampling matching pursuit (CoSaMP) on all columns.
 
     Per iteration and column: proxy :math:`A^{\mathsf T}r`, merge its 2s largest entries with the
@@ -638,7 +799,7 @@ def cosamp_columns(a: np.ndarray, y: np.ndarray, sparsity: int, tol: np.ndarray,
     timed_out = False
     t0 = time.perf_counter()
     two_s = min(2 * s_k, n)
-    for it in range(int(max_iter)):
+    for _it in range(int(max_iter)):
         act = np.flatnonzero(active)
         if act.size == 0:
             break
@@ -672,11 +833,21 @@ def cosamp_columns(a: np.ndarray, y: np.ndarray, sparsity: int, tol: np.ndarray,
     elapsed = time.perf_counter() - t0
     resid = np.linalg.norm(a @ best_x - y, axis=0)
     solved = resid <= tol
-    statuses = ["converged" if ok else ("iteration_limit" if active[t] else "stalled")
-                for t, ok in enumerate(solved)]
+    statuses = [
+        "converged" if ok else ("iteration_limit" if active[t] else "stalled")
+        for t, ok in enumerate(solved)
+    ]
     stop = Stop.TIME_LIMIT if timed_out else Stop.ITERATION_LIMIT if capped else Stop.COMPLETED
-    return ColumnRun(best_x, None, solved, statuses, its, np.full(t_cols, elapsed / max(t_cols, 1)), stop=stop,
-                     extra={"sparsity": s_k, "max_iter": int(max_iter)})
+    return ColumnRun(
+        best_x,
+        None,
+        solved,
+        statuses,
+        its,
+        np.full(t_cols, elapsed / max(t_cols, 1)),
+        stop=stop,
+        extra={"sparsity": s_k, "max_iter": int(max_iter)},
+    )
 
 
 # --------------------------------------------------------------------------- Result assembly
@@ -691,7 +862,9 @@ def _scratch_dir() -> Path:
     return Path(tempfile.mkdtemp(prefix="mobopt-l1-"))
 
 
-def output_paths(inst: L1RecoveryInstance, method: str, output: str | os.PathLike | None) -> tuple[Path, Path]:
+def output_paths(
+    inst: L1RecoveryInstance, method: str, output: str | os.PathLike | None
+) -> tuple[Path, Path]:
     """Where a method writes ``(recovered, dual)``.
 
     ``output`` may be a file (``out.csv``; the dual goes to ``out.dual.csv``) or a directory
@@ -719,13 +892,24 @@ def output_paths(inst: L1RecoveryInstance, method: str, output: str | os.PathLik
 
 def _params_base(run: ColumnRun) -> dict[str, Any]:
     return {
-        "column_time_median_ms": float(np.median(run.column_times) * 1e3) if run.column_times.size else 0.0,
+        "column_time_median_ms": float(np.median(run.column_times) * 1e3)
+        if run.column_times.size
+        else 0.0,
         "iterations_median": float(np.median(run.iterations)) if run.iterations.size else 0.0,
     }
 
 
-def _finish(inst: L1RecoveryInstance, method: str, kind: str, run: ColumnRun, wall: float, *,
-            output, params: Mapping[str, Any], seed: int | None = None) -> Result:
+def _finish(
+    inst: L1RecoveryInstance,
+    method: str,
+    kind: str,
+    run: ColumnRun,
+    wall: float,
+    *,
+    output,
+    params: Mapping[str, Any],
+    seed: int | None = None,
+) -> Result:
     a, y = inst.sensing, inst.recovery_data
     s = run.s
     x_hat = inst.reconstruct(s)
@@ -756,20 +940,31 @@ def _finish(inst: L1RecoveryInstance, method: str, kind: str, run: ColumnRun, wa
         solution["dual_file"] = str(paths[1])
         solution["dual_bound"] = bound
         gap = (objective - bound) / max(abs(objective), 1e-9)
-        solution["certificate"] = {"dual_bound": bound, "gap": gap, "dual_infeasibility": infeas,
-                                   "valid": bool(n_bad == 0 and gap <= 1e-6 and n_unsolved == 0)}
+        solution["certificate"] = {
+            "dual_bound": bound,
+            "gap": gap,
+            "dual_infeasibility": infeas,
+            "valid": bool(n_bad == 0 and gap <= 1e-6 and n_unsolved == 0),
+        }
         if n_bad == 0 and n_unsolved == 0 and gap <= 1e-6:
             status, stop = Status.OPTIMAL, Stop.CONVERGED
         elif n_bad == 0:
             status, stop = Status.FEASIBLE, run.stop
             if n_unsolved:
                 why = sorted({st for st, ok in zip(run.statuses, run.solved) if not ok})
-                messages.append(f"{n_unsolved} of {inst.slots} columns not solved ({', '.join(why)}; "
-                                "least-squares fallback)")
+                messages.append(
+                    f"{n_unsolved} of {inst.slots} columns not solved ({', '.join(why)}; "
+                    "least-squares fallback)"
+                )
             if gap > 1e-6:
-                messages.append(f"certificate gap {gap:.3g} > 1e-6" + (
-                    " (noisy instance: basis pursuit interpolates the noise; the model is --method socp)"
-                    if inst.epsilon > 0 and method.startswith("bp-") else ""))
+                messages.append(
+                    f"certificate gap {gap:.3g} > 1e-6"
+                    + (
+                        " (noisy instance: basis pursuit interpolates the noise; the model is --method socp)"
+                        if inst.epsilon > 0 and method.startswith("bp-")
+                        else ""
+                    )
+                )
         else:
             status, stop = Status.NO_SOLUTION, run.stop
             messages.append(f"{n_bad} of {inst.slots} columns violate the measurement constraint")
@@ -778,22 +973,48 @@ def _finish(inst: L1RecoveryInstance, method: str, kind: str, run: ColumnRun, wa
             status, stop = Status.FEASIBLE, run.stop
         else:
             status, stop = Status.NO_SOLUTION, run.stop
-            messages.append(f"no data-consistent estimate in {n_bad} of {inst.slots} columns "
-                            f"(residual above epsilon = {inst.epsilon:.3g}); estimate and errors still reported")
+            messages.append(
+                f"no data-consistent estimate in {n_bad} of {inst.slots} columns "
+                f"(residual above epsilon = {inst.epsilon:.3g}); estimate and errors still reported"
+            )
     if quality["columns_recovered"] < 1.0 and inst.readings is None and inst.epsilon == 0:
-        messages.append(f"recovery failed in {round((1 - quality['columns_recovered']) * inst.slots)} of "
-                        f"{inst.slots} columns (relative error {quality['relative_error']:.3g})")
+        messages.append(
+            f"recovery failed in {round((1 - quality['columns_recovered']) * inst.slots)} of "
+            f"{inst.slots} columns (relative error {quality['relative_error']:.3g})"
+        )
     metrics = dict(quality)
-    metrics.update({"max_residual": solution["max_residual"], "epsilon": inst.epsilon,
-                    "columns_solved": float(run.solved.mean()) if run.solved.size else 1.0})
+    metrics.update(
+        {
+            "max_residual": solution["max_residual"],
+            "epsilon": inst.epsilon,
+            "columns_solved": float(run.solved.mean()) if run.solved.size else 1.0,
+        }
+    )
     metrics.update(_params_base(run))
     for key, value in run.extra.items():
         if isinstance(value, (int, float)) or value is None:
             metrics[key] = value
-    return Result(PROBLEM_ID, inst.name, method, status, stop, objective, bound, solution, wall, sense="min",
-                  seed=seed, solver=run.solver, solver_version=run.solver_version,
-                  params={**dict(params), **{k: v for k, v in run.extra.items() if not isinstance(v, (int, float))}},
-                  metrics=metrics, message="; ".join(messages))
+    return Result(
+        PROBLEM_ID,
+        inst.name,
+        method,
+        status,
+        stop,
+        objective,
+        bound,
+        solution,
+        wall,
+        sense="min",
+        seed=seed,
+        solver=run.solver,
+        solver_version=run.solver_version,
+        params={
+            **dict(params),
+            **{k: v for k, v in run.extra.items() if not isinstance(v, (int, float))},
+        },
+        metrics=metrics,
+        message="; ".join(messages),
+    )
 
 
 def _check_instance(inst) -> L1RecoveryInstance:
@@ -808,8 +1029,16 @@ def _targets(inst: L1RecoveryInstance) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- registered methods
-def solve_bp_highs(inst, *, time_limit: float | None = None, seed: int | None = None, warm: str = "auto",
-                   output=None, threads: int | None = None, solver_options: Mapping[str, Any] | None = None) -> Result:
+def solve_bp_highs(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    warm: str = "auto",
+    output=None,
+    threads: int | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     r"""Basis pursuit with HiGHS: the LP of :func:`~mobopt.models.l1_recovery.build_basis_pursuit`
     in matrix form, built once for :math:`A=\Phi\Psi`, re-solved per column (``warm``: see
     :class:`BasisPursuitHighs`). On noisy instances it interpolates the noise: the result is
@@ -817,41 +1046,113 @@ def solve_bp_highs(inst, *, time_limit: float | None = None, seed: int | None = 
     """
     inst = _check_instance(inst)
     t0 = time.perf_counter()
-    run = bp_highs_columns(inst.sensing, inst.recovery_data, warm=warm, time_limit=time_limit,
-                           solver_options=solver_options, threads=threads)
-    return _finish(inst, "bp-highs", "exact", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"time_limit": time_limit, "warm": warm, "threads": threads, "simplex_scale_strategy": 0,
-                           "solver_options": dict(solver_options or {})})
+    run = bp_highs_columns(
+        inst.sensing,
+        inst.recovery_data,
+        warm=warm,
+        time_limit=time_limit,
+        solver_options=solver_options,
+        threads=threads,
+    )
+    return _finish(
+        inst,
+        "bp-highs",
+        "exact",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={
+            "time_limit": time_limit,
+            "warm": warm,
+            "threads": threads,
+            "simplex_scale_strategy": 0,
+            "solver_options": dict(solver_options or {}),
+        },
+    )
 
 
-def solve_bp_clarabel(inst, *, time_limit: float | None = None, seed: int | None = None, output=None,
-                      solver: str = "clarabel", solver_options: Mapping[str, Any] | None = None) -> Result:
+def solve_bp_clarabel(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    output=None,
+    solver: str = "clarabel",
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     """Basis pursuit through cvxpy (:func:`~mobopt.models.l1_recovery.build_basis_pursuit_conic`),
     interior point; the certificate is the dual of the equality constraint."""
     inst = _check_instance(inst)
     t0 = time.perf_counter()
-    run = bp_conic_columns(inst.sensing, inst.recovery_data, solver=solver, time_limit=time_limit,
-                           solver_options=solver_options)
-    return _finish(inst, "bp-clarabel", "exact", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"time_limit": time_limit, "solver_options": dict(solver_options or {})})
+    run = bp_conic_columns(
+        inst.sensing,
+        inst.recovery_data,
+        solver=solver,
+        time_limit=time_limit,
+        solver_options=solver_options,
+    )
+    return _finish(
+        inst,
+        "bp-clarabel",
+        "exact",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={"time_limit": time_limit, "solver_options": dict(solver_options or {})},
+    )
 
 
-def solve_socp(inst, *, time_limit: float | None = None, seed: int | None = None, output=None,
-               solver: str = "clarabel", solver_options: Mapping[str, Any] | None = None) -> Result:
+def solve_socp(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    output=None,
+    solver: str = "clarabel",
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     """The noisy model :func:`~mobopt.models.l1_recovery.build_bpdn_socp` with the instance's
     epsilon (basis pursuit when epsilon = 0)."""
     inst = _check_instance(inst)
     t0 = time.perf_counter()
-    run = bpdn_socp_columns(inst.sensing, inst.recovery_data, inst.epsilon, solver=solver,
-                            time_limit=time_limit, solver_options=solver_options)
-    return _finish(inst, "socp", "exact", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"time_limit": time_limit, "epsilon": inst.epsilon,
-                           "solver_options": dict(solver_options or {})})
+    run = bpdn_socp_columns(
+        inst.sensing,
+        inst.recovery_data,
+        inst.epsilon,
+        solver=solver,
+        time_limit=time_limit,
+        solver_options=solver_options,
+    )
+    return _finish(
+        inst,
+        "socp",
+        "exact",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={
+            "time_limit": time_limit,
+            "epsilon": inst.epsilon,
+            "solver_options": dict(solver_options or {}),
+        },
+    )
 
 
-def solve_lasso(inst, *, time_limit: float | None = None, seed: int | None = None, output=None,
-                lam: float | None = None, lam_ratio: float = 1e-3, max_solves: int = 12, rtol: float = 1e-2,
-                solver_options: Mapping[str, Any] | None = None) -> Result:
+def solve_lasso(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    output=None,
+    lam: float | None = None,
+    lam_ratio: float = 1e-3,
+    max_solves: int = 12,
+    rtol: float = 1e-2,
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     r"""The LASSO (:func:`~mobopt.models.l1_recovery.build_lasso`) solved with OSQP.
 
     On noisy data :math:`\lambda` is searched per column (:func:`lasso_columns`) so that the
@@ -866,41 +1167,104 @@ def solve_lasso(inst, *, time_limit: float | None = None, seed: int | None = Non
     if lam is not None and not float(lam) > 0:
         raise ValueError(f"lam must be > 0, got {lam}")
     t0 = time.perf_counter()
-    run = lasso_columns(inst.sensing, inst.recovery_data, _targets(inst), epsilon=inst.epsilon, lam=lam,
-                        lam_ratio=float(lam_ratio), max_solves=int(max_solves), rtol=float(rtol),
-                        time_limit=time_limit, solver_options=solver_options)
-    return _finish(inst, "lasso", "exact", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"time_limit": time_limit, "lam": lam, "lam_ratio": float(lam_ratio),
-                           "max_solves": int(max_solves), "rtol": float(rtol),
-                           "solver_options": dict(solver_options or {})})
+    run = lasso_columns(
+        inst.sensing,
+        inst.recovery_data,
+        _targets(inst),
+        epsilon=inst.epsilon,
+        lam=lam,
+        lam_ratio=float(lam_ratio),
+        max_solves=int(max_solves),
+        rtol=float(rtol),
+        time_limit=time_limit,
+        solver_options=solver_options,
+    )
+    return _finish(
+        inst,
+        "lasso",
+        "exact",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={
+            "time_limit": time_limit,
+            "lam": lam,
+            "lam_ratio": float(lam_ratio),
+            "max_solves": int(max_solves),
+            "rtol": float(rtol),
+            "solver_options": dict(solver_options or {}),
+        },
+    )
 
 
-def solve_omp(inst, *, time_limit: float | None = None, seed: int | None = None, output=None,
-              support_cap: float = 1.0, max_support: int | None = None) -> Result:
+def solve_omp(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    output=None,
+    support_cap: float = 1.0,
+    max_support: int | None = None,
+) -> Result:
     r"""OMP (:func:`omp_columns`) stopping at :math:`\lVert r_t\rVert\le\varepsilon` (plus a
     1e-7 relative floor) or at the support cap
     :math:`\lceil f\rho_W(\delta)M\rceil` (``support_cap`` = f, or ``max_support``)."""
     inst = _check_instance(inst)
-    cap = int(max_support) if max_support is not None else omp_support_cap(inst.measurements, inst.nodes,
-                                                                            float(support_cap))
+    cap = (
+        int(max_support)
+        if max_support is not None
+        else omp_support_cap(inst.measurements, inst.nodes, float(support_cap))
+    )
     t0 = time.perf_counter()
     run = omp_columns(inst.sensing, inst.recovery_data, _targets(inst), cap)
-    return _finish(inst, "omp", "heuristic", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"support_cap": float(support_cap), "max_support": cap})
+    return _finish(
+        inst,
+        "omp",
+        "heuristic",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={"support_cap": float(support_cap), "max_support": cap},
+    )
 
 
-def solve_cosamp(inst, *, time_limit: float | None = None, seed: int | None = None, output=None,
-                 sparsity: int | None = None, max_iter: int = 50) -> Result:
+def solve_cosamp(
+    inst,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    output=None,
+    sparsity: int | None = None,
+    max_iter: int = 50,
+) -> Result:
     r"""CoSaMP (:func:`cosamp_columns`) with sparsity ``sparsity`` (default
     :func:`cosamp_default_sparsity`) and at most ``max_iter`` iterations."""
     inst = _check_instance(inst)
-    k = int(sparsity) if sparsity is not None else cosamp_default_sparsity(inst.measurements, inst.nodes)
+    k = (
+        int(sparsity)
+        if sparsity is not None
+        else cosamp_default_sparsity(inst.measurements, inst.nodes)
+    )
     if k < 1:
         raise ValueError(f"sparsity must be >= 1, got {sparsity}")
     t0 = time.perf_counter()
-    run = cosamp_columns(inst.sensing, inst.recovery_data, k, _targets(inst), max_iter=int(max_iter),
-                         time_limit=time_limit)
-    return _finish(inst, "cosamp", "heuristic", run, time.perf_counter() - t0, output=output, seed=seed,
-                   params={"sparsity": k, "max_iter": int(max_iter)})
-
-
+    run = cosamp_columns(
+        inst.sensing,
+        inst.recovery_data,
+        k,
+        _targets(inst),
+        max_iter=int(max_iter),
+        time_limit=time_limit,
+    )
+    return _finish(
+        inst,
+        "cosamp",
+        "heuristic",
+        run,
+        time.perf_counter() - t0,
+        output=output,
+        seed=seed,
+        params={"sparsity": k, "max_iter": int(max_iter)},
+    )

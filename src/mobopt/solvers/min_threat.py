@@ -70,9 +70,19 @@ from mobopt.instances.min_threat import MinThreatInstance, piece_threats, threat
 from mobopt.models.min_threat import Links, crossings, obstacle_links
 
 __all__ = [
-    "Links", "obstacle_links", "crossings", "ThreatLevel", "min_threat_level", "critical_levels",
-    "thesis_levels", "viable_path", "check_assumptions", "voronoi_threat_level",
-    "exact_min_threat", "thesis_min_threat", "voronoi_min_threat",
+    "Links",
+    "obstacle_links",
+    "crossings",
+    "ThreatLevel",
+    "min_threat_level",
+    "critical_levels",
+    "thesis_levels",
+    "viable_path",
+    "check_assumptions",
+    "voronoi_threat_level",
+    "exact_min_threat",
+    "thesis_min_threat",
+    "voronoi_min_threat",
 ]
 
 PROBLEM = "min-threat"
@@ -114,14 +124,20 @@ def min_threat_level(inst: MinThreatInstance, links: Links | None = None) -> Thr
         tree = minimum_spanning_tree(g).tocoo()
         key = L.u.astype(np.int64) * N + L.v
         pos = {int(k): e for e, k in enumerate(key.tolist())}
-        tree_edges = np.array([pos[int(a) * N + int(b)] if int(a) * N + int(b) in pos else pos[int(b) * N + int(a)]
-                               for a, b in zip(tree.row.tolist(), tree.col.tolist())], dtype=np.int64)
+        tree_edges = np.array(
+            [
+                pos[int(a) * N + int(b)] if int(a) * N + int(b) in pos else pos[int(b) * N + int(a)]
+                for a, b in zip(tree.row.tolist(), tree.col.tolist())
+            ],
+            dtype=np.int64,
+        )
         is_tree = np.zeros(m, dtype=bool)
         is_tree[tree_edges] = True
         # potentials along the forest: a super-root joined to one node of every component
-        ncomp, lab = connected_components(coo_array((np.ones(len(tree_edges)),
-                                                     (L.u[tree_edges], L.v[tree_edges])), shape=(N, N)),
-                                          directed=False)
+        ncomp, lab = connected_components(
+            coo_array((np.ones(len(tree_edges)), (L.u[tree_edges], L.v[tree_edges])), shape=(N, N)),
+            directed=False,
+        )
         roots = np.unique(lab, return_index=True)[1]
         uu = np.concatenate([L.u[tree_edges], np.full(ncomp, N)])
         vv = np.concatenate([L.v[tree_edges], roots])
@@ -148,11 +164,23 @@ def min_threat_level(inst: MinThreatInstance, links: Links | None = None) -> Thr
                 best = ThreatLevel(lam, kind, int(L.u[e]), j, tuple(map(float, L.point[e])), m)
     if ts > best.theta or tf > best.theta:
         if tf >= ts:
-            best = ThreatLevel(tf, "destination", int(np.argmax(1 - np.hypot(*(inst.positions - inst.destination).T)
-                                                            / inst.radii)), -1, tuple(inst.destination), m)
+            best = ThreatLevel(
+                tf,
+                "destination",
+                int(np.argmax(1 - np.hypot(*(inst.positions - inst.destination).T) / inst.radii)),
+                -1,
+                tuple(inst.destination),
+                m,
+            )
         else:
-            best = ThreatLevel(ts, "start", int(np.argmax(1 - np.hypot(*(inst.positions - inst.start).T)
-                                                      / inst.radii)), -1, tuple(inst.start), m)
+            best = ThreatLevel(
+                ts,
+                "start",
+                int(np.argmax(1 - np.hypot(*(inst.positions - inst.start).T) / inst.radii)),
+                -1,
+                tuple(inst.start),
+                m,
+            )
     return best
 
 
@@ -191,12 +219,24 @@ def thesis_levels(inst: MinThreatInstance) -> np.ndarray:
 def _graph(inst: MinThreatInstance, theta: float):
     r"""The tangent graph at level ``theta`` restricted to the region, with the disks that meet it."""
     r = inst.radii * (1.0 - theta)
-    keep = np.flatnonzero((r > 1e-9 * inst.scale) & (inst.region.signed_distance(inst.positions) < r)) \
-        if inst.n else np.zeros(0, dtype=int)
+    keep = (
+        np.flatnonzero((r > 1e-9 * inst.scale) & (inst.region.signed_distance(inst.positions) < r))
+        if inst.n
+        else np.zeros(0, dtype=int)
+    )
     circles = [(tuple(inst.positions[i]), float(r[i])) for i in keep]
-    start = Pose(inst.start[0], inst.start[1], inst.heading) if inst.heading is not None else tuple(inst.start)
-    g = build_tangent_graph(circles, start=start, goal=tuple(inst.destination), turning_radius=inst.turn_radius,
-                            forbidden="all")
+    start = (
+        Pose(inst.start[0], inst.start[1], inst.heading)
+        if inst.heading is not None
+        else tuple(inst.start)
+    )
+    g = build_tangent_graph(
+        circles,
+        start=start,
+        goal=tuple(inst.destination),
+        turning_radius=inst.turn_radius,
+        forbidden="all",
+    )
     g = restrict_to_region(g, inst.region, min_arc_radius=inst.turn_radius)
     return g, keep
 
@@ -222,21 +262,29 @@ def check_assumptions(inst: MinThreatInstance, theta: float) -> list[str]:
     meets = inst.region.signed_distance(inst.positions) < r if inst.n else np.zeros(0, dtype=bool)
     small = np.flatnonzero(meets & (r < Rm * (1 - 1e-12)))
     if small.size:
-        out.append(f"R_i(theta*) = {r[small].min():.4g} < R_min = {Rm:g} for agent(s) "
-                   f"{[inst.agent_ids[i] for i in small[:5]]} (Assumption 3)")
+        out.append(
+            f"R_i(theta*) = {r[small].min():.4g} < R_min = {Rm:g} for agent(s) "
+            f"{[inst.agent_ids[i] for i in small[:5]]} (Assumption 3)"
+        )
     s = np.asarray(inst.start)
     for c, _ in inst.start_circles():
-        hit = np.flatnonzero(np.hypot(*(inst.positions - np.asarray(c)).T) < r + Rm) if inst.n else []
+        hit = (
+            np.flatnonzero(np.hypot(*(inst.positions - np.asarray(c)).T) < r + Rm) if inst.n else []
+        )
         if len(hit):
-            out.append(f"the disk of agent(s) {[inst.agent_ids[i] for i in hit[:5]]} at theta* overlaps an initial "
-                       "turning circle")
+            out.append(
+                f"the disk of agent(s) {[inst.agent_ids[i] for i in hit[:5]]} at theta* overlaps an initial "
+                "turning circle"
+            )
             break
     if math.hypot(*(s - inst.destination)) <= 8 * Rm:
         out.append("d(F, p0) <= 8 R_min (Assumption 4)")
     if inst.n:
         near = np.flatnonzero(np.hypot(*(inst.positions - s).T) <= 8 * Rm + inst.radii)
         if near.size:
-            out.append(f"agent(s) {[inst.agent_ids[i] for i in near[:5]]} within 8 R_min + R_i of p0 (Assumption 4)")
+            out.append(
+                f"agent(s) {[inst.agent_ids[i] for i in near[:5]]} within 8 R_min + R_i of p0 (Assumption 4)"
+            )
     if -float(inst.region.signed_distance([s])[0]) <= 8 * Rm:
         out.append("p0 within 8 R_min of the boundary (Assumption 4)")
     return out
@@ -247,9 +295,22 @@ def _solution(inst, theta, pieces):
 
 
 def _result(inst, method, status, objective, bound, solution, t0, metrics, message=""):
-    return Result(PROBLEM, inst.name, method, status, Stop.COMPLETED, objective, bound, solution,
-                  time.perf_counter() - t0, sense="min", solver="mobopt", solver_version=__version__,
-                  metrics=metrics, message=message)
+    return Result(
+        PROBLEM,
+        inst.name,
+        method,
+        status,
+        Stop.COMPLETED,
+        objective,
+        bound,
+        solution,
+        time.perf_counter() - t0,
+        sense="min",
+        solver="mobopt",
+        solver_version=__version__,
+        metrics=metrics,
+        message=message,
+    )
 
 
 def _path_at_or_above(inst, theta, levels):
@@ -270,32 +331,60 @@ def _path_at_or_above(inst, theta, levels):
 
 def _solve_at(inst, method, lvl: ThreatLevel, levels, t0, extra_metrics):
     theta = lvl.theta
-    metrics = {"theta_star": theta, "binding": lvl.kind, "critical_point": lvl.point,
-               "binding_agents": [inst.agent_ids[k] for k in (lvl.i, lvl.j) if k >= 0],
-               "radius_at_theta": (inst.radii * (1 - theta)).tolist() if inst.n else [],
-               "links": lvl.links, "critical_levels": int(len(levels))}
+    metrics = {
+        "theta_star": theta,
+        "binding": lvl.kind,
+        "critical_point": lvl.point,
+        "binding_agents": [inst.agent_ids[k] for k in (lvl.i, lvl.j) if k >= 0],
+        "radius_at_theta": (inst.radii * (1 - theta)).tolist() if inst.n else [],
+        "links": lvl.links,
+        "critical_levels": int(len(levels)),
+    }
     metrics.update(extra_metrics)
     viol = check_assumptions(inst, theta)
     metrics["assumptions_violated"] = viol
     lev, length, pieces = _path_at_or_above(inst, theta, levels)
     if pieces is None:
-        return _result(inst, method, Status.NO_SOLUTION, None, theta, None, t0, metrics,
-                       f"theta* = {theta:.6g} is proven, but the tangent graph has no heading-consistent path "
-                       "at or above it" + (f"; assumptions violated: {'; '.join(viol)}" if viol else ""))
+        return _result(
+            inst,
+            method,
+            Status.NO_SOLUTION,
+            None,
+            theta,
+            None,
+            t0,
+            metrics,
+            f"theta* = {theta:.6g} is proven, but the tangent graph has no heading-consistent path "
+            "at or above it" + (f"; assumptions violated: {'; '.join(viol)}" if viol else ""),
+        )
     got = _path_threat(inst, pieces)
     metrics["path_level"] = lev
     exact_here = lev == theta
     metrics["length_optimality"] = (
-        ("shortest curvature-constrained path (Theorem 1; its assumptions hold)" if not viol
-         else "shortest heading-consistent path in the tangent graph at theta* (Theorem 1's assumptions fail)")
-        if exact_here else f"none (path found only at level {lev:.6g} > theta*)")
+        (
+            "shortest curvature-constrained path (Theorem 1; its assumptions hold)"
+            if not viol
+            else "shortest heading-consistent path in the tangent graph at theta* (Theorem 1's assumptions fail)"
+        )
+        if exact_here
+        else f"none (path found only at level {lev:.6g} > theta*)"
+    )
     sol = _solution(inst, got, pieces)
     if got <= theta + THETA_TOL:
         msg = "" if not viol else "assumption violated: " + "; ".join(viol)
         return _result(inst, method, Status.OPTIMAL, got, theta, sol, t0, metrics, msg)
-    return _result(inst, method, Status.FEASIBLE, got, theta, sol, t0, metrics,
-                   f"path threat {got:.6g} above the proven bound theta* = {theta:.6g}"
-                   + (f"; assumptions violated: {'; '.join(viol)}" if viol else ""))
+    return _result(
+        inst,
+        method,
+        Status.FEASIBLE,
+        got,
+        theta,
+        sol,
+        t0,
+        metrics,
+        f"path threat {got:.6g} above the proven bound theta* = {theta:.6g}"
+        + (f"; assumptions violated: {'; '.join(viol)}" if viol else ""),
+    )
 
 
 def exact_min_threat(inst: MinThreatInstance) -> Result:
@@ -319,7 +408,10 @@ def _bfs_path(g):
     # collapse (element, direction, angle) to (element, angle)
     ang = np.round(g.node_angle / max(g.tol, 1e-12)).astype(np.int64)
     lab = {}
-    col = np.array([lab.setdefault((int(e), int(a)), len(lab)) for e, a in zip(g.node_element, ang)], dtype=np.int64)
+    col = np.array(
+        [lab.setdefault((int(e), int(a)), len(lab)) for e, a in zip(g.node_element, ang)],
+        dtype=np.int64,
+    )
     M = len(lab)
     eu = np.array([k[0] for k in keys])
     ev = np.array([k[1] for k in keys])
@@ -335,7 +427,7 @@ def _bfs_path(g):
         chain.append(int(pred[chain[-1]]))
     chain = chain[::-1][1:-1]  # drop S and T
     by_pair: dict = {}
-    for k, (u, v) in enumerate(keys):
+    for _k, (u, v) in enumerate(keys):
         by_pair.setdefault((int(col[u]), int(col[v])), []).append((u, v, False))
         by_pair.setdefault((int(col[v]), int(col[u])), []).append((u, v, True))
     pieces = []
@@ -362,8 +454,12 @@ def _viable_bfs_path(g):
     if not keys or not len(g.start_nodes) or not len(g.goal_nodes):
         return None
     S, T = N, N + 1
-    rows = np.concatenate([[k[0] for k in keys], np.full(len(g.start_nodes), S), g.goal_nodes]).astype(int)
-    cols = np.concatenate([[k[1] for k in keys], g.start_nodes, np.full(len(g.goal_nodes), T)]).astype(int)
+    rows = np.concatenate(
+        [[k[0] for k in keys], np.full(len(g.start_nodes), S), g.goal_nodes]
+    ).astype(int)
+    cols = np.concatenate(
+        [[k[1] for k in keys], g.start_nodes, np.full(len(g.goal_nodes), T)]
+    ).astype(int)
     adj = coo_array((np.ones(len(rows)), (rows, cols)), shape=(N + 2, N + 2)).tocsr()
     _, pred = bfo(adj, S, directed=True, return_predecessors=True)
     if pred[T] < 0:
@@ -404,15 +500,35 @@ def thesis_min_threat(inst: MinThreatInstance, *, search: str = "bfs") -> Result
         if not ok:
             continue  # the thesis moves on to the next critical level
         got = _path_threat(inst, pieces)
-        metrics = {"thesis_level": lev, "levels_tried": tried, "thesis_levels": levels.tolist(),
-                   "first_connected_level": first_connected, "search": search}
-        return _result(inst, "thesis", Status.FEASIBLE, got, None, _solution(inst, got, pieces), t0, metrics)
+        metrics = {
+            "thesis_level": lev,
+            "levels_tried": tried,
+            "thesis_levels": levels.tolist(),
+            "first_connected_level": first_connected,
+            "search": search,
+        }
+        return _result(
+            inst, "thesis", Status.FEASIBLE, got, None, _solution(inst, got, pieces), t0, metrics
+        )
     msg = "no thesis level gave a BFS path that passes the heading check"
     if first_connected is not None:
         msg += f" (the extreme graph is first connected at level {first_connected:.6g})"
-    return _result(inst, "thesis", Status.NO_SOLUTION, None, None, None, t0,
-                   {"levels_tried": tried, "thesis_levels": levels.tolist(), "first_connected_level": first_connected,
-                    "search": search}, msg)
+    return _result(
+        inst,
+        "thesis",
+        Status.NO_SOLUTION,
+        None,
+        None,
+        None,
+        t0,
+        {
+            "levels_tried": tried,
+            "thesis_levels": levels.tolist(),
+            "first_connected_level": first_connected,
+            "search": search,
+        },
+        msg,
+    )
 
 
 # --- the maximal breach path (identical radii) ---------------------------------------------------------
@@ -439,8 +555,17 @@ def voronoi_min_threat(inst: MinThreatInstance) -> Result:
     """θ* from the maximal breach path (identical radii only), then the same path step as exact."""
     t0 = time.perf_counter()
     if not inst.identical_radii:
-        return _result(inst, "voronoi", Status.NO_SOLUTION, None, None, None, t0, {},
-                       "the Voronoi (maximal breach) method needs identical threat radii")
+        return _result(
+            inst,
+            "voronoi",
+            Status.NO_SOLUTION,
+            None,
+            None,
+            None,
+            t0,
+            {},
+            "the Voronoi (maximal breach) method needs identical threat radii",
+        )
     theta = voronoi_threat_level(inst)
     t_theta = time.perf_counter() - t0
     lvl = ThreatLevel(theta, "voronoi")

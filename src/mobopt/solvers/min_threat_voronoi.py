@@ -102,15 +102,15 @@ def breach_distance(inst) -> float:
     vor = Voronoi(np.vstack([P, ghosts]))
     tol = 1e-9 * max(1.0, region.scale)
 
-    nodes = []            # coordinates
+    nodes = []  # coordinates
     node_of_vertex = {}
-    boundary = []         # (param, node)
+    boundary = []  # (param, node)
 
     def new_node(x):
         nodes.append(np.asarray(x, dtype=float))
         return len(nodes) - 1
 
-    edges = []            # (a, b, weight, kind, data)  kind 'v' (sites i, j) or 'b' (site k, piece)
+    edges = []  # (a, b, weight, kind, data)  kind 'v' (sites i, j) or 'b' (site k, piece)
     for (i, j), rv in zip(vor.ridge_points, vor.ridge_vertices):
         if i >= n or j >= n or -1 in rv:
             continue
@@ -182,11 +182,21 @@ def breach_distance(inst) -> float:
                     continue
                 if data[1] == "seg":
                     hit = _ray_segment(P[k], direction, data[2], data[3])
-                    if hit is not None and hit[0] >= lam0 - tol and (best is None or hit[0] < best[0]):
+                    if (
+                        hit is not None
+                        and hit[0] >= lam0 - tol
+                        and (best is None or hit[0] < best[0])
+                    ):
                         best = (hit[0], e, hit[1])
                 else:
-                    hit = _ray_arc(P[k], direction, np.asarray(region.center), region.radius, data[2], data[3])
-                    if hit is not None and hit[0] >= lam0 - tol and (best is None or hit[0] < best[0]):
+                    hit = _ray_arc(
+                        P[k], direction, np.asarray(region.center), region.radius, data[2], data[3]
+                    )
+                    if (
+                        hit is not None
+                        and hit[0] >= lam0 - tol
+                        and (best is None or hit[0] < best[0])
+                    ):
                         best = (hit[0], e, hit[1])
         xid = new_node(x)
         if best is None:  # numerically on the boundary already: join every edge end of the cell
@@ -209,8 +219,12 @@ def breach_distance(inst) -> float:
             c = np.asarray(region.center)
             site, _, u0, sw = data
             d1, d2 = (u0, frac * sw), (u0 + frac * sw, (1 - frac) * sw)
-            edges.append((a, eid, float(_pad(P[site], c, region.radius, *d1)), "b", (site, "arc", *d1)))
-            edges.append((eid, b, float(_pad(P[site], c, region.radius, *d2)), "b", (site, "arc", *d2)))
+            edges.append(
+                (a, eid, float(_pad(P[site], c, region.radius, *d1)), "b", (site, "arc", *d1))
+            )
+            edges.append(
+                (eid, b, float(_pad(P[site], c, region.radius, *d2)), "b", (site, "arc", *d2))
+            )
         edges.append((xid, eid, float(d), "x", None))
         return xid, float(d)
 

@@ -26,7 +26,8 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -34,22 +35,40 @@ from mobopt.core.errors import InstanceError
 from mobopt.core.results import Result, Status, Stop
 from mobopt.geometry import Arc, Line, path_to_json
 from mobopt.geometry.primitives import TWO_PI
-from mobopt.instances.svpp import ANGLE_SNAP, SvppInstance, arc_cost, mod_angle as _mod, reading_vec
+from mobopt.instances.svpp import ANGLE_SNAP, SvppInstance, arc_cost, reading_vec
+from mobopt.instances.svpp import mod_angle as _mod
 
 __all__ = [
-    "Sub", "sub_arrays", "dp_order", "dp_batch", "build_path", "solution_of", "thesis_matrix", "thesis_order",
-    "local_search_order", "held_karp", "brute_force", "lower_bound", "svpp_thesis", "svpp_thesis_exact_order",
-    "svpp_local_search", "svpp_held_karp", "svpp_brute_force", "svpp_exact", "export_model",
-    "formulation_builders", "ANGLE_SNAP",
+    "Sub",
+    "sub_arrays",
+    "dp_order",
+    "dp_batch",
+    "build_path",
+    "solution_of",
+    "thesis_matrix",
+    "thesis_order",
+    "local_search_order",
+    "held_karp",
+    "brute_force",
+    "lower_bound",
+    "svpp_thesis",
+    "svpp_thesis_exact_order",
+    "svpp_local_search",
+    "svpp_held_karp",
+    "svpp_brute_force",
+    "svpp_exact",
+    "export_model",
+    "formulation_builders",
+    "ANGLE_SNAP",
 ]
 
 PROBLEM = "svpp"
 #: Wall-clock cap of the exact TSP inside the heuristics' lower bound (its proven bound is used).
 BOUND_SECONDS = 10.0
-_FIRST = np.array([0, 0, 1, 1])   # direction index of the tail in pair p
+_FIRST = np.array([0, 0, 1, 1])  # direction index of the tail in pair p
 _SECOND = np.array([0, 1, 0, 1])  # direction index of the head in pair p
 _SIGN = np.array([1.0, -1.0])
-COMPAT = _SECOND[:, None] == _FIRST[None, :]   # (pin, pout): the head of pin is the tail of pout
+COMPAT = _SECOND[:, None] == _FIRST[None, :]  # (pin, pout): the head of pin is the tail of pout
 
 
 # ---------------------------------------------------------------------------------------------
@@ -78,8 +97,15 @@ class Sub:
 
     def arc(self, j, phi_in, phi_out, d):
         """Reading-adjusted arc on local circle ``j`` (array-broadcast), direction index ``d``."""
-        return arc_cost(self.R, self.ell[j], phi_in, phi_out, d, self.alpha0 if self.start_dir is not None else None,
-                        np.asarray(j) == 0)
+        return arc_cost(
+            self.R,
+            self.ell[j],
+            phi_in,
+            phi_out,
+            d,
+            self.alpha0 if self.start_dir is not None else None,
+            np.asarray(j) == 0,
+        )
 
 
 def sub_arrays(inst, nodes=None) -> Sub:
@@ -94,14 +120,16 @@ def _transitions(R, ell, L, phi_out, phi_in, start_dir, alpha0):
     r"""Step costs ``T[..., t, pin, pout]`` = arc on the t-th circle between leg t-1 (pair pin)
     and leg t (pair pout), plus the length of leg t. ``L, phi_*`` have shape (4, ..., n) (leg t
     from position t to t+1 mod n); ``ell`` (..., n)."""
-    Lp = np.moveaxis(L, 0, -1)          # (..., n, 4)
+    Lp = np.moveaxis(L, 0, -1)  # (..., n, 4)
     po = np.moveaxis(phi_out, 0, -1)
     pi = np.moveaxis(np.roll(phi_in, 1, axis=-1), 0, -1)  # leg t-1 arrives at position t
-    d = _FIRST[None, :]                 # direction of circle t = tail of pout
+    d = _FIRST[None, :]  # direction of circle t = tail of pout
     s = _SIGN[d]
-    a = R * _mod(s * (po[..., None, :] - pi[..., :, None]))   # (..., n, 4, 4)
+    a = R * _mod(s * (po[..., None, :] - pi[..., :, None]))  # (..., n, 4, 4)
     if alpha0 is not None:
-        fixed = R * (_mod(s * (po[..., 0:1, None, :] - alpha0)) + _mod(s * (alpha0 - pi[..., 0:1, :, None])))
+        fixed = R * (
+            _mod(s * (po[..., 0:1, None, :] - alpha0)) + _mod(s * (alpha0 - pi[..., 0:1, :, None]))
+        )
         a[..., 0:1, :, :] = fixed
     T = reading_vec(a, ell[..., None, None], R) + Lp[..., None, :]
     T = np.where(COMPAT, T, np.inf)
@@ -139,8 +167,11 @@ def _cycle_dp(T, backtrack=True):
     first = p_last
     cur = p_last
     for t in range(n - 1, 0, -1):
-        prev = np.take_along_axis(np.take_along_axis(args[t - 1], first[..., None, None], axis=-2)[..., 0, :],
-                                  cur[..., None], axis=-1)[..., 0]
+        prev = np.take_along_axis(
+            np.take_along_axis(args[t - 1], first[..., None, None], axis=-2)[..., 0, :],
+            cur[..., None],
+            axis=-1,
+        )[..., 0]
         pairs[..., t - 1] = prev
         cur = prev
     return cost, pairs
@@ -155,7 +186,7 @@ def _cycle_dp_tree(T, backtrack=True):
     P = np.concatenate([T, np.broadcast_to(eye, lead + (size - n, 4, 4))], axis=-3)
     args = []
     while P.shape[-3] > 1:
-        X = P[..., 0::2, :, :, None] + P[..., 1::2, None, :, :]      # (..., m, a, b, c)
+        X = P[..., 0::2, :, :, None] + P[..., 1::2, None, :, :]  # (..., m, a, b, c)
         if backtrack:
             args.append(X.argmin(axis=-2))
         P = X.min(axis=-2)
@@ -223,10 +254,12 @@ def dp_batch(inst: SvppInstance, orders: np.ndarray, chunk: int = 2048) -> np.nd
     out = np.empty(len(orders))
     sd, a0 = _start_dir(inst), inst.start_angle
     for lo in range(0, len(orders), chunk):
-        o = orders[lo:lo + chunk]
+        o = orders[lo : lo + chunk]
         nx = np.roll(o, -1, axis=1)
-        T = _transitions(inst.R, inst.ell[o], t.length[:, o, nx], t.phi_out[:, o, nx], t.phi_in[:, o, nx], sd, a0)
-        out[lo:lo + chunk] = _cycle_dp(T, backtrack=False)[0]
+        T = _transitions(
+            inst.R, inst.ell[o], t.length[:, o, nx], t.phi_out[:, o, nx], t.phi_in[:, o, nx], sd, a0
+        )
+        out[lo : lo + chunk] = _cycle_dp(T, backtrack=False)[0]
     return out
 
 
@@ -288,7 +321,7 @@ def build_path(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) ->
             sweep1 = s * (a1 + TWO_PI * loops)
             if abs(sweep1) > 0:
                 pieces.append(Arc(tuple(c[j]), R, al, sweep1))
-            tail = (Arc(tuple(c[j]), R, arr, s * a2) if a2 > 0 else None)
+            tail = Arc(tuple(c[j]), R, arr, s * a2) if a2 > 0 else None
         else:
             a = float(_mod(s * (dep - arr)))
             total = float(reading_vec(R * a, inst.ell[j], R))
@@ -310,12 +343,29 @@ def solution_of(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -
     """The CONTRACT solution of a tour (order of parent indices, directions)."""
     pieces = build_path(inst, order, dirs)
     length = float(sum(p.length for p in pieces))
-    return {"order": [inst.ids[int(i)] for i in order], "directions": [int(s) for s in dirs],
-            "length": length, "path": path_to_json(pieces)}
+    return {
+        "order": [inst.ids[int(i)] for i in order],
+        "directions": [int(s) for s in dirs],
+        "length": length,
+        "path": path_to_json(pieces),
+    }
 
 
-def _result(inst, method, status, stop, tour, bound, t0, *, params=None, metrics=None, message="",
-            solver="mobopt", version="") -> Result:
+def _result(
+    inst,
+    method,
+    status,
+    stop,
+    tour,
+    bound,
+    t0,
+    *,
+    params=None,
+    metrics=None,
+    message="",
+    solver="mobopt",
+    version="",
+) -> Result:
     solution = objective = None
     if tour is not None:
         order, dirs = tour
@@ -324,13 +374,29 @@ def _result(inst, method, status, stop, tour, bound, t0, *, params=None, metrics
     elif status in (Status.OPTIMAL, Status.FEASIBLE):
         status = Status.NO_SOLUTION
     if bound is not None and objective is not None and bound > objective * (1 + 1e-9) + 1e-9:
-        message = (message + "; " if message else "") + f"bound {bound} above the tour length {objective}: dropped"
+        message = (
+            message + "; " if message else ""
+        ) + f"bound {bound} above the tour length {objective}: dropped"
         bound = None
         if status == Status.OPTIMAL:
             status = Status.FEASIBLE
-    return Result(inst.problem, inst.name, method, status, stop, objective, bound, solution,
-                  time.perf_counter() - t0, sense="min", solver=solver, solver_version=version,
-                  params=dict(params or {}), metrics=dict(metrics or {}), message=message)
+    return Result(
+        inst.problem,
+        inst.name,
+        method,
+        status,
+        stop,
+        objective,
+        bound,
+        solution,
+        time.perf_counter() - t0,
+        sense="min",
+        solver=solver,
+        solver_version=version,
+        params=dict(params or {}),
+        metrics=dict(metrics or {}),
+        message=message,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -354,8 +420,13 @@ def thesis_matrix(inst: SvppInstance, nodes: Sequence[int] | None = None) -> np.
     return c
 
 
-def thesis_order(inst: SvppInstance, nodes: Sequence[int] | None = None, *, exact: bool = False,
-                 time_limit: float | None = None) -> list[int]:
+def thesis_order(
+    inst: SvppInstance,
+    nodes: Sequence[int] | None = None,
+    *,
+    exact: bool = False,
+    time_limit: float | None = None,
+) -> list[int]:
     """Step 1 of SVPP: the order from the ATSP on :func:`thesis_matrix` (FGM, or exact DFJ)."""
     from mobopt.instances.atsp import AtspInstance
     from mobopt.solvers.atsp import fgm_tour, normalise_tour, solve_atsp
@@ -386,24 +457,29 @@ def _neighbours(order: np.ndarray, max_seg: int = 3) -> np.ndarray:
     for i in range(1, n - 1):
         for j in range(i + 1, n):
             q = pos.copy()
-            q[i:j + 1] = q[i:j + 1][::-1]
+            q[i : j + 1] = q[i : j + 1][::-1]
             out.append(q)
     for L in range(1, max_seg + 1):
         for i in range(1, n - L + 1):
-            seg = pos[i:i + L]
-            rest = np.concatenate([pos[:i], pos[i + L:]])
+            seg = pos[i : i + L]
+            rest = np.concatenate([pos[:i], pos[i + L :]])
             for k in range(1, len(rest) + 1):
                 if k == i:
                     continue
-                for sg in ((seg,) if L == 1 else (seg, seg[::-1])):
+                for sg in (seg,) if L == 1 else (seg, seg[::-1]):
                     out.append(np.concatenate([rest[:k], sg, rest[k:]]))
     if not out:
         return np.empty((0, n), dtype=np.int64)
     return order[np.array(out)]
 
 
-def local_search_order(inst: SvppInstance, order: Sequence[int], *, deadline: float | None = None,
-                       max_rounds: int = 1000) -> tuple[list[int], float, int]:
+def local_search_order(
+    inst: SvppInstance,
+    order: Sequence[int],
+    *,
+    deadline: float | None = None,
+    max_rounds: int = 1000,
+) -> tuple[list[int], float, int]:
     """Best-improvement descent over 2-opt and Or-opt neighbours, each scored by the exact DP."""
     cur = np.asarray(order, dtype=np.int64)
     best = float(dp_batch(inst, cur[None])[0])
@@ -416,7 +492,7 @@ def local_search_order(inst: SvppInstance, order: Sequence[int], *, deadline: fl
             break
         improved = False
         for lo in range(0, len(nb), 4096):
-            costs = dp_batch(inst, nb[lo:lo + 4096])
+            costs = dp_batch(inst, nb[lo : lo + 4096])
             k = int(np.argmin(costs))
             if costs[k] < best - 1e-9 * max(1.0, best):
                 best = float(costs[k])
@@ -439,8 +515,8 @@ def _arc_table(S: Sub):
     """ARC[i, j, k, pin, pout]: arc on j entered from i by pin, left to k by pout (inf if the
     pairs disagree on j's direction)."""
     m = S.m
-    pi = np.moveaxis(S.phi_in, 0, -1)[:, :, None, :, None]    # (i, j, 1, pin, 1)
-    po = np.moveaxis(S.phi_out, 0, -1)[None, :, :, None, :]   # (1, j, k, 1, pout)
+    pi = np.moveaxis(S.phi_in, 0, -1)[:, :, None, :, None]  # (i, j, 1, pin, 1)
+    po = np.moveaxis(S.phi_out, 0, -1)[None, :, :, None, :]  # (1, j, k, 1, pout)
     d = _FIRST[None, None, None, None, :]
     jj = np.arange(m)[None, :, None, None, None]
     A = arc_cost(S.R, S.ell[jj], pi, po, d, S.alpha0 if S.start_dir is not None else None, jj == 0)
@@ -451,8 +527,9 @@ def _arc_table(S: Sub):
     return A
 
 
-def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
-              ) -> tuple[float, list[int] | None, list[int] | None, bool]:
+def held_karp(
+    inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
+) -> tuple[float, list[int] | None, list[int] | None, bool]:
     r"""Exact SVPP by dynamic programming over (set of visited circles, last tangent).
 
     The state is the visited set :math:`S`, the last leg :math:`i\to j` and its direction pair
@@ -483,7 +560,7 @@ def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadlin
         D = layer.setdefault(mask, np.full((nf, m, m, 4), np.inf))
         if S.start_dir is None or _FIRST[p] == S.start_dir:
             D[f, 0, k, p] = L[p, 0, k]
-    for size in range(1, m - 1):
+    for _size in range(1, m - 1):
         nxt = {}
         for mask, D in layer.items():
             if deadline is not None and time.perf_counter() > deadline:
@@ -491,12 +568,12 @@ def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadlin
             ins = [v for v in range(1, m) if mask >> (v - 1) & 1]
             outs = [v for v in range(1, m) if not mask >> (v - 1) & 1]
             I = [0] + ins
-            X = D[np.ix_(range(nf), I, ins, range(4))]                  # (f, i, j, pin)
-            Aij = A[np.ix_(I, ins, outs, range(4), range(4))]            # (i, j, k, pin, pout)
-            Y = X[:, :, :, None, :, None] + Aij[None]                    # (f, i, j, k, pin, pout)
+            X = D[np.ix_(range(nf), I, ins, range(4))]  # (f, i, j, pin)
+            Aij = A[np.ix_(I, ins, outs, range(4), range(4))]  # (i, j, k, pin, pout)
+            Y = X[:, :, :, None, :, None] + Aij[None]  # (f, i, j, k, pin, pout)
             Y = Y.transpose(0, 2, 3, 5, 1, 4).reshape(nf, len(ins), len(outs), 4, -1)
             arg = Y.argmin(-1)
-            val = np.take_along_axis(Y, arg[..., None], -1)[..., 0]      # (f, j, k, pout)
+            val = np.take_along_axis(Y, arg[..., None], -1)[..., 0]  # (f, j, k, pout)
             val = val + np.moveaxis(L[np.ix_(range(4), ins, outs)], 0, -1)[None]
             for b, k in enumerate(outs):
                 nm = mask | 1 << (k - 1)
@@ -504,7 +581,7 @@ def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadlin
                 if Dn is None:
                     Dn = nxt[nm] = np.full((nf, m, m, 4), np.inf)
                     pred[nm] = np.full((nf, m, m, 4), -1, dtype=np.int16)
-                cand = val[:, :, b, :]                                  # (f, j, pout)
+                cand = val[:, :, b, :]  # (f, j, pout)
                 cur = Dn[:, ins, k, :]
                 better = cand < cur
                 if better.any():
@@ -520,14 +597,20 @@ def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadlin
     best, arg = math.inf, None
     allv = list(range(1, m))
     I = [0] + allv
-    X = D[np.ix_(range(nf), I, allv, range(4))]                        # (f, i, j, pin)
-    Ac = A[np.ix_(I, allv, [0], range(4), range(4))][:, :, 0]           # (i, j, pin, pclose)
-    Lc = np.moveaxis(L[:, allv, 0], 0, -1)                              # (j, pclose)
+    X = D[np.ix_(range(nf), I, allv, range(4))]  # (f, i, j, pin)
+    Ac = A[np.ix_(I, allv, [0], range(4), range(4))][:, :, 0]  # (i, j, pin, pclose)
+    Lc = np.moveaxis(L[:, allv, 0], 0, -1)  # (j, pclose)
     # base arc: entered by pclose from j, left by the first leg f = (k0, p0)
     k0 = np.array([k for k, _ in F])
     p0 = np.array([p for _, p in F])
-    Abase = A[np.array(allv)[None, :, None], 0, k0[:, None, None], np.arange(4)[None, None, :], p0[:, None, None]]
-    tot = (X[:, :, :, :, None] + Ac[None] + Lc[None, None, :, None, :] + Abase[:, None, :, None, :])
+    Abase = A[
+        np.array(allv)[None, :, None],
+        0,
+        k0[:, None, None],
+        np.arange(4)[None, None, :],
+        p0[:, None, None],
+    ]
+    tot = X[:, :, :, :, None] + Ac[None] + Lc[None, None, :, None, :] + Abase[:, None, :, None, :]
     flat = int(np.argmin(tot))
     best = float(tot.reshape(-1)[flat])
     if not math.isfinite(best):
@@ -547,14 +630,15 @@ def held_karp(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadlin
         order_rev.append(cur_j)
         pairs_rev.append(cur_p)
     order_local = [0] + order_rev[::-1]
-    pairs = pairs_rev[::-1] + seq_pairs   # legs 0..m-1
+    pairs = pairs_rev[::-1] + seq_pairs  # legs 0..m-1
     dirs = [int(_SIGN[_FIRST[p]]) for p in pairs]
     order = [int(S.nodes[v]) for v in order_local]
     return best, order, dirs, True
 
 
-def brute_force(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
-                ) -> tuple[float, list[int] | None, list[int] | None, bool]:
+def brute_force(
+    inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
+) -> tuple[float, list[int] | None, list[int] | None, bool]:
     """Every order (base first) times every direction vector, summed directly (no DP)."""
     S = Sub(inst, nodes)
     m = S.m
@@ -572,11 +656,11 @@ def brute_force(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadl
         if deadline is not None and time.perf_counter() > deadline:
             complete = False
             break
-        o = np.array([[0, *p] for p in chunk], dtype=np.int64)            # (P, m)
+        o = np.array([[0, *p] for p in chunk], dtype=np.int64)  # (P, m)
         nx = np.roll(o, -1, axis=1)
-        p = 2 * dvecs + np.roll(dvecs, -1, axis=1)                         # (D, m) pair of leg t
+        p = 2 * dvecs + np.roll(dvecs, -1, axis=1)  # (D, m) pair of leg t
         pprev = np.roll(p, 1, axis=1)
-        Lg = S.L[p[None], o[:, None, :], nx[:, None, :]]                   # (P, D, m)
+        Lg = S.L[p[None], o[:, None, :], nx[:, None, :]]  # (P, D, m)
         po = S.phi_out[p[None], o[:, None, :], nx[:, None, :]]
         prv = np.roll(o, 1, axis=1)
         pi = S.phi_in[pprev[None], prv[:, None, :], o[:, None, :]]
@@ -599,8 +683,13 @@ def brute_force(inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadl
 # lower bound
 
 
-def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_limit: float | None = None,
-                tsp: str = "exact") -> tuple[float, dict]:
+def lower_bound(
+    inst: SvppInstance,
+    nodes: Sequence[int] | None = None,
+    *,
+    time_limit: float | None = None,
+    tsp: str = "exact",
+) -> tuple[float, dict]:
     r"""A certified lower bound on every tour of the model through ``nodes``.
 
     Every leg of a tour is one of the legs the methods use (the direct tangent when clear, else its
@@ -626,11 +715,17 @@ def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_
     w_all = inst.leg_bound
     # Fenchel's 2 pi R is only certain when no leg rides round other elements (its turns would
     # then be part of the leg); the reading arcs are always the tour's own.
-    arcs = float(inst.ell[nodes].sum()) if inst.routes else max(float(inst.ell[nodes].sum()), TWO_PI * inst.R)
+    arcs = (
+        float(inst.ell[nodes].sum())
+        if inst.routes
+        else max(float(inst.ell[nodes].sum()), TWO_PI * inst.R)
+    )
     if len(nodes) == 1:
         return arcs, {"tsp_w": 0.0, "arcs": arcs}
     w = w_all[np.ix_(nodes, nodes)].copy()
-    w[~np.isfinite(w)] = 10.0 * (float(np.max(w[np.isfinite(w)])) + 1.0) if np.isfinite(w).any() else 1.0
+    w[~np.isfinite(w)] = (
+        10.0 * (float(np.max(w[np.isfinite(w)])) + 1.0) if np.isfinite(w).any() else 1.0
+    )
     np.fill_diagonal(w, 0.0)
     if len(nodes) == 2:
         value = float(w[0, 1] + w[1, 0])
@@ -643,8 +738,12 @@ def lower_bound(inst: SvppInstance, nodes: Sequence[int] | None = None, *, time_
             value = float(assignment_bound(a))
         exact = False
     else:
-        res = solve_atsp(AtspInstance(w, name="svpp-bound"), time_limit=time_limit, seed=0, heuristic_kicks=0
-                         if len(nodes) > 200 else None)
+        res = solve_atsp(
+            AtspInstance(w, name="svpp-bound"),
+            time_limit=time_limit,
+            seed=0,
+            heuristic_kicks=0 if len(nodes) > 200 else None,
+        )
         value = float(res.bound if res.bound is not None else 0.0)
         exact = res.status == Status.OPTIMAL
     return value + arcs, {"tsp_w": value, "arcs": arcs, "tsp_w_optimal": exact, "bound_tsp": tsp}
@@ -662,31 +761,70 @@ def _left(deadline):
     return None if deadline is None else max(deadline - time.perf_counter(), 0.05)
 
 
-def _heuristic_result(inst, method, order, t0, deadline, *, with_bound=True, bound_tsp="exact", params=None,
-                      metrics=None, message=""):
+def _heuristic_result(
+    inst,
+    method,
+    order,
+    t0,
+    deadline,
+    *,
+    with_bound=True,
+    bound_tsp="exact",
+    params=None,
+    metrics=None,
+    message="",
+):
     cost, dirs = dp_order(inst, order)
     metrics = dict(metrics or {})
     metrics["routed_legs"] = len(inst.routes) if inst.n <= 600 else 0
     bound = None
     if with_bound:
         left = _left(deadline)
-        bound, info = lower_bound(inst, time_limit=BOUND_SECONDS if left is None else min(left, BOUND_SECONDS),
-                                  tsp=bound_tsp)
+        bound, info = lower_bound(
+            inst,
+            time_limit=BOUND_SECONDS if left is None else min(left, BOUND_SECONDS),
+            tsp=bound_tsp,
+        )
         metrics.update({"lower_bound": bound, **info})
     if not math.isfinite(cost):
-        return _result(inst, method, Status.NO_SOLUTION, Stop.COMPLETED, None, bound, t0, params=params,
-                       metrics=metrics, message=(message + "; " if message else "")
-                       + "no direction choice gives clear tangents for this order")
-    return _result(inst, method, Status.FEASIBLE, Stop.COMPLETED, (order, dirs), bound, t0, params=params,
-                   metrics={**metrics, "dp_length": cost}, message=message)
+        return _result(
+            inst,
+            method,
+            Status.NO_SOLUTION,
+            Stop.COMPLETED,
+            None,
+            bound,
+            t0,
+            params=params,
+            metrics=metrics,
+            message=(message + "; " if message else "")
+            + "no direction choice gives clear tangents for this order",
+        )
+    return _result(
+        inst,
+        method,
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        (order, dirs),
+        bound,
+        t0,
+        params=params,
+        metrics={**metrics, "dp_length": cost},
+        message=message,
+    )
 
 
 def _obstacle_note(inst):
     return ""
 
 
-def svpp_thesis(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True,
-                bound_tsp: str = "exact") -> Result:
+def svpp_thesis(
+    inst: SvppInstance,
+    *,
+    time_limit: float | None = None,
+    bound: bool = True,
+    bound_tsp: str = "exact",
+) -> Result:
     r"""The thesis's SVPP as printed: ATSP order on the averaged tangent cost plus :math:`\ell_j`
     by Frieze–Galbiati–Maffioli, then the exact direction DP for that order. Carries the lower
     bound (``bound: false`` skips it; ``bound_tsp`` as in :func:`lower_bound`)."""
@@ -694,24 +832,53 @@ def svpp_thesis(inst: SvppInstance, *, time_limit: float | None = None, bound: b
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst)
     t1 = time.perf_counter()
-    return _heuristic_result(inst, "thesis", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
-                             params={"bound": bound, "bound_tsp": bound_tsp},
-                             metrics={"order_seconds": t1 - t0}, message=_obstacle_note(inst))
+    return _heuristic_result(
+        inst,
+        "thesis",
+        order,
+        t0,
+        dl,
+        with_bound=bound,
+        bound_tsp=bound_tsp,
+        params={"bound": bound, "bound_tsp": bound_tsp},
+        metrics={"order_seconds": t1 - t0},
+        message=_obstacle_note(inst),
+    )
 
 
-def svpp_thesis_exact_order(inst: SvppInstance, *, time_limit: float | None = None, bound: bool = True,
-                            bound_tsp: str = "exact") -> Result:
+def svpp_thesis_exact_order(
+    inst: SvppInstance,
+    *,
+    time_limit: float | None = None,
+    bound: bool = True,
+    bound_tsp: str = "exact",
+) -> Result:
     """As ``thesis`` with the ATSP on the same matrix solved exactly (DFJ)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst, exact=True, time_limit=None if dl is None else 0.5 * (dl - t0))
-    return _heuristic_result(inst, "thesis-exact-order", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
-                             params={"bound": bound, "bound_tsp": bound_tsp},
-                             message=_obstacle_note(inst))
+    return _heuristic_result(
+        inst,
+        "thesis-exact-order",
+        order,
+        t0,
+        dl,
+        with_bound=bound,
+        bound_tsp=bound_tsp,
+        params={"bound": bound, "bound_tsp": bound_tsp},
+        message=_obstacle_note(inst),
+    )
 
 
-def svpp_local_search(inst: SvppInstance, *, time_limit: float | None = None, start: str = "best",
-                      max_rounds: int = 200, bound: bool = True, bound_tsp: str = "exact") -> Result:
+def svpp_local_search(
+    inst: SvppInstance,
+    *,
+    time_limit: float | None = None,
+    start: str = "best",
+    max_rounds: int = 200,
+    bound: bool = True,
+    bound_tsp: str = "exact",
+) -> Result:
     """Order local search (2-opt and Or-opt moves, best improvement) scored by the exact DP, from
     the FGM order, the exact-ATSP order or the better of both (``start``)."""
     t0 = time.perf_counter()
@@ -720,42 +887,83 @@ def svpp_local_search(inst: SvppInstance, *, time_limit: float | None = None, st
     if start in ("fgm", "best"):
         cands.append(thesis_order(inst))
     if start in ("atsp-exact", "best"):
-        cands.append(thesis_order(inst, exact=True, time_limit=None if dl is None else 0.3 * (dl - t0)))
+        cands.append(
+            thesis_order(inst, exact=True, time_limit=None if dl is None else 0.3 * (dl - t0))
+        )
     costs = [dp_order(inst, o)[0] for o in cands]
     order = cands[int(np.argmin(costs))]
     ls_dl = None if dl is None else t0 + 0.8 * (dl - t0)
     order, cost, rounds = local_search_order(inst, order, deadline=ls_dl, max_rounds=max_rounds)
-    return _heuristic_result(inst, "local-search", order, t0, dl, with_bound=bound, bound_tsp=bound_tsp,
-                             params={"start": start, "max_rounds": max_rounds, "bound": bound,
-                                     "bound_tsp": bound_tsp},
-                             metrics={"rounds": rounds, "start_length": float(min(costs))},
-                             message=_obstacle_note(inst))
+    return _heuristic_result(
+        inst,
+        "local-search",
+        order,
+        t0,
+        dl,
+        with_bound=bound,
+        bound_tsp=bound_tsp,
+        params={"start": start, "max_rounds": max_rounds, "bound": bound, "bound_tsp": bound_tsp},
+        metrics={"rounds": rounds, "start_length": float(min(costs))},
+        message=_obstacle_note(inst),
+    )
 
 
 def _exact_enum(inst, method, func, time_limit, max_n):
     t0 = time.perf_counter()
     if inst.n > max_n:
-        raise InstanceError(f"{method} is for small instances (n <= {max_n}; this one has {inst.n} circles); "
-                            f"raise max_n or use 'exact'", "method")
+        raise InstanceError(
+            f"{method} is for small instances (n <= {max_n}; this one has {inst.n} circles); "
+            f"raise max_n or use 'exact'",
+            "method",
+        )
     dl = _deadline(t0, time_limit)
     cost, order, dirs, complete = func(inst, deadline=dl)
     if not complete:
         b, _ = lower_bound(inst, time_limit=1.0)
-        return _result(inst, method, Status.NO_SOLUTION, Stop.TIME_LIMIT, None, b, t0,
-                       message="time limit before the enumeration finished")
+        return _result(
+            inst,
+            method,
+            Status.NO_SOLUTION,
+            Stop.TIME_LIMIT,
+            None,
+            b,
+            t0,
+            message="time limit before the enumeration finished",
+        )
     if order is None:
-        return _result(inst, method, Status.INFEASIBLE, Stop.COMPLETED, None, None, t0,
-                       message="no order has clear tangents")
-    return _result(inst, method, Status.OPTIMAL, Stop.COMPLETED, (order, dirs), cost, t0,
-                   params={"max_n": max_n}, metrics={"enumerated_length": cost})
+        return _result(
+            inst,
+            method,
+            Status.INFEASIBLE,
+            Stop.COMPLETED,
+            None,
+            None,
+            t0,
+            message="no order has clear tangents",
+        )
+    return _result(
+        inst,
+        method,
+        Status.OPTIMAL,
+        Stop.COMPLETED,
+        (order, dirs),
+        cost,
+        t0,
+        params={"max_n": max_n},
+        metrics={"enumerated_length": cost},
+    )
 
 
-def svpp_held_karp(inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 11) -> Result:
+def svpp_held_karp(
+    inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 11
+) -> Result:
     """Exact: Held–Karp over (visited set, last tangent), for each first leg out of the base."""
     return _exact_enum(inst, "held-karp", held_karp, time_limit, max_n)
 
 
-def svpp_brute_force(inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 8) -> Result:
+def svpp_brute_force(
+    inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 8
+) -> Result:
     """Exact: every order times every direction vector (tiny n; an oracle for the tests)."""
     return _exact_enum(inst, "brute-force", brute_force, time_limit, max_n)
 
@@ -766,7 +974,7 @@ def svpp_brute_force(inst: SvppInstance, *, time_limit: float | None = None, max
 
 def _cycles_from_x(model, n):
     succ = -np.ones(n, dtype=np.int64)
-    for (i, j, p) in model.T:
+    for i, j, p in model.T:
         v = model.x[i, j, p].value
         if v is not None and v > 0.5:
             succ[i] = j
@@ -780,18 +988,29 @@ def _cycles_from_x(model, n):
 def _aggregate(model, n):
     """Arc values X_ij = sum_p x_ijp as (tails, heads, x) for the ATSP separation."""
     vals = {}
-    for (i, j, p) in model.T:
+    for i, j, p in model.T:
         v = model.x[i, j, p].value or 0.0
         vals[(i, j)] = vals.get((i, j), 0.0) + v
     keys = list(vals)
-    return (np.array([k[0] for k in keys], dtype=np.int64), np.array([k[1] for k in keys], dtype=np.int64),
-            np.array([vals[k] for k in keys]))
+    return (
+        np.array([k[0] for k in keys], dtype=np.int64),
+        np.array([k[1] for k in keys], dtype=np.int64),
+        np.array([vals[k] for k in keys]),
+    )
 
 
-def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int | None = None,
-               threads: int | None = None, warm_start: bool = True, lp_cuts: bool = True,
-               strengthen: bool = True, formulation: str = "transition",
-               solver_options: Mapping[str, Any] | None = None) -> Result:
+def svpp_exact(
+    inst: SvppInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    threads: int | None = None,
+    warm_start: bool = True,
+    lp_cuts: bool = True,
+    strengthen: bool = True,
+    formulation: str = "transition",
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     r"""Exact: the compact MILP of :func:`mobopt.models.svpp.build_svpp_milp`, subtour cuts added lazily.
 
     1. Start: local search on the order (its tour is the MIP start and the first incumbent).
@@ -814,14 +1033,27 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     n = inst.n
-    params = {"threads": threads, "warm_start": warm_start, "lp_cuts": lp_cuts, "strengthen": strengthen,
-              "formulation": formulation,
-              "solver_options": dict(solver_options or {})}
+    params = {
+        "threads": threads,
+        "warm_start": warm_start,
+        "lp_cuts": lp_cuts,
+        "strengthen": strengthen,
+        "formulation": formulation,
+        "solver_options": dict(solver_options or {}),
+    }
     if n <= 3:
         cost, order, dirs, _ = brute_force(inst)
-        return _result(inst, "exact", Status.OPTIMAL if order else Status.INFEASIBLE, Stop.COMPLETED,
-                       (order, dirs) if order else None, cost if order else None, t0, params=params,
-                       message="n <= 3: solved by enumeration")
+        return _result(
+            inst,
+            "exact",
+            Status.OPTIMAL if order else Status.INFEASIBLE,
+            Stop.COMPLETED,
+            (order, dirs) if order else None,
+            cost if order else None,
+            t0,
+            params=params,
+            message="n <= 3: solved by enumeration",
+        )
     heur_dl = None if dl is None else t0 + 0.15 * (dl - t0)
     start = thesis_order(inst)
     best_order, best_cost, _ = local_search_order(inst, start, deadline=heur_dl, max_rounds=50)
@@ -831,9 +1063,18 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
     clear = inst.tangents.clear
     stuck = [i for i in range(n) if not clear[:, i, :].any() or not clear[:, :, i].any()]
     if stuck:
-        return _result(inst, "exact", Status.NO_SOLUTION, Stop.COMPLETED, None, None, t0, params=params,
-                       message=f"sensor {inst.ids[stuck[0]]!r} has no clear tangent to any other circle "
-                               "(legs around obstacles are not modelled yet)")
+        return _result(
+            inst,
+            "exact",
+            Status.NO_SOLUTION,
+            Stop.COMPLETED,
+            None,
+            None,
+            t0,
+            params=params,
+            message=f"sensor {inst.ids[stuck[0]]!r} has no clear tangent to any other circle "
+            "(legs around obstacles are not modelled yet)",
+        )
     m = build_svpp_milp(inst, strengthen=strengthen, formulation=formulation)
     rounds = lp_rounds = 0
     cuts = 0
@@ -847,7 +1088,9 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
         for v, _ in ints:
             v.domain = pyo.Reals
         while dl is None or time.perf_counter() < dl:
-            out = solve_with_highs(m, time_limit=_left(dl), seed=seed, threads=threads, solver_options=solver_options)
+            out = solve_with_highs(
+                m, time_limit=_left(dl), seed=seed, threads=threads, solver_options=solver_options
+            )
             lp_rounds += 1
             if not out.has_solution:
                 break
@@ -870,8 +1113,14 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
             if inst.start is None and d[0] == -1:  # the model rides the base counter-clockwise
                 o, d = reverse_tour(o, d)
             ws = _warm_values(m, inst, o, d)
-        out = solve_with_highs(m, time_limit=_left(dl), seed=seed, threads=threads, warm_start=ws,
-                               solver_options=solver_options)
+        out = solve_with_highs(
+            m,
+            time_limit=_left(dl),
+            seed=seed,
+            threads=threads,
+            warm_start=ws,
+            solver_options=solver_options,
+        )
         rounds += 1
         if out.bound is not None:
             bound = out.bound if bound is None else max(bound, out.bound)
@@ -879,8 +1128,17 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
             stop = out.stop
             msg = out.message
             if out.status == Status.INFEASIBLE:
-                return _result(inst, "exact", Status.INFEASIBLE, Stop.COMPLETED, None, None, t0, params=params,
-                               message="the MILP is infeasible: no tour with clear tangents")
+                return _result(
+                    inst,
+                    "exact",
+                    Status.INFEASIBLE,
+                    Stop.COMPLETED,
+                    None,
+                    None,
+                    t0,
+                    params=params,
+                    message="the MILP is infeasible: no tour with clear tangents",
+                )
             break
         cycles, succ = _cycles_from_x(m, n)
         if cycles is None:
@@ -907,16 +1165,39 @@ def svpp_exact(inst: SvppInstance, *, time_limit: float | None = None, seed: int
         bound = lb if bound is None else max(bound, lb)
     metrics = {"rounds": rounds, "lp_rounds": lp_rounds, "cuts": cuts, "binaries": len(m.T)}
     if best_order is None:
-        return _result(inst, "exact", Status.NO_SOLUTION, stop, None, bound, t0, params=params, metrics=metrics,
-                       message=msg, solver="highs", version=version)
+        return _result(
+            inst,
+            "exact",
+            Status.NO_SOLUTION,
+            stop,
+            None,
+            bound,
+            t0,
+            params=params,
+            metrics=metrics,
+            message=msg,
+            solver="highs",
+            version=version,
+        )
     b = min(bound, best_cost) if bound is not None else None
     certified = b is not None and best_cost <= b * (1 + 1e-6) + 1e-6
     status = Status.OPTIMAL if (proved and certified) else Status.FEASIBLE
     if status == Status.FEASIBLE and stop in (Stop.CONVERGED, Stop.COMPLETED):
         stop = Stop.TIME_LIMIT if dl is not None and time.perf_counter() >= dl else stop
-    return _result(inst, "exact", status, Stop.CONVERGED if status == Status.OPTIMAL else stop,
-                   (best_order, best_dirs), b, t0, params=params, metrics=metrics, message=msg, solver="highs",
-                   version=version)
+    return _result(
+        inst,
+        "exact",
+        status,
+        Stop.CONVERGED if status == Status.OPTIMAL else stop,
+        (best_order, best_dirs),
+        b,
+        t0,
+        params=params,
+        metrics=metrics,
+        message=msg,
+        solver="highs",
+        version=version,
+    )
 
 
 def reverse_tour(order, dirs):
@@ -928,13 +1209,13 @@ def reverse_tour(order, dirs):
 
 def _warm_values(m, inst, order, dirs):
     """The MIP start of a tour: x of its tangents, y of its directions, z of its arcs."""
-    from mobopt.models.svpp import tour_values
-
     from pyomo.common.collections import ComponentMap
+
+    from mobopt.models.svpp import tour_values
 
     vals = tour_values(inst, order, dirs)
     ws = ComponentMap()
-    for (i, j, p) in m.T:
+    for i, j, p in m.T:
         ws[m.x[i, j, p]] = vals["x"].get((i, j, p), 0.0)
     for i in range(inst.n):
         ws[m.y[i]] = vals["y"][i]

@@ -9,22 +9,32 @@ probability under the instance's own model and under the thesis formula.
 from __future__ import annotations
 
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.results import Result, Status, Stop
 from mobopt.instances.target_selection import (
-    FEASIBILITY_RTOL, PROBLEM_ID, TargetSelectionInstance, best_achievable, selection_metrics,
-    set_probability, simulate_delivery,
+    FEASIBILITY_RTOL,
+    PROBLEM_ID,
+    TargetSelectionInstance,
+    best_achievable,
+    selection_metrics,
+    set_probability,
+    simulate_delivery,
 )
 from mobopt.models.target_selection import build_target_selection, model_data
 from mobopt.solvers.highs import highs_version, solve_matrix, solve_with_highs
-from mobopt.core.results import Result, Status, Stop
 
 __all__ = [
-    "solve_target_selection", "solve_target_selection_matrix", "greedy_target_selection",
-    "umdpc_target_selection", "stash_target_selection", "simulate_target_selection",
+    "solve_target_selection",
+    "solve_target_selection_matrix",
+    "greedy_target_selection",
+    "umdpc_target_selection",
+    "stash_target_selection",
+    "simulate_target_selection",
 ]
 
 
@@ -58,22 +68,39 @@ def _covers(w: np.ndarray, idx, W: float) -> bool:
 def _policy(inst: TargetSelectionInstance, on_infeasible: str | None) -> str:
     policy = inst.on_infeasible if on_infeasible is None else str(on_infeasible)
     if policy not in _POLICIES:
-        raise InstanceError(f"must be one of {', '.join(_POLICIES)}; got {policy!r}", "on_infeasible")
+        raise InstanceError(
+            f"must be one of {', '.join(_POLICIES)}; got {policy!r}", "on_infeasible"
+        )
     return policy
 
 
-def _infeasible(inst, method: str, t0: float, policy: str, *, probability_model: str, ignore_stop: bool,
-                solver: str, version: str, params: dict, reason: str, extra: dict) -> Result:
+def _infeasible(
+    inst,
+    method: str,
+    t0: float,
+    policy: str,
+    *,
+    probability_model: str,
+    ignore_stop: bool,
+    solver: str,
+    version: str,
+    params: dict,
+    reason: str,
+    extra: dict,
+) -> Result:
     """The infeasible answer: best achievable probability, and the fallback set only on request."""
     elig = np.flatnonzero(inst.eligible)
     _, q_model = inst.success(probability_model, ignore_stop=ignore_stop)
     best_model = set_probability(q_model, elig)[0]
     metrics = dict(extra)
-    metrics.update({
-        "best_achievable_probability": best_model,
-        "best_achievable_probability_exact": best_achievable(inst, "exact"),
-        "alpha": inst.alpha, "on_infeasible": policy,
-    })
+    metrics.update(
+        {
+            "best_achievable_probability": best_model,
+            "best_achievable_probability_exact": best_achievable(inst, "exact"),
+            "alpha": inst.alpha,
+            "on_infeasible": policy,
+        }
+    )
     solution = objective = None
     msg = f"alpha = {inst.alpha:g} is out of reach: {reason}; best achievable probability {best_model:.9g}"
     if policy != "none":
@@ -82,17 +109,44 @@ def _infeasible(inst, method: str, t0: float, policy: str, *, probability_model:
         objective = float(np.sum(inst.costs[list(idx)]))
         metrics.update(_metrics(inst, idx))
         msg += f"; fallback {policy}: {len(list(idx))} stops selected"
-    return Result(PROBLEM_ID, inst.name, method, Status.INFEASIBLE, Stop.CONVERGED, objective, None, solution,
-                  time.perf_counter() - t0, sense="min", solver=solver, solver_version=version, params=params,
-                  metrics=metrics, message=msg)
+    return Result(
+        PROBLEM_ID,
+        inst.name,
+        method,
+        Status.INFEASIBLE,
+        Stop.CONVERGED,
+        objective,
+        None,
+        solution,
+        time.perf_counter() - t0,
+        sense="min",
+        solver=solver,
+        solver_version=version,
+        params=params,
+        metrics=metrics,
+        message=msg,
+    )
 
 
 # --------------------------------------------------------------------------------------------
 # exact
 # --------------------------------------------------------------------------------------------
 
-def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str | None, ignore_stop: bool,
-           time_limit, mip_gap, threads, seed, backend: str, on_infeasible, solver_options) -> Result:
+
+def _exact(
+    inst: TargetSelectionInstance,
+    method: str,
+    *,
+    probability_model: str | None,
+    ignore_stop: bool,
+    time_limit,
+    mip_gap,
+    threads,
+    seed,
+    backend: str,
+    on_infeasible,
+    solver_options,
+) -> Result:
     t0 = time.perf_counter()
     model = probability_model or inst.probability_model
     policy = _policy(inst, on_infeasible)
@@ -100,9 +154,17 @@ def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str
         backend = "highspy"
     if backend not in ("pyomo", "highspy"):
         raise InstanceError(f"must be auto, pyomo or highspy; got {backend!r}", "backend")
-    params = {"time_limit": time_limit, "mip_gap": mip_gap, "threads": threads, "seed": seed,
-              "backend": backend, "probability_model": model, "ignore_stop": ignore_stop,
-              "on_infeasible": policy, "solver_options": dict(solver_options or {})}
+    params = {
+        "time_limit": time_limit,
+        "mip_gap": mip_gap,
+        "threads": threads,
+        "seed": seed,
+        "backend": backend,
+        "probability_model": model,
+        "ignore_stop": ignore_stop,
+        "on_infeasible": policy,
+        "solver_options": dict(solver_options or {}),
+    }
     c, w, W, elig = model_data(inst, probability_model=model, ignore_stop=ignore_stop)
     t_data = time.perf_counter() - t0
     capacity = float(np.sum(w[elig]))
@@ -113,31 +175,63 @@ def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str
         tb = time.perf_counter()
         m = build_target_selection(inst, probability_model=model, ignore_stop=ignore_stop)
         timing["build_s"] = time.perf_counter() - tb
-        out = solve_with_highs(m, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed,
-                               solver_options=opts)
+        out = solve_with_highs(
+            m,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            solver_options=opts,
+        )
         timing["solve_s"] = out.wall_time
         try:
             timing["highs_run_s"] = float(out.highs.getRunTime())
         except Exception:  # pragma: no cover - highspy without getRunTime
             pass
         status, stop, bound, version = out.status, out.stop, out.bound, out.solver_version
-        idx = [i for i in range(inst.n) if (m.x[i].value or 0.0) > 0.5] if out.has_solution else None
+        idx = (
+            [i for i in range(inst.n) if (m.x[i].value or 0.0) > 0.5] if out.has_solution else None
+        )
         message = out.message
     else:
         status, stop, bound, idx, version, message, t = _solve_matrix(
-            c, w, W, elig, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed, options=opts)
+            c,
+            w,
+            W,
+            elig,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            options=opts,
+        )
         timing.update(t)
-    if status == Status.INFEASIBLE or (status == Status.NO_SOLUTION and capacity < W * (1 - FEASIBILITY_RTOL)
-                                       and stop == Stop.CONVERGED):
-        return _infeasible(inst, method, t0, policy, probability_model=model, ignore_stop=ignore_stop,
-                           solver="highs", version=version, params=params,
-                           reason=f"sum of eligible weights {capacity:.9g} < W = {W:.9g}", extra=timing)
+    if status == Status.INFEASIBLE or (
+        status == Status.NO_SOLUTION
+        and capacity < W * (1 - FEASIBILITY_RTOL)
+        and stop == Stop.CONVERGED
+    ):
+        return _infeasible(
+            inst,
+            method,
+            t0,
+            policy,
+            probability_model=model,
+            ignore_stop=ignore_stop,
+            solver="highs",
+            version=version,
+            params=params,
+            reason=f"sum of eligible weights {capacity:.9g} < W = {W:.9g}",
+            extra=timing,
+        )
     if idx is None and status == Status.NO_SOLUTION and stop == Stop.TIME_LIMIT:
         # stopped before HiGHS had a point: the ratio greedy's selection is the incumbent
         idx, _ = greedy_cover(c, w, W, elig)
         if idx is not None:
             status = Status.FEASIBLE
-            message = f"{message}; no HiGHS solution within the time limit: the ratio greedy's selection"
+            message = (
+                f"{message}; no HiGHS solution within the time limit: the ratio greedy's selection"
+            )
             timing["incumbent_source"] = "ratio greedy"
     if bound is None and status in (Status.FEASIBLE, Status.NO_SOLUTION) and stop != Stop.ERROR:
         # stopped before HiGHS had a dual bound: the LP relaxation (fractional greedy) is valid
@@ -145,15 +239,45 @@ def _exact(inst: TargetSelectionInstance, method: str, *, probability_model: str
         bound = float(lp) * (1 - FEASIBILITY_RTOL)
         timing["bound_source"] = "LP relaxation (fractional greedy)"
     if idx is None:
-        return Result(PROBLEM_ID, inst.name, method, status, stop, None, bound, None, time.perf_counter() - t0,
-                      sense="min", seed=seed, solver="highs", solver_version=version, params=params,
-                      metrics=timing, message=message)
+        return Result(
+            PROBLEM_ID,
+            inst.name,
+            method,
+            status,
+            stop,
+            None,
+            bound,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+            seed=seed,
+            solver="highs",
+            solver_version=version,
+            params=params,
+            metrics=timing,
+            message=message,
+        )
     objective = float(np.sum(c[idx]))
     if bound is not None:
         bound = min(bound, objective) if status == Status.OPTIMAL else bound
-    return Result(PROBLEM_ID, inst.name, method, status, stop, objective, bound, _solution(inst, idx),
-                  time.perf_counter() - t0, sense="min", seed=seed, solver="highs", solver_version=version,
-                  params=params, metrics=_metrics(inst, idx, **timing), message=message)
+    return Result(
+        PROBLEM_ID,
+        inst.name,
+        method,
+        status,
+        stop,
+        objective,
+        bound,
+        _solution(inst, idx),
+        time.perf_counter() - t0,
+        sense="min",
+        seed=seed,
+        solver="highs",
+        solver_version=version,
+        params=params,
+        metrics=_metrics(inst, idx, **timing),
+        message=message,
+    )
 
 
 def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options):
@@ -197,18 +321,31 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
     lp.integrality_ = [highspy.HighsVarType.kInteger] * n
     timing["build_s"] = time.perf_counter() - t0
     ts = time.perf_counter()
-    run = solve_matrix(lp, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed,
-                       solver_options=options)
+    run = solve_matrix(
+        lp,
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        solver_options=options,
+    )
     timing["solve_s"] = time.perf_counter() - ts
     timing["highs_run_s"] = run.run_time
     idx = None if run.x is None else [int(cols[j]) for j in np.flatnonzero(run.x > 0.5)]
     return run.status, run.stop, run.bound, idx, version, run.message, timing
 
 
-def solve_target_selection(inst: TargetSelectionInstance, *, time_limit: float | None = None,
-                           seed: int | None = None, mip_gap: float | None = None, threads: int | None = None,
-                           backend: str = "auto", on_infeasible: str | None = None,
-                           solver_options: dict | None = None) -> Result:
+def solve_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    backend: str = "auto",
+    on_infeasible: str | None = None,
+    solver_options: dict | None = None,
+) -> Result:
     r"""Exact target selection: the binary program of
     :func:`mobopt.models.target_selection.build_target_selection`, solved by HiGHS.
 
@@ -233,9 +370,19 @@ def solve_target_selection(inst: TargetSelectionInstance, *, time_limit: float |
         ``metrics`` hold ``build_s`` (model build), ``solve_s`` (translation + HiGHS) and
         ``highs_run_s`` (HiGHS's own clock).
     """
-    return _exact(inst, "exact", probability_model=None, ignore_stop=False, time_limit=time_limit, mip_gap=mip_gap,
-                  threads=threads, seed=seed, backend=backend, on_infeasible=on_infeasible,
-                  solver_options=solver_options)
+    return _exact(
+        inst,
+        "exact",
+        probability_model=None,
+        ignore_stop=False,
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        backend=backend,
+        on_infeasible=on_infeasible,
+        solver_options=solver_options,
+    )
 
 
 def solve_target_selection_matrix(inst: TargetSelectionInstance, **options) -> Result:
@@ -248,6 +395,7 @@ def solve_target_selection_matrix(inst: TargetSelectionInstance, **options) -> R
 # heuristics and baselines
 # --------------------------------------------------------------------------------------------
 
+
 def _clean_up(idx: list[int], c: np.ndarray, w: np.ndarray, W: float) -> list[int]:
     """Drop redundant picks, the most expensive first, while the requirement still holds."""
     keep = list(idx)
@@ -258,7 +406,9 @@ def _clean_up(idx: list[int], c: np.ndarray, w: np.ndarray, W: float) -> list[in
     return keep
 
 
-def greedy_cover(c: np.ndarray, w: np.ndarray, W: float, allowed: np.ndarray) -> tuple[list[int] | None, float]:
+def greedy_cover(
+    c: np.ndarray, w: np.ndarray, W: float, allowed: np.ndarray
+) -> tuple[list[int] | None, float]:
     r"""Ratio greedy for :math:`\min\{c^\top x : w^\top x \ge W,\ x \in \{0,1\}^n\}`.
 
     Returns the selection (``None`` when even all allowed items fall short of :math:`W`) and the
@@ -278,7 +428,9 @@ def greedy_cover(c: np.ndarray, w: np.ndarray, W: float, allowed: np.ndarray) ->
         need = W * (1 - FEASIBILITY_RTOL) - acc
         rest = order[k:]
         fits = rest[w[rest] >= need]
-        if fits.size:  # completion: the current prefix plus the cheapest single stop that finishes it
+        if (
+            fits.size
+        ):  # completion: the current prefix plus the cheapest single stop that finishes it
             j = int(fits[np.argmin(c[fits])])
             sets.append(prefix + [j])
         if lp_bound is None and acc + w[i] >= W:
@@ -295,23 +447,50 @@ def greedy_cover(c: np.ndarray, w: np.ndarray, W: float, allowed: np.ndarray) ->
     return sorted(best), lp_bound
 
 
-def _heuristic_result(inst, method: str, t0: float, idx, *, params, extra=None, bound=None) -> Result:
+def _heuristic_result(
+    inst, method: str, t0: float, idx, *, params, extra=None, bound=None
+) -> Result:
     """FEASIBLE when the selection meets alpha under the instance's model, else NO_SOLUTION (set kept)."""
     W = inst.requirement
     w = inst.weights()
     meets = _covers(w, idx, W)
     metrics = _metrics(inst, idx, **(extra or {}))
     status = Status.FEASIBLE if meets else Status.NO_SOLUTION
-    msg = "" if meets else (f"selection reaches {metrics['probability_model_value']:.9g} < alpha {inst.alpha:g} "
-                            f"({inst.probability_model} model); the set is kept for simulation")
-    return Result(PROBLEM_ID, inst.name, method, status, Stop.COMPLETED, float(np.sum(inst.costs[list(idx)])),
-                  bound if meets else None, _solution(inst, idx), time.perf_counter() - t0, sense="min",
-                  solver="mobopt", solver_version="", params=params, metrics=metrics, message=msg)
+    msg = (
+        ""
+        if meets
+        else (
+            f"selection reaches {metrics['probability_model_value']:.9g} < alpha {inst.alpha:g} "
+            f"({inst.probability_model} model); the set is kept for simulation"
+        )
+    )
+    return Result(
+        PROBLEM_ID,
+        inst.name,
+        method,
+        status,
+        Stop.COMPLETED,
+        float(np.sum(inst.costs[list(idx)])),
+        bound if meets else None,
+        _solution(inst, idx),
+        time.perf_counter() - t0,
+        sense="min",
+        solver="mobopt",
+        solver_version="",
+        params=params,
+        metrics=metrics,
+        message=msg,
+    )
 
 
-def greedy_target_selection(inst: TargetSelectionInstance, *, time_limit: float | None = None,
-                            seed: int | None = None, on_infeasible: str | None = None,
-                            backend: str | None = None) -> Result:
+def greedy_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    on_infeasible: str | None = None,
+    backend: str | None = None,
+) -> Result:
     r"""Greedy target selection by weight-to-cost ratio.
 
     Stops meeting the deadline are taken in decreasing :math:`\bar w_i / c_i` (ties: input
@@ -345,15 +524,32 @@ def greedy_target_selection(inst: TargetSelectionInstance, *, time_limit: float 
     sel, lp = greedy_cover(inst.costs, w, W, inst.eligible)
     params = {"on_infeasible": policy, "probability_model": inst.probability_model}
     if sel is None:
-        return _infeasible(inst, "greedy", t0, policy, probability_model=inst.probability_model,
-                           ignore_stop=False, solver="mobopt", version="", params=params,
-                           reason="the eligible stops together fall short of W", extra={})
-    return _heuristic_result(inst, "greedy", t0, sel, params=params, extra={"lp_bound": lp}, bound=lp)
+        return _infeasible(
+            inst,
+            "greedy",
+            t0,
+            policy,
+            probability_model=inst.probability_model,
+            ignore_stop=False,
+            solver="mobopt",
+            version="",
+            params=params,
+            reason="the eligible stops together fall short of W",
+            extra={},
+        )
+    return _heuristic_result(
+        inst, "greedy", t0, sel, params=params, extra={"lp_bound": lp}, bound=lp
+    )
 
 
-def umdpc_target_selection(inst: TargetSelectionInstance, *, time_limit: float | None = None,
-                           seed: int | None = None, on_infeasible: str | None = None,
-                           backend: str = "auto") -> Result:
+def umdpc_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    on_infeasible: str | None = None,
+    backend: str = "auto",
+) -> Result:
     r"""UMDPC baseline: the exact program with every stop duration set to 0.
 
     The selection is optimal for the program in which a bus leaves the moment it arrives
@@ -369,28 +565,74 @@ def umdpc_target_selection(inst: TargetSelectionInstance, *, time_limit: float |
     """
     t0 = time.perf_counter()
     policy = _policy(inst, on_infeasible)
-    core = _exact(inst, "umdpc", probability_model=None, ignore_stop=True, time_limit=time_limit, mip_gap=None,
-                  threads=None, seed=seed, backend=backend, on_infeasible=policy, solver_options=None)
+    core = _exact(
+        inst,
+        "umdpc",
+        probability_model=None,
+        ignore_stop=True,
+        time_limit=time_limit,
+        mip_gap=None,
+        threads=None,
+        seed=seed,
+        backend=backend,
+        on_infeasible=policy,
+        solver_options=None,
+    )
     params = dict(core.params)
-    extra = {k: v for k, v in core.metrics.items() if k.endswith("_s") or k.startswith("best_achievable")}
+    extra = {
+        k: v for k, v in core.metrics.items() if k.endswith("_s") or k.startswith("best_achievable")
+    }
     if core.solution is None:
         status = Status.NO_SOLUTION
-        msg = ("the UMDPC program (stop durations ignored) "
-               + ("is infeasible" if core.status == Status.INFEASIBLE else f"ended {core.status.value}")
-               + "; " + core.message)
-        return Result(PROBLEM_ID, inst.name, "umdpc", status, Stop.COMPLETED, None, None, None,
-                      time.perf_counter() - t0, sense="min", seed=seed, solver="highs",
-                      solver_version=core.solver_version, params=params, metrics=dict(core.metrics), message=msg)
+        msg = (
+            "the UMDPC program (stop durations ignored) "
+            + (
+                "is infeasible"
+                if core.status == Status.INFEASIBLE
+                else f"ended {core.status.value}"
+            )
+            + "; "
+            + core.message
+        )
+        return Result(
+            PROBLEM_ID,
+            inst.name,
+            "umdpc",
+            status,
+            Stop.COMPLETED,
+            None,
+            None,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+            seed=seed,
+            solver="highs",
+            solver_version=core.solver_version,
+            params=params,
+            metrics=dict(core.metrics),
+            message=msg,
+        )
     idx = [inst.index[s] for s in core.solution["selected"]]
     res = _heuristic_result(inst, "umdpc", t0, idx, params=params, extra=extra)
-    note = "UMDPC program infeasible; fallback " + policy if core.status == Status.INFEASIBLE else ""
-    return res.replace(solver="highs", solver_version=core.solver_version, seed=seed,
-                       message="; ".join(m for m in (note, res.message) if m))
+    note = (
+        "UMDPC program infeasible; fallback " + policy if core.status == Status.INFEASIBLE else ""
+    )
+    return res.replace(
+        solver="highs",
+        solver_version=core.solver_version,
+        seed=seed,
+        message="; ".join(m for m in (note, res.message) if m),
+    )
 
 
-def stash_target_selection(inst: TargetSelectionInstance, *, time_limit: float | None = None,
-                           seed: int | None = None, on_infeasible: str | None = None,
-                           backend: str | None = None) -> Result:
+def stash_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    on_infeasible: str | None = None,
+    backend: str | None = None,
+) -> Result:
     r"""Stash baseline (Lee et al. 2015): on every bus line, the cheapest stop the UM reaches in time.
 
     "Reachable" means :math:`3\beta h_i \le \Delta`; ties go to the first stop in input order;
@@ -425,12 +667,16 @@ def stash_target_selection(inst: TargetSelectionInstance, *, time_limit: float |
 # Monte-Carlo simulation
 # --------------------------------------------------------------------------------------------
 
+
 def _default_runs(inst: TargetSelectionInstance) -> list[tuple[str, Result]]:
     runs = [("exact", solve_target_selection(inst))]
     other = "thesis" if inst.probability_model == "exact" else "exact"
     runs.append((f"exact ({other} model)", solve_target_selection(inst.with_model(other))))
-    runs += [("greedy", greedy_target_selection(inst)), ("umdpc", umdpc_target_selection(inst)),
-             ("stash", stash_target_selection(inst))]
+    runs += [
+        ("greedy", greedy_target_selection(inst)),
+        ("umdpc", umdpc_target_selection(inst)),
+        ("stash", stash_target_selection(inst)),
+    ]
     return runs
 
 
@@ -438,9 +684,16 @@ def _fmt_ci(v: float, ci) -> str:
     return f"{v:.5f} [{ci[0]:.5f}, {ci[1]:.5f}]"
 
 
-def simulate_target_selection(inst: TargetSelectionInstance, results: Sequence[Result] | None = None, *,
-                              trials: int = 10000, seed: int = 0, confidence: float = 0.99,
-                              chunk: int = 20000, **options) -> dict[str, Any]:
+def simulate_target_selection(
+    inst: TargetSelectionInstance,
+    results: Sequence[Result] | None = None,
+    *,
+    trials: int = 10000,
+    seed: int = 0,
+    confidence: float = 0.99,
+    chunk: int = 20000,
+    **options,
+) -> dict[str, Any]:
     r"""Monte-Carlo check of selections: simulated RSD and RPU against the model predictions.
 
     Parameters
@@ -470,38 +723,93 @@ def simulate_target_selection(inst: TargetSelectionInstance, results: Sequence[R
     out = []
     for k, (label, res) in enumerate(runs):
         sol = res.solution or {}
-        entry: dict[str, Any] = {"method": label, "status": getattr(res.status, "value", str(res.status))}
+        entry: dict[str, Any] = {
+            "method": label,
+            "status": getattr(res.status, "value", str(res.status)),
+        }
         if not sol.get("selected") and not isinstance(sol.get("selected"), list):
             entry["note"] = "no selection to simulate"
             out.append(entry)
             continue
-        sim = simulate_delivery(inst, sol["selected"], trials=trials, seed=[int(seed), k],
-                                confidence=confidence, chunk=chunk)
+        sim = simulate_delivery(
+            inst,
+            sol["selected"],
+            trials=trials,
+            seed=[int(seed), k],
+            confidence=confidence,
+            chunk=chunk,
+        )
         chosen_by = (res.params or {}).get("probability_model") or inst.probability_model
         entry.update(sim)
         entry["seed"] = [int(seed), k]
         entry["chosen_under"] = chosen_by
         out.append(entry)
-    rows = [["method", "status", "targets", "cost (J)", "P exact", "P thesis", f"RSD sim [{confidence:.0%} CI]",
-             "exact in CI", "thesis in CI", "RPU sim", "RPU exact"]]
+    rows = [
+        [
+            "method",
+            "status",
+            "targets",
+            "cost (J)",
+            "P exact",
+            "P thesis",
+            f"RSD sim [{confidence:.0%} CI]",
+            "exact in CI",
+            "thesis in CI",
+            "RPU sim",
+            "RPU exact",
+        ]
+    ]
     for e in out:
         if "rsd" not in e:
-            rows.append([e["method"], e["status"], "-", "-", "-", "-", e.get("note", ""), "-", "-", "-", "-"])
+            rows.append(
+                [
+                    e["method"],
+                    e["status"],
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                    e.get("note", ""),
+                    "-",
+                    "-",
+                    "-",
+                    "-",
+                ]
+            )
             continue
-        rows.append([
-            e["method"], e["status"], str(len(e["targets"])), f"{e['cost']:.6g}", f"{e['predicted_rsd_exact']:.6f}",
-            f"{e['predicted_rsd_thesis']:.6f}", _fmt_ci(e["rsd"], e["rsd_ci"]),
-            "yes" if e["exact_in_ci"] else "NO", "yes" if e["thesis_in_ci"] else "NO",
-            _fmt_ci(e["rpu"], e["rpu_ci"]), f"{e['predicted_rpu_exact']:.5f}",
-        ])
+        rows.append(
+            [
+                e["method"],
+                e["status"],
+                str(len(e["targets"])),
+                f"{e['cost']:.6g}",
+                f"{e['predicted_rsd_exact']:.6f}",
+                f"{e['predicted_rsd_thesis']:.6f}",
+                _fmt_ci(e["rsd"], e["rsd_ci"]),
+                "yes" if e["exact_in_ci"] else "NO",
+                "yes" if e["thesis_in_ci"] else "NO",
+                _fmt_ci(e["rpu"], e["rpu_ci"]),
+                f"{e['predicted_rpu_exact']:.5f}",
+            ]
+        )
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(c.ljust(wd) for c, wd in zip(r, widths)).rstrip() for r in rows]
     lines.insert(1, "  ".join("-" * wd for wd in widths))
-    head = (f"target-selection / {inst.name}: {trials} simulated events, seed {seed}, alpha {inst.alpha:g}, "
-            f"delta {inst.delta:g} s")
+    head = (
+        f"target-selection / {inst.name}: {trials} simulated events, seed {seed}, alpha {inst.alpha:g}, "
+        f"delta {inst.delta:g} s"
+    )
     text = "\n".join([head, *lines])
-    return {"instance": inst.name, "trials": int(trials), "seed": int(seed), "confidence": confidence,
-            "alpha": inst.alpha, "runs": out, "text": text}
+    return {
+        "instance": inst.name,
+        "trials": int(trials),
+        "seed": int(seed),
+        "confidence": confidence,
+        "alpha": inst.alpha,
+        "runs": out,
+        "text": text,
+    }
+
 
 #: Read by ``mobopt simulate`` to refuse a trial count that would run for hours (measured: about
 #: 1e5 trials per second and selection on the thesis instance, with margin).

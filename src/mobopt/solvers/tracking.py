@@ -56,8 +56,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -68,8 +69,18 @@ from mobopt.instances.tracking import DOMAINS, FILTERS, TrackingInstance, Truth,
 from mobopt.physics.sensing import receive_probability_uncertain
 
 __all__ = [
-    "state_matrices", "discretise", "riccati_rhs", "integrate_riccati", "FilterConfig", "Run", "run_filter",
-    "rekf_tracking", "rekf_thesis_tracking", "ekf_tracking", "exact_tracking", "simulate_tracking",
+    "state_matrices",
+    "discretise",
+    "riccati_rhs",
+    "integrate_riccati",
+    "FilterConfig",
+    "Run",
+    "run_filter",
+    "rekf_tracking",
+    "rekf_thesis_tracking",
+    "ekf_tracking",
+    "exact_tracking",
+    "simulate_tracking",
     "filter_step_cost",
 ]
 
@@ -107,8 +118,14 @@ def discretise(a: np.ndarray, gqg: np.ndarray, dt: float) -> tuple[np.ndarray, n
     return phi, 0.5 * (qd + qd.T)
 
 
-def riccati_rhs(p: np.ndarray, a: np.ndarray, gqg: np.ndarray, kk: np.ndarray, hrh: np.ndarray,
-                form: str = "corrected") -> np.ndarray:
+def riccati_rhs(
+    p: np.ndarray,
+    a: np.ndarray,
+    gqg: np.ndarray,
+    kk: np.ndarray,
+    hrh: np.ndarray,
+    form: str = "corrected",
+) -> np.ndarray:
     r"""Right-hand side of the Riccati equation: ``corrected``
     :math:`AP + PA^T + G + P(K^TK - H^TRH)P`, or ``thesis`` (eq. 21 as printed)
     :math:`A^TP + PA + G + P(K^TK - H^TRH)P`."""
@@ -118,8 +135,19 @@ def riccati_rhs(p: np.ndarray, a: np.ndarray, gqg: np.ndarray, kk: np.ndarray, h
     return a @ p + p @ a.T + gqg + quad
 
 
-def integrate_riccati(p0, a, gqg, kk, hrh, t_end: float, *, form: str = "corrected", rtol: float = 1e-10,
-                      atol: float = 1e-12, blowup: float = DIVERGED):
+def integrate_riccati(
+    p0,
+    a,
+    gqg,
+    kk,
+    hrh,
+    t_end: float,
+    *,
+    form: str = "corrected",
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    blowup: float = DIVERGED,
+):
     """Integrate the Riccati equation with a constant ``hrh`` from ``p0`` over ``[0, t_end]``.
 
     Returns ``(t_reached, P)``; ``t_reached < t_end`` when some entry passed ``blowup`` (finite
@@ -135,8 +163,15 @@ def integrate_riccati(p0, a, gqg, kk, hrh, t_end: float, *, form: str = "correct
         return blowup - np.max(np.abs(z))
 
     escape.terminal = True
-    sol = solve_ivp(f, (0.0, t_end), np.asarray(p0, float).ravel(), rtol=rtol, atol=atol, events=escape,
-                    method="LSODA")
+    sol = solve_ivp(
+        f,
+        (0.0, t_end),
+        np.asarray(p0, float).ravel(),
+        rtol=rtol,
+        atol=atol,
+        events=escape,
+        method="LSODA",
+    )
     return float(sol.t[-1]), sol.y[:, -1].reshape(n, n)
 
 
@@ -165,13 +200,13 @@ class Run:
 
     config: FilterConfig
     truth: Truth
-    estimates: np.ndarray          # (K+1, 2) in the domain's coordinates
-    predictions: np.ndarray        # (K+1-m, 2) domain coordinates, made at k for k+m
-    estimates_xy: np.ndarray       # physical (back-mapped in the TPM domain)
+    estimates: np.ndarray  # (K+1, 2) in the domain's coordinates
+    predictions: np.ndarray  # (K+1-m, 2) domain coordinates, made at k for k+m
+    estimates_xy: np.ndarray  # physical (back-mapped in the TPM domain)
     predictions_xy: np.ndarray
     p_trace: np.ndarray
-    detecting: np.ndarray          # nodes within d0 of the truth at each sample
-    used: np.ndarray               # nodes that entered each update
+    detecting: np.ndarray  # nodes within d0 of the truth at each sample
+    used: np.ndarray  # nodes that entered each update
     guard_events: int = 0
     guard_steps: int = 0
     diverged_at: int | None = None
@@ -181,16 +216,35 @@ class Run:
     step_cpu_seconds: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-def _config(inst: TrackingInstance, *, domain=None, epsilon=None, integrator=None, horizon=None,
-            riccati="corrected") -> FilterConfig:
+def _config(
+    inst: TrackingInstance,
+    *,
+    domain=None,
+    epsilon=None,
+    integrator=None,
+    horizon=None,
+    riccati="corrected",
+) -> FilterConfig:
     eps = inst.epsilon if epsilon is None else float(epsilon)
     if not (math.isfinite(eps) and eps >= 0):
         raise InstanceError(f"must be >= 0, got {eps!r}", "epsilon")
     m = inst.horizon if horizon is None else int(horizon)
     if m < 1:
         raise InstanceError(f"must be >= 1, got {m}", "horizon")
-    return FilterConfig(domain or inst.domain, eps, integrator or inst.integrator, riccati, inst.state_model, m,
-                        inst.p_guard, inst.p_limit, inst.weight_n, inst.weight_q, inst.weight_r, inst.reacquire)
+    return FilterConfig(
+        domain or inst.domain,
+        eps,
+        integrator or inst.integrator,
+        riccati,
+        inst.state_model,
+        m,
+        inst.p_guard,
+        inst.p_limit,
+        inst.weight_n,
+        inst.weight_q,
+        inst.weight_r,
+        inst.reacquire,
+    )
 
 
 def _clamp(p: np.ndarray, limit: float) -> np.ndarray:
@@ -219,15 +273,20 @@ class _Measurements:
     def select(self, est_pos: np.ndarray, truth_pos: np.ndarray, margin: float = 0.0) -> np.ndarray:
         if self.kind == "distance":
             return np.asarray(self.phys.query_ball_point(truth_pos, self.inst.d0), dtype=np.int64)
-        return np.asarray(self.tree.query_ball_point(est_pos, self.inst.d0 + margin), dtype=np.int64)
+        return np.asarray(
+            self.tree.query_ball_point(est_pos, self.inst.d0 + margin), dtype=np.int64
+        )
 
     def readings(self, idx: np.ndarray, truth_pos: np.ndarray) -> np.ndarray:
         inst = self.inst
         d = np.hypot(*(inst.xy[idx] - truth_pos).T) if idx.size else np.zeros(0)
         if self.kind == "distance":
             return d + (self.rng.normal(0.0, inst.noise, size=d.shape) if inst.noise > 0 else 0.0)
-        return np.atleast_1d(receive_probability_uncertain(d, inst.d0, inst.a, eta=inst.eta, xi=inst.xi,
-                                                           noise_std=inst.noise, rng=self.rng))
+        return np.atleast_1d(
+            receive_probability_uncertain(
+                d, inst.d0, inst.a, eta=inst.eta, xi=inst.xi, noise_std=inst.noise, rng=self.rng
+            )
+        )
 
     def model(self, pos: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(h (k,), Hpos (k, 2))`` at the domain position ``pos``."""
@@ -245,8 +304,15 @@ class _Measurements:
         return c, slope[:, None] * unit
 
 
-def run_filter(inst: TrackingInstance, config: FilterConfig, *, seed: int = 0, truth: Truth | None = None,
-               timing: bool = False, record: bool = False) -> Run:
+def run_filter(
+    inst: TrackingInstance,
+    config: FilterConfig,
+    *,
+    seed: int = 0,
+    truth: Truth | None = None,
+    timing: bool = False,
+    record: bool = False,
+) -> Run:
     """Track the sink of ``inst`` once (measurement noise drawn from ``seed``).
 
     ``timing`` stores the wall time of every step; ``record`` keeps, for every sample, the nodes
@@ -258,7 +324,7 @@ def run_filter(inst: TrackingInstance, config: FilterConfig, *, seed: int = 0, t
     a, (ix, iy) = state_matrices(config.state_model)
     ns = a.shape[0]
     gqg = np.eye(ns) / config.q_weight
-    kk = config.epsilon ** 2 * np.eye(ns)
+    kk = config.epsilon**2 * np.eye(ns)
     r = config.r_weight
     eye = np.eye(ns)
     phi, qd = discretise(a, gqg, inst.dt)
@@ -393,8 +459,8 @@ def run_filter(inst: TrackingInstance, config: FilterConfig, *, seed: int = 0, t
         reacquired += 1
         x_now = x_now.copy()
         x_now[ix], x_now[iy] = meas.coords[det].mean(axis=0) - centre
-        x_now[ix + 1:iy] = 0.0
-        x_now[iy + 1:] = 0.0
+        x_now[ix + 1 : iy] = 0.0
+        x_now[iy + 1 :] = 0.0
         return x_now, p_now
 
     for k in range(k_last + 1):
@@ -441,15 +507,33 @@ def run_filter(inst: TrackingInstance, config: FilterConfig, *, seed: int = 0, t
             est_xy[ok_e] = inst.tpm.back_map(est[ok_e], inst.back_map_k)
         if ok_p.any():
             pred_xy[ok_p] = inst.tpm.back_map(pred[ok_p], inst.back_map_k)
-    return Run(config, truth, est, pred, est_xy, pred_xy, trace, detecting, used, guard_events, guard_steps,
-               diverged_at, times, reacquired=reacquired, records=records, step_cpu_seconds=cpu)
+    return Run(
+        config,
+        truth,
+        est,
+        pred,
+        est_xy,
+        pred_xy,
+        trace,
+        detecting,
+        used,
+        guard_events,
+        guard_steps,
+        diverged_at,
+        times,
+        reacquired=reacquired,
+        records=records,
+        step_cpu_seconds=cpu,
+    )
 
 
 # --- methods -----------------------------------------------------------------------------------------
 def _solution(inst: TrackingInstance, run: Run, motion_seed: int | None) -> dict:
     sol: dict[str, Any] = {
-        "domain": run.config.domain, "horizon": run.config.horizon,
-        "estimates": run.estimates_xy.tolist(), "predictions": run.predictions_xy.tolist(),
+        "domain": run.config.domain,
+        "horizon": run.config.horizon,
+        "estimates": run.estimates_xy.tolist(),
+        "predictions": run.predictions_xy.tolist(),
     }
     if motion_seed is not None:
         sol["motion_seed"] = int(motion_seed)
@@ -460,65 +544,155 @@ def _solution(inst: TrackingInstance, run: Run, motion_seed: int | None) -> dict
     return sol
 
 
-def _run_method(inst: TrackingInstance, method: str, config: FilterConfig, seed: int | None,
-                motion_seed: int | None, bound: float | None = None) -> Result:
+def _run_method(
+    inst: TrackingInstance,
+    method: str,
+    config: FilterConfig,
+    seed: int | None,
+    motion_seed: int | None,
+    bound: float | None = None,
+) -> Result:
     t0 = time.perf_counter()
     truth = inst.default_truth if motion_seed is None else inst.truth(motion_seed)
     run = run_filter(inst, config, seed=0 if seed is None else seed, truth=truth)
     err = np.hypot(*(run.estimates_xy - truth.pos).T)
     finite = bool(np.all(np.isfinite(err)))
     metrics = {
-        "guard_events": run.guard_events, "guard_steps": run.guard_steps, "guard": config.guard,
+        "guard_events": run.guard_events,
+        "guard_steps": run.guard_steps,
+        "guard": config.guard,
         "reacquisitions": run.reacquired,
-        "diverged_at": run.diverged_at, "p_trace_final": float(run.p_trace[-1]) if finite else None,
+        "diverged_at": run.diverged_at,
+        "p_trace_final": float(run.p_trace[-1]) if finite else None,
         "p_trace_max": float(np.nanmax(run.p_trace)) if np.any(np.isfinite(run.p_trace)) else None,
         "no_detection_samples": int(np.sum(run.detecting == 0)),
         "nodes_per_update_mean": float(run.used.mean()),
         "estimation_errors": [round(float(e), 6) for e in err],
     }
-    params = {"domain": config.domain, "epsilon": config.epsilon, "integrator": config.integrator,
-              "riccati": config.riccati, "horizon": config.horizon, "state_model": config.state_model}
+    params = {
+        "domain": config.domain,
+        "epsilon": config.epsilon,
+        "integrator": config.integrator,
+        "riccati": config.riccati,
+        "horizon": config.horizon,
+        "state_model": config.state_model,
+    }
     if not finite:
         msg = f"the filter diverged at sample {run.diverged_at} (p_guard {config.guard})"
-        return Result(PROBLEM, inst.name, method, Status.NO_SOLUTION, Stop.ERROR, None, None, None,
-                      time.perf_counter() - t0, sense="min", seed=seed, solver_version=__version__, params=params,
-                      metrics=metrics, message=msg)
+        return Result(
+            PROBLEM,
+            inst.name,
+            method,
+            Status.NO_SOLUTION,
+            Stop.ERROR,
+            None,
+            None,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+            seed=seed,
+            solver_version=__version__,
+            params=params,
+            metrics=metrics,
+            message=msg,
+        )
     status = Status.FEASIBLE
-    return Result(PROBLEM, inst.name, method, status, Stop.COMPLETED, float(err.mean()), bound,
-                  _solution(inst, run, motion_seed), time.perf_counter() - t0, sense="min", seed=seed,
-                  solver_version=__version__, params=params, metrics=metrics)
+    return Result(
+        PROBLEM,
+        inst.name,
+        method,
+        status,
+        Stop.COMPLETED,
+        float(err.mean()),
+        bound,
+        _solution(inst, run, motion_seed),
+        time.perf_counter() - t0,
+        sense="min",
+        seed=seed,
+        solver_version=__version__,
+        params=params,
+        metrics=metrics,
+    )
 
 
-def rekf_tracking(inst: TrackingInstance, *, seed: int | None = None, domain: str | None = None,
-                  integrator: str | None = None, epsilon: float | None = None, horizon: int | None = None,
-                  motion_seed: int | None = None) -> Result:
+def rekf_tracking(
+    inst: TrackingInstance,
+    *,
+    seed: int | None = None,
+    domain: str | None = None,
+    integrator: str | None = None,
+    epsilon: float | None = None,
+    horizon: int | None = None,
+    motion_seed: int | None = None,
+) -> Result:
     """The robust EKF with the corrected Riccati equation (default method; a heuristic: nothing
     is proven about the error of a realised run). Options default to the instance's keys."""
-    return _run_method(inst, "rekf", _config(inst, domain=domain, epsilon=epsilon, integrator=integrator,
-                                             horizon=horizon), seed, motion_seed)
+    return _run_method(
+        inst,
+        "rekf",
+        _config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
+        seed,
+        motion_seed,
+    )
 
 
-def rekf_thesis_tracking(inst: TrackingInstance, *, seed: int | None = None, domain: str | None = None,
-                         epsilon: float | None = None, horizon: int | None = None,
-                         motion_seed: int | None = None) -> Result:
+def rekf_thesis_tracking(
+    inst: TrackingInstance,
+    *,
+    seed: int | None = None,
+    domain: str | None = None,
+    epsilon: float | None = None,
+    horizon: int | None = None,
+    motion_seed: int | None = None,
+) -> Result:
     """The robust EKF with eq. 21 as printed (A^T P + P A), always integrated in continuous time
     (the printed equation is a differential one). The instance's ``p_guard`` keeps it finite;
     ``metrics.guard_events`` and ``p_trace_max`` show the divergence."""
-    return _run_method(inst, "rekf-thesis", _config(inst, domain=domain, epsilon=epsilon, integrator="continuous",
-                                                    horizon=horizon, riccati="thesis"), seed, motion_seed)
+    return _run_method(
+        inst,
+        "rekf-thesis",
+        _config(
+            inst,
+            domain=domain,
+            epsilon=epsilon,
+            integrator="continuous",
+            horizon=horizon,
+            riccati="thesis",
+        ),
+        seed,
+        motion_seed,
+    )
 
 
-def ekf_tracking(inst: TrackingInstance, *, seed: int | None = None, domain: str | None = None,
-                 integrator: str | None = None, horizon: int | None = None,
-                 motion_seed: int | None = None) -> Result:
+def ekf_tracking(
+    inst: TrackingInstance,
+    *,
+    seed: int | None = None,
+    domain: str | None = None,
+    integrator: str | None = None,
+    horizon: int | None = None,
+    motion_seed: int | None = None,
+) -> Result:
     """The extended Kalman filter: the robust EKF with epsilon = 0."""
-    return _run_method(inst, "ekf", _config(inst, domain=domain, epsilon=0.0, integrator=integrator,
-                                            horizon=horizon), seed, motion_seed)
+    return _run_method(
+        inst,
+        "ekf",
+        _config(inst, domain=domain, epsilon=0.0, integrator=integrator, horizon=horizon),
+        seed,
+        motion_seed,
+    )
 
 
-def exact_tracking(inst: TrackingInstance, *, seed: int | None = None, domain: str | None = None,
-                   integrator: str | None = None, epsilon: float | None = None, horizon: int | None = None,
-                   motion_seed: int | None = None) -> Result:
+def exact_tracking(
+    inst: TrackingInstance,
+    *,
+    seed: int | None = None,
+    domain: str | None = None,
+    integrator: str | None = None,
+    epsilon: float | None = None,
+    horizon: int | None = None,
+    motion_seed: int | None = None,
+) -> Result:
     """What ``--method exact`` runs: the corrected robust EKF, with the one lower bound on the
     realised mean estimation error that holds for every estimator, 0.
 
@@ -528,8 +702,14 @@ def exact_tracking(inst: TrackingInstance, *, seed: int | None = None, domain: s
     problem does not have (C(d) is not linear, the motion is not the filter's). The result is
     ``feasible`` with ``bound = 0`` (gap 1), never ``optimal``.
     """
-    return _run_method(inst, "exact", _config(inst, domain=domain, epsilon=epsilon, integrator=integrator,
-                                              horizon=horizon), seed, motion_seed, bound=0.0)
+    return _run_method(
+        inst,
+        "exact",
+        _config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
+        seed,
+        motion_seed,
+        bound=0.0,
+    )
 
 
 METHODS = {"rekf": rekf_tracking, "rekf-thesis": rekf_thesis_tracking, "ekf": ekf_tracking}
@@ -542,8 +722,9 @@ def _nearest(tree, point, count) -> set:
     return set(np.atleast_1d(idx).tolist())
 
 
-def _comparison(inst: TrackingInstance, phys: Run, topo: Run, nodes_phys: int, nodes_tpm: int,
-                max_nodes: int) -> dict:
+def _comparison(
+    inst: TrackingInstance, phys: Run, topo: Run, nodes_phys: int, nodes_tpm: int, max_nodes: int
+) -> dict:
     """The thesis's three comparisons on one run of each domain."""
     m = phys.config.horizon
     truth = phys.truth
@@ -562,28 +743,50 @@ def _comparison(inst: TrackingInstance, phys: Run, topo: Run, nodes_phys: int, n
     ee_p = np.hypot(*(phys.estimates_xy - truth.pos).T)
     ee_t = np.hypot(*(topo.estimates_xy - truth.pos).T)
     return {
-        "estimation_error": {"physical": float(ee_p.mean()), "tpm": float(ee_t.mean()),
-                             "tpm_map_units": float(np.hypot(*(topo.estimates - truth_t).T).mean())},
-        "prediction_error": {"physical": float(pe_p.mean()), "tpm": float(pe_t.mean()),
-                             "tpm_map_units": float(pe_tt.mean())},
+        "estimation_error": {
+            "physical": float(ee_p.mean()),
+            "tpm": float(ee_t.mean()),
+            "tpm_map_units": float(np.hypot(*(topo.estimates - truth_t).T).mean()),
+        },
+        "prediction_error": {
+            "physical": float(pe_p.mean()),
+            "tpm": float(pe_t.mean()),
+            "tpm_map_units": float(pe_tt.mean()),
+        },
         "required_nodes": {"physical": float(req_p.mean()), "tpm": float(req_t.mean())},
         "full_detection_nodes": {"physical": int(req_p.max()), "tpm": int(req_t.max())},
-        "detection_probability": {"nodes": ns.tolist(),
-                                  "physical": [float(np.mean(req_p <= n)) for n in ns],
-                                  "tpm": [float(np.mean(req_t <= n)) for n in ns]},
+        "detection_probability": {
+            "nodes": ns.tolist(),
+            "physical": [float(np.mean(req_p <= n)) for n in ns],
+            "tpm": [float(np.mean(req_t <= n)) for n in ns],
+        },
         "coverage": cov,
         "guard_events": {"physical": phys.guard_events, "tpm": topo.guard_events},
         "reacquisitions": {"physical": phys.reacquired, "tpm": topo.reacquired},
         "no_detection_samples": int(np.sum(phys.detecting == 0)),
-        "per_step": {"estimation_physical": ee_p.tolist(), "estimation_tpm": ee_t.tolist(),
-                     "prediction_physical": pe_p.tolist(), "prediction_tpm": pe_t.tolist()},
+        "per_step": {
+            "estimation_physical": ee_p.tolist(),
+            "estimation_tpm": ee_t.tolist(),
+            "prediction_physical": pe_p.tolist(),
+            "prediction_tpm": pe_t.tolist(),
+        },
     }
 
 
-def simulate_tracking(inst: TrackingInstance, results: Sequence[Result] = (), *, trials: int = 1,
-                      seed: int | None = 0, filter: str | None = None, nodes_physical: int = 9,
-                      nodes_tpm: int = 15, max_nodes: int = 25, horizon: int | None = None,
-                      epsilon: float | None = None, integrator: str | None = None) -> dict:
+def simulate_tracking(
+    inst: TrackingInstance,
+    results: Sequence[Result] = (),
+    *,
+    trials: int = 1,
+    seed: int | None = 0,
+    filter: str | None = None,
+    nodes_physical: int = 9,
+    nodes_tpm: int = 15,
+    max_nodes: int = 25,
+    horizon: int | None = None,
+    epsilon: float | None = None,
+    integrator: str | None = None,
+) -> dict:
     r"""Track the sink in both domains, ``trials`` times, and compare them as the thesis does.
 
     Trial ``i`` uses noise seed ``seed + i`` and, for the random motion, motion seed
@@ -602,7 +805,11 @@ def simulate_tracking(inst: TrackingInstance, results: Sequence[Result] = (), *,
     name = filter or next((r.method for r in results if r.method in FILTERS), None) or inst.filter
     if name not in FILTERS:
         raise InstanceError(f"must be one of {', '.join(FILTERS)}; got {name!r}", "simulate.filter")
-    for key, val in (("nodes_physical", nodes_physical), ("nodes_tpm", nodes_tpm), ("max_nodes", max_nodes)):
+    for key, val in (
+        ("nodes_physical", nodes_physical),
+        ("nodes_tpm", nodes_tpm),
+        ("max_nodes", max_nodes),
+    ):
         if not isinstance(val, int) or val < 1:
             raise InstanceError(f"must be an integer >= 1, got {val!r}", f"simulate.{key}")
     riccati = "thesis" if name == "rekf-thesis" else "corrected"
@@ -616,16 +823,34 @@ def simulate_tracking(inst: TrackingInstance, results: Sequence[Result] = (), *,
         truth = inst.truth(mseed) if mseed is not None else inst.default_truth
         runs = {}
         for dom in DOMAINS:
-            cfg = _config(inst, domain=dom, epsilon=eps, integrator=integ, horizon=horizon, riccati=riccati)
+            cfg = _config(
+                inst, domain=dom, epsilon=eps, integrator=integ, horizon=horizon, riccati=riccati
+            )
             runs[dom] = run_filter(inst, cfg, seed=base + i, truth=truth)
-        rows.append(_comparison(inst, runs["physical"], runs["tpm"], nodes_phys=nodes_physical,
-                                nodes_tpm=nodes_tpm, max_nodes=max_nodes))
+        rows.append(
+            _comparison(
+                inst,
+                runs["physical"],
+                runs["tpm"],
+                nodes_phys=nodes_physical,
+                nodes_tpm=nodes_tpm,
+                max_nodes=max_nodes,
+            )
+        )
     summary = _summarise(rows, max_nodes)
     report = {
-        "problem": PROBLEM, "instance": inst.name, "filter": name, "trials": trials, "seed": base,
-        "horizon": horizon or inst.horizon, "epsilon": 0.0 if name == "ekf" else (inst.epsilon if epsilon is None else epsilon),
-        "nodes_physical": nodes_physical, "nodes_tpm": nodes_tpm, "summary": summary,
-        "first_trial": rows[0], "runtime_s": time.perf_counter() - t_start,
+        "problem": PROBLEM,
+        "instance": inst.name,
+        "filter": name,
+        "trials": trials,
+        "seed": base,
+        "horizon": horizon or inst.horizon,
+        "epsilon": 0.0 if name == "ekf" else (inst.epsilon if epsilon is None else epsilon),
+        "nodes_physical": nodes_physical,
+        "nodes_tpm": nodes_tpm,
+        "summary": summary,
+        "first_trial": rows[0],
+        "runtime_s": time.perf_counter() - t_start,
     }
     report["text"] = _table(inst, report)
     return report
@@ -638,23 +863,46 @@ simulate_tracking.trials_per_second = 5.0
 def _summarise(rows: list[dict], max_nodes: int) -> dict:
     def stat(values):
         v = np.asarray(values, dtype=float)
-        return {"mean": float(v.mean()), "std": float(v.std()), "min": float(v.min()), "max": float(v.max())}
+        return {
+            "mean": float(v.mean()),
+            "std": float(v.std()),
+            "min": float(v.min()),
+            "max": float(v.max()),
+        }
 
     out: dict[str, Any] = {}
     for key in ("estimation_error", "prediction_error", "required_nodes", "full_detection_nodes"):
         out[key] = {dom: stat([r[key][dom] for r in rows]) for dom in ("physical", "tpm")}
-    det = {dom: np.mean([r["detection_probability"][dom] for r in rows], axis=0) for dom in ("physical", "tpm")}
-    out["detection_probability"] = {"nodes": list(range(1, max_nodes + 1)),
-                                    **{d: [float(x) for x in v] for d, v in det.items()}}
-    pooled = {dom: np.concatenate([np.array(r["per_step"][f"prediction_{dom}"]) for r in rows])
-              for dom in ("physical", "tpm")}
+    det = {
+        dom: np.mean([r["detection_probability"][dom] for r in rows], axis=0)
+        for dom in ("physical", "tpm")
+    }
+    out["detection_probability"] = {
+        "nodes": list(range(1, max_nodes + 1)),
+        **{d: [float(x) for x in v] for d, v in det.items()},
+    }
+    pooled = {
+        dom: np.concatenate([np.array(r["per_step"][f"prediction_{dom}"]) for r in rows])
+        for dom in ("physical", "tpm")
+    }
     out["prediction_error_pooled"] = {d: float(v.mean()) for d, v in pooled.items()}
-    cov = np.concatenate([np.asarray(r["coverage"], dtype=float) for r in rows]) if rows else np.zeros(0)
-    out["coverage"] = {"samples": int(cov.size), "mean": float(cov.mean()) if cov.size else None,
-                       "min": float(cov.min()) if cov.size else None,
-                       "share_at_least_0.8": float(np.mean(cov >= 0.8)) if cov.size else None}
-    out["guard_events"] = {dom: int(sum(r["guard_events"][dom] for r in rows)) for dom in ("physical", "tpm")}
-    out["reacquisitions"] = {dom: int(sum(r["reacquisitions"][dom] for r in rows)) for dom in ("physical", "tpm")}
+    cov = (
+        np.concatenate([np.asarray(r["coverage"], dtype=float) for r in rows])
+        if rows
+        else np.zeros(0)
+    )
+    out["coverage"] = {
+        "samples": int(cov.size),
+        "mean": float(cov.mean()) if cov.size else None,
+        "min": float(cov.min()) if cov.size else None,
+        "share_at_least_0.8": float(np.mean(cov >= 0.8)) if cov.size else None,
+    }
+    out["guard_events"] = {
+        dom: int(sum(r["guard_events"][dom] for r in rows)) for dom in ("physical", "tpm")
+    }
+    out["reacquisitions"] = {
+        dom: int(sum(r["reacquisitions"][dom] for r in rows)) for dom in ("physical", "tpm")
+    }
     out["no_detection_samples"] = int(sum(r["no_detection_samples"] for r in rows))
     return out
 
@@ -682,22 +930,29 @@ def _table(inst: TrackingInstance, rep: dict) -> str:
         f"{'nodes for 100 % detection (all)':34s}{first_full('physical'):>12s}{first_full('tpm'):>12s}   9 / 15",
     ]
     n6 = min(6, len(det["nodes"])) - 1
-    lines.append(f"{'detection probability, 6 nodes':34s}{det['physical'][n6]:12.3f}{det['tpm'][n6]:12.3f}"
-                 "   0.92 / 0.84")
+    lines.append(
+        f"{'detection probability, 6 nodes':34s}{det['physical'][n6]:12.3f}{det['tpm'][n6]:12.3f}"
+        "   0.92 / 0.84"
+    )
     c = s["coverage"]
     if c["samples"]:
-        lines.append(f"coverage |T&P|/|P| ({rep['nodes_physical']} phys / {rep['nodes_tpm']} tpm nodes) over "
-                     f"{c['samples']} samples: mean {c['mean']:.3f}, min {c['min']:.3f}, "
-                     f"share >= 0.8: {c['share_at_least_0.8']:.3f}   (thesis: min 0.5, 86 % >= 0.8)")
-    lines.append(f"guard events (P capped/reset): physical {s['guard_events']['physical']}, tpm "
-                 f"{s['guard_events']['tpm']}; track re-acquisitions: physical {s['reacquisitions']['physical']}, "
-                 f"tpm {s['reacquisitions']['tpm']}; samples without a detecting node: {s['no_detection_samples']}")
+        lines.append(
+            f"coverage |T&P|/|P| ({rep['nodes_physical']} phys / {rep['nodes_tpm']} tpm nodes) over "
+            f"{c['samples']} samples: mean {c['mean']:.3f}, min {c['min']:.3f}, "
+            f"share >= 0.8: {c['share_at_least_0.8']:.3f}   (thesis: min 0.5, 86 % >= 0.8)"
+        )
+    lines.append(
+        f"guard events (P capped/reset): physical {s['guard_events']['physical']}, tpm "
+        f"{s['guard_events']['tpm']}; track re-acquisitions: physical {s['reacquisitions']['physical']}, "
+        f"tpm {s['reacquisitions']['tpm']}; samples without a detecting node: {s['no_detection_samples']}"
+    )
     return "\n".join(lines)
 
 
 # --- cost per step --------------------------------------------------------------------------------
-def filter_step_cost(inst: TrackingInstance, *, domain: str = "physical", integrator: str = "discrete",
-                     seed: int = 0) -> dict:
+def filter_step_cost(
+    inst: TrackingInstance, *, domain: str = "physical", integrator: str = "discrete", seed: int = 0
+) -> dict:
     """Cost of every filter step of one run (s): wall time (mean, median, 90th percentile, max)
     and the thread's CPU time (median, 90th percentile, max; free of the waits of a loaded
     machine), and the nodes used per update."""
@@ -705,8 +960,17 @@ def filter_step_cost(inst: TrackingInstance, *, domain: str = "physical", integr
     run = run_filter(inst, cfg, seed=seed, timing=True)
     t = run.step_seconds[1:]
     c = run.step_cpu_seconds[1:]
-    return {"nodes": inst.n, "domain": domain, "integrator": integrator, "steps": int(t.size),
-            "mean_s": float(t.mean()), "median_s": float(np.median(t)), "p90_s": float(np.percentile(t, 90)),
-            "max_s": float(t.max()), "cpu_median_s": float(np.median(c)), "cpu_p90_s": float(np.percentile(c, 90)),
-            "cpu_max_s": float(c.max()),
-            "nodes_per_update": float(run.used.mean())}
+    return {
+        "nodes": inst.n,
+        "domain": domain,
+        "integrator": integrator,
+        "steps": int(t.size),
+        "mean_s": float(t.mean()),
+        "median_s": float(np.median(t)),
+        "p90_s": float(np.percentile(t, 90)),
+        "max_s": float(t.max()),
+        "cpu_median_s": float(np.median(c)),
+        "cpu_p90_s": float(np.percentile(c, 90)),
+        "cpu_max_s": float(c.max()),
+        "nodes_per_update": float(run.used.mean()),
+    }

@@ -35,23 +35,66 @@ when none of its arcs is fixed, and the answer is checked either way.)
 
 from __future__ import annotations
 
-from .common import PROBLEM, normalise_tour
+from .common import normalise_tour
 from .dfj import DfjCutLoop, DfjModel
-from .exact import (dfj_pyomo_atsp, export_model, formulation_builders, mtz_atsp, solve_atsp,
-                    subtour_lp_bound)
-from .heuristics import (assignment, assignment_bound, fgm_atsp, fgm_tour, karp_patch, nearest_neighbour_atsp,
-                         nearest_neighbour_tour, patching_atsp, patching_tour)
-from .local_search import (LOCAL_WINDOW_ABOVE, OrientedLocalSearch, iterated_local_search_tour,
-                           local_search_atsp, local_search_tour)
+from .exact import (
+    dfj_pyomo_atsp,
+    export_model,
+    formulation_builders,
+    mtz_atsp,
+    solve_atsp,
+    subtour_lp_bound,
+)
+from .heuristics import (
+    assignment,
+    assignment_bound,
+    fgm_atsp,
+    fgm_tour,
+    karp_patch,
+    nearest_neighbour_atsp,
+    nearest_neighbour_tour,
+    patching_atsp,
+    patching_tour,
+)
+from .local_search import (
+    OrientedLocalSearch,
+    iterated_local_search_tour,
+    local_search_atsp,
+    local_search_tour,
+)
 from .or_opt import Or3opt, or_opt_ils, or_opt_tour
 from .peers import elkai_atsp, installed, ortools_atsp
 from .separation import arc_index, separate_subtours
 
 __all__ = [
-    "assignment", "assignment_bound", "subtour_lp_bound", "nearest_neighbour_tour", "patching_tour",
-    "karp_patch", "fgm_tour", "OrientedLocalSearch", "local_search_tour", "iterated_local_search_tour",
-    "solve_atsp", "dfj_pyomo_atsp", "mtz_atsp", "fgm_atsp", "patching_atsp", "nearest_neighbour_atsp",
-    "local_search_atsp", "ortools_atsp", "elkai_atsp", "normalise_tour", "separate_subtours", "arc_index",
-    "DfjCutLoop", "DfjModel", "export_model", "formulation_builders", "installed",
-    "Or3opt", "or_opt_tour", "or_opt_ils",
+    "assignment",
+    "assignment_bound",
+    "subtour_lp_bound",
+    "nearest_neighbour_tour",
+    "patching_tour",
+    "karp_patch",
+    "fgm_tour",
+    "OrientedLocalSearch",
+    "local_search_tour",
+    "iterated_local_search_tour",
+    "solve_atsp",
+    "dfj_pyomo_atsp",
+    "mtz_atsp",
+    "fgm_atsp",
+    "patching_atsp",
+    "nearest_neighbour_atsp",
+    "local_search_atsp",
+    "ortools_atsp",
+    "elkai_atsp",
+    "normalise_tour",
+    "separate_subtours",
+    "arc_index",
+    "DfjCutLoop",
+    "DfjModel",
+    "export_model",
+    "formulation_builders",
+    "installed",
+    "Or3opt",
+    "or_opt_tour",
+    "or_opt_ils",
 ]

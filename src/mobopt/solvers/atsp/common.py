@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -41,9 +41,22 @@ def _rng(seed) -> np.random.Generator:
     return seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
 
 
-def _result(inst: AtspInstance, method: str, status: Status, stop: Stop, tour, bound, t0: float, *,
-            seed=None, solver: str = "mobopt", version: str = "", params=None, metrics=None,
-            message: str = "") -> Result:
+def _result(
+    inst: AtspInstance,
+    method: str,
+    status: Status,
+    stop: Stop,
+    tour,
+    bound,
+    t0: float,
+    *,
+    seed=None,
+    solver: str = "mobopt",
+    version: str = "",
+    params=None,
+    metrics=None,
+    message: str = "",
+) -> Result:
     """A Result whose objective is the evaluator's length of ``tour`` (rotated to start at 0)."""
     solution = None
     objective = None
@@ -51,17 +64,46 @@ def _result(inst: AtspInstance, method: str, status: Status, stop: Stop, tour, b
         t = normalise_tour(tour)
         ev = evaluate_atsp(inst, {"tour": t})
         if not ev.feasible:  # a bug somewhere: never report a non-tour as a solution
-            return Result(PROBLEM, inst.name, method, Status.ERROR, Stop.ERROR, None, bound, {"tour": t},
-                          time.perf_counter() - t0, sense="min", seed=seed, solver=solver,
-                          solver_version=version, params=dict(params or {}), metrics=dict(metrics or {}),
-                          message="not a tour: " + "; ".join(ev.violations))
+            return Result(
+                PROBLEM,
+                inst.name,
+                method,
+                Status.ERROR,
+                Stop.ERROR,
+                None,
+                bound,
+                {"tour": t},
+                time.perf_counter() - t0,
+                sense="min",
+                seed=seed,
+                solver=solver,
+                solver_version=version,
+                params=dict(params or {}),
+                metrics=dict(metrics or {}),
+                message="not a tour: " + "; ".join(ev.violations),
+            )
         solution = {"tour": t}
         objective = ev.objective
     elif status in (Status.OPTIMAL, Status.FEASIBLE):
         status = Status.NO_SOLUTION
-    return Result(PROBLEM, inst.name, method, status, stop, objective, bound, solution,
-                  time.perf_counter() - t0, sense="min", seed=seed, solver=solver, solver_version=version,
-                  params=dict(params or {}), metrics=dict(metrics or {}), message=message)
+    return Result(
+        PROBLEM,
+        inst.name,
+        method,
+        status,
+        stop,
+        objective,
+        bound,
+        solution,
+        time.perf_counter() - t0,
+        sense="min",
+        seed=seed,
+        solver=solver,
+        solver_version=version,
+        params=dict(params or {}),
+        metrics=dict(metrics or {}),
+        message=message,
+    )
 
 
 def _version(pkg: str) -> str:

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -60,8 +61,16 @@ def _add_arc_lp(h, n: int, tails: np.ndarray, heads: np.ndarray, cost: np.ndarra
     """One column in [0, 1] per arc, then the out-degree rows (one per tail, in city order) and the
     in-degree rows (one per head), each = 1."""
     k = len(tails)
-    h.addCols(k, cost, np.zeros(k), np.ones(k), 0, np.zeros(0, dtype=np.int32), np.zeros(0, dtype=np.int32),
-              np.zeros(0))
+    h.addCols(
+        k,
+        cost,
+        np.zeros(k),
+        np.ones(k),
+        0,
+        np.zeros(0, dtype=np.int32),
+        np.zeros(0, dtype=np.int32),
+        np.zeros(0),
+    )
     order_out = np.argsort(tails, kind="stable")
     order_in = np.argsort(heads, kind="stable")
     idx = np.concatenate([order_out, order_in]).astype(np.int32)
@@ -70,7 +79,9 @@ def _add_arc_lp(h, n: int, tails: np.ndarray, heads: np.ndarray, cost: np.ndarra
     h.addRows(2 * n, np.ones(2 * n), np.ones(2 * n), len(idx), starts, idx, np.ones(len(idx)))
 
 
-def _add_subtour_rows(h, hp, col: np.ndarray, sets: Iterable[frozenset[int]], *, skip_slack: bool = False) -> int:
+def _add_subtour_rows(
+    h, hp, col: np.ndarray, sets: Iterable[frozenset[int]], *, skip_slack: bool = False
+) -> int:
     """Add x(A(S)) <= |S| - 1 for each set, over the columns ``col[i, j] >= 0``; with ``skip_slack``
     a row with at most |S| - 1 columns (it cannot be violated) is left out. Returns the rows added."""
     starts, idx, up = [], [], []
@@ -86,8 +97,15 @@ def _add_subtour_rows(h, hp, col: np.ndarray, sets: Iterable[frozenset[int]], *,
         total += len(cols)
         up.append(len(s) - 1.0)
     if starts:
-        h.addRows(len(starts), np.full(len(starts), -hp.kHighsInf), np.array(up), total,
-                  np.array(starts, dtype=np.int32), np.concatenate(idx).astype(np.int32), np.ones(total))
+        h.addRows(
+            len(starts),
+            np.full(len(starts), -hp.kHighsInf),
+            np.array(up),
+            total,
+            np.array(starts, dtype=np.int32),
+            np.concatenate(idx).astype(np.int32),
+            np.ones(total),
+        )
     return len(starts)
 
 
@@ -126,7 +144,9 @@ class DfjModel:
         if flag == self.integer:
             return
         kind = self.hp.HighsVarType.kInteger if flag else self.hp.HighsVarType.kContinuous
-        self.h.changeColsIntegrality(self.m, np.arange(self.m, dtype=np.int32), np.array([kind] * self.m))
+        self.h.changeColsIntegrality(
+            self.m, np.arange(self.m, dtype=np.int32), np.array([kind] * self.m)
+        )
         self.integer = flag
 
     def fix_to_zero(self, mask: np.ndarray) -> int:
@@ -219,8 +239,9 @@ class _FreeArcLp:
         return np.asarray(self.h.getSolution().col_value, dtype=float)
 
 
-def _incumbent_from_cover(c: np.ndarray, succ: np.ndarray, kicks: int = 0, seed=0,
-                          target: float | None = None) -> list[int]:
+def _incumbent_from_cover(
+    c: np.ndarray, succ: np.ndarray, kicks: int = 0, seed=0, target: float | None = None
+) -> list[int]:
     """Patch an integer cycle cover into a tour and improve it (a short iterated Or-3opt)."""
     t = karp_patch(c, succ)
     if len(t) >= 4:
@@ -245,9 +266,21 @@ class DfjCutLoop:
     ``info`` collects the counters that end up in the result's metrics.
     """
 
-    def __init__(self, inst: AtspInstance, *, time_limit=None, seed=None, threads=None, start=None,
-                 heuristic_kicks: int | None = None, arc_fixing: bool = True, mip_start: bool = True,
-                 min_cut: bool = True, solver_options=None, log: Callable[[str], None] | None = None):
+    def __init__(
+        self,
+        inst: AtspInstance,
+        *,
+        time_limit=None,
+        seed=None,
+        threads=None,
+        start=None,
+        heuristic_kicks: int | None = None,
+        arc_fixing: bool = True,
+        mip_start: bool = True,
+        min_cut: bool = True,
+        solver_options=None,
+        log: Callable[[str], None] | None = None,
+    ):
         self.t0 = time.perf_counter()
         self.time_limit = None if time_limit is None else float(time_limit)
         self.deadline = None if time_limit is None else self.t0 + float(time_limit)
@@ -256,7 +289,13 @@ class DfjCutLoop:
         self.start, self.heuristic_kicks = start, heuristic_kicks
         self.arc_fixing, self.mip_start, self.min_cut = arc_fixing, mip_start, min_cut
         self.log = log
-        self.info: dict[str, Any] = {"lp_rounds": 0, "mip_solves": 0, "arcs_fixed": 0, "cuts": 0, "mip_starts": 0}
+        self.info: dict[str, Any] = {
+            "lp_rounds": 0,
+            "mip_solves": 0,
+            "arcs_fixed": 0,
+            "cuts": 0,
+            "mip_starts": 0,
+        }
         self.tour: list[int] | None = None
         self.ub = math.inf
         self.lb = -math.inf
@@ -308,7 +347,9 @@ class DfjCutLoop:
             try:
                 tour = [int(v) for v in self.start]
             except (TypeError, ValueError):
-                raise InstanceError(f"expected a tour (list of city indices), got {self.start!r}", "start") from None
+                raise InstanceError(
+                    f"expected a tour (list of city indices), got {self.start!r}", "start"
+                ) from None
             if sorted(tour) != list(range(n)):
                 raise InstanceError(f"a start tour must be a permutation of 0..{n - 1}", "start")
             self.offer(tour)
@@ -333,18 +374,29 @@ class DfjCutLoop:
         if n < 5 or self.start is not None and self.heuristic_kicks is None:
             return self.closed()
         ts = time.perf_counter()
-        kicks = SEARCH_KICKS_PER_CITY * n if self.heuristic_kicks is None else int(self.heuristic_kicks)
+        kicks = (
+            SEARCH_KICKS_PER_CITY * n if self.heuristic_kicks is None else int(self.heuristic_kicks)
+        )
         share = None if self.deadline is None else self.t0 + SEARCH_SHARE * self.time_limit
         target = _ceil_bound(self.lb, self.integral)
-        tour, counts = or_opt_ils(self.c, self.tour, seed=0 if self.seed is None else self.seed, kicks=kicks,
-                                  deadline=share, target=target, stall=None if self.heuristic_kicks else SEARCH_STALL_PER_CITY * n)
+        tour, counts = or_opt_ils(
+            self.c,
+            self.tour,
+            seed=0 if self.seed is None else self.seed,
+            kicks=kicks,
+            deadline=share,
+            target=target,
+            stall=None if self.heuristic_kicks else SEARCH_STALL_PER_CITY * n,
+        )
         self.offer(tour)
         self.info["search_kicks"] = counts["kicks"]
         return self._step("local_search", ts)
 
     def build_model(self) -> DfjModel:
         if self.model is None:
-            self.model = DfjModel(self.inst, threads=self.threads, seed=self.seed, solver_options=self.solver_options)
+            self.model = DfjModel(
+                self.inst, threads=self.threads, seed=self.seed, solver_options=self.solver_options
+            )
         return self.model
 
     def lp_phase(self) -> bool:
@@ -365,13 +417,16 @@ class DfjCutLoop:
             self.info["lp_rounds"] += 1
             z = float(model.h.getInfo().objective_function_value)
             if self.log:
-                self.log(f"LP {self.info['lp_rounds']}: z {z}, cuts {len(model.cuts)}, ub {self.ub}")
+                self.log(
+                    f"LP {self.info['lp_rounds']}: z {z}, cuts {len(model.cuts)}, ub {self.ub}"
+                )
             self.lp_bound = z
             # with arcs fixed the LP is over the remaining arcs: it bounds only the tours that
             # avoid them, and the others cost at least ub
             self.lb = max(self.lb, min(self.ub, z))
-            cuts = separate_subtours(self.n, model.tails, model.heads, model.values(), min_cut=self.min_cut,
-                                     shrink=True)
+            cuts = separate_subtours(
+                self.n, model.tails, model.heads, model.values(), min_cut=self.min_cut, shrink=True
+            )
             if not cuts:
                 return True
             self.info["cuts"] += model.add_cuts(cuts)
@@ -408,8 +463,13 @@ class DfjCutLoop:
         ``arc_fixing``, an incumbent and a converged LP, and while few arcs are unfixed
         (:data:`PROBE_MAX_FREE_PER_CITY`, :data:`PROBE_MAX_WORK`). True when the gap is closed."""
         model = self.model
-        if not self.arc_fixing or model is None or self.lp_bound is None or not math.isfinite(self.ub) \
-                or self.closed():
+        if (
+            not self.arc_fixing
+            or model is None
+            or self.lp_bound is None
+            or not math.isfinite(self.ub)
+            or self.closed()
+        ):
             return self.closed()
         free = int((~model.fixed).sum())
         if free > PROBE_MAX_FREE_PER_CITY * self.n or free * self.n > PROBE_MAX_WORK:
@@ -427,7 +487,9 @@ class DfjCutLoop:
             sol = model.h.getSolution()
             x0 = np.asarray(sol.col_value, dtype=float)
             d0 = np.asarray(sol.col_dual, dtype=float)
-            if len(x0) != model.m or len(d0) != model.m:  # only the order of the probes depends on them
+            if (
+                len(x0) != model.m or len(d0) != model.m
+            ):  # only the order of the probes depends on them
                 x0, d0 = np.zeros(model.m), np.zeros(model.m)
             lp = _FreeArcLp(model, self.time_left())
             ms, _ = lp.solve()
@@ -464,7 +526,10 @@ class DfjCutLoop:
                 else:
                     lp.set_bounds(int(j), 0.0, 1.0)
                 recent.append(hit)
-                if len(recent) >= PROBE_WINDOW and sum(recent[-PROBE_WINDOW:]) < PROBE_MIN_HITS * PROBE_WINDOW:
+                if (
+                    len(recent) >= PROBE_WINDOW
+                    and sum(recent[-PROBE_WINDOW:]) < PROBE_MIN_HITS * PROBE_WINDOW
+                ):
                     break
             if hits:  # on the model once per pass (the probe LP has them at 0 already)
                 mask = np.zeros(model.m, dtype=bool)
@@ -479,8 +544,10 @@ class DfjCutLoop:
         self.info["arcs_probed_out"] = self.info.get("arcs_probed_out", 0) + fixed_here
         self.info["probe_s"] = self.info.get("probe_s", 0.0) + time.perf_counter() - ts
         if self.log:
-            self.log(f"probe: {lps} LPs, {fixed_here} arcs fixed, {int(model.fixed.sum())}/{model.m} fixed, "
-                     f"lp {self.lp_bound}, ub {self.ub}, {time.perf_counter() - ts:.2f} s")
+            self.log(
+                f"probe: {lps} LPs, {fixed_here} arcs fixed, {int(model.fixed.sum())}/{model.m} fixed, "
+                f"lp {self.lp_bound}, ub {self.ub}, {time.perf_counter() - ts:.2f} s"
+            )
         if converged:
             self.fix_arcs()
         if self.closed() and "closed_by" not in self.info:
@@ -516,14 +583,19 @@ class DfjCutLoop:
         """Trust HiGHS's bound only when its reported objective is that of the point it returned,
         and that point is a cycle cover avoiding the fixed arcs."""
         model = self.model
-        return final is not None and model.successor_from(final) is not None and \
-            abs(float(model.cost @ final) - reported) <= 1e-6 * max(1.0, abs(reported)) and \
-            float(final[model.fixed].sum()) < 0.5
+        return (
+            final is not None
+            and model.successor_from(final) is not None
+            and abs(float(model.cost @ final) - reported) <= 1e-6 * max(1.0, abs(reported))
+            and float(final[model.fixed].sum()) < 0.5
+        )
 
     def _harvest(self, points: list[np.ndarray], round_no: int) -> list[frozenset[int]]:
         """Tours become incumbents; cycle covers give one cut per cycle and a patched tour."""
         model, n = self.model, self.n
-        cover_kicks = 2 * n if self.heuristic_kicks is None else min(int(self.heuristic_kicks), 2 * n)
+        cover_kicks = (
+            2 * n if self.heuristic_kicks is None else min(int(self.heuristic_kicks), 2 * n)
+        )
         target = _ceil_bound(self.lb, self.integral)
         cuts: list[frozenset[int]] = []
         for xv in points:
@@ -535,7 +607,11 @@ class DfjCutLoop:
                 self.offer(_tour_from_successor(succ))  # the evaluator's length, never the solver's
             else:
                 cuts += _cycle_sets(n, cycles)
-                self.offer(_incumbent_from_cover(self.c, succ, kicks=cover_kicks, seed=round_no, target=target))
+                self.offer(
+                    _incumbent_from_cover(
+                        self.c, succ, kicks=cover_kicks, seed=round_no, target=target
+                    )
+                )
         return cuts
 
     def mip_round(self, no_presolve: bool) -> tuple[str, str]:
@@ -559,9 +635,11 @@ class DfjCutLoop:
         mip_bound = float(hinfo.mip_dual_bound)
         text = model.h.modelStatusToString(ms)
         if self.log:
-            self.log(f"MIP {self.info['mip_solves']}: {text} in {time.perf_counter() - tm:.2f} s, "
-                     f"obj {reported}, bound {mip_bound}, ub {self.ub}, fixed {int(model.fixed.sum())}/{model.m}, "
-                     f"cuts {len(model.cuts)}, start {passed_start}")
+            self.log(
+                f"MIP {self.info['mip_solves']}: {text} in {time.perf_counter() - tm:.2f} s, "
+                f"obj {reported}, bound {mip_bound}, ub {self.ub}, fixed {int(model.fixed.sum())}/{model.m}, "
+                f"cuts {len(model.cuts)}, start {passed_start}"
+            )
         if status == Status.INFEASIBLE:
             # no cycle cover below the cutoff with the unfixed arcs and the current cuts: every tour
             # uses a fixed arc or costs at least ub
@@ -602,8 +680,14 @@ class DfjCutLoop:
             self.probe()
 
     def result(self, stop: Stop, proved: bool) -> dict[str, Any]:
-        self.info.update(tour=self.tour, length=tour_length(self.c, self.tour), bound=_ceil_bound(self.lb, self.integral),
-                         lp_bound=self.lp_bound, stop=Stop.CONVERGED if proved else stop, proved=proved)
+        self.info.update(
+            tour=self.tour,
+            length=tour_length(self.c, self.tour),
+            bound=_ceil_bound(self.lb, self.integral),
+            lp_bound=self.lp_bound,
+            stop=Stop.CONVERGED if proved else stop,
+            proved=proved,
+        )
         return self.info
 
     # -- the whole loop
@@ -615,8 +699,15 @@ class DfjCutLoop:
         if self.n <= 3:  # two or three cities: enumerate
             best = _brute_force(self.c)
             v = tour_length(self.c, best)
-            self.info.update(tour=best, length=v, bound=v, lp_bound=v, stop=Stop.CONVERGED, proved=True,
-                             closed_by="enumeration")
+            self.info.update(
+                tour=best,
+                length=v,
+                bound=v,
+                lp_bound=v,
+                stop=Stop.CONVERGED,
+                proved=True,
+                closed_by="enumeration",
+            )
             return self.info
         if self.cheap_bound_and_tour() and not lp_only:
             return self.result(Stop.CONVERGED, True)
@@ -652,10 +743,16 @@ class DfjCutLoop:
                 # no new cut, no better tour, gap open: retry once without presolve, then give up
                 stuck += 1
                 if stuck > 1:
-                    self.info["message"] = f"MIP re-solve made no progress (HiGHS: {text}); gap left open"
+                    self.info["message"] = (
+                        f"MIP re-solve made no progress (HiGHS: {text}); gap left open"
+                    )
                     return self.result(Stop.ERROR, False)
                 continue
             stuck = 0
             self.strengthen()
-        self._step("mip", ts, "MIP" if self.info["mip_solves"] and self.info.get("closed_by") != "probe" else None)
+        self._step(
+            "mip",
+            ts,
+            "MIP" if self.info["mip_solves"] and self.info.get("closed_by") != "probe" else None,
+        )
         return self.result(Stop.CONVERGED, self.closed())

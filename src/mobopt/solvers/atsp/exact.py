@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,14 @@ from .common import _ceil_bound, _result, _successor_of, _tour_from_successor, n
 from .dfj import DfjCutLoop
 from .heuristics import assignment_bound, patching_tour
 
-__all__ = ["solve_atsp", "subtour_lp_bound", "dfj_pyomo_atsp", "mtz_atsp", "export_model", "formulation_builders"]
+__all__ = [
+    "solve_atsp",
+    "subtour_lp_bound",
+    "dfj_pyomo_atsp",
+    "mtz_atsp",
+    "export_model",
+    "formulation_builders",
+]
 
 
 def _hv() -> str:
@@ -27,10 +35,19 @@ def _hv() -> str:
     return highs_version()
 
 
-def solve_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int | None = None,
-               threads: int | None = None, start_tour: Sequence[int] | None = None, arc_fixing: bool = True,
-               mip_start: bool = True, min_cut: bool = True, heuristic_kicks: int | None = None,
-               solver_options: Mapping[str, Any] | None = None) -> Result:
+def solve_atsp(
+    inst: AtspInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    threads: int | None = None,
+    start_tour: Sequence[int] | None = None,
+    arc_fixing: bool = True,
+    mip_start: bool = True,
+    min_cut: bool = True,
+    heuristic_kicks: int | None = None,
+    solver_options: Mapping[str, Any] | None = None,
+) -> Result:
     r"""Solve the ATSP exactly: the DFJ model (:func:`mobopt.models.atsp.build_atsp_dfj`) by lazy cuts.
 
     The incumbent gets only the work the bound leaves open (:class:`~mobopt.solvers.atsp.dfj.DfjCutLoop`):
@@ -89,14 +106,32 @@ def solve_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int
        585-591. doi:10.1145/263867.263872
     """
     t0 = time.perf_counter()
-    params = {"time_limit": time_limit, "threads": threads, "arc_fixing": arc_fixing, "mip_start": mip_start,
-              "min_cut": min_cut, "heuristic_kicks": heuristic_kicks, "solver_options": dict(solver_options or {})}
+    params = {
+        "time_limit": time_limit,
+        "threads": threads,
+        "arc_fixing": arc_fixing,
+        "mip_start": mip_start,
+        "min_cut": min_cut,
+        "heuristic_kicks": heuristic_kicks,
+        "solver_options": dict(solver_options or {}),
+    }
     try:
-        info = DfjCutLoop(inst, time_limit=time_limit, seed=seed, threads=threads, start=start_tour,
-                          arc_fixing=arc_fixing, mip_start=mip_start, min_cut=min_cut,
-                          heuristic_kicks=heuristic_kicks, solver_options=solver_options).run()
+        info = DfjCutLoop(
+            inst,
+            time_limit=time_limit,
+            seed=seed,
+            threads=threads,
+            start=start_tour,
+            arc_fixing=arc_fixing,
+            mip_start=mip_start,
+            min_cut=min_cut,
+            heuristic_kicks=heuristic_kicks,
+            solver_options=solver_options,
+        ).run()
     except ImportError as exc:  # pragma: no cover - highspy missing
-        raise SolverUnavailableError(f"highspy is needed for the exact ATSP method: {exc}") from None
+        raise SolverUnavailableError(
+            f"highspy is needed for the exact ATSP method: {exc}"
+        ) from None
     return _exact_result(inst, "exact", info, t0, seed, params, solver="highs", version=_hv())
 
 
@@ -106,7 +141,9 @@ def _exact_result(inst, method, info, t0, seed, params, *, solver, version) -> R
     bound = info["bound"]
     if bound is not None and bound > length + 1e-9 * max(1.0, abs(length)):
         # a bound above a real tour would be a bug; never report it
-        info["message"] = (info.get("message", "") + f"; bound {bound} exceeded the tour length").strip("; ")
+        info["message"] = (
+            info.get("message", "") + f"; bound {bound} exceeded the tour length"
+        ).strip("; ")
         bound = length
         info["proved"] = False
     certified = bound is not None and length <= bound + (1e-9 * max(1.0, abs(length)))
@@ -114,9 +151,26 @@ def _exact_result(inst, method, info, t0, seed, params, *, solver, version) -> R
     stop = info["stop"] if status != Status.OPTIMAL else Stop.CONVERGED
     if status == Status.FEASIBLE and stop == Stop.CONVERGED:
         stop = Stop.ERROR
-    metrics = {k: v for k, v in info.items() if k not in ("tour", "length", "bound", "stop", "proved", "message")}
-    return _result(inst, method, status, stop, tour, bound, t0, seed=seed, solver=solver, version=version,
-                   params=params, metrics=metrics, message=info.get("message", ""))
+    metrics = {
+        k: v
+        for k, v in info.items()
+        if k not in ("tour", "length", "bound", "stop", "proved", "message")
+    }
+    return _result(
+        inst,
+        method,
+        status,
+        stop,
+        tour,
+        bound,
+        t0,
+        seed=seed,
+        solver=solver,
+        version=version,
+        params=params,
+        metrics=metrics,
+        message=info.get("message", ""),
+    )
 
 
 def subtour_lp_bound(inst: AtspInstance, *, time_limit: float | None = None) -> float:
@@ -128,8 +182,13 @@ def subtour_lp_bound(inst: AtspInstance, *, time_limit: float | None = None) -> 
     return float(info["lp_bound"])
 
 
-def dfj_pyomo_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int | None = None,
-                   threads: int | None = None) -> Result:
+def dfj_pyomo_atsp(
+    inst: AtspInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    threads: int | None = None,
+) -> Result:
     """Solve DFJ by re-solving the Pyomo model of :func:`mobopt.models.atsp.build_atsp_dfj`.
 
     Each round solves the MIP with the cuts found so far (through
@@ -158,9 +217,14 @@ def dfj_pyomo_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed:
             stop = Stop.TIME_LIMIT
             break
         m = build_atsp_dfj(inst, subsets)
-        out = solve_with_highs(m, time_limit=tl, seed=seed, threads=threads,
-                               mip_gap=0.0 if not inst.integral else None,
-                               solver_options={"mip_abs_gap": 1 - 1e-6} if inst.integral else None)
+        out = solve_with_highs(
+            m,
+            time_limit=tl,
+            seed=seed,
+            threads=threads,
+            mip_gap=0.0 if not inst.integral else None,
+            solver_options={"mip_abs_gap": 1 - 1e-6} if inst.integral else None,
+        )
         version = out.solver_version
         rounds += 1
         if out.bound is not None:
@@ -170,7 +234,7 @@ def dfj_pyomo_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed:
             msg = out.message
             break
         succ = -np.ones(n, dtype=np.int64)
-        for (i, j) in m.A:
+        for i, j in m.A:
             if m.x[i, j].value is not None and m.x[i, j].value > 0.5:
                 succ[i] = j
         cycles = cycles_of_successor(succ) if np.all(succ >= 0) else None
@@ -179,27 +243,55 @@ def dfj_pyomo_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed:
             break
         if len(cycles) == 1:
             tour = _tour_from_successor(succ)
-            proved = out.status == Status.OPTIMAL or (inst.integral and out.bound is not None
-                                                      and math.ceil(out.bound - 1e-6) >= tour_length(c, tour))
+            proved = out.status == Status.OPTIMAL or (
+                inst.integral
+                and out.bound is not None
+                and math.ceil(out.bound - 1e-6) >= tour_length(c, tour)
+            )
             stop = Stop.CONVERGED if proved else out.stop
             break
         for cyc in cycles:
-            subsets.append(tuple(cyc) if len(cyc) <= n // 2 else tuple(sorted(set(range(n)) - set(cyc))))
+            subsets.append(
+                tuple(cyc) if len(cyc) <= n // 2 else tuple(sorted(set(range(n)) - set(cyc)))
+            )
         if out.stop == Stop.TIME_LIMIT:
             stop = Stop.TIME_LIMIT
             break
     length = tour_length(c, tour)
-    if bound is None:  # stopped before HiGHS had a dual bound: the assignment bound is valid and cheap
+    if (
+        bound is None
+    ):  # stopped before HiGHS had a dual bound: the assignment bound is valid and cheap
         bound = assignment_bound(inst)
     b = min(_ceil_bound(bound, inst.integral), length)
-    info = {"tour": tour, "bound": b, "stop": stop, "proved": proved, "message": msg, "rounds": rounds,
-            "cuts": len(subsets)}
-    return _exact_result(inst, "dfj-pyomo", info, t0, seed, {"time_limit": time_limit, "threads": threads},
-                         solver="highs", version=version)
+    info = {
+        "tour": tour,
+        "bound": b,
+        "stop": stop,
+        "proved": proved,
+        "message": msg,
+        "rounds": rounds,
+        "cuts": len(subsets),
+    }
+    return _exact_result(
+        inst,
+        "dfj-pyomo",
+        info,
+        t0,
+        seed,
+        {"time_limit": time_limit, "threads": threads},
+        solver="highs",
+        version=version,
+    )
 
 
-def mtz_atsp(inst: AtspInstance, *, time_limit: float | None = 60.0, seed: int | None = None,
-             threads: int | None = None, warm_start: bool = True) -> Result:
+def mtz_atsp(
+    inst: AtspInstance,
+    *,
+    time_limit: float | None = 60.0,
+    seed: int | None = None,
+    threads: int | None = None,
+    warm_start: bool = True,
+) -> Result:
     """Solve the MTZ model (:func:`mobopt.models.atsp.build_atsp_mtz`) with HiGHS through Pyomo.
 
     The patching tour is handed to HiGHS as a MIP start (no arc is fixed in this model). The
@@ -226,13 +318,20 @@ def mtz_atsp(inst: AtspInstance, *, time_limit: float | None = 60.0, seed: int |
             if v != 0:
                 ws[m.u[v]] = float(k)
     opts = {"mip_abs_gap": 1 - 1e-6} if inst.integral else {}
-    out = solve_with_highs(m, time_limit=time_limit, seed=seed, threads=threads, warm_start=ws,
-                           mip_gap=None if inst.integral else 0.0, solver_options=opts)
+    out = solve_with_highs(
+        m,
+        time_limit=time_limit,
+        seed=seed,
+        threads=threads,
+        warm_start=ws,
+        mip_gap=None if inst.integral else 0.0,
+        solver_options=opts,
+    )
     tour = None
     msg = out.message
     if out.has_solution:
         succ = -np.ones(n, dtype=np.int64)
-        for (i, j) in m.A:
+        for i, j in m.A:
             if m.x[i, j].value is not None and m.x[i, j].value > 0.5:
                 succ[i] = j
         if np.all(succ >= 0) and len(cycles_of_successor(succ)) == 1:
@@ -240,17 +339,38 @@ def mtz_atsp(inst: AtspInstance, *, time_limit: float | None = 60.0, seed: int |
         else:
             msg = "MTZ point is not a single tour"
     # stopped before HiGHS had a dual bound: the assignment bound (cheapest cycle cover) is valid
-    bound = _ceil_bound(out.bound if out.bound is not None else assignment_bound(inst), inst.integral)
+    bound = _ceil_bound(
+        out.bound if out.bound is not None else assignment_bound(inst), inst.integral
+    )
     if out.status == Status.INFEASIBLE:
         bound = None
     if tour is None:
-        return _result(inst, "mtz", Status.NO_SOLUTION if out.status != Status.ERROR else Status.ERROR,
-                       out.stop, None, bound, t0, seed=seed, solver="highs", version=out.solver_version,
-                       params={"time_limit": time_limit, "warm_start": warm_start}, message=msg)
+        return _result(
+            inst,
+            "mtz",
+            Status.NO_SOLUTION if out.status != Status.ERROR else Status.ERROR,
+            out.stop,
+            None,
+            bound,
+            t0,
+            seed=seed,
+            solver="highs",
+            version=out.solver_version,
+            params={"time_limit": time_limit, "warm_start": warm_start},
+            message=msg,
+        )
     proved = out.status == Status.OPTIMAL or (inst.integral and out.stop == Stop.CONVERGED)
     info = {"tour": tour, "bound": bound, "stop": out.stop, "proved": proved, "message": msg}
-    return _exact_result(inst, "mtz", info, t0, seed, {"time_limit": time_limit, "warm_start": warm_start},
-                         solver="highs", version=out.solver_version)
+    return _exact_result(
+        inst,
+        "mtz",
+        info,
+        t0,
+        seed,
+        {"time_limit": time_limit, "warm_start": warm_start},
+        solver="highs",
+        version=out.solver_version,
+    )
 
 
 def export_model(inst: AtspInstance):

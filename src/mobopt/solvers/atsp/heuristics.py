@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -16,8 +17,17 @@ from mobopt.instances.atsp import AtspInstance, cycles_of_successor, tour_length
 from .common import _result, _tour_from_successor
 from .lap import linear_assignment
 
-__all__ = ["assignment", "assignment_bound", "karp_patch", "patching_tour", "nearest_neighbour_tour", "fgm_tour",
-           "fgm_atsp", "patching_atsp", "nearest_neighbour_atsp"]
+__all__ = [
+    "assignment",
+    "assignment_bound",
+    "karp_patch",
+    "patching_tour",
+    "nearest_neighbour_tour",
+    "fgm_tour",
+    "fgm_atsp",
+    "patching_atsp",
+    "nearest_neighbour_atsp",
+]
 
 
 def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np.ndarray, float]:
@@ -40,7 +50,9 @@ def assignment(cost: np.ndarray, nodes: Sequence[int] | None = None) -> tuple[np
     try:
         succ = linear_assignment(sub)
     except ValueError as exc:
-        raise ValueError("cost matrix is infeasible: no cycle cover avoids the forbidden arcs") from exc
+        raise ValueError(
+            "cost matrix is infeasible: no cycle cover avoids the forbidden arcs"
+        ) from exc
     value = float(sub[np.arange(len(ids)), succ].sum())
     return ids[succ], value
 
@@ -180,10 +192,22 @@ def fgm_atsp(inst: AtspInstance, *, seed: int | None = None, improve: bool = Fal
         from .local_search import local_search_tour  # local search builds on these constructions
 
         tour, _ = local_search_tour(inst.cost, tour)
-    return _result(inst, "fgm", Status.FEASIBLE, Stop.COMPLETED, tour, ap, t0, seed=seed,
-                   params={"improve": improve},
-                   metrics={"fgm_levels": len(built["levels"]), "fgm_multigraph_cost": built["multigraph_cost"],
-                            "assignment_bound": ap})
+    return _result(
+        inst,
+        "fgm",
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        tour,
+        ap,
+        t0,
+        seed=seed,
+        params={"improve": improve},
+        metrics={
+            "fgm_levels": len(built["levels"]),
+            "fgm_multigraph_cost": built["multigraph_cost"],
+            "assignment_bound": ap,
+        },
+    )
 
 
 def patching_atsp(inst: AtspInstance, *, seed: int | None = None) -> Result:
@@ -203,11 +227,22 @@ def patching_atsp(inst: AtspInstance, *, seed: int | None = None) -> Result:
     """
     t0 = time.perf_counter()
     tour, ap = patching_tour(inst.cost)
-    return _result(inst, "patching", Status.FEASIBLE, Stop.COMPLETED, tour, ap, t0, seed=seed,
-                   metrics={"assignment_bound": ap})
+    return _result(
+        inst,
+        "patching",
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        tour,
+        ap,
+        t0,
+        seed=seed,
+        metrics={"assignment_bound": ap},
+    )
 
 
-def nearest_neighbour_atsp(inst: AtspInstance, *, seed: int | None = None, all_starts: bool = True) -> Result:
+def nearest_neighbour_atsp(
+    inst: AtspInstance, *, seed: int | None = None, all_starts: bool = True
+) -> Result:
     r"""Nearest-neighbour tour from every start city (or only from city 0); the shortest is kept.
 
     Notes
@@ -231,5 +266,14 @@ def nearest_neighbour_atsp(inst: AtspInstance, *, seed: int | None = None, all_s
         v = tour_length(c, t)
         if v < best_len:
             best, best_len = t, v
-    return _result(inst, "nearest-neighbour", Status.FEASIBLE, Stop.COMPLETED, best, None, t0, seed=seed,
-                   params={"all_starts": all_starts})
+    return _result(
+        inst,
+        "nearest-neighbour",
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        best,
+        None,
+        t0,
+        seed=seed,
+        params={"all_starts": all_starts},
+    )

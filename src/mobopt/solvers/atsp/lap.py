@@ -72,7 +72,9 @@ def linear_assignment(cost: np.ndarray) -> np.ndarray:
             k = int(np.argmin(sp))
             low = sp[k]
             if low == inf:
-                raise ValueError("cost matrix is infeasible: no assignment avoids the forbidden entries")
+                raise ValueError(
+                    "cost matrix is infeasible: no assignment avoids the forbidden entries"
+                )
             # among the ties the last free column in scan order (the search ends there), else the first
             ties = np.flatnonzero(sp == low)
             free = ties[row4col[rem[ties]] < 0]

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +17,12 @@ from mobopt.instances.atsp import AtspInstance, tour_length
 from .common import _brute_force, _result, _rng
 from .heuristics import fgm_tour, nearest_neighbour_tour, patching_tour
 
-__all__ = ["OrientedLocalSearch", "local_search_tour", "iterated_local_search_tour", "local_search_atsp"]
+__all__ = [
+    "OrientedLocalSearch",
+    "local_search_tour",
+    "iterated_local_search_tour",
+    "local_search_atsp",
+]
 
 
 class OrientedLocalSearch:
@@ -81,7 +87,7 @@ class OrientedLocalSearch:
         self.t = t
         a, b = lo - 1, hi + 1  # positions a..b-1 have a new successor or a new city
         self.pos[t[lo:b]] = np.arange(lo, b)
-        self.nxt[a:b] = t[lo:b + 1] if b < n else np.concatenate([t[lo:n], t[:1]])
+        self.nxt[a:b] = t[lo : b + 1] if b < n else np.concatenate([t[lo:n], t[:1]])
         e_new = self.c[t[a:b], self.nxt[a:b]]
         self.length += float(e_new.sum() - self.e[a:b].sum())
         self.e[a:b] = e_new
@@ -92,11 +98,11 @@ class OrientedLocalSearch:
         cols -= self.e[:, None]
         qq = self._qq
         for r0 in (a, a + n):
-            qq[r0:r0 + (b - a), :n] = rows
-            qq[r0:r0 + (b - a), n:] = rows
+            qq[r0 : r0 + (b - a), :n] = rows
+            qq[r0 : r0 + (b - a), n:] = rows
         for c0 in (a, a + n):
-            qq[:n, c0:c0 + (b - a)] = cols
-            qq[n:, c0:c0 + (b - a)] = cols
+            qq[:n, c0 : c0 + (b - a)] = cols
+            qq[n:, c0 : c0 + (b - a)] = cols
 
     def save(self) -> None:
         """Remember the current state (restored by :meth:`restore`)."""
@@ -105,7 +111,13 @@ class OrientedLocalSearch:
 
     def restore(self) -> None:
         t, nxt, pos, e, length = self._saved
-        self.t, self.nxt, self.pos, self.e, self.length = t.copy(), nxt.copy(), pos.copy(), e.copy(), length
+        self.t, self.nxt, self.pos, self.e, self.length = (
+            t.copy(),
+            nxt.copy(),
+            pos.copy(),
+            e.copy(),
+            length,
+        )
         np.copyto(self._qq, self._saved_qq)
 
     def kick(self, rng: np.random.Generator, window: int) -> tuple[int, int, int, int]:
@@ -127,7 +139,11 @@ class OrientedLocalSearch:
         """The best segment swap removing the arc that leaves position ``i``: (delta, (p, q, r))."""
         n = self.n
         qq = self._qq
-        d = qq[i, i + 1:i + n][:, None] + qq[i + 1:i + n, i + 1:i + n] + qq[i + 1:i + n, i][None, :]
+        d = (
+            qq[i, i + 1 : i + n][:, None]
+            + qq[i + 1 : i + n, i + 1 : i + n]
+            + qq[i + 1 : i + n, i][None, :]
+        )
         d += self._upper
         a = int(d.argmin())
         v = float(d.flat[a])
@@ -141,7 +157,9 @@ class OrientedLocalSearch:
         """Swap segments ``t[p+1..q]`` and ``t[q+1..r]``; returns the tails of the three new arcs."""
         t = self.t
         tails = (int(t[p]), int(t[q]), int(t[r]))
-        self._changed(np.concatenate([t[:p + 1], t[q + 1:r + 1], t[p + 1:q + 1], t[r + 1:]]), p + 1, r)
+        self._changed(
+            np.concatenate([t[: p + 1], t[q + 1 : r + 1], t[p + 1 : q + 1], t[r + 1 :]]), p + 1, r
+        )
         self.moves += 1
         return tails
 
@@ -156,7 +174,7 @@ class OrientedLocalSearch:
         d = np.take(np.take(qq, idx, axis=0), idx, axis=1)
         d += qq[i, idx][:, None]
         d += qq[idx, i][None, :]
-        d += self._upper[:2 * w, :2 * w]
+        d += self._upper[: 2 * w, : 2 * w]
         a = int(d.argmin())
         v = float(d.flat[a])
         if not v < -self.tol:
@@ -211,10 +229,17 @@ def local_search_tour(cost: np.ndarray, tour: Sequence[int]) -> tuple[list[int],
     return ls.t.tolist(), ls.moves
 
 
-def iterated_local_search_tour(cost: np.ndarray, tour: Sequence[int], *, seed=None, kicks: int = 1000,
-                               patience: int | None = None, window: int = 30,
-                               deadline: float | None = None, target: float | None = None,
-                               ) -> tuple[list[int], dict[str, Any]]:
+def iterated_local_search_tour(
+    cost: np.ndarray,
+    tour: Sequence[int],
+    *,
+    seed=None,
+    kicks: int = 1000,
+    patience: int | None = None,
+    window: int = 30,
+    deadline: float | None = None,
+    target: float | None = None,
+) -> tuple[list[int], dict[str, Any]]:
     r"""Iterated local search: kick (random 4-change), descend, keep if not worse; restart on stagnation.
 
     ``kicks`` bounds the work (deterministic for a fixed seed); ``deadline`` (a
@@ -272,7 +297,12 @@ def iterated_local_search_tour(cost: np.ndarray, tour: Sequence[int], *, seed=No
     # polish: the best tour is a full local optimum
     ls.set_tour(best)
     ls.descend()
-    return ls.t.tolist(), {"kicks": done, "restarts": restarts, "moves": ls.moves, "stopped": stopped}
+    return ls.t.tolist(), {
+        "kicks": done,
+        "restarts": restarts,
+        "moves": ls.moves,
+        "stopped": stopped,
+    }
 
 
 def _check_start(inst: AtspInstance, start, seed) -> tuple[list[int], str]:
@@ -286,11 +316,15 @@ def _check_start(inst: AtspInstance, start, seed) -> tuple[list[int], str]:
             return fgm_tour(c)[0], "fgm"
         if start == "random":
             return _rng(seed).permutation(inst.n).tolist(), "random"
-        raise InstanceError(f"must be patching, nearest-neighbour, fgm, random or a tour; got {start!r}", "start")
+        raise InstanceError(
+            f"must be patching, nearest-neighbour, fgm, random or a tour; got {start!r}", "start"
+        )
     try:
         t = [int(v) for v in start]
     except (TypeError, ValueError):
-        raise InstanceError(f"expected a tour (list of city indices), got {start!r}", "start") from None
+        raise InstanceError(
+            f"expected a tour (list of city indices), got {start!r}", "start"
+        ) from None
     if sorted(t) != list(range(inst.n)):
         raise InstanceError(f"a start tour must be a permutation of 0..{inst.n - 1}", "start")
     return t, "given"
@@ -301,10 +335,18 @@ DEFAULT_KICKS = 100000
 DEFAULT_STALL = 30000
 
 
-def local_search_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int | None = 0,
-                      construction: str = "patching", start_tour: Sequence[int] | None = None,
-                      iterated: bool = True, kicks: int | None = None, patience: int | None = None,
-                      window: int = 10) -> Result:
+def local_search_atsp(
+    inst: AtspInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = 0,
+    construction: str = "patching",
+    start_tour: Sequence[int] | None = None,
+    iterated: bool = True,
+    kicks: int | None = None,
+    patience: int | None = None,
+    window: int = 10,
+) -> Result:
     r"""Iterated Or-3opt (:mod:`mobopt.solvers.atsp.or_opt`) from any start.
 
     The neighbourhood is the one 3-opt reconnection that keeps every arc's direction (two
@@ -366,14 +408,39 @@ def local_search_atsp(inst: AtspInstance, *, time_limit: float | None = None, se
         k = DEFAULT_KICKS if kicks is None else int(kicks)
         deadline = None if time_limit is None else t0 + float(time_limit)
         target = assignment(c)[1] if n >= 8 else None
-        tour, counts = or_opt_ils(c, tour, seed=seed, kicks=k, patience=patience, max_segment=window,
-                                  deadline=deadline, target=target, stall=DEFAULT_STALL if kicks is None else None)
+        tour, counts = or_opt_ils(
+            c,
+            tour,
+            seed=seed,
+            kicks=k,
+            patience=patience,
+            max_segment=window,
+            deadline=deadline,
+            target=target,
+            stall=DEFAULT_STALL if kicks is None else None,
+        )
         if n <= LOCAL_WINDOW_ABOVE and n >= 4:
             tour, more = local_search_tour(c, tour)
             counts["moves"] += more
         metrics.update(counts)
         if counts.get("stopped") == "time":
             stop = Stop.TIME_LIMIT
-    return _result(inst, "local-search", Status.FEASIBLE, stop, tour, None, t0, seed=seed,
-                   params={"start": start_name, "iterated": iterated, "kicks": kicks, "patience": patience,
-                           "window": window, "time_limit": time_limit}, metrics=metrics)
+    return _result(
+        inst,
+        "local-search",
+        Status.FEASIBLE,
+        stop,
+        tour,
+        None,
+        t0,
+        seed=seed,
+        params={
+            "start": start_name,
+            "iterated": iterated,
+            "kicks": kicks,
+            "patience": patience,
+            "window": window,
+            "time_limit": time_limit,
+        },
+        metrics=metrics,
+    )

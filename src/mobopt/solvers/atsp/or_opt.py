@@ -38,8 +38,9 @@ from __future__ import annotations
 import random
 import time
 from collections import deque
+from collections.abc import Iterable, Sequence
 from itertools import accumulate
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -78,8 +79,15 @@ def neighbour_lists(cost: np.ndarray, k: int) -> list[list[int]]:
 class Or3opt:
     """Or-3opt local search state: the tour ``t`` (list), ``pos`` (city -> index) and its ``length``."""
 
-    def __init__(self, cost: np.ndarray, tour: Sequence[int], *, k: int = 10,
-                 neighbours: list[list[int]] | None = None, reversal: bool = False):
+    def __init__(
+        self,
+        cost: np.ndarray,
+        tour: Sequence[int],
+        *,
+        k: int = 10,
+        neighbours: list[list[int]] | None = None,
+        reversal: bool = False,
+    ):
         c = np.asarray(cost, dtype=float)
         self.n = len(tour)
         if self.n < 4:
@@ -152,7 +160,7 @@ class Or3opt:
         q = pos[d]
         a1, d1 = t[p], t[q + 1 - n]
         if p <= q:
-            t[p:q + 1] = t[p:q + 1][::-1]
+            t[p : q + 1] = t[p : q + 1][::-1]
             idx = range(p, q + 1)
         else:
             idx = list(range(p, n)) + list(range(0, q + 1))
@@ -270,9 +278,16 @@ class Or3opt:
         L = max(1, min(max_segment, (n - 1) // 3))
         l1, l2, l3 = rng.randint(1, L), rng.randint(1, L), rng.randint(1, L)
         s = rng.randrange(n)
-        if s + l1 + l2 + l3 >= n:  # keep the three segments inside the array: rotate them to the front
+        if (
+            s + l1 + l2 + l3 >= n
+        ):  # keep the three segments inside the array: rotate them to the front
             s = rng.randrange(n - (l1 + l2 + l3))
-        p, q, r, e = s + 1, s + 1 + l1, s + 1 + l1 + l2, s + 1 + l1 + l2 + l3  # B=[p,q) C=[q,r) D=[r,e)
+        p, q, r, e = (
+            s + 1,
+            s + 1 + l1,
+            s + 1 + l1 + l2,
+            s + 1 + l1 + l2 + l3,
+        )  # B=[p,q) C=[q,r) D=[r,e)
         C = self.C
         prev, nxt = t[p - 1], t[e - n]
         old = C[prev][t[p]] + C[t[q - 1]][t[q]] + C[t[r - 1]][t[r]] + C[t[e - 1]][nxt]
@@ -280,10 +295,24 @@ class Or3opt:
         t[p:e] = seg
         for i in range(p, e):
             self.pos[t[i]] = i
-        new = C[prev][t[p]] + C[t[p + l3 - 1]][t[p + l3]] + C[t[p + l3 + l2 - 1]][t[p + l3 + l2]] + C[t[e - 1]][nxt]
+        new = (
+            C[prev][t[p]]
+            + C[t[p + l3 - 1]][t[p + l3]]
+            + C[t[p + l3 + l2 - 1]][t[p + l3 + l2]]
+            + C[t[e - 1]][nxt]
+        )
         self.length += new - old
         self.prefix()
-        ends = {prev, nxt, t[p], t[e - 1], t[p + l3 - 1], t[p + l3], t[p + l3 + l2 - 1], t[p + l3 + l2]}
+        ends = {
+            prev,
+            nxt,
+            t[p],
+            t[e - 1],
+            t[p + l3 - 1],
+            t[p + l3],
+            t[p + l3 + l2 - 1],
+            t[p + l3 + l2],
+        }
         return tuple(ends)
 
 
@@ -296,11 +325,22 @@ def or_opt_tour(cost: np.ndarray, tour: Sequence[int], *, k: int = 10) -> tuple[
     return list(ls.t), ls.moves
 
 
-def or_opt_ils(cost: np.ndarray, tour: Sequence[int], *, seed=0, kicks: int = 10_000,
-               deadline: float | None = None, target: float | None = None, k: int = 10,
-               max_segment: int = 10, stall: int | None = None, slack: float = 0.0,
-               reversal: bool | None = None, patience: int | None = None,
-               burst: int | None = None) -> tuple[list[int], dict[str, Any]]:
+def or_opt_ils(
+    cost: np.ndarray,
+    tour: Sequence[int],
+    *,
+    seed=0,
+    kicks: int = 10_000,
+    deadline: float | None = None,
+    target: float | None = None,
+    k: int = 10,
+    max_segment: int = 10,
+    stall: int | None = None,
+    slack: float = 0.0,
+    reversal: bool | None = None,
+    patience: int | None = None,
+    burst: int | None = None,
+) -> tuple[list[int], dict[str, Any]]:
     """Iterated Or-3opt: double-bridge kick, re-optimise the changed arcs, keep when not longer.
 
     Stops after ``kicks`` kicks, after ``stall`` kicks without a new best (default: no such stop),
@@ -313,8 +353,13 @@ def or_opt_ils(cost: np.ndarray, tour: Sequence[int], *, seed=0, kicks: int = 10
 
         t = _brute_force(np.asarray(cost, dtype=float)) if n >= 2 else list(tour)
         return t, {"kicks": 0, "moves": 0, "stopped": "enumerated"}
-    rng = random.Random(0 if seed is None else int(seed) if not isinstance(seed, np.random.Generator)
-                        else int(seed.integers(2**31)))
+    rng = random.Random(
+        0
+        if seed is None
+        else int(seed)
+        if not isinstance(seed, np.random.Generator)
+        else int(seed.integers(2**31))
+    )
     if reversal is None:
         reversal = asymmetry(cost) < REVERSAL_BELOW
     ls = Or3opt(cost, tour, k=k, reversal=reversal)

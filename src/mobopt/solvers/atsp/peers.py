@@ -32,13 +32,17 @@ def installed(module: str) -> bool:
         return False
 
 
-def ortools_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: int | None = None) -> Result:
+def ortools_atsp(
+    inst: AtspInstance, *, time_limit: float | None = None, seed: int | None = None
+) -> Result:
     """OR-Tools' routing solver: matrix transit callback, path-cheapest-arc start, guided local
     search until ``time_limit`` (default 30 s). A benchmark peer, not part of mobopt's methods."""
     try:
         from ortools.constraint_solver import pywrapcp, routing_enums_pb2
     except ImportError:
-        raise SolverUnavailableError("OR-Tools is not installed (pip install 'mobopt[bench]' or ortools)") from None
+        raise SolverUnavailableError(
+            "OR-Tools is not installed (pip install 'mobopt[bench]' or ortools)"
+        ) from None
     t0 = time.perf_counter()
     tl = 30.0 if time_limit is None else float(time_limit)
     m, _ = _integer_matrix(inst)
@@ -54,7 +58,9 @@ def ortools_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: i
     routing.SetArcCostEvaluatorOfAllVehicles(cb)
     params = pywrapcp.DefaultRoutingSearchParameters()
     params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
-    params.local_search_metaheuristic = routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+    params.local_search_metaheuristic = (
+        routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+    )
     secs = int(tl)
     params.time_limit.seconds = secs
     params.time_limit.nanos = int((tl - secs) * 1e9)
@@ -66,10 +72,23 @@ def ortools_atsp(inst: AtspInstance, *, time_limit: float | None = None, seed: i
         while not routing.IsEnd(idx):
             tour.append(manager.IndexToNode(idx))
             idx = sol.Value(routing.NextVar(idx))
-    return _result(inst, "ortools", Status.FEASIBLE, Stop.TIME_LIMIT, tour, None, t0, seed=seed,
-                   solver="ortools", version=_version("ortools"),
-                   params={"time_limit": tl, "metaheuristic": "GUIDED_LOCAL_SEARCH",
-                           "first_solution": "PATH_CHEAPEST_ARC"})
+    return _result(
+        inst,
+        "ortools",
+        Status.FEASIBLE,
+        Stop.TIME_LIMIT,
+        tour,
+        None,
+        t0,
+        seed=seed,
+        solver="ortools",
+        version=_version("ortools"),
+        params={
+            "time_limit": tl,
+            "metaheuristic": "GUIDED_LOCAL_SEARCH",
+            "first_solution": "PATH_CHEAPEST_ARC",
+        },
+    )
 
 
 def elkai_atsp(inst: AtspInstance, *, seed: int | None = None, runs: int = 10) -> Result:
@@ -81,8 +100,9 @@ def elkai_atsp(inst: AtspInstance, *, seed: int | None = None, runs: int = 10) -
     try:
         import elkai
     except ImportError:
-        raise SolverUnavailableError("elkai is not installed (pip install elkai; LKH-3 licence is "
-                                     "non-commercial)") from None
+        raise SolverUnavailableError(
+            "elkai is not installed (pip install elkai; LKH-3 licence is non-commercial)"
+        ) from None
     t0 = time.perf_counter()
     m, _ = _integer_matrix(inst)
     if hasattr(elkai, "DistanceMatrix"):
@@ -92,5 +112,16 @@ def elkai_atsp(inst: AtspInstance, *, seed: int | None = None, runs: int = 10) -
     tour = [int(v) for v in tour]
     if len(tour) == inst.n + 1 and tour[0] == tour[-1]:
         tour = tour[:-1]
-    return _result(inst, "elkai", Status.FEASIBLE, Stop.COMPLETED, tour, None, t0, seed=seed,
-                   solver="elkai (LKH-3)", version=_version("elkai"), params={"runs": runs})
+    return _result(
+        inst,
+        "elkai",
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        tour,
+        None,
+        t0,
+        seed=seed,
+        solver="elkai (LKH-3)",
+        version=_version("elkai"),
+        params={"runs": runs},
+    )

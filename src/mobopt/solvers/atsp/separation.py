@@ -4,7 +4,7 @@ ATSP cut loop, the SVPP MILP)."""
 
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -75,8 +75,16 @@ def strong_components(n: int, tails: np.ndarray, heads: np.ndarray) -> tuple[int
     return k, np.array(label, dtype=np.int64)
 
 
-def separate_subtours(n: int, tails: np.ndarray, heads: np.ndarray, x: np.ndarray, *,
-                      tol: float = 1e-6, min_cut: bool = True, shrink: bool = False) -> list[frozenset[int]]:
+def separate_subtours(
+    n: int,
+    tails: np.ndarray,
+    heads: np.ndarray,
+    x: np.ndarray,
+    *,
+    tol: float = 1e-6,
+    min_cut: bool = True,
+    shrink: bool = False,
+) -> list[frozenset[int]]:
     r"""Subsets :math:`S` whose subtour constraint the point ``x`` violates.
 
     First the strongly connected components of the support graph :math:`\{a: x_a > tol\}`

@@ -2,25 +2,23 @@
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
-from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
 from mobopt.core.results import Status, Stop
-
-from mobopt.solvers.coverage.common import *  # noqa: F401,F403
-from mobopt.solvers.coverage.common import _closed  # noqa: F401
-from mobopt.solvers.coverage.greedy import *  # noqa: F401,F403
+from mobopt.instances.coverage_data import CoverageData
+from mobopt.solvers.coverage.greedy import submodular_bound
 
 # --------------------------------------------------------------------------------------------
 # matrix form (highspy)
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class _MatrixModel:
@@ -67,8 +65,16 @@ def _pad(block: sp.csr_array, n_cols: int) -> sp.csr_array:
     return sp.csr_array((block.data, block.indices, block.indptr), shape=(block.shape[0], n_cols))
 
 
-def _highs_lp(a: sp.csc_array, cost, lower, upper, row_lower, row_upper, integer_cols: int | None,
-              maximize: bool):
+def _highs_lp(
+    a: sp.csc_array,
+    cost,
+    lower,
+    upper,
+    row_lower,
+    row_upper,
+    integer_cols: int | None,
+    maximize: bool,
+):
     import highspy
 
     lp = highspy.HighsLp()
@@ -93,8 +99,15 @@ def _highs_lp(a: sp.csc_array, cost, lower, upper, row_lower, row_upper, integer
     return lp
 
 
-def _matrix_max_cover(data: CoverageData, k: int, *, objective: str, exactly_k: bool,
-                      prune_conflicts: bool, integer: bool = True) -> _MatrixModel:
+def _matrix_max_cover(
+    data: CoverageData,
+    k: int,
+    *,
+    objective: str,
+    exactly_k: bool,
+    prune_conflicts: bool,
+    integer: bool = True,
+) -> _MatrixModel:
     inf = math.inf
     n = data.n_sites
     if objective == "coverage":
@@ -108,22 +121,34 @@ def _matrix_max_cover(data: CoverageData, k: int, *, objective: str, exactly_k: 
     pairs = data.conflict_pairs(prune_with_cliques=prune_conflicts)
     conflict = _conflict_block(data, pairs, n_cols)
     clique = _pad(data.clique_rows(), n_cols)
-    a, starts = _stack_blocks([("cover", cover), ("budget", budget), ("conflict", conflict), ("clique", clique)],
-                              n_cols)
-    row_lower = np.concatenate([np.full(n_y, -inf), [float(k) if exactly_k else -inf],
-                                np.full(conflict.shape[0] + clique.shape[0], -inf)])
-    row_upper = np.concatenate([np.zeros(n_y), [float(k)], np.ones(conflict.shape[0] + clique.shape[0])])
+    a, starts = _stack_blocks(
+        [("cover", cover), ("budget", budget), ("conflict", conflict), ("clique", clique)], n_cols
+    )
+    row_lower = np.concatenate(
+        [
+            np.full(n_y, -inf),
+            [float(k) if exactly_k else -inf],
+            np.full(conflict.shape[0] + clique.shape[0], -inf),
+        ]
+    )
+    row_upper = np.concatenate(
+        [np.zeros(n_y), [float(k)], np.ones(conflict.shape[0] + clique.shape[0])]
+    )
     if objective == "coverage":
         cost = np.concatenate([np.zeros(n), data.weights[points]])
     else:
         cost = np.concatenate([data.site_weight, np.zeros(n_y)])
     lower = np.zeros(n_cols)
     upper = np.concatenate([data.eligible.astype(float), np.ones(n_y)])
-    lp = _highs_lp(a, cost, lower, upper, row_lower, row_upper, n if integer else None, maximize=True)
+    lp = _highs_lp(
+        a, cost, lower, upper, row_lower, row_upper, n if integer else None, maximize=True
+    )
     return _MatrixModel(lp, n, points, starts, int(a.nnz))
 
 
-def _matrix_partial_cover(data: CoverageData, gamma: float, *, prune_conflicts: bool) -> _MatrixModel:
+def _matrix_partial_cover(
+    data: CoverageData, gamma: float, *, prune_conflicts: bool
+) -> _MatrixModel:
     inf = math.inf
     n = data.n_sites
     positive = data.weights > 0
@@ -147,8 +172,9 @@ def _matrix_partial_cover(data: CoverageData, gamma: float, *, prune_conflicts: 
     conflict = _conflict_block(data, pairs, n_cols)
     clique = _pad(data.clique_rows(), n_cols)
     cover = _pad(cover, n_cols)
-    a, starts = _stack_blocks([("cover", cover), ("target", target), ("conflict", conflict), ("clique", clique)],
-                              n_cols)
+    a, starts = _stack_blocks(
+        [("cover", cover), ("target", target), ("conflict", conflict), ("clique", clique)], n_cols
+    )
     m_site = conflict.shape[0] + clique.shape[0]
     row_lower = np.concatenate([cover_lo, target_lo, np.full(m_site, -inf)])
     row_upper = np.concatenate([cover_hi, target_hi, np.ones(m_site)])
@@ -168,19 +194,49 @@ def _model_nnz(data: CoverageData, *, with_y: bool) -> int:
     return nnz
 
 
-def _run_highspy(mm: _MatrixModel, *, time_limit, mip_gap, threads, seed, start: np.ndarray | None,
-                 options: Mapping[str, Any]):
+def _run_highspy(
+    mm: _MatrixModel,
+    *,
+    time_limit,
+    mip_gap,
+    threads,
+    seed,
+    start: np.ndarray | None,
+    options: Mapping[str, Any],
+):
     """Solve a matrix model through :func:`mobopt.solvers.highs.solve_matrix`; return (status,
     stop, x or None, bound, message, options, version, run time)."""
     from mobopt.solvers.highs import solve_matrix
 
-    run = solve_matrix(mm.lp, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed, start=start,
-                       solver_options=options)
-    return run.status, run.stop, run.x, run.bound, run.message, run.options, run.version, run.run_time
+    run = solve_matrix(
+        mm.lp,
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        start=start,
+        solver_options=options,
+    )
+    return (
+        run.status,
+        run.stop,
+        run.x,
+        run.bound,
+        run.message,
+        run.options,
+        run.version,
+        run.run_time,
+    )
 
 
-def _finish(status: Status, stop: Stop, sites: list[int] | None, objective: float | None,
-            bound: float | None, sense: str) -> tuple[Status, float | None]:
+def _finish(
+    status: Status,
+    stop: Stop,
+    sites: list[int] | None,
+    objective: float | None,
+    bound: float | None,
+    sense: str,
+) -> tuple[Status, float | None]:
     """Close the status against the recomputed objective (the closed-gap rule of solvers.highs)."""
     from mobopt.solvers.highs import close_gap
 
@@ -203,31 +259,58 @@ def _pyomo_start(m, data: CoverageData, sites: list[int]):
     return ws
 
 
-def _matrix_start(mm: "_MatrixModel", data: CoverageData, start_sites) -> np.ndarray | None:
+def _matrix_start(mm: _MatrixModel, data: CoverageData, start_sites) -> np.ndarray | None:
     """Column values of a site set in a matrix model: z for the sites, y for the points they cover."""
     if start_sites is None:
         return None
     start = np.zeros(mm.lp.num_col_)
     start[start_sites] = 1.0
     if mm.points.size:
-        start[data.n_sites:] = data.covered(start_sites)[mm.points]
+        start[data.n_sites :] = data.covered(start_sites)[mm.points]
     return start
 
 
-def _run_pyomo(m, data: CoverageData, start_sites, t_build: float, *, time_limit, mip_gap, threads, seed,
-               options):
+def _run_pyomo(
+    m,
+    data: CoverageData,
+    start_sites,
+    t_build: float,
+    *,
+    time_limit,
+    mip_gap,
+    threads,
+    seed,
+    options,
+):
     """Solve a built Pyomo coverage model (the time limit net of the build since ``t_build``)."""
     from mobopt.solvers.highs import solve_with_highs
 
     ws = _pyomo_start(m, data, start_sites) if start_sites is not None else None
     build = time.perf_counter() - t_build
-    out = solve_with_highs(m, time_limit=None if time_limit is None else max(time_limit - build, 1e-3),
-                           mip_gap=mip_gap, threads=threads, seed=seed, warm_start=ws, solver_options=options)
+    out = solve_with_highs(
+        m,
+        time_limit=None if time_limit is None else max(time_limit - build, 1e-3),
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        warm_start=ws,
+        solver_options=options,
+    )
     run_time = float(out.highs.getRunTime()) if out.highs is not None else 0.0
     sites = None
     if out.has_solution and out.status in (Status.OPTIMAL, Status.FEASIBLE):
         sites = [v for v in range(data.n_sites) if (m.z[v].value or 0.0) > 0.5]
-    return out.status, out.stop, out.bound, out.message, out.options, out.solver_version, run_time, sites, build
+    return (
+        out.status,
+        out.stop,
+        out.bound,
+        out.message,
+        out.options,
+        out.solver_version,
+        run_time,
+        sites,
+        build,
+    )
 
 
 def _choose_backend(backend: str, nnz: int) -> str:
@@ -238,10 +321,15 @@ def _choose_backend(backend: str, nnz: int) -> str:
 
 def _combinatorial_bound(data: CoverageData, k: int, objective: str, sites: Sequence[int]) -> float:
     if objective == "coverage":
-        return submodular_bound(data, data.weights, [v for v in sites if 0 <= v < data.n_sites], k,
-                                eligible=data.eligible)
+        return submodular_bound(
+            data,
+            data.weights,
+            [v for v in sites if 0 <= v < data.n_sites],
+            k,
+            eligible=data.eligible,
+        )
     bw = np.sort(data.site_weight)[::-1]
-    return float(bw[:max(int(k), 0)].sum())
+    return float(bw[: max(int(k), 0)].sum())
 
 
 def _max_cover_value(data: CoverageData, sites: list[int], objective: str) -> float:

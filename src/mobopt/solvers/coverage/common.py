@@ -2,16 +2,9 @@
 
 from __future__ import annotations
 
-import heapq
-import math
-import time
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
-import numpy as np
-import scipy.sparse as sp
-
-from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
 from mobopt.core.results import Status, Stop
 
 #: Subgradient steps of :func:`lagrangian_bound` when it certifies a heuristic's placement
@@ -87,7 +80,6 @@ class CoverOutcome:
 def harmonic(n: int) -> float:
     r""":math:`H(n)=\sum_{i=1}^n 1/i` (the set-cover greedy factor for sets of size ≤ n)."""
     return float(sum(1.0 / i for i in range(1, int(n) + 1)))
-
 
 
 def _closed(objective: float, bound: float) -> bool:

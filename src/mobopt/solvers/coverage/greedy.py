@@ -4,27 +4,21 @@ from __future__ import annotations
 
 import heapq
 import math
-import time
-from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from collections.abc import Sequence
 
 import numpy as np
-import scipy.sparse as sp
 
 from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
-from mobopt.core.results import Status, Stop
-
-from mobopt.solvers.coverage.common import *  # noqa: F401,F403
-from mobopt.solvers.coverage.common import _closed  # noqa: F401
 
 # --------------------------------------------------------------------------------------------
 # greedy machinery
 # --------------------------------------------------------------------------------------------
 
+
 def _row_gain(ind: np.ndarray, ptr: np.ndarray, residual: np.ndarray, v: int) -> float:
     # Sequential (cumsum) summation in stored index order: bit-identical to scipy's csr matvec,
     # which is what makes the lazy greedy return exactly the plain greedy's sites.
-    seg = residual[ind[ptr[v]:ptr[v + 1]]]
+    seg = residual[ind[ptr[v] : ptr[v + 1]]]
     return float(np.cumsum(seg)[-1]) if seg.size else 0.0
 
 
@@ -108,10 +102,10 @@ class _Greedy:
     def accept(self, v: int) -> None:
         self.removed[v] = True
         self.chosen.append(v)
-        self.residual[self.ind[self.ptr[v]:self.ptr[v + 1]]] = 0.0
+        self.residual[self.ind[self.ptr[v] : self.ptr[v + 1]]] = 0.0
         conf = self.data.conflicts
         if conf is not None:
-            self.blocked[conf.indices[conf.indptr[v]:conf.indptr[v + 1]]] = True
+            self.blocked[conf.indices[conf.indptr[v] : conf.indptr[v + 1]]] = True
         self.version += 1
 
 
@@ -121,8 +115,16 @@ def _check_variant(variant: str) -> bool:
     return variant == "thesis"
 
 
-def greedy_max_cover(coverage, weights, k: int, *, conflicts=None, eligible=None,
-                     variant: str = "corrected", lazy: bool = False) -> tuple[list[int], float]:
+def greedy_max_cover(
+    coverage,
+    weights,
+    k: int,
+    *,
+    conflicts=None,
+    eligible=None,
+    variant: str = "corrected",
+    lazy: bool = False,
+) -> tuple[list[int], float]:
     r"""Greedy max-k-cover: repeatedly take the site of largest marginal covered weight.
 
     Parameters
@@ -205,9 +207,17 @@ def greedy_max_cover(coverage, weights, k: int, *, conflicts=None, eligible=None
     return list(eng.chosen), data.covered_weight(eng.chosen)
 
 
-def greedy_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, conflicts=None,
-                         eligible=None, variant: str = "corrected",
-                         lazy: bool = False) -> tuple[list[int], float, bool]:
+def greedy_partial_cover(
+    coverage,
+    weights,
+    gamma: float = 1.0,
+    *,
+    costs=None,
+    conflicts=None,
+    eligible=None,
+    variant: str = "corrected",
+    lazy: bool = False,
+) -> tuple[list[int], float, bool]:
     r"""Greedy (partial) set cover: add sites until a share γ of the weight is covered.
 
     Parameters
@@ -283,8 +293,15 @@ def greedy_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, c
     return sites, float(data.costs[sites].sum()) if sites else 0.0, bool(reached)
 
 
-def random_max_cover(coverage, weights, k: int, *, conflicts=None, eligible=None,
-                     seed: int | np.random.Generator | None = None) -> tuple[list[int], float]:
+def random_max_cover(
+    coverage,
+    weights,
+    k: int,
+    *,
+    conflicts=None,
+    eligible=None,
+    seed: int | np.random.Generator | None = None,
+) -> tuple[list[int], float]:
     r"""A random feasible placement: eligible sites in a seeded random order, skipping conflicts.
 
     Returns ``(sites, covered weight)``; at most k sites, fewer only when no compatible eligible
@@ -303,7 +320,7 @@ def random_max_cover(coverage, weights, k: int, *, conflicts=None, eligible=None
             continue
         sites.append(v)
         if conf is not None:
-            blocked[conf.indices[conf.indptr[v]:conf.indptr[v + 1]]] = True
+            blocked[conf.indices[conf.indptr[v] : conf.indptr[v + 1]]] = True
     return sites, data.covered_weight(sites)
 
 
@@ -322,5 +339,9 @@ def submodular_bound(coverage, weights, sites: Sequence[int], k: int, eligible=N
     residual = np.where(mask, 0.0, data.weights)
     gains = data.eligible_coverage @ residual
     k = min(int(k), gains.size)
-    top = np.sort(np.partition(gains, gains.size - k)[gains.size - k:])[::-1] if k > 0 else np.zeros(0)
+    top = (
+        np.sort(np.partition(gains, gains.size - k)[gains.size - k :])[::-1]
+        if k > 0
+        else np.zeros(0)
+    )
     return float(data.weights[mask].sum() + top.sum())

@@ -2,25 +2,21 @@
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
 
 import numpy as np
 import scipy.sparse as sp
 
-from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
-from mobopt.core.results import Status, Stop
-
-from mobopt.solvers.coverage.common import *  # noqa: F401,F403
-from mobopt.solvers.coverage.common import _closed  # noqa: F401
-from mobopt.solvers.coverage.greedy import *  # noqa: F401,F403
+from mobopt.instances.coverage_data import CoverageData, coverage_data
+from mobopt.solvers.coverage.common import STALL_STEPS, _closed
 
 # --------------------------------------------------------------------------------------------
 # Lagrangian bound, 1-swap local search and site fixing (max cover, coverage objective)
 # --------------------------------------------------------------------------------------------
+
 
 @dataclass
 class LagrangianBound:
@@ -74,7 +70,11 @@ def _conflict_rows(data: CoverageData) -> sp.csr_array:
     blocks = [sp.csr_array(q, dtype=float)] if q.shape[0] else []
     if pairs.size:
         r = np.repeat(np.arange(pairs.shape[0]), 2)
-        blocks.append(sp.csr_array((np.ones(r.size), (r, pairs.reshape(-1))), shape=(pairs.shape[0], data.n_sites)))
+        blocks.append(
+            sp.csr_array(
+                (np.ones(r.size), (r, pairs.reshape(-1))), shape=(pairs.shape[0], data.n_sites)
+            )
+        )
     if not blocks:
         return sp.csr_array((0, data.n_sites))
     return sp.csr_array(sp.vstack(blocks, format="csr"))
@@ -92,14 +92,26 @@ def _greedy_repair(data: CoverageData, order: np.ndarray, k: int) -> list[int]:
             continue
         taken.append(v)
         if conf is not None:
-            blocked[conf.indices[conf.indptr[v]:conf.indptr[v + 1]]] = True
+            blocked[conf.indices[conf.indptr[v] : conf.indptr[v + 1]]] = True
     return taken
 
 
-def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, eligible=None,
-                     conflicts=None, cliques=None, lower: float | None = None, iterations: int = 300,
-                     primal: bool = False, time_budget: float | None = None, deadline: float | None = None,
-                     active: int | None = None) -> LagrangianBound:
+def lagrangian_bound(
+    coverage,
+    weights,
+    k: int,
+    sites: Sequence[int] = (),
+    *,
+    eligible=None,
+    conflicts=None,
+    cliques=None,
+    lower: float | None = None,
+    iterations: int = 300,
+    primal: bool = False,
+    time_budget: float | None = None,
+    deadline: float | None = None,
+    active: int | None = None,
+) -> LagrangianBound:
     r"""Certified upper bound on max cover by Lagrangian relaxation (subgradient descent).
 
     Dualising the cover rows :math:`y_w \le \sum_{v:\,w\in S(v)} z_v` with multipliers
@@ -190,7 +202,9 @@ def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
 
     def late() -> bool:
         now = time.perf_counter()
-        return (deadline is not None and now >= deadline) or (time_budget is not None and now - t0 > time_budget)
+        return (deadline is not None and now >= deadline) or (
+            time_budget is not None and now - t0 > time_budget
+        )
 
     if (data.conflicts is not None or data.cliques is not None) and not late():
         q, qt = _lagrangian_rows(data)
@@ -222,12 +236,18 @@ def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
             # is below a share of the k-th largest g stays out of the top k while that holds
             # (and one that climbs into it anyway is a seed at the next choice); at least
             # ``active`` of them, by B(v)
-            chosen = np.flatnonzero(elig & (bsite >= ACTIVE_SHARE * cur_m)) if cur_m > 0 else np.zeros(0, np.int64)
+            chosen = (
+                np.flatnonzero(elig & (bsite >= ACTIVE_SHARE * cur_m))
+                if cur_m > 0
+                else np.zeros(0, np.int64)
+            )
             if chosen.size < int(active):
                 width = min(int(active), n)
                 chosen = np.argpartition(-bsite, width - 1)[:width] if width < n else np.arange(n)
             if chosen.size <= ACTIVE_MAX * n:
-                region = _Region(a, q, qt, rho, elig, k, pi, mu, g, np.sort(chosen), data.sites_of_point)
+                region = _Region(
+                    a, q, qt, rho, elig, k, pi, mu, g, np.sort(chosen), data.sites_of_point
+                )
         piP, muR = region.take(pi, mu)
         rcur, rtop, rm, gV = region.evaluate(piP, muR)
         phase_best = None
@@ -283,8 +303,17 @@ def lagrangian_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
     pi, mu, g = best_pi, best_mu, best_g
     site_bound = np.where(elig, best - best_m + g, -np.inf)
     site_bound[best_top] = best
-    return LagrangianBound(float(best), float(start), pi, mu, site_bound, [int(v) for v in S],
-                           float(best_value), done, time.perf_counter() - t0)
+    return LagrangianBound(
+        float(best),
+        float(start),
+        pi,
+        mu,
+        site_bound,
+        [int(v) for v in S],
+        float(best_value),
+        done,
+        time.perf_counter() - t0,
+    )
 
 
 #: On instances with more than this many sites :func:`lagrangian_bound` moves only the
@@ -302,6 +331,7 @@ ACTIVE_PERIOD = 25
 def _lagrangian_rows(data: CoverageData) -> tuple[sp.csr_array, sp.csr_array]:
     """The dualised conflict/clique rows Q and Q^T of :func:`lagrangian_bound`, computed once per
     coverage structure (shared by every weighting of it, see ``CoverageData.shared_cache``)."""
+
     def make(d):
         q = _conflict_rows(d)
         return q, sp.csr_array(q.T)
@@ -311,14 +341,14 @@ def _lagrangian_rows(data: CoverageData) -> tuple[sp.csr_array, sp.csr_array]:
 
 class _Region:
     r"""The part of the Lagrangian dual that moves in :func:`lagrangian_bound`: the multipliers of
-    the points P and rows R, and the sites V whose :math:`g_v` they change; everything else is
-    folded into constants, so the whole-problem value is still exact:
+        the points P and rows R, and the sites V whose :math:`g_v` they change; everything else is
+        folded into constants, so the whole-problem value is still exact:
 
-    .. math:: L = c + \sum_{w\in P}(
-ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
-              \cup g_{ar V}igr),\qquad g_V = A_{VP}\pi_P - Q_{RV}^	op\mu_R + f_V .
+        .. math:: L = c + \sum_{w\in P}(
+    ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
+                  \cup g_{ar V}igr),\qquad g_V = A_{VP}\pi_P - Q_{RV}^	op\mu_R + f_V .
 
-    ``sites=None`` is the whole problem (P, R, V everything)."""
+        ``sites=None`` is the whole problem (P, R, V everything)."""
 
     def __init__(self, a, q, qt, rho, elig, k, pi, mu, g, sites, sop):
         self.k = k
@@ -341,7 +371,11 @@ ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
         in_v[V] = True
         if q.shape[0]:
             sizes = np.diff(q.indptr)
-            inside = np.add.reduceat(in_v[q.indices].astype(np.int64), q.indptr[:-1]) if q.nnz else sizes * 0
+            inside = (
+                np.add.reduceat(in_v[q.indices].astype(np.int64), q.indptr[:-1])
+                if q.nnz
+                else sizes * 0
+            )
             inside = np.where(sizes > 0, inside, 0)
             R = np.flatnonzero((sizes > 0) & (inside == sizes))
         else:
@@ -359,7 +393,11 @@ ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
         self.fixed = g[V] - own
         out = np.where(in_v, -np.inf, g)
         kk = min(k, self.n)
-        ids = np.argpartition(-out, kk - 1)[:kk] if 0 < kk < self.n else np.flatnonzero(np.isfinite(out))
+        ids = (
+            np.argpartition(-out, kk - 1)[:kk]
+            if 0 < kk < self.n
+            else np.flatnonzero(np.isfinite(out))
+        )
         ids = ids[out[ids] > 0]
         self.out_ids, self.out_val = ids.astype(np.int64), out[ids]
         rest_p = np.ones(rho.size, dtype=bool)
@@ -392,12 +430,14 @@ ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
         comb = np.concatenate([gV, self.out_val]) if self.out_val.size else gV
         size, k = comb.size, self.k
         if 0 < k < size:
-            top = np.argpartition(comb, size - k)[size - k:]
+            top = np.argpartition(comb, size - k)[size - k :]
         else:
             top = np.arange(size) if k else np.zeros(0, np.int64)
         top = top[comb[top] > 0]
         m = float(comb[top].min()) if top.size == k and k > 0 else 0.0
-        value = self.const + float((self.rho - piP).sum()) + float(muR.sum()) + float(comb[top].sum())
+        value = (
+            self.const + float((self.rho - piP).sum()) + float(muR.sum()) + float(comb[top].sum())
+        )
         self.last_g = gV
         return value, top, m, gV
 
@@ -408,9 +448,13 @@ ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
             grad_pi = np.bincount(self.a[mine].indices, minlength=piP.size) - 1.0
         else:
             grad_pi = -np.ones_like(piP)
-        grad_pi = np.where(((piP <= 0.0) & (grad_pi > 0)) | ((piP >= self.rho) & (grad_pi < 0)), 0.0, grad_pi)
+        grad_pi = np.where(
+            ((piP <= 0.0) & (grad_pi > 0)) | ((piP >= self.rho) & (grad_pi < 0)), 0.0, grad_pi
+        )
         if muR.size:
-            grad_mu = 1.0 - (np.bincount(self.qt[mine].indices, minlength=muR.size) if mine.size else 0.0)
+            grad_mu = 1.0 - (
+                np.bincount(self.qt[mine].indices, minlength=muR.size) if mine.size else 0.0
+            )
             grad_mu = np.where((muR <= 0.0) & (grad_mu > 0), 0.0, grad_mu)
         else:
             grad_mu = muR
@@ -493,10 +537,22 @@ class DecomposedBound:
     site_bound: np.ndarray | None = None
 
 
-def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, eligible=None, conflicts=None,
-                     cliques=None, lam_min: float | None = None, lam_hi: float | None = None,
-                     lam_trials: int = 8, iterations: int = 800, deadline: float | None = None,
-                     time_budget: float | None = None) -> DecomposedBound:
+def decomposed_bound(
+    coverage,
+    weights,
+    k: int,
+    sites: Sequence[int] = (),
+    *,
+    eligible=None,
+    conflicts=None,
+    cliques=None,
+    lam_min: float | None = None,
+    lam_hi: float | None = None,
+    lam_trials: int = 8,
+    iterations: int = 800,
+    deadline: float | None = None,
+    time_budget: float | None = None,
+) -> DecomposedBound:
     r"""Certified upper bound on max cover by dualising the budget and splitting what is left.
 
     For any :math:`\lambda \ge 0`, :math:`\mathrm{OPT} \le k\lambda + \max_S\,[f(S) - \lambda|S|]`
@@ -544,7 +600,9 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
 
     def late() -> bool:
         now = time.perf_counter()
-        return (deadline is not None and now >= deadline) or (time_budget is not None and now - t0 > time_budget)
+        return (deadline is not None and now >= deadline) or (
+            time_budget is not None and now - t0 > time_budget
+        )
 
     a = data.eligible_coverage
     if a.dtype != np.float64:
@@ -555,8 +613,20 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
     S = np.asarray(sorted({int(v) for v in sites}), dtype=np.int64)
     if late():  # no time even for the setup: the trivial bound (every placement <= total weight)
         total_w = float(rho.sum())
-        return DecomposedBound(total_w, 0.0, 0.0, 0, 0, 0, 0, 0, time.perf_counter() - t0, [int(v) for v in S],
-                               data.covered_weight(S), np.where(elig, total_w, -np.inf))
+        return DecomposedBound(
+            total_w,
+            0.0,
+            0.0,
+            0,
+            0,
+            0,
+            0,
+            0,
+            time.perf_counter() - t0,
+            [int(v) for v in S],
+            data.covered_weight(S),
+            np.where(elig, total_w, -np.inf),
+        )
     covered = data.covered(S)
     bsite = np.where(elig, data.site_weight, -np.inf)
     if lam_min is None:
@@ -573,13 +643,27 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
     if ns == 0 or k == 0:
         bound0 = k * lam_min
         u0 = np.where(elig, bound0 - np.maximum(lam_min - bsite, 0.0), -np.inf)
-        return DecomposedBound(bound0, lam_min, lam_min, 0, 0, 0, 0, 0, time.perf_counter() - t0,
-                               [int(v) for v in S], float(rho[covered].sum()), u0)
+        return DecomposedBound(
+            bound0,
+            lam_min,
+            lam_min,
+            0,
+            0,
+            0,
+            0,
+            0,
+            time.perf_counter() - t0,
+            [int(v) for v in S],
+            float(rho[covered].sum()),
+            u0,
+        )
     pos = -np.ones(data.n_sites, dtype=np.int64)
     pos[keep] = np.arange(ns)
     rows = sp.csr_array(a[keep])
     P = np.unique(rows.indices)
-    As = sp.csr_array((rows.data, np.searchsorted(P, rows.indices), rows.indptr), shape=(ns, P.size))
+    As = sp.csr_array(
+        (rows.data, np.searchsorted(P, rows.indices), rows.indptr), shape=(ns, P.size)
+    )
     # the clique rows restricted to the kept sites (a row keeps its meaning on a subset), and the
     # conflicting pairs among the kept sites that no such row implies
     blocks = []
@@ -590,7 +674,9 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
         counts = np.bincount(row_of[inside], minlength=q.shape[0])
         use = inside & (counts[row_of] >= 2)
         r_keep, r_new = np.unique(row_of[use], return_inverse=True)
-        qk = sp.csr_array((np.ones(int(use.sum())), (r_new, pos[q.indices[use]])), shape=(r_keep.size, ns))
+        qk = sp.csr_array(
+            (np.ones(int(use.sum())), (r_new, pos[q.indices[use]])), shape=(r_keep.size, ns)
+        )
         qk.sum_duplicates()
         qk = sp.csr_array(qk[_first_distinct_rows(qk)]) if qk.shape[0] else qk
         blocks.append(qk)
@@ -607,8 +693,12 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
             rr, cc = rr[~implied], cc[~implied]
         if rr.size:
             pr = np.repeat(np.arange(rr.size), 2)
-            blocks.append(sp.csr_array((np.ones(2 * rr.size), (pr, np.column_stack([rr, cc]).reshape(-1))),
-                                       shape=(rr.size, ns)))
+            blocks.append(
+                sp.csr_array(
+                    (np.ones(2 * rr.size), (pr, np.column_stack([rr, cc]).reshape(-1))),
+                    shape=(rr.size, ns),
+                )
+            )
     Qs = sp.csr_array(sp.vstack(blocks, format="csr")) if blocks else sp.csr_array((0, ns))
     QsT = sp.csr_array(Qs.T)
     # components: sites joined by a shared point, a conflict or a common row
@@ -623,7 +713,9 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
         graph = graph + extra
     if Qs.shape[0]:
         first = np.repeat(Qs.indices[Qs.indptr[:-1]], np.diff(Qs.indptr))
-        extra = sp.csr_array((np.ones(Qs.nnz), (first, Qs.indices)), shape=(ns + P.size, ns + P.size))
+        extra = sp.csr_array(
+            (np.ones(Qs.nnz), (first, Qs.indices)), shape=(ns + P.size, ns + P.size)
+        )
         graph = graph + extra
     n_comp, label = connected_components(graph, directed=False)
     lab_s, lab_p = label[:ns], label[ns:]
@@ -672,10 +764,14 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
             counter["done"] += 1
             top = np.flatnonzero(g > lam)
             grad_pi = (np.bincount(As[top].indices, minlength=P.size) if top.size else 0.0) - 1.0
-            grad_pi = np.where(((pi <= 0.0) & (grad_pi > 0)) | ((pi >= rho_p) & (grad_pi < 0)), 0.0, grad_pi)
+            grad_pi = np.where(
+                ((pi <= 0.0) & (grad_pi > 0)) | ((pi >= rho_p) & (grad_pi < 0)), 0.0, grad_pi
+            )
             norm2 = np.bincount(lab_p, weights=grad_pi * grad_pi, minlength=n_comp)
             if mu.size:
-                grad_mu = 1.0 - (np.bincount(QsT[top].indices, minlength=mu.size) if top.size else 0.0)
+                grad_mu = 1.0 - (
+                    np.bincount(QsT[top].indices, minlength=mu.size) if top.size else 0.0
+                )
                 grad_mu = np.where((mu <= 0.0) & (grad_mu > 0), 0.0, grad_mu)
                 norm2 += np.bincount(lab_r, weights=grad_mu * grad_mu, minlength=n_comp)
             else:
@@ -701,15 +797,24 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
             if it % 10 == 0:  # a Lagrangian heuristic per component lifts the targets
                 order = top[np.argsort(-g[top], kind="stable")]
                 trial = _greedy_repair(data, keep[order], ns) if order.size else []
-                target = np.maximum(target, inner_values(pos[np.asarray(trial, dtype=np.int64)], lam))
-            if np.all(best_part - target <= 1e-9 * np.maximum(1.0, np.abs(best_part))) or np.all(scale < 1e-4):
+                target = np.maximum(
+                    target, inner_values(pos[np.asarray(trial, dtype=np.int64)], lam)
+                )
+            if np.all(best_part - target <= 1e-9 * np.maximum(1.0, np.abs(best_part))) or np.all(
+                scale < 1e-4
+            ):
                 break
         return k * lam + float(best_part.sum()), best_pi, best_mu
 
     # golden-section search on lambda (the bound is convex in lambda), each trial warm-started
     # from the multipliers of the best trial so far
-    lo, hi = lam_min, max(lam_hi if lam_hi is not None else lam_min * LAMBDA_RANGE[1] / LAMBDA_RANGE[0],
-                          lam_min * 1.0001 + 1e-9)
+    lo, hi = (
+        lam_min,
+        max(
+            lam_hi if lam_hi is not None else lam_min * LAMBDA_RANGE[1] / LAMBDA_RANGE[0],
+            lam_min * 1.0001 + 1e-9,
+        ),
+    )
     phi = (math.sqrt(5.0) - 1.0) / 2.0
     trials = max(int(lam_trials), 1)
     per = max(total // (trials + 1), 1)
@@ -718,7 +823,7 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
     state = (pi, mu)
 
     rest = np.setdiff1d(np.flatnonzero(elig), keep)
-    rest = rest[np.argsort(-bsite[rest], kind="stable")][:max(4 * k, 64)]
+    rest = rest[np.argsort(-bsite[rest], kind="stable")][: max(4 * k, 64)]
     primal = {"sites": [int(v) for v in S], "value": float(rho[covered].sum())}
 
     def heuristic(bp, bm, lam):
@@ -755,23 +860,44 @@ def decomposed_bound(coverage, weights, k: int, sites: Sequence[int] = (), *, el
     g_best = evaluate(state[0], state[1], best_lam_value)[1]
     site_bound = np.where(elig, best_total - np.maximum(best_lam_value - bsite, 0.0), -np.inf)
     site_bound[keep] = best_total - np.maximum(best_lam_value - g_best, 0.0)
-    return DecomposedBound(float(best_total), float(best_lam_value), lam_min, int(n_comp), int(ns), int(P.size),
-                           int(Qs.shape[0]), done, time.perf_counter() - t0, sorted(primal["sites"]),
-                           float(primal["value"]), site_bound)
+    return DecomposedBound(
+        float(best_total),
+        float(best_lam_value),
+        lam_min,
+        int(n_comp),
+        int(ns),
+        int(P.size),
+        int(Qs.shape[0]),
+        done,
+        time.perf_counter() - t0,
+        sorted(primal["sites"]),
+        float(primal["value"]),
+        site_bound,
+    )
 
 
 def _point_sites(data: CoverageData) -> sp.csr_array:
     """Boolean (n_points, n_sites) CSR: the sites (eligible or not) covering each point. Index
     arrays only (one byte of data per entry), a fraction of ``sites_of_point``'s float copy."""
     cov = data.coverage
-    t = sp.csr_array(sp.csr_array((np.ones(cov.nnz, dtype=bool), cov.indices, cov.indptr), shape=cov.shape).T)
+    t = sp.csr_array(
+        sp.csr_array((np.ones(cov.nnz, dtype=bool), cov.indices, cov.indptr), shape=cov.shape).T
+    )
     t.sort_indices()
     return t
 
 
-def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None, eligible=None,
-                      max_passes: int = 10, time_budget: float | None = None,
-                      deadline: float | None = None) -> tuple[list[int], float, int]:
+def swap_local_search(
+    coverage,
+    weights,
+    sites: Sequence[int],
+    *,
+    conflicts=None,
+    eligible=None,
+    max_passes: int = 10,
+    time_budget: float | None = None,
+    deadline: float | None = None,
+) -> tuple[list[int], float, int]:
     r"""Best-improvement 1-swap local search on a max-cover placement (conflicts respected).
 
     For each chosen site s in turn, the site v of largest marginal gain for
@@ -804,7 +930,7 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
     ind, ptr = data.coverage.indices, data.coverage.indptr
     count = np.zeros(data.n_points, dtype=np.int64)
     for v in S:
-        count[ind[ptr[v]:ptr[v + 1]]] += 1
+        count[ind[ptr[v] : ptr[v + 1]]] += 1
     blocked = np.zeros(n, dtype=np.int64)
     conf = data.conflicts
     elig = data.eligible
@@ -812,10 +938,10 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
     def clash(v: int) -> np.ndarray:
         if conf is None:
             return np.zeros(0, dtype=np.int64)
-        return conf.indices[conf.indptr[v]:conf.indptr[v + 1]]
+        return conf.indices[conf.indptr[v] : conf.indptr[v + 1]]
 
     def points(v: int) -> np.ndarray:
-        return ind[ptr[v]:ptr[v + 1]]
+        return ind[ptr[v] : ptr[v + 1]]
 
     for v in S:
         blocked[clash(v)] += 1
@@ -868,7 +994,7 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
         """The first site of ``order`` neither stale nor in ``skip`` (a mask; -1 if none)."""
         at, width = 0, 64
         while at < order.size:
-            part = order[at:at + width]
+            part = order[at : at + width]
             hit = np.flatnonzero(~(dirty[part] | skip[part]))
             if hit.size:
                 return int(part[hit[0]])
@@ -895,7 +1021,9 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
         improved = False
         for i, s in enumerate(list(S)):
             now = time.perf_counter()
-            if (time_budget is not None and now - t0 > time_budget) or (deadline is not None and now >= deadline):
+            if (time_budget is not None and now - t0 > time_budget) or (
+                deadline is not None and now >= deadline
+            ):
                 break
             own = points(s)
             count[own] -= 1
@@ -938,7 +1066,9 @@ def swap_local_search(coverage, weights, sites: Sequence[int], *, conflicts=None
                 changed = sites_covering(np.union1d(freed, points(v)))
                 if changed.size:
                     gains[changed] = row_gains(changed)
-                stale = np.unique(np.concatenate([changed, clash(s), clash(v), [s, v]]).astype(np.int64))
+                stale = np.unique(
+                    np.concatenate([changed, clash(s), clash(v), [s, v]]).astype(np.int64)
+                )
                 stale = stale[~dirty[stale]]
                 n_dirty += int(stale.size)
                 dirty[stale] = True

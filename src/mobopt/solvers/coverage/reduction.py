@@ -2,27 +2,40 @@
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
-from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
 from mobopt.core.results import Status, Stop
-
-from mobopt.solvers.coverage.common import *  # noqa: F401,F403
-from mobopt.solvers.coverage.common import _closed  # noqa: F401
-from mobopt.solvers.coverage.greedy import *  # noqa: F401,F403
-from mobopt.solvers.coverage.lagrangian import *  # noqa: F401,F403
-from mobopt.solvers.coverage.lagrangian import _lagrangian_rows, _greedy_repair  # noqa: F401
-from mobopt.solvers.coverage.build import *  # noqa: F401,F403
-from mobopt.solvers.coverage.build import (  # noqa: F401
-    _MatrixModel, _choose_backend, _combinatorial_bound, _finish, _matrix_max_cover, _matrix_partial_cover,
-    _matrix_start, _max_cover_value, _model_nnz, _run_highspy, _run_pyomo,
+from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
+from mobopt.solvers.coverage.build import (
+    _choose_backend,
+    _combinatorial_bound,
+    _finish,
+    _matrix_max_cover,
+    _matrix_partial_cover,
+    _matrix_start,
+    _max_cover_value,
+    _model_nnz,
+    _run_highspy,
+    _run_pyomo,
+)
+from mobopt.solvers.coverage.common import (
+    MAX_COVER_DEFAULT_OPTIONS,
+    MAX_COVER_REDUCED_OPTIONS,
+    CoverOutcome,
+    _closed,
+)
+from mobopt.solvers.coverage.greedy import greedy_max_cover, greedy_partial_cover
+from mobopt.solvers.coverage.lagrangian import (
+    LagrangianBound,
+    decomposed_bound,
+    lagrangian_bound,
+    swap_local_search,
 )
 
 #: The exact max cover runs :func:`decomposed_bound` before the subgradient from this many sites,
@@ -45,10 +58,14 @@ def _restrict(data: CoverageData, kept: np.ndarray) -> tuple[CoverageData, np.nd
     if data.cliques is not None:
         cl = sp.csr_array(data.cliques[:, kept])
         cl = sp.csr_array(cl[np.flatnonzero(np.diff(cl.indptr) >= 2)])
-    return CoverageData(sub, data.weights[pts], np.ones(kept.size, dtype=bool), data.costs[kept], conf, cl), pts
+    return CoverageData(
+        sub, data.weights[pts], np.ones(kept.size, dtype=bool), data.costs[kept], conf, cl
+    ), pts
 
 
-def _guided_greedy(data: CoverageData, k: int, site_bound: np.ndarray, widths=(2, 4, 8)) -> list[list[int]]:
+def _guided_greedy(
+    data: CoverageData, k: int, site_bound: np.ndarray, widths=(2, 4, 8)
+) -> list[list[int]]:
     """Greedy placements restricted to the ``width * k`` sites of largest Lagrangian bound.
 
     The multipliers point at the sites worth having; greedy on those alone (conflicts and
@@ -58,38 +75,81 @@ def _guided_greedy(data: CoverageData, k: int, site_bound: np.ndarray, widths=(2
     order = order[np.isfinite(site_bound[order])]
     out = []
     for width in widths:
-        cand = np.sort(order[:min(order.size, width * k)])
+        cand = np.sort(order[: min(order.size, width * k)])
         if cand.size < k and out:
             break
-        sub = CoverageData(data.coverage[cand], data.weights, np.ones(cand.size, dtype=bool),
-                           np.ones(cand.size), None if data.conflicts is None else
-                           sp.csr_array(data.conflicts[cand][:, cand]), None)
+        sub = CoverageData(
+            data.coverage[cand],
+            data.weights,
+            np.ones(cand.size, dtype=bool),
+            np.ones(cand.size),
+            None if data.conflicts is None else sp.csr_array(data.conflicts[cand][:, cand]),
+            None,
+        )
         picked, _ = greedy_max_cover(sub, sub.weights, k, lazy=True)
         out.append([int(cand[i]) for i in picked])
     return out
 
 
-def _start_outcome(data: CoverageData, k: int, start_sites: Sequence[int] | None, objective: str, exactly_k: bool,
-                   t0: float, params: dict, reason: str, bound: float | None = None) -> CoverOutcome:
+def _start_outcome(
+    data: CoverageData,
+    k: int,
+    start_sites: Sequence[int] | None,
+    objective: str,
+    exactly_k: bool,
+    t0: float,
+    params: dict,
+    reason: str,
+    bound: float | None = None,
+) -> CoverOutcome:
     """The time limit ran out before the MIP could run: the start placement (when feasible) and
     a bound that is always valid (the submodular / top-k bound, or ``bound`` when tighter)."""
     from mobopt import __version__
 
     sites = sorted({int(v) for v in (start_sites or []) if 0 <= int(v) < data.n_sites})
-    ok = start_sites is not None and len(sites) <= k and (not exactly_k or len(sites) == k) and \
-        bool(data.eligible[sites].all() if sites else True) and \
-        not (sites and data.conflicts is not None and data.conflicts[sites][:, sites].nnz > 0)
+    ok = (
+        start_sites is not None
+        and len(sites) <= k
+        and (not exactly_k or len(sites) == k)
+        and bool(data.eligible[sites].all() if sites else True)
+        and not (sites and data.conflicts is not None and data.conflicts[sites][:, sites].nnz > 0)
+    )
     alt = _combinatorial_bound(data, k, objective, sites if ok else [])
     bound = alt if bound is None else min(bound, alt)
     value = _max_cover_value(data, sites, objective) if ok else None
-    params = {**params, "bound_source": params.get("bound_source", "submodular" if objective == "coverage"
-                                                   else "top-k site weights"), "mip": "skipped (time limit)"}
-    return CoverOutcome(Status.FEASIBLE if ok else Status.NO_SOLUTION, Stop.TIME_LIMIT, sites if ok else [], value,
-                        bound, time.perf_counter() - t0, "mobopt", __version__, reason, params, 0.0, "none")
+    params = {
+        **params,
+        "bound_source": params.get(
+            "bound_source", "submodular" if objective == "coverage" else "top-k site weights"
+        ),
+        "mip": "skipped (time limit)",
+    }
+    return CoverOutcome(
+        Status.FEASIBLE if ok else Status.NO_SOLUTION,
+        Stop.TIME_LIMIT,
+        sites if ok else [],
+        value,
+        bound,
+        time.perf_counter() - t0,
+        "mobopt",
+        __version__,
+        reason,
+        params,
+        0.0,
+        "none",
+    )
 
 
-def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, exactly_k: bool,
-                       iterations: int, t0: float, solve_kw: dict) -> CoverOutcome | None:
+def _reduced_max_cover(
+    data: CoverageData,
+    k: int,
+    start_sites: list[int],
+    *,
+    exactly_k: bool,
+    iterations: int,
+    t0: float,
+    solve_kw: dict,
+) -> CoverOutcome | None:
     r"""Max cover (coverage objective) after Lagrangian site fixing; None when it does not apply.
 
     1. incumbent: ``start_sites`` improved by :func:`swap_local_search`, value :math:`LB`;
@@ -108,46 +168,92 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     ``optimal`` is reported only with a proven gap, as everywhere else.
     """
     incumbent = [v for v in start_sites if 0 <= v < data.n_sites and data.eligible[v]]
-    clash = bool(incumbent) and data.conflicts is not None and \
-        data.conflicts[incumbent][:, incumbent].nnz > 0
+    clash = (
+        bool(incumbent)
+        and data.conflicts is not None
+        and data.conflicts[incumbent][:, incumbent].nnz > 0
+    )
     if clash or len(incumbent) > k or (exactly_k and len(incumbent) != k):
         return None  # the incumbent must be feasible for its value to justify the fixing
     time_limit = solve_kw.pop("time_limit")
 
     def share(part: float) -> float | None:
-        return None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 0.0) * part
+        return (
+            None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 0.0) * part
+        )
 
     tl = time.perf_counter()
-    incumbent, lb, swaps = swap_local_search(data, data.weights, incumbent, conflicts=data.conflicts,
-                                             eligible=data.eligible, time_budget=share(0.25))
+    incumbent, lb, swaps = swap_local_search(
+        data,
+        data.weights,
+        incumbent,
+        conflicts=data.conflicts,
+        eligible=data.eligible,
+        time_budget=share(0.25),
+    )
     t_ls = time.perf_counter() - tl
     dec_bound, dec_info = math.inf, {}
     left = share(1.0)
     if data.n_sites >= DECOMPOSE_MIN_SITES and (left is None or left >= DECOMPOSE_MIN_SECONDS):
         # large instances: the budget-decomposed bound first (a quarter of the time left); its
         # heuristic often finds a better incumbent, which the subgradient then aims at
-        dec = decomposed_bound(data, data.weights, k, incumbent, eligible=data.eligible, conflicts=data.conflicts,
-                               cliques=data.cliques, time_budget=share(0.25))
+        dec = decomposed_bound(
+            data,
+            data.weights,
+            k,
+            incumbent,
+            eligible=data.eligible,
+            conflicts=data.conflicts,
+            cliques=data.cliques,
+            time_budget=share(0.25),
+        )
         dec_bound = dec.bound
-        dec_info = dict(decomposed_bound=dec.bound, decomposed_s=round(dec.seconds, 6),
-                        decomposed_iterations=dec.iterations)
+        dec_info = dict(
+            decomposed_bound=dec.bound,
+            decomposed_s=round(dec.seconds, 6),
+            decomposed_iterations=dec.iterations,
+        )
         if dec.value > lb and (not exactly_k or len(dec.placement) == k):
             tl = time.perf_counter()
-            found, value, more = swap_local_search(data, data.weights, dec.placement, conflicts=data.conflicts,
-                                                   eligible=data.eligible, time_budget=share(0.25))
+            found, value, more = swap_local_search(
+                data,
+                data.weights,
+                dec.placement,
+                conflicts=data.conflicts,
+                eligible=data.eligible,
+                time_budget=share(0.25),
+            )
             t_ls += time.perf_counter() - tl
             if value > lb:
                 incumbent, lb, swaps = found, value, swaps + more
         if _closed(lb, max(dec_bound, lb)):
             from mobopt import __version__
 
-            info = dict(reduction="lagrangian", incumbent_value=lb, local_search_swaps=swaps,
-                        local_search_s=round(t_ls, 6), lagrangian_iterations=0, kept_sites=0, kept_points=0,
-                        eligible_sites=int(data.eligible.sum()), **dec_info)
-            return CoverOutcome(Status.OPTIMAL, Stop.CONVERGED, sorted(incumbent), lb, max(dec_bound, lb),
-                                time.perf_counter() - t0, "mobopt", __version__,
-                                "optimal: the decomposed Lagrangian bound meets the incumbent", info, 0.0,
-                                "lagrangian")
+            info = dict(
+                reduction="lagrangian",
+                incumbent_value=lb,
+                local_search_swaps=swaps,
+                local_search_s=round(t_ls, 6),
+                lagrangian_iterations=0,
+                kept_sites=0,
+                kept_points=0,
+                eligible_sites=int(data.eligible.sum()),
+                **dec_info,
+            )
+            return CoverOutcome(
+                Status.OPTIMAL,
+                Stop.CONVERGED,
+                sorted(incumbent),
+                lb,
+                max(dec_bound, lb),
+                time.perf_counter() - t0,
+                "mobopt",
+                __version__,
+                "optimal: the decomposed Lagrangian bound meets the incumbent",
+                info,
+                0.0,
+                "lagrangian",
+            )
     lag = None
     if dec_info:
         slack = 1e-9 * max(1.0, abs(lb))
@@ -155,14 +261,33 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
         if few <= DECOMPOSE_KEEP_SHARE * int(data.eligible.sum()):
             # its site bounds already leave out all but a few sites: fix with them, no global
             # subgradient (which costs far more on these sizes)
-            lag = LagrangianBound(dec.bound, dec.bound, np.zeros(0), np.zeros(0), dec.site_bound,
-                                  [int(v) for v in incumbent], lb, 0, dec.seconds)
+            lag = LagrangianBound(
+                dec.bound,
+                dec.bound,
+                np.zeros(0),
+                np.zeros(0),
+                dec.site_bound,
+                [int(v) for v in incumbent],
+                lb,
+                0,
+                dec.seconds,
+            )
     # with a time limit: a quarter of it for the local search, then half of what is left for the
     # subgradient (and a quarter for the second local search); the MIP gets the rest
     if lag is None:
-        lag = lagrangian_bound(data, data.weights, k, incumbent, eligible=data.eligible, conflicts=data.conflicts,
-                               cliques=data.cliques, lower=lb, iterations=iterations, primal=True,
-                               time_budget=share(0.5))
+        lag = lagrangian_bound(
+            data,
+            data.weights,
+            k,
+            incumbent,
+            eligible=data.eligible,
+            conflicts=data.conflicts,
+            cliques=data.cliques,
+            lower=lb,
+            iterations=iterations,
+            primal=True,
+            time_budget=share(0.5),
+        )
     lag_bound = min(lag.bound, dec_bound)
     tl = time.perf_counter()
     starts = [lag.sites] if lag.value > lb else []
@@ -171,8 +296,14 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     for trial in starts:
         if exactly_k and len(trial) != k:
             continue
-        found, value, more = swap_local_search(data, data.weights, trial, conflicts=data.conflicts,
-                                               eligible=data.eligible, time_budget=share(0.25))
+        found, value, more = swap_local_search(
+            data,
+            data.weights,
+            trial,
+            conflicts=data.conflicts,
+            eligible=data.eligible,
+            time_budget=share(0.25),
+        )
         if value > lb:
             incumbent, lb, swaps = found, value, swaps + more
     t_ls += time.perf_counter() - tl
@@ -181,31 +312,74 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     kept = np.flatnonzero(keep)
     left_out = data.eligible & ~keep
     out_bound = float(lag.site_bound[left_out].max()) if left_out.any() else -np.inf
-    info = dict(reduction="lagrangian", incumbent_value=lb, local_search_swaps=swaps,
-                local_search_s=round(t_ls, 6), lagrangian_bound=lag_bound, submodular_bound=lag.start,
-                lagrangian_iterations=lag.iterations, lagrangian_s=round(lag.seconds, 6),
-                kept_sites=int(kept.size), eligible_sites=int(data.eligible.sum()), **dec_info)
-    if time_limit is not None and time.perf_counter() - t0 >= time_limit and not _closed(lb, lag_bound):
+    info = dict(
+        reduction="lagrangian",
+        incumbent_value=lb,
+        local_search_swaps=swaps,
+        local_search_s=round(t_ls, 6),
+        lagrangian_bound=lag_bound,
+        submodular_bound=lag.start,
+        lagrangian_iterations=lag.iterations,
+        lagrangian_s=round(lag.seconds, 6),
+        kept_sites=int(kept.size),
+        eligible_sites=int(data.eligible.sum()),
+        **dec_info,
+    )
+    if (
+        time_limit is not None
+        and time.perf_counter() - t0 >= time_limit
+        and not _closed(lb, lag_bound)
+    ):
         info.update(kept_points=0)
-        return _start_outcome(data, k, incumbent, "coverage", exactly_k, t0, info,
-                              "time limit reached before the MIP: local-search incumbent, Lagrangian bound",
-                              bound=max(lag_bound, lb))
+        return _start_outcome(
+            data,
+            k,
+            incumbent,
+            "coverage",
+            exactly_k,
+            t0,
+            info,
+            "time limit reached before the MIP: local-search incumbent, Lagrangian bound",
+            bound=max(lag_bound, lb),
+        )
     if _closed(lb, lag_bound):
         info.update(kept_points=0)
         from mobopt import __version__
 
-        return CoverOutcome(Status.OPTIMAL, Stop.CONVERGED, sorted(incumbent), lb, max(lag_bound, lb),
-                            time.perf_counter() - t0, "mobopt", __version__,
-                            "optimal: the Lagrangian bound meets the incumbent", info, 0.0, "lagrangian")
+        return CoverOutcome(
+            Status.OPTIMAL,
+            Stop.CONVERGED,
+            sorted(incumbent),
+            lb,
+            max(lag_bound, lb),
+            time.perf_counter() - t0,
+            "mobopt",
+            __version__,
+            "optimal: the Lagrangian bound meets the incumbent",
+            info,
+            0.0,
+            "lagrangian",
+        )
     sub, pts = _restrict(data, kept)
     info.update(kept_points=int(pts.size), kept_nnz=int(sub.coverage.nnz))
     where = -np.ones(data.n_sites, dtype=np.int64)
     where[kept] = np.arange(kept.size)
     start = sorted(int(where[v]) for v in incumbent if where[v] >= 0)
     left = None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 1e-3)
-    solve_kw["solver_options"] = {**MAX_COVER_REDUCED_OPTIONS, **(solve_kw.get("solver_options") or {})}
-    res = solve_max_cover(sub, sub.weights, k, exactly_k=exactly_k, time_limit=left, warm_start=start,
-                          reduction="none", **solve_kw)
+    solve_kw["solver_options"] = {
+        **MAX_COVER_REDUCED_OPTIONS,
+        **(solve_kw.get("solver_options") or {}),
+    }
+    res = solve_max_cover(
+        sub,
+        sub.weights,
+        k,
+        exactly_k=exactly_k,
+        time_limit=left,
+        warm_start=start,
+        reduction="none",
+        **solve_kw,
+    )
     sites = [int(kept[v]) for v in res.sites] if res.has_solution else []
     value = data.covered_weight(sites) if sites or res.has_solution else None
     if value is not None and value >= lb:
@@ -225,18 +399,45 @@ def _reduced_max_cover(data: CoverageData, k: int, start_sites: list[int], *, ex
     params = dict(res.params)
     params.update(info)
     msg = f"{res.message}; Lagrangian fixing kept {kept.size} of {int(data.eligible.sum())} sites"
-    return CoverOutcome(status, stop, best_sites, best, bound, time.perf_counter() - t0, res.solver,
-                        res.solver_version, msg, params, res.build_time, res.backend, res.highs_time)
+    return CoverOutcome(
+        status,
+        stop,
+        best_sites,
+        best,
+        bound,
+        time.perf_counter() - t0,
+        res.solver,
+        res.solver_version,
+        msg,
+        params,
+        res.build_time,
+        res.backend,
+        res.highs_time,
+    )
 
 
-def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, eligible=None,
-                    objective: str = "coverage", exactly_k: bool = False,
-                    time_limit: float | None = None, mip_gap: float | None = None,
-                    threads: int | None = None, seed: int | None = None,
-                    warm_start: Sequence[int] | None = None, backend: str = "auto",
-                    solver_options: Mapping[str, Any] | None = None,
-                    greedy_start: bool = True, prune_conflicts: bool = True,
-                    reduction: str = "auto", reduction_iterations: int = 1000) -> CoverOutcome:
+def solve_max_cover(
+    coverage,
+    weights,
+    k: int,
+    *,
+    conflicts=None,
+    cliques=None,
+    eligible=None,
+    objective: str = "coverage",
+    exactly_k: bool = False,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    warm_start: Sequence[int] | None = None,
+    backend: str = "auto",
+    solver_options: Mapping[str, Any] | None = None,
+    greedy_start: bool = True,
+    prune_conflicts: bool = True,
+    reduction: str = "auto",
+    reduction_iterations: int = 1000,
+) -> CoverOutcome:
     r"""Solve max cover (model :func:`mobopt.models.coverage.build_max_cover`) with HiGHS.
 
     Parameters
@@ -286,73 +487,180 @@ def solve_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, 
     if warm_start is not None:
         start_sites = sorted({int(v) for v in warm_start})
     elif greedy_start:
-        start_sites, _ = greedy_max_cover(data, data.weights, k, conflicts=data.conflicts,
-                                          eligible=data.eligible, lazy=True)
+        start_sites, _ = greedy_max_cover(
+            data, data.weights, k, conflicts=data.conflicts, eligible=data.eligible, lazy=True
+        )
     if reduction not in ("auto", "lagrangian", "none"):
         raise ValueError(f"reduction must be 'auto', 'lagrangian' or 'none', not {reduction!r}")
 
     def expired() -> bool:  # the time limit covers the start, the reduction and the model build
         return time_limit is not None and time.perf_counter() - t0 >= time_limit
 
-    base = dict(backend=chosen, k=k, objective=objective, exactly_k=exactly_k, time_limit=time_limit,
-                reduction="none", warm_start_sites=len(start_sites) if start_sites is not None else None)
+    base = dict(
+        backend=chosen,
+        k=k,
+        objective=objective,
+        exactly_k=exactly_k,
+        time_limit=time_limit,
+        reduction="none",
+        warm_start_sites=len(start_sites) if start_sites is not None else None,
+    )
     if reduction != "none" and objective == "coverage" and start_sites is not None:
-        out = _reduced_max_cover(data, k, start_sites, exactly_k=exactly_k, iterations=reduction_iterations,
-                                 t0=t0, solve_kw=dict(time_limit=time_limit, mip_gap=mip_gap, threads=threads,
-                                                      seed=seed, backend=backend, solver_options=solver_options,
-                                                      prune_conflicts=prune_conflicts))
+        out = _reduced_max_cover(
+            data,
+            k,
+            start_sites,
+            exactly_k=exactly_k,
+            iterations=reduction_iterations,
+            t0=t0,
+            solve_kw=dict(
+                time_limit=time_limit,
+                mip_gap=mip_gap,
+                threads=threads,
+                seed=seed,
+                backend=backend,
+                solver_options=solver_options,
+                prune_conflicts=prune_conflicts,
+            ),
+        )
         if out is not None:
-            out.params.update(k=k, objective=objective, exactly_k=exactly_k, time_limit=time_limit,
-                              warm_start_sites=len(start_sites))
+            out.params.update(
+                k=k,
+                objective=objective,
+                exactly_k=exactly_k,
+                time_limit=time_limit,
+                warm_start_sites=len(start_sites),
+            )
             return out
     if expired():  # the reduction (or the start) took the time: no model build, no HiGHS
-        return _start_outcome(data, k, start_sites, objective, exactly_k, t0, base,
-                              "time limit reached before the model was built: start placement, submodular bound")
-    params = dict(backend=chosen, k=k, objective=objective, exactly_k=exactly_k, time_limit=time_limit,
-                  mip_gap=mip_gap, threads=threads, seed=seed, solver_options=options, reduction="none",
-                  warm_start_sites=len(start_sites) if start_sites is not None else None)
+        return _start_outcome(
+            data,
+            k,
+            start_sites,
+            objective,
+            exactly_k,
+            t0,
+            base,
+            "time limit reached before the model was built: start placement, submodular bound",
+        )
+    params = dict(
+        backend=chosen,
+        k=k,
+        objective=objective,
+        exactly_k=exactly_k,
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        solver_options=options,
+        reduction="none",
+        warm_start_sites=len(start_sites) if start_sites is not None else None,
+    )
     if chosen == "highspy":
         tb = time.perf_counter()
-        mm = _matrix_max_cover(data, k, objective=objective, exactly_k=exactly_k,
-                               prune_conflicts=prune_conflicts)
+        mm = _matrix_max_cover(
+            data, k, objective=objective, exactly_k=exactly_k, prune_conflicts=prune_conflicts
+        )
         start = _matrix_start(mm, data, start_sites)
         build = time.perf_counter() - tb
         if expired():  # building took the time that was left: do not start HiGHS
-            return _start_outcome(data, k, start_sites, objective, exactly_k, t0, base,
-                                  f"time limit reached while building the model ({build:.2f} s): start "
-                                  "placement, submodular bound")
+            return _start_outcome(
+                data,
+                k,
+                start_sites,
+                objective,
+                exactly_k,
+                t0,
+                base,
+                f"time limit reached while building the model ({build:.2f} s): start "
+                "placement, submodular bound",
+            )
         status, stop, x, bound, msg, opts, version, run_time = _run_highspy(
-            mm, time_limit=None if time_limit is None else max(time_limit - (time.perf_counter() - t0), 1e-3),
-            mip_gap=mip_gap, threads=threads, seed=seed, start=start, options=options)
-        sites = np.flatnonzero(x[:data.n_sites] > 0.5).tolist() if x is not None else None
+            mm,
+            time_limit=None
+            if time_limit is None
+            else max(time_limit - (time.perf_counter() - t0), 1e-3),
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            start=start,
+            options=options,
+        )
+        sites = np.flatnonzero(x[: data.n_sites] > 0.5).tolist() if x is not None else None
     else:
         from mobopt.models.coverage import build_max_cover
 
         tb = time.perf_counter()
-        m = build_max_cover(data, data.weights, k, conflicts=data.conflicts, cliques=data.cliques,
-                            eligible=data.eligible, objective=objective, exactly_k=exactly_k,
-                            prune_conflicts=prune_conflicts)
+        m = build_max_cover(
+            data,
+            data.weights,
+            k,
+            conflicts=data.conflicts,
+            cliques=data.cliques,
+            eligible=data.eligible,
+            objective=objective,
+            exactly_k=exactly_k,
+            prune_conflicts=prune_conflicts,
+        )
         status, stop, bound, msg, opts, version, run_time, sites, build = _run_pyomo(
-            m, data, start_sites, tb, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed,
-            options=options)
+            m,
+            data,
+            start_sites,
+            tb,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            options=options,
+        )
     value = _max_cover_value(data, sites, objective) if sites is not None else None
     if status in (Status.FEASIBLE, Status.NO_SOLUTION) and stop != Stop.ERROR:
         # a stopped run may hold no (or a weak) solver bound: a combinatorial one is always valid
-        alt = _combinatorial_bound(data, k, objective, sites if sites is not None else (start_sites or []))
+        alt = _combinatorial_bound(
+            data, k, objective, sites if sites is not None else (start_sites or [])
+        )
         if bound is None or alt < bound:
             bound = alt
-            params["bound_source"] = "submodular" if objective == "coverage" else "top-k site weights"
+            params["bound_source"] = (
+                "submodular" if objective == "coverage" else "top-k site weights"
+            )
     params["solver_options"] = opts
-    return CoverOutcome(status, stop, sites or [], value, bound, time.perf_counter() - t0,
-                        "highs", version, msg, params, build, chosen, run_time)
+    return CoverOutcome(
+        status,
+        stop,
+        sites or [],
+        value,
+        bound,
+        time.perf_counter() - t0,
+        "highs",
+        version,
+        msg,
+        params,
+        build,
+        chosen,
+        run_time,
+    )
 
 
-def solve_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, conflicts=None,
-                        cliques=None, eligible=None, time_limit: float | None = None,
-                        mip_gap: float | None = None, threads: int | None = None,
-                        seed: int | None = None, warm_start: Sequence[int] | None = None,
-                        backend: str = "auto", solver_options: Mapping[str, Any] | None = None,
-                        greedy_start: bool = True, prune_conflicts: bool = True) -> CoverOutcome:
+def solve_partial_cover(
+    coverage,
+    weights,
+    gamma: float = 1.0,
+    *,
+    costs=None,
+    conflicts=None,
+    cliques=None,
+    eligible=None,
+    time_limit: float | None = None,
+    mip_gap: float | None = None,
+    threads: int | None = None,
+    seed: int | None = None,
+    warm_start: Sequence[int] | None = None,
+    backend: str = "auto",
+    solver_options: Mapping[str, Any] | None = None,
+    greedy_start: bool = True,
+    prune_conflicts: bool = True,
+) -> CoverOutcome:
     r"""Solve (partial) set cover (model :func:`mobopt.models.coverage.build_partial_cover`).
 
     Before any model is built, the target is checked against *all* eligible sites together: if
@@ -375,33 +683,59 @@ def solve_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
     gamma = float(gamma)
     if not (0.0 <= gamma <= 1.0):
         raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
-    data = coverage_data(coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible,
-                         costs=costs)
+    data = coverage_data(
+        coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible, costs=costs
+    )
     options = dict(solver_options or {})
     total = float(data.weights.sum())
     reachable = float(data.weights[data.coverable].sum())
     need = gamma * total
-    params: dict[str, Any] = dict(gamma=gamma, time_limit=time_limit, mip_gap=mip_gap, threads=threads,
-                                  seed=seed, solver_options=options)
+    params: dict[str, Any] = dict(
+        gamma=gamma,
+        time_limit=time_limit,
+        mip_gap=mip_gap,
+        threads=threads,
+        seed=seed,
+        solver_options=options,
+    )
     from mobopt.solvers.highs import highs_version
 
-    unreachable = (gamma >= 1.0 and bool(np.any((data.weights > 0) & ~data.coverable))) or \
-        reachable < need - TARGET_RTOL * max(total, 1.0)
+    unreachable = (
+        gamma >= 1.0 and bool(np.any((data.weights > 0) & ~data.coverable))
+    ) or reachable < need - TARGET_RTOL * max(total, 1.0)
     if unreachable:
         share = reachable / total if total > 0 else 1.0
         params["backend"] = "presolve"
-        return CoverOutcome(Status.INFEASIBLE, Stop.CONVERGED, [], None, None, time.perf_counter() - t0,
-                            "mobopt", highs_version(),
-                            f"target unreachable: all eligible sites together cover {share:.6g} of the "
-                            f"weight, gamma = {gamma:.6g}", params, 0.0, "presolve")
+        return CoverOutcome(
+            Status.INFEASIBLE,
+            Stop.CONVERGED,
+            [],
+            None,
+            None,
+            time.perf_counter() - t0,
+            "mobopt",
+            highs_version(),
+            f"target unreachable: all eligible sites together cover {share:.6g} of the "
+            f"weight, gamma = {gamma:.6g}",
+            params,
+            0.0,
+            "presolve",
+        )
     chosen = _choose_backend(backend, _model_nnz(data, with_y=gamma < 1.0))
     params["backend"] = chosen
     start_sites: list[int] | None = None
     if warm_start is not None:
         start_sites = sorted({int(v) for v in warm_start})
     elif greedy_start:
-        s, _, ok = greedy_partial_cover(data, data.weights, gamma, costs=data.costs,
-                                        conflicts=data.conflicts, eligible=data.eligible, lazy=True)
+        s, _, ok = greedy_partial_cover(
+            data,
+            data.weights,
+            gamma,
+            costs=data.costs,
+            conflicts=data.conflicts,
+            eligible=data.eligible,
+            lazy=True,
+        )
         start_sites = s if ok else None
     params["warm_start_sites"] = len(start_sites) if start_sites is not None else None
     if chosen == "highspy":
@@ -410,19 +744,40 @@ def solve_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
         start = _matrix_start(mm, data, start_sites)
         build = time.perf_counter() - tb
         status, stop, x, bound, msg, opts, version, run_time = _run_highspy(
-            mm, time_limit=None if time_limit is None else max(time_limit - build, 1e-3),
-            mip_gap=mip_gap, threads=threads, seed=seed, start=start, options=options)
-        sites = np.flatnonzero(x[:data.n_sites] > 0.5).tolist() if x is not None else None
+            mm,
+            time_limit=None if time_limit is None else max(time_limit - build, 1e-3),
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            start=start,
+            options=options,
+        )
+        sites = np.flatnonzero(x[: data.n_sites] > 0.5).tolist() if x is not None else None
     else:
         from mobopt.models.coverage import build_partial_cover
 
         tb = time.perf_counter()
-        m = build_partial_cover(data, data.weights, gamma, costs=data.costs, conflicts=data.conflicts,
-                                cliques=data.cliques, eligible=data.eligible,
-                                prune_conflicts=prune_conflicts)
+        m = build_partial_cover(
+            data,
+            data.weights,
+            gamma,
+            costs=data.costs,
+            conflicts=data.conflicts,
+            cliques=data.cliques,
+            eligible=data.eligible,
+            prune_conflicts=prune_conflicts,
+        )
         status, stop, bound, msg, opts, version, run_time, sites, build = _run_pyomo(
-            m, data, start_sites, tb, time_limit=time_limit, mip_gap=mip_gap, threads=threads, seed=seed,
-            options=options)
+            m,
+            data,
+            start_sites,
+            tb,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            options=options,
+        )
     value = float(data.costs[sites].sum()) if sites else (0.0 if sites is not None else None)
     if sites is not None and data.covered_weight(sites) < need - 1e-6 * max(total, 1.0):
         msg += "; rounded solution misses the target"
@@ -435,8 +790,21 @@ def solve_partial_cover(coverage, weights, gamma: float = 1.0, *, costs=None, co
             bound = alt
             params["bound_source"] = "fractional knapsack / cheapest cover of a row"
     params["solver_options"] = opts
-    return CoverOutcome(status, stop, sites or [], value, bound, time.perf_counter() - t0,
-                        "highs", version, msg, params, build, chosen, run_time)
+    return CoverOutcome(
+        status,
+        stop,
+        sites or [],
+        value,
+        bound,
+        time.perf_counter() - t0,
+        "highs",
+        version,
+        msg,
+        params,
+        build,
+        chosen,
+        run_time,
+    )
 
 
 def partial_cover_lower_bound(data: CoverageData, gamma: float) -> float:
@@ -469,7 +837,9 @@ def partial_cover_lower_bound(data: CoverageData, gamma: float) -> float:
         sop = data.sites_of_point
         pos = np.flatnonzero((data.weights > 0) & (np.diff(sop.indptr) > 0))
         if pos.size:
-            cheapest = np.minimum.reduceat(costs[sop.indices], sop.indptr[:-1][np.diff(sop.indptr) > 0])
+            cheapest = np.minimum.reduceat(
+                costs[sop.indices], sop.indptr[:-1][np.diff(sop.indptr) > 0]
+            )
             rows = np.flatnonzero(np.diff(sop.indptr) > 0)
             cheapest = cheapest[np.isin(rows, pos)]
             if cheapest.size:
@@ -477,10 +847,21 @@ def partial_cover_lower_bound(data: CoverageData, gamma: float) -> float:
     return max(best * (1 - 1e-12), 0.0)
 
 
-def lp_bound_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=None, eligible=None,
-                       exactly_k: bool = False, time_limit: float | None = None,
-                       threads: int | None = None, solver: str = "ipm", crossover: bool = False,
-                       details: bool = False):
+def lp_bound_max_cover(
+    coverage,
+    weights,
+    k: int,
+    *,
+    conflicts=None,
+    cliques=None,
+    eligible=None,
+    exactly_k: bool = False,
+    time_limit: float | None = None,
+    threads: int | None = None,
+    solver: str = "ipm",
+    crossover: bool = False,
+    details: bool = False,
+):
     r"""A certified upper bound on max cover from its LP relaxation (highspy, interior point).
 
     The LP relaxation of :func:`~mobopt.models.coverage.build_max_cover` (``z`` in [0, 1]) is
@@ -513,11 +894,19 @@ def lp_bound_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=Non
 
     t0 = time.perf_counter()
     data = coverage_data(coverage, weights, conflicts=conflicts, cliques=cliques, eligible=eligible)
-    mm = _matrix_max_cover(data, int(k), objective="coverage", exactly_k=exactly_k,
-                           prune_conflicts=True, integer=False)
+    mm = _matrix_max_cover(
+        data, int(k), objective="coverage", exactly_k=exactly_k, prune_conflicts=True, integer=False
+    )
     h = new_highs()
-    apply_options(h, highs_options(time_limit=time_limit, threads=threads, mip=False,
-                                   solver_options={"solver": solver, "run_crossover": "on" if crossover else "off"}))
+    apply_options(
+        h,
+        highs_options(
+            time_limit=time_limit,
+            threads=threads,
+            mip=False,
+            solver_options={"solver": solver, "run_crossover": "on" if crossover else "off"},
+        ),
+    )
     h.passModel(mm.lp)
     h.run()
     sol = h.getSolution()
@@ -541,11 +930,19 @@ def lp_bound_max_cover(coverage, weights, k: int, *, conflicts=None, cliques=Non
     if nu.size:
         reduced -= data.clique_rows().astype(float).T @ nu
     reduced = np.where(data.eligible, reduced, 0.0)
-    bound = (int(k) * lam + float(mu.sum()) + float(nu.sum())
-             + float(np.maximum(data.weights[mm.points] - pi[mm.points], 0.0).sum())
-             + float(np.maximum(reduced, 0.0).sum()))
+    bound = (
+        int(k) * lam
+        + float(mu.sum())
+        + float(nu.sum())
+        + float(np.maximum(data.weights[mm.points] - pi[mm.points], 0.0).sum())
+        + float(np.maximum(reduced, 0.0).sum())
+    )
     # points without a y column (zero weight, or no eligible cover) can never be covered
     if details:
-        return dict(bound=bound, lp_objective=float(info.objective_function_value), status=status,
-                    wall_time=time.perf_counter() - t0)
+        return dict(
+            bound=bound,
+            lp_objective=float(info.objective_function_value),
+            status=status,
+            wall_time=time.perf_counter() - t0,
+        )
     return bound
