@@ -23,6 +23,7 @@ from mobopt.problems import REGISTRY, get_problem, load_instance
 
 __all__ = [
     "load",
+    "instances",
     "solve",
     "compare",
     "verify",
@@ -34,11 +35,29 @@ __all__ = [
     "method_options",
     "methods",
     "comparison_rows",
+    "best_bound",
+    "gap_to",
     "format_value",
     "COMPARISON_HEADER",
 ]
 
 load = load_instance
+
+
+def instances(problem: str | None = None) -> list[dict[str, str]]:
+    """The bundled instances (of ``problem`` when given): one dict each with ``name`` (what
+    :func:`load` takes), ``problem``, ``size``, ``shows`` (what the instance is for) and
+    ``file``. An unknown problem id raises :class:`InstanceError` with a "did you mean"."""
+    from mobopt.instances.catalogue import bundled_instances
+
+    if problem is None:
+        return [b.as_dict() for b in bundled_instances()]
+    if problem not in REGISTRY:
+        get_problem(problem)  # raises, with the closest id
+    found = bundled_instances(problem)
+    if not found:  # an alias (``l1``) names its problem; only then is the declaration imported
+        found = bundled_instances(get_problem(problem).id)
+    return [b.as_dict() for b in found]
 
 
 def methods(problem: str) -> dict[str, Method]:
@@ -113,6 +132,29 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
     )
 
 
+def _error_result(inst, m: Method, message: str, seed: int | None, runtime: float = 0.0) -> Result:
+    """The row of a method that could not run or failed: status ``error``, ``message`` why."""
+    return Result(
+        inst.problem,
+        inst.name,
+        m.name,
+        Status.ERROR,
+        Stop.ERROR,
+        None,
+        None,
+        None,
+        runtime,
+        sense=get_problem(inst.problem).sense,
+        seed=seed,
+        message=message,
+    )
+
+
+def _with_defaults(m: Method, kwargs: Mapping[str, Any]) -> dict[str, Any]:
+    """The method's options as it will run: the declared defaults, then the given values."""
+    return {**{o.name: o.default for o in m.options.items}, **kwargs}
+
+
 def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
     """The libraries to import before ``m`` starts: its declared ones, and Pyomo whenever a
     ``backend`` option asks for the declared Pyomo model."""
@@ -157,7 +199,6 @@ def solve(
         kwargs["time_limit"] = time_limit
     if seed is not None and _accepts(m.func, "seed"):
         kwargs["seed"] = seed
-    spec = get_problem(inst.problem)
     for module in _preload(m, kwargs):
         importlib.import_module(module)
     t0 = time.perf_counter()
@@ -168,19 +209,12 @@ def solve(
     except SolverUnavailableError:
         raise
     except Exception as exc:  # a method failing must not take `compare` down with it
-        result = Result(
-            inst.problem,
-            inst.name,
-            m.name,
-            Status.ERROR,
-            Stop.ERROR,
-            None,
-            None,
-            None,
+        result = _error_result(
+            inst,
+            m,
+            f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
+            seed,
             time.perf_counter() - t0,
-            sense=spec.sense,
-            seed=seed,
-            message=f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
         )
     if result.method != m.name:
         result = result.replace(method=m.name)
@@ -197,13 +231,21 @@ def compare(
     seed: int | None = None,
     progress=None,
     **options: Any,
-) -> list[Result]:
+) -> Results:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
 
     ``options`` go to every method that declares them; an option that no chosen method declares is
-    an error (nothing is silently dropped).
+    an error (nothing is silently dropped). Options, time limit and seed are checked for every
+    method before the first one runs (bad input raises :class:`InstanceError`, nothing runs).
+
+    ``compare`` never aborts once the methods start: a method that cannot run on the instance
+    (outside its declared range, a missing package, input it refuses) or that fails gets a row
+    with status ``error`` and the message why, and the others go on. Without ``methods``, the
+    methods whose declared range (:attr:`Method.applies`) excludes the instance are left out;
+    ``Results.skipped`` lists them with the reason, and the table's notes say so.
     """
     spec = get_problem(inst.problem)
+    explicit = bool(methods)
     names = (
         list(methods)
         if methods
@@ -217,15 +259,31 @@ def compare(
 
             known = sorted({o.name for m in chosen for o in m.options})
             raise unknown_option(key, known, f"{inst.problem} ({', '.join(names)})")
-    out = []
-    for i, m in enumerate(chosen):
-        if progress:
-            progress(i, len(chosen), m.name)
+    given = {}
+    for m in chosen:  # every method's options checked before any method runs
         mine = {k: v for k, v in options.items() if k in m.options}
-        out.append(solve(inst, m.name, time_limit=time_limit, seed=seed, **mine))
+        given[m.name] = (mine, m.options.validate(mine, where=f"{inst.problem}/{m.name}"))
+    runs, skipped = [], []
+    for m in chosen:
+        reason = m.out_of_range(inst, _with_defaults(m, given[m.name][1]))
+        if reason is not None and not explicit:
+            skipped.append((m.name, reason))
+        else:
+            runs.append((m, reason))
+    out = Results(skipped=skipped)
+    for i, (m, reason) in enumerate(runs):
+        if progress:
+            progress(i, len(runs), m.name)
+        if reason is not None:
+            out.append(_error_result(inst, m, f"not run: {reason}", seed))
+            continue
+        try:
+            out.append(solve(inst, m.name, time_limit=time_limit, seed=seed, **given[m.name][0]))
+        except (InstanceError, SolverUnavailableError) as exc:  # refused: a row, not an abort
+            out.append(_error_result(inst, m, f"not run: {exc}", seed))
     if progress:
-        progress(len(chosen), len(chosen), None)
-    return Results(out)
+        progress(len(runs), len(runs), None)
+    return out
 
 
 def _model(inst):
@@ -313,41 +371,98 @@ COMPARISON_HEADER = (
 
 def format_value(v: Any, digits: int = 6) -> str:
     """A table cell: ``-`` for missing, ``yes`` / ``NO`` for booleans, ``digits`` significant
-    digits for floats."""
+    digits for floats (``inf`` as ``∞``)."""
     if v is None:
         return "-"
     if isinstance(v, bool):
         return "yes" if v else "NO"
     if isinstance(v, float):
+        if math.isinf(v):
+            return "∞" if v > 0 else "-∞"
         return f"{v:.{digits}g}"
     return str(v)
 
 
+def _proven_bound(r: Result) -> float | None:
+    """The bound a result proves for the problem itself: its bound (an optimum proves itself),
+    none for a failed or rejected run."""
+    if r.status.value in ("error", "invalid", "no_solution"):
+        return None
+    if r.bound is not None:
+        return r.bound
+    return r.objective if r.status == Status.OPTIMAL else None
+
+
+def best_bound(results) -> tuple[float | None, str | None]:
+    """The best bound proven for the problem among ``results`` and the method that proved it,
+    leaving out exact methods of a restricted model (:attr:`Method.restricted`)."""
+    if not results:
+        return None, None
+    sense = results[0].sense
+    ms = get_problem(results[0].problem).method_map()
+    best, who = None, None
+    for r in results:
+        m = ms.get(r.method)
+        b = _proven_bound(r) if m is None or not m.restricted else None
+        if b is None or not math.isfinite(b):
+            continue
+        if best is None or (b < best if sense == "max" else b > best):
+            best, who = b, r.method
+    return best, who
+
+
+def gap_to(objective: float | None, bound: float | None, sense: str = "max") -> float | None:
+    """Relative gap of ``objective`` to ``bound``: ``(bound - objective) / |objective|`` (in the
+    direction of the sense, never below 0); ``inf`` for an objective of 0 below a non-zero
+    bound; ``None`` when either is missing."""
+    if objective is None or bound is None:
+        return None
+    if not (math.isfinite(objective) and math.isfinite(bound)):
+        return None
+    diff = max(bound - objective if sense == "max" else objective - bound, 0.0)
+    tol = 1e-9 * max(1.0, abs(bound))
+    if diff <= tol:
+        return 0.0
+    if abs(objective) <= 1e-12:
+        return math.inf
+    return diff / abs(objective)
+
+
 def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
-    """The rows of a comparison table (one per result, the columns of :data:`COMPARISON_HEADER`;
-    ``vs best`` is the objective over the best verified one) and the lines under it: the best
-    verified objective, the best proven bound, and the first line of the message of every run
-    that failed, found nothing, or was refuted by the evaluator."""
+    """The rows of a comparison table (one per result, the columns of :data:`COMPARISON_HEADER`)
+    and the lines under it.
+
+    ``gap`` is each objective's gap to the *best proven bound of the table*
+    (:func:`best_bound`), so a heuristic is measured against the tightest bound any method
+    proved, not its own weaker one (the result JSON keeps each run's gap to its own bound);
+    ``∞`` marks an objective of 0 below a positive bound, ``-`` a gap that is undefined. ``vs
+    best`` is the objective over the best verified one. An exact method of a restricted model
+    shows its kind as ``exact*`` and a note says for which model its status and bound hold.
+    The notes: the best verified objective, the best proven bound and where it comes from, the
+    methods left out (outside their declared range), and the first line of the message of every
+    run that failed, found nothing, or was refuted by the evaluator."""
     if not results:
         return [], []
     sense = results[0].sense
     objs = [r.objective for r in results if r.objective is not None and r.verified]
     best = (max(objs) if sense == "max" else min(objs)) if objs else None
-    bounds = [r.bound for r in results if r.bound is not None]
-    best_bound = (min(bounds) if sense == "max" else max(bounds)) if bounds else None
-    kinds = {n: m.kind for n, m in get_problem(results[0].problem).method_map().items()}
+    bound, bound_of = best_bound(results)
+    ms = get_problem(results[0].problem).method_map()
     rows = []
     for r in results:
+        m = ms.get(r.method)
         ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
+        gap = gap_to(r.objective, bound, sense) if r.status.value not in ("error",) else None
+        kind = "?" if m is None else m.kind + ("*" if m.restricted else "")
         rows.append(
             [
                 r.method,
-                kinds.get(r.method, "?"),
+                kind,
                 r.status.value,
                 r.stop.value,
                 format_value(r.objective),
                 format_value(r.bound),
-                format_value(r.mip_gap, 3),
+                format_value(gap, 3),
                 format_value(ratio, 4),
                 format_value(r.verified),
                 f"{r.runtime_s:.3f}",
@@ -356,8 +471,17 @@ def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
     notes = []
     if best is not None:
         notes.append(f"best verified objective: {format_value(best)}")
-    if best_bound is not None:
-        notes.append(f"best proven bound: {format_value(best_bound)}")
+    if bound is not None:
+        notes.append(f"best proven bound: {format_value(bound)} ({bound_of}); gap is to this bound")
+    for r in results:
+        m = ms.get(r.method)
+        if m is not None and m.restricted:
+            notes.append(
+                f"{r.method} (exact*): its status and bound hold for a restricted model "
+                f"({m.restricted}), not for the problem"
+            )
+    for name, reason in getattr(results, "skipped", ()):
+        notes.append(f"{name}: left out ({reason})")
     for r in results:
         if r.message and (
             r.status.value in ("error", "no_solution", "infeasible") or r.verified is False

@@ -340,6 +340,23 @@ def cmd_methods(args) -> int:
     return 0
 
 
+def cmd_instances(args) -> int:
+    from mobopt import api
+
+    rows = api.instances(args.problem)
+    if args.json:
+        _write_json(args.json, rows)
+    head = ("name", "problem", "size", "shows")
+    table = [head, *[tuple(r[k] for k in head) for r in rows]]
+    widths = [max(len(row[i]) for row in table) for i in range(3)]
+    for j, row in enumerate(table):
+        print("  ".join([*(c.ljust(w) for c, w in zip(row, widths)), row[3]]).rstrip())
+        if j == 0:
+            print("  ".join("-" * w for w in [*widths, 5]))
+    print(f"\n{len(rows)} bundled instance(s); name one instead of a path: mobopt compare NAME")
+    return 0
+
+
 def cmd_show(args) -> int:
     from mobopt import api
     from mobopt.problems import get_problem
@@ -540,6 +557,11 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument(
         "--options", action="store_true", help="also list every method's and generator's options"
     )
+    ins = sub.add_parser(
+        "instances", help="list the bundled instances (name, problem, size, what each shows)"
+    )
+    ins.add_argument("problem", nargs="?", help="only this problem's instances")
+    ins.add_argument("--json", default=None, metavar="OUT.json", help="also write the list")
     sh = sub.add_parser("show", help="summary of an instance; the model in math")
     common(sh, limit=False)
     sh.add_argument("--formulation", action="store_true")
@@ -645,6 +667,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "solve": cmd_solve,
             "compare": cmd_compare,
             "methods": cmd_methods,
+            "instances": cmd_instances,
             "show": cmd_show,
             "export": cmd_export,
             "plot": cmd_plot,

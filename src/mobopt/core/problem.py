@@ -20,7 +20,7 @@ from typing import Any
 from mobopt.core.errors import InstanceError
 from mobopt.core.options import Options
 
-__all__ = ["Method", "Model", "Generator", "Problem", "Registry", "EXACT"]
+__all__ = ["Method", "Model", "Generator", "Problem", "Registry", "EXACT", "at_most"]
 
 #: The name under which every problem's default exact method can be asked for.
 EXACT = "exact"
@@ -50,13 +50,40 @@ class Method:
     relaxes: str = ""  # a constraint the method deliberately ignores
     requires: str = ""  # an optional package the method needs (a benchmark peer)
     preload: tuple[str, ...] = ()  # libraries imported before the method's clock starts
+    #: the method's declared range: ``applies(inst, options) -> None`` when it runs on ``inst``
+    #: with those (validated) options, else the reason it does not (``n = 20 > max_n = 11``).
+    #: ``compare``'s default method list leaves out-of-range methods out, saying why; named
+    #: explicitly, such a method gets a row with status ``error``.
+    applies: Callable[[Any, Mapping[str, Any]], str | None] | None = None
+    #: non-empty for an exact method whose status and bound hold for a narrower model than the
+    #: problem (``"first cycle's clustering frozen"``): tables mark it, and its bound is never
+    #: the table's best proven bound.
+    restricted: str = ""
     problem: str = ""
+
+    def out_of_range(self, inst: Any, options: Mapping[str, Any]) -> str | None:
+        """Why the method does not run on ``inst`` with ``options`` (None: it does)."""
+        return self.applies(inst, options) if self.applies is not None else None
 
     def __post_init__(self):
         if self.kind not in ("exact", "heuristic"):
             raise ValueError(
                 f"method {self.name!r}: kind must be 'exact' or 'heuristic', not {self.kind!r}"
             )
+
+
+def at_most(option: str = "max_n", attr: str = "n", what: str = "n") -> Callable:
+    """A declared range (:attr:`Method.applies`): the instance's ``attr`` must not exceed the
+    method's option ``option`` (``at_most("max_n")``: ``n <= max_n``)."""
+
+    def applies(inst: Any, options: Mapping[str, Any]) -> str | None:
+        size, limit = getattr(inst, attr, None), options.get(option)
+        if size is None or limit is None or size <= limit:
+            return None
+        return f"{what} = {size} is above its range ({option} = {limit})"
+
+    applies.__qualname__ = f"at_most({option!r})"
+    return applies
 
 
 @dataclass(frozen=True)

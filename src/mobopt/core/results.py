@@ -58,7 +58,12 @@ class Evaluation:
 
 class Results(list):
     """A list of :class:`Result` (what :func:`mobopt.api.compare` returns) that shows as one
-    table in Jupyter; otherwise a plain list."""
+    table in Jupyter; otherwise a plain list. ``skipped`` holds ``(method, reason)`` for the
+    methods left out because the instance is outside their declared range."""
+
+    def __init__(self, items=(), *, skipped=()):
+        super().__init__(items)
+        self.skipped: list[tuple[str, str]] = list(skipped)
 
     def _repr_html_(self) -> str:
         from mobopt.core.display import result_rows_html

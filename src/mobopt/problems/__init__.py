@@ -109,6 +109,17 @@ def load_instance(path: str | os.PathLike):
     """Read and validate an instance: a YAML file, a bundled instance name, or a native file
     format a problem declares (``.atsp`` for TSPLIB)."""
     p = resolve_bundled(path)
+    if not p.exists():
+        from mobopt.instances.catalogue import suggest_bundled
+
+        hint = suggest_bundled(p)
+        if hint is not None:
+            raise InstanceError(
+                f"no such file or bundled instance (did you mean {hint!r}? "
+                "mobopt instances lists them)",
+                None,
+                str(path),
+            )
     reader = REGISTRY.file_reader(p.suffix)
     if reader is not None:
         return reader(p)

@@ -70,6 +70,7 @@ PROBLEM = Problem(
             default=True,
             in_compare=False,
             preload=("pyomo.environ",),
+            restricted="the first cycle's clustering frozen",
         ),
         Method(
             "corrected",

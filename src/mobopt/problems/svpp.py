@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from mobopt.core.options import SOLVER_OPTIONS, THREADS, WARM_START, Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Generator, Method, Model, Problem, at_most
 from mobopt.instances import svpp as data
 from mobopt.plotting.svpp import plot_svpp
 from mobopt.solvers import ksvpp as ksolvers
@@ -124,6 +124,7 @@ SVPP = Problem(
                     "max_n", int, 11, "refuse larger instances (memory ~ 2^n n^3)", min=2, max=14
                 )
             ),
+            applies=at_most("max_n"),
         ),
         Method(
             "brute-force",
@@ -131,6 +132,7 @@ SVPP = Problem(
             "exact",
             "every order x every direction vector; tiny n",
             options=Options(Option("max_n", int, 8, "refuse larger instances", min=2, max=10)),
+            applies=at_most("max_n"),
         ),
         Method(
             "thesis",
@@ -187,6 +189,7 @@ KSVPP = Problem(
             "every partition into k clusters x Held-Karp; small n",
             default=True,
             options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12)),
+            applies=at_most("max_n"),
         ),
         Method(
             "k-svpp",

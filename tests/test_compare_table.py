@@ -1,0 +1,104 @@
+"""compare never aborts once methods run; the table's gap is to the best proven bound."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from mobopt import api
+from mobopt.cli import main
+
+pytestmark = pytest.mark.solver
+
+
+@pytest.fixture(scope="module")
+def fixed7():
+    return api.load("svpp-fixed7")
+
+
+def test_out_of_range_method_named_gets_an_error_row(fixed7):
+    res = api.compare(fixed7, ["held-karp", "thesis"], max_n=5)
+    by = {r.method: r for r in res}
+    assert by["held-karp"].status.value == "error"
+    assert "max_n = 5" in by["held-karp"].message
+    assert by["thesis"].status.value == "feasible" and by["thesis"].verified
+
+
+def test_default_list_leaves_out_of_range_methods_out_and_says_why():
+    inst = api.load("k-svpp-tiny7")
+    res = api.compare(inst, max_n=5)  # k-svpp's exact method declares n <= max_n
+    assert "exact" not in [r.method for r in res] and len(res) >= 3
+    assert res.skipped and res.skipped[0][0] == "exact" and "n = 7" in res.skipped[0][1]
+    _, notes = api.comparison_rows(res)
+    assert any(n.startswith("exact: left out (n = 7") for n in notes)
+
+
+def test_cli_compare_keeps_the_other_rows(tmp_path, capsys, fixed7):
+    out = tmp_path / "r.json"
+    rc = main(
+        [
+            "compare",
+            "svpp-fixed7",
+            "--methods",
+            "held-karp,brute-force",
+            "--option",
+            "max_n=7",
+            "--json",
+            str(out),
+        ]
+    )
+    rows = json.loads(out.read_text())
+    # max_n = 7 fits held-karp (n = 7) and brute-force: both optimal
+    assert rc == 0 and [r["status"] for r in rows] == ["optimal", "optimal"]
+    rc = main(
+        [
+            "compare",
+            "svpp-fixed7",
+            "--methods",
+            "held-karp,thesis",
+            "--option",
+            "max_n=6",
+            "--json",
+            str(out),
+        ]
+    )
+    rows = json.loads(out.read_text())
+    assert rc == 1 and [r["status"] for r in rows] == ["error", "feasible"]
+    assert "held-karp: not run" in capsys.readouterr().out
+
+
+def test_gap_is_to_the_best_proven_bound_and_json_keeps_the_own_one(fixed7):
+    res = api.compare(fixed7, ["held-karp", "thesis"])
+    hk, th = res
+    assert hk.status.value == "optimal"
+    bound, who = api.best_bound(res)
+    assert who == "held-karp" and bound == pytest.approx(hk.objective)
+    rows, notes = api.comparison_rows(res)
+    gap_col = api.COMPARISON_HEADER.index("gap")
+    expected = (th.objective - hk.objective) / th.objective
+    assert float(rows[1][gap_col]) == pytest.approx(expected, rel=2e-3)
+    # the JSON keeps the heuristic's gap to its own (weaker) bound
+    own = th.to_json()["gap"]
+    assert own == pytest.approx((th.objective - th.bound) / th.objective)
+    assert own > expected
+    assert any(n.startswith("best proven bound") and "held-karp" in n for n in notes)
+
+
+def test_gap_to_edge_cases():
+    assert api.gap_to(0.0, 5.0, "max") == math.inf
+    assert api.format_value(math.inf, 3) == "∞"
+    assert api.gap_to(5.0, 5.0, "max") == 0.0
+    assert api.gap_to(6.0, 5.0, "max") == 0.0  # never negative
+    assert api.gap_to(None, 5.0, "max") is None
+    assert api.gap_to(10.0, 8.0, "min") == pytest.approx(0.2)
+
+
+def test_restricted_exact_is_marked_and_not_the_best_bound():
+    inst = api.load("cluster-protocol-small")
+    res = api.compare(inst, ["exact", "leach"])
+    rows, notes = api.comparison_rows(res)
+    assert rows[0][1] == "exact*"
+    assert api.best_bound(res) == (None, None)  # the frozen-clustering LP bounds nothing else
+    assert any("restricted model" in n for n in notes)
