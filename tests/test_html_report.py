@@ -202,7 +202,8 @@ def test_compare_page_holds_table_instance_model_and_picture(tmp_path, capsys):
     assert html_lib.escape(get_problem("svpp").summary(inst)) in text
     for name, _ in api.formulation_display(inst).parts:  # every builder of the model, with its math
         assert f"<code>{name}</code>" in text
-    assert '<pre class="math">' in text and ":math:" not in text
+    assert '<div class="math display">' in text and ":math:" not in text
+    assert "renderMathInElement" in text  # typeset by the bundled KaTeX, inline
     pngs = _png_uris(text)
     assert len(pngs) == 1 and pngs[0].startswith(b"\x89PNG\r\n\x1a\n") and len(pngs[0]) > 5_000
 
@@ -242,7 +243,7 @@ def test_compare_page_says_why_there_is_no_picture(tmp_path, monkeypatch, toy_pr
         __import__("sys").modules, "matplotlib", None
     )  # as if it were not installed
     text = render_compare_html(inst, one)
-    assert "matplotlib is not installed" in text and "<img" not in text
+    assert "matplotlib is not installed" in text and '<img src="data:' not in text
     assert _table_rows(text)[0][4] == f"{one[0].objective:.6g}"
 
 

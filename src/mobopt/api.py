@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
+import re
 import time
 import traceback
 from collections.abc import Iterable, Mapping
@@ -307,19 +308,34 @@ def formulation(inst) -> str:
     return str(Formulation.of(inst))
 
 
+def _one_line_roles(doc: str) -> str:
+    """An inline ``:math:`...``` that runs over a line break, put on one line."""
+    return re.sub(r":math:`([^`]*)`", lambda m: ":math:`" + " ".join(m.group(1).split()) + "`", doc)
+
+
 class Formulation:
     """The formulation of an instance's exact model, for reading: ``str()`` is the plain text of
-    :func:`formulation` (what ``mobopt show --formulation`` prints); in Jupyter it renders as
-    Markdown with the math typeset (``_repr_markdown_``), not as LaTeX source."""
+    :func:`formulation` (what ``mobopt show --formulation`` prints); :meth:`markdown` and
+    :meth:`latex` give the same text with the math as ``$...$`` / ``$$...$$`` Markdown or as a
+    LaTeX fragment (``show --formulation --markdown`` / ``--latex``); in Jupyter it renders as
+    Markdown with the math typeset (``_repr_markdown_``), not as LaTeX source.
+
+    Only the model is kept: the builders' sections about the Python function (parameters,
+    return value, exceptions) are left out (:func:`mobopt.core.display.formulation_only`)."""
 
     def __init__(self, parts: list[tuple[str, str]]):
         self.parts = parts  # (builder's qualified name, docstring)
 
     @classmethod
     def of(cls, inst) -> Formulation:
+        from mobopt.core.display import formulation_only
+
         return cls(
             [
-                (f"{f.__module__}.{f.__name__}", inspect.getdoc(f) or "(no formulation text)")
+                (
+                    f"{f.__module__}.{f.__name__}",
+                    formulation_only(inspect.getdoc(f) or "(no formulation text)"),
+                )
                 for f in _model(inst).builders(inst)
             ]
         )
@@ -330,10 +346,31 @@ class Formulation:
     def __repr__(self) -> str:
         return str(self)
 
+    def markdown(self) -> str:
+        """Markdown with ``$...$`` and ``$$...$$`` math (one ``###`` heading per builder)."""
+        from mobopt.core.display import rst_to_markdown
+
+        return "\n\n".join(
+            f"### `{name}`\n\n{rst_to_markdown(_one_line_roles(doc))}" for name, doc in self.parts
+        )
+
+    def latex(self) -> str:
+        """A LaTeX fragment (needs ``amsmath`` and ``amssymb``), one ``\\subsection*`` per
+        builder."""
+        from mobopt.core.display import _tex_text, rst_to_latex
+
+        head = "% mobopt formulation; needs \\usepackage{amsmath,amssymb}\n"
+        return head + "\n".join(
+            f"\\subsection*{{\\texttt{{{_tex_text(name)}}}}}\n{rst_to_latex(_one_line_roles(doc))}"
+            for name, doc in self.parts
+        )
+
     def _repr_markdown_(self) -> str:
         from mobopt.core.display import rst_to_markdown
 
-        return "\n\n".join(f"`{name}`\n\n{rst_to_markdown(doc)}" for name, doc in self.parts)
+        return "\n\n".join(
+            f"`{name}`\n\n{rst_to_markdown(_one_line_roles(doc))}" for name, doc in self.parts
+        )
 
 
 def formulation_display(inst) -> Formulation:

@@ -368,9 +368,10 @@ def cmd_show(args) -> int:
     )
     if spec.summary:
         print(spec.summary(inst))
-    if args.formulation:
+    if args.formulation or args.latex or args.markdown:
+        form = api.formulation_display(inst)
         print()
-        print(api.formulation(inst))
+        print(form.latex() if args.latex else form.markdown() if args.markdown else str(form))
     return 0
 
 
@@ -564,7 +565,16 @@ def build_parser() -> argparse.ArgumentParser:
     ins.add_argument("--json", default=None, metavar="OUT.json", help="also write the list")
     sh = sub.add_parser("show", help="summary of an instance; the model in math")
     common(sh, limit=False)
-    sh.add_argument("--formulation", action="store_true")
+    sh.add_argument(
+        "--formulation", action="store_true", help="print the exact model's formulation"
+    )
+    form_fmt = sh.add_mutually_exclusive_group()
+    form_fmt.add_argument(
+        "--latex", action="store_true", help="the formulation as a LaTeX fragment (amsmath)"
+    )
+    form_fmt.add_argument(
+        "--markdown", action="store_true", help="the formulation as Markdown with $...$ math"
+    )
     e = sub.add_parser("export", help="write the exact model as an LP or MPS file")
     common(e, limit=False)
     e.add_argument("--lp", default=None)

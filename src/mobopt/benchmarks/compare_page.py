@@ -3,8 +3,8 @@
 The page holds, in this order: the comparison table (the columns of the ``compare`` text table,
 sortable by a click on a header), the lines under it (best verified objective, best proven bound,
 failed or refuted runs), the instance summary (what ``mobopt show`` prints), the formulation of
-the problem's exact model when it has one (its docstring, the math blocks kept as LaTeX source
-in preformatted blocks), and the picture of the solutions drawn by the problem's ``plot``,
+the problem's exact model when it has one (the model part of its docstring, the math typeset
+by the bundled KaTeX, :mod:`mobopt.benchmarks.typeset`), and the picture of the solutions drawn by the problem's ``plot``,
 embedded as a ``data:`` URI. When matplotlib is missing, the problem has no plot or drawing
 fails, the page says so where the picture would be. The styles and the sorting script are those
 of :mod:`mobopt.benchmarks.html_report`, inline: the page needs no network and no other file.
@@ -23,6 +23,7 @@ from typing import Any
 from mobopt.api import COMPARISON_HEADER, comparison_rows
 from mobopt.api import format_value as _fmt
 from mobopt.benchmarks.html_report import CSS, SCRIPT, _table
+from mobopt.benchmarks.typeset import katex_head
 
 __all__ = ["comparison_rows", "render_compare_html", "draw_png", "formulation_html"]
 
@@ -30,7 +31,7 @@ HEADER = COMPARISON_HEADER
 
 _EXTRA_CSS = """
 pre{background:#f7f7f7;border:1px solid #e4e4e4;padding:.6em .8em;overflow-x:auto;font-size:.85em}
-pre.math{background:#fbfbf4}.note{color:#555;font-style:italic}section{margin-bottom:1.6em}
+div.math{overflow-x:auto;margin:.6em 0}.note{color:#555;font-style:italic}section{margin-bottom:1.6em}
 """
 
 
@@ -64,7 +65,7 @@ def _inline(text: str) -> str:
     out = []
     for part in parts:
         if len(part) >= 2 and part[0] == part[-1] == "$":
-            out.append(f'<code class="math">{html.escape(part[1:-1])}</code>')
+            out.append(f'<span class="math">\\({html.escape(part[1:-1])}\\)</span>')
         elif len(part) >= 2 and part[0] == part[-1] == "`":
             out.append(f"<code>{html.escape(part[1:-1])}</code>")
         else:
@@ -75,7 +76,9 @@ def _inline(text: str) -> str:
 
 def formulation_html(parts: Sequence[tuple[str, str]]) -> str:
     """The formulation docstrings (``(builder name, reStructuredText)`` pairs) as HTML: display
-    math in ``<pre class="math">`` (LaTeX source), inline math and code in ``<code>``."""
+    math as ``<div class="math display">\\[...\\]</div>``, inline math as ``<span
+    class="math">\\(...\\)</span>`` (typeset by :func:`~mobopt.benchmarks.typeset.katex_head`),
+    code in ``<code>``."""
     from mobopt.core.display import rst_to_markdown
 
     out = []
@@ -101,7 +104,7 @@ def formulation_html(parts: Sequence[tuple[str, str]]) -> str:
                     i += 1
                 text = "\n\n".join(body).strip()
                 text = text[2:-2] if text.endswith("$$") else text[2:]
-                out.append(f'<pre class="math">{html.escape(text.strip())}</pre>')
+                out.append(f'<div class="math display">\\[{html.escape(text.strip())}\\]</div>')
                 continue
             lines = b.splitlines()
             if all(
@@ -196,6 +199,7 @@ def render_compare_html(
     parts.append("</section>")
 
     parts.append('<section id="formulation"><h2>Formulation</h2>')
+    has_math = False
     try:
         form = formulation_display(inst)
     except InstanceError as exc:
@@ -203,9 +207,10 @@ def render_compare_html(
     else:
         parts.append(
             "<p>The exact model mobopt solves for this instance (what <code>mobopt show "
-            "--formulation</code> prints); display math is LaTeX source.</p>"
+            "--formulation</code> prints), typeset offline by the bundled KaTeX.</p>"
         )
         parts.append(formulation_html(form.parts))
+        has_math = True
     parts.append("</section>")
 
     parts.append('<section id="picture"><h2>Solutions</h2>')
@@ -225,9 +230,11 @@ def render_compare_html(
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
-        f"<title>{html.escape(title)}</title><style>{CSS}{_EXTRA_CSS}</style></head><body>\n"
+        f"<title>{html.escape(title)}</title><style>{CSS}{_EXTRA_CSS}</style>\n"
+        + (katex_head() if has_math else "")
+        + "</head><body>\n"
         + "\n".join(parts)
-        + "\n<footer>Written by <code>mobopt compare --html</code>: one self-contained page (styles, script "
-        "and picture inline). Click a column header to sort the table.</footer>\n"
+        + "\n<footer>Written by <code>mobopt compare --html</code>: one self-contained page (styles, script, "
+        "picture and math typesetting inline). Click a column header to sort the table.</footer>\n"
         f"<script>{SCRIPT}</script></body></html>\n"
     )

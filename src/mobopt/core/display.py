@@ -21,6 +21,8 @@ __all__ = [
     "instance_html",
     "instance_repr_html",
     "rst_to_markdown",
+    "rst_to_latex",
+    "formulation_only",
     "fmt",
 ]
 
@@ -207,4 +209,101 @@ def rst_to_markdown(text: str) -> str:
         line = re.sub(r"^\.\. \[(\w+)\]", r"[\1]", line)
         out.append(line)
         i += 1
+    return re.sub(r"\n{3,}", "\n\n", "\n".join(out)).strip() + "\n"
+
+
+#: numpydoc sections that describe the Python function, not the model: left out of formulations.
+API_SECTIONS = ("Parameters", "Returns", "Raises", "Yields", "Warns", "See Also", "Examples")
+
+
+def formulation_only(text: str) -> str:
+    """A model builder's docstring without the sections about the Python function
+    (:data:`API_SECTIONS`: parameters, return value, exceptions, examples); the model, its
+    notes and its references stay."""
+    lines = text.splitlines()
+    out: list[str] = []
+    i, skipping = 0, False
+    while i < len(lines):
+        line = lines[i]
+        under = lines[i + 1].strip() if i + 1 < len(lines) else ""
+        if line.strip() and re.fullmatch(r"-{3,}", under) and len(under) >= len(line.strip()):
+            skipping = line.strip() in API_SECTIONS
+            if not skipping:
+                out += [line, lines[i + 1]]
+            i += 2
+            continue
+        if not skipping:
+            out.append(line)
+        i += 1
+    return re.sub(r"\n{3,}", "\n\n", "\n".join(out)).strip()
+
+
+_TEX_SPECIAL = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+}
+
+
+def _tex_text(text: str) -> str:
+    return "".join(_TEX_SPECIAL.get(c, c) for c in text)
+
+
+def rst_to_latex(text: str) -> str:
+    r"""The reStructuredText of a formulation docstring as a LaTeX fragment (for lecture notes;
+    it needs ``amsmath`` and ``amssymb``): ``.. math::`` blocks become ``\[ ... \]``,
+    ``:math:`x``` becomes ``$x$``, literals ``\texttt``, section headings ``\paragraph``,
+    bullet lists ``itemize``; other text is escaped."""
+    md = rst_to_markdown(text)
+    out: list[str] = []
+    in_list = False
+    blocks = md.split("\n")
+    i = 0
+    while i < len(blocks):
+        line = blocks[i]
+        if line.strip() == "$$":
+            body = []
+            i += 1
+            while i < len(blocks) and blocks[i].strip() != "$$":
+                body.append(blocks[i])
+                i += 1
+            i += 1
+            if in_list:
+                out.append("\\end{itemize}")
+                in_list = False
+            out += ["\\[", *body, "\\]"]
+            continue
+        m = re.fullmatch(r"\*\*(.+)\*\*", line.strip())
+        if m:
+            out.append(f"\\paragraph{{{_tex_text(m.group(1))}}}")
+            i += 1
+            continue
+        item = re.match(r"^\s*[-*]\s+(.*)$", line)
+        if item and not in_list:
+            out.append("\\begin{itemize}")
+            in_list = True
+        elif in_list and not line.strip():
+            out.append("\\end{itemize}")
+            in_list = False
+        content = item.group(1) if item else line
+        parts = re.split(r"(\$[^$]+\$|`[^`]+`)", content)
+        conv = []
+        for part in parts:
+            if len(part) >= 2 and part[0] == part[-1] == "$":
+                conv.append(part)
+            elif len(part) >= 2 and part[0] == part[-1] == "`":
+                conv.append(f"\\texttt{{{_tex_text(part[1:-1])}}}")
+            else:
+                conv.append(_tex_text(part))
+        out.append(("\\item " if item else "") + "".join(conv))
+        i += 1
+    if in_list:
+        out.append("\\end{itemize}")
     return re.sub(r"\n{3,}", "\n\n", "\n".join(out)).strip() + "\n"

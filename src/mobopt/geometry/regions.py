@@ -27,10 +27,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import csr_array
 
+from mobopt.core.lazy import lazy_attr
 from mobopt.geometry.intersect import _in_arc
 from mobopt.geometry.primitives import EPS
+
+csr_array = lazy_attr("scipy.sparse", "csr_array")
 
 __all__ = ["ConvexRegion", "restrict_to_region", "convexity_defect"]
 

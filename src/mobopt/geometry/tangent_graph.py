@@ -42,9 +42,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra
 
+from mobopt.core.lazy import lazy_attr
 from mobopt.geometry.arcs import Arc
 from mobopt.geometry.intersect import _arcs_hit_polygon, _pad, _psd, _segments_hit_polygon
 from mobopt.geometry.paths import Piece
@@ -52,6 +51,9 @@ from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import EPS, TWO_PI, Pose, as_point
 from mobopt.geometry.segments import Line
 from mobopt.geometry.tangents import DIRECTION_PAIRS, pose_circles, tangent_matrix
+
+csr_array = lazy_attr("scipy.sparse", "csr_array")
+dijkstra = lazy_attr("scipy.sparse.csgraph", "dijkstra")
 
 __all__ = ["TangentGraph", "build_tangent_graph", "shortest_path"]
 

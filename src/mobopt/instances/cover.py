@@ -30,11 +30,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.lazy import lazy_import
 from mobopt.core.results import Evaluation
 from mobopt.instances.schema import Fields
+
+sp = lazy_import("scipy.sparse")
 
 __all__ = [
     "OrlibScp",

@@ -23,7 +23,11 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
+
+from mobopt.core.lazy import lazy_import
+
+sp = lazy_import("scipy.sparse")
+
 
 __all__ = ["CoverageData", "coverage_data", "TARGET_RTOL"]
 

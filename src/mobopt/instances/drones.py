@@ -29,13 +29,15 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.lazy import lazy_import
 from mobopt.core.results import Evaluation
 from mobopt.instances.schema import Fields
 from mobopt.instances.streets import DIST_TOL, StreetGraph, read_graphml
 from mobopt.physics.radio import RadioModel
+
+sp = lazy_import("scipy.sparse")
 
 __all__ = ["DroneInstance", "evaluate_drones", "drone_metrics", "DRONE_PROBLEMS", "recharge_groups"]
 

@@ -15,9 +15,11 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-import scipy.sparse as sp
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.lazy import lazy_import
+
+sp = lazy_import("scipy.sparse")
 
 __all__ = [
     "StreetGraph",

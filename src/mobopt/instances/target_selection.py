@@ -43,9 +43,9 @@ from functools import cached_property
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.lazy import lazy_import
 from mobopt.core.results import Evaluation
 from mobopt.instances.schema import Fields
 from mobopt.physics.delivery import (
@@ -55,6 +55,8 @@ from mobopt.physics.delivery import (
     gaussian_delivery,
     general_delivery,
 )
+
+stats = lazy_import("scipy.stats")
 
 __all__ = [
     "PROBLEM_ID",

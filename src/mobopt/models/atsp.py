@@ -9,9 +9,10 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-import pyomo.environ as pyo
-
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.atsp import AtspInstance
+
+pyo = lazy_import("pyomo.environ")
 
 __all__ = ["build_atsp_dfj", "build_atsp_mtz", "add_subtour_cut", "arcs_of"]
 

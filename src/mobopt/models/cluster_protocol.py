@@ -3,9 +3,11 @@ r"""Exact model of the cluster protocol (thesis ch. 5): the maximum-lifetime LP 
 from __future__ import annotations
 
 import numpy as np
-import pyomo.environ as pyo
 
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.cluster_protocol import MS, ClusterProtocolInstance
+
+pyo = lazy_import("pyomo.environ")
 
 __all__ = ["build_cluster_protocol_lp", "lp_data"]
 

@@ -20,9 +20,11 @@ and the solvers in :mod:`mobopt.solvers.coverage` share the result.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
+
+sp = lazy_import("scipy.sparse")
 
 __all__ = [
     "CoverageData",

@@ -12,10 +12,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from mobopt.core.errors import InstanceError
+from mobopt.core.lazy import lazy_attr
 from mobopt.instances.min_threat import MinThreatInstance, threat_at
+
+cKDTree = lazy_attr("scipy.spatial", "cKDTree")
 
 __all__ = [
     "Links",

@@ -11,10 +11,12 @@ import math
 from collections.abc import Iterable, Sequence
 
 import numpy as np
-import pyomo.environ as pyo
 
+from mobopt.core.lazy import lazy_import
 from mobopt.geometry.primitives import TWO_PI
 from mobopt.instances.svpp import SvppInstance, arc_cost, reading_vec
+
+pyo = lazy_import("pyomo.environ")
 
 __all__ = [
     "build_svpp_milp",

@@ -3,9 +3,11 @@ r"""Exact model of target bus-stop selection (thesis ch. 7): a covering knapsack
 from __future__ import annotations
 
 import numpy as np
-import pyomo.environ as pyo
 
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.target_selection import TargetSelectionInstance
+
+pyo = lazy_import("pyomo.environ")
 
 __all__ = ["build_target_selection", "model_data"]
 

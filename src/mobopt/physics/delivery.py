@@ -18,7 +18,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import integrate, special, stats
+
+from mobopt.core.lazy import lazy_import
+
+integrate = lazy_import("scipy.integrate")
+special = lazy_import("scipy.special")
+stats = lazy_import("scipy.stats")
+
 
 __all__ = ["Distribution", "FAMILIES", "bvn_cdf", "gaussian_delivery", "general_delivery"]
 

@@ -150,11 +150,8 @@ def dump_instance(doc_or_inst: Any, path: str | os.PathLike, *, binary: str = "a
         raise InstanceError(f"must be one of {', '.join(FORMATS)}; got {binary!r}", "--format")
     doc = doc_or_inst if isinstance(doc_or_inst, Mapping) else instance_to_dict(doc_or_inst)
     path = Path(path)
-    spec = (
-        REGISTRY.problems().get(str(doc.get("problem")))
-        if isinstance(doc.get("problem"), str)
-        else None
-    )
+    pid = doc.get("problem")
+    spec = REGISTRY.get(pid) if isinstance(pid, str) and pid in REGISTRY else None
     arrays = None
     npz = (
         path.with_suffix(".npz")

@@ -57,10 +57,9 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse import coo_array
-from scipy.sparse.csgraph import breadth_first_order, connected_components, minimum_spanning_tree
 
 from mobopt import __version__
+from mobopt.core.lazy import lazy_attr
 from mobopt.core.results import Result, Status, Stop
 from mobopt.geometry.paths import is_smooth, path_length, path_to_json
 from mobopt.geometry.primitives import Pose, angle_diff
@@ -68,6 +67,11 @@ from mobopt.geometry.regions import restrict_to_region
 from mobopt.geometry.tangent_graph import build_tangent_graph, shortest_path
 from mobopt.instances.min_threat import MinThreatInstance, piece_threats, threat_at
 from mobopt.models.min_threat import Links, crossings, obstacle_links
+
+coo_array = lazy_attr("scipy.sparse", "coo_array")
+breadth_first_order = lazy_attr("scipy.sparse.csgraph", "breadth_first_order")
+connected_components = lazy_attr("scipy.sparse.csgraph", "connected_components")
+minimum_spanning_tree = lazy_attr("scipy.sparse.csgraph", "minimum_spanning_tree")
 
 __all__ = [
     "Links",

@@ -26,9 +26,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.spatial import Voronoi, cKDTree
 
+from mobopt.core.lazy import lazy_attr
 from mobopt.geometry.intersect import _pad, _psd
+
+Voronoi = lazy_attr("scipy.spatial", "Voronoi")
+cKDTree = lazy_attr("scipy.spatial", "cKDTree")
 
 __all__ = ["breach_distance"]
 

@@ -9,11 +9,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
+from mobopt.core.lazy import lazy_import
 from mobopt.core.results import Status, Stop
 from mobopt.instances.coverage_data import CoverageData
 from mobopt.solvers.coverage.greedy import submodular_bound
+
+sp = lazy_import("scipy.sparse")
 
 # --------------------------------------------------------------------------------------------
 # matrix form (highspy)

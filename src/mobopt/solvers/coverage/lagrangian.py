@@ -8,10 +8,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.sparse as sp
 
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.coverage_data import CoverageData, coverage_data
 from mobopt.solvers.coverage.common import STALL_STEPS, _closed
+
+sp = lazy_import("scipy.sparse")
 
 # --------------------------------------------------------------------------------------------
 # Lagrangian bound, 1-swap local search and site fixing (max cover, coverage objective)

@@ -8,8 +8,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
+from mobopt.core.lazy import lazy_import
 from mobopt.core.results import Status, Stop
 from mobopt.instances.coverage_data import TARGET_RTOL, CoverageData, coverage_data
 from mobopt.solvers.coverage.build import (
@@ -37,6 +37,8 @@ from mobopt.solvers.coverage.lagrangian import (
     lagrangian_bound,
     swap_local_search,
 )
+
+sp = lazy_import("scipy.sparse")
 
 #: The exact max cover runs :func:`decomposed_bound` before the subgradient from this many sites,
 DECOMPOSE_MIN_SITES = 20_000
