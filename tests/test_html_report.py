@@ -312,6 +312,9 @@ def test_compare_page_renders_in_headless_chromium(tmp_path):
     dom = _chromium(tmp_path, page, "compare")
     assert [r[0] for r in _table_rows(dom)] == [r["method"] for r in results]
     assert len(_png_uris(dom)) == 1 and 'id="formulation"' in dom and 'id="instance"' in dom
+    # the bundled KaTeX typeset every formula: the page marks itself, no source is left over
+    assert 'data-math="typeset"' in dom and 'class="katex-display"' in dom
+    assert 'class="katex-error"' not in dom
 
 
 # ---------------------------------------------------------------------------------------------
