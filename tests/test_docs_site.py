@@ -36,7 +36,7 @@ def test_site_builds_strict_and_offline(tmp_path):
         "index.html",
         "contract.html",
         "problems/drones.html",
-        "benchmarks/README.html",
+        "benchmarks/index.html",  # README.md becomes the folder index
         "reference/api.html",
         *(f"notebooks/{nb.stem}.html" for nb in (ROOT / "examples").glob("*.ipynb")),
     ):

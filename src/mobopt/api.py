@@ -450,19 +450,23 @@ def best_bound(results) -> tuple[float | None, str | None]:
 
 def gap_to(objective: float | None, bound: float | None, sense: str = "max") -> float | None:
     """Relative gap of ``objective`` to ``bound``: ``(bound - objective) / |objective|`` (in the
-    direction of the sense, never below 0); ``inf`` for an objective of 0 below a non-zero
-    bound; ``None`` when either is missing."""
+    direction of the sense, never below 0, and 0 within a relative 1e-7 of the bound); ``inf``
+    for an objective of 0 below a non-zero bound; ``None`` when either is missing."""
     if objective is None or bound is None:
         return None
     if not (math.isfinite(objective) and math.isfinite(bound)):
         return None
     diff = max(bound - objective if sense == "max" else objective - bound, 0.0)
-    tol = 1e-9 * max(1.0, abs(bound))
+    tol = 1e-7 * max(1.0, abs(bound))  # below the 1e-6 at which `optimal` is reported
     if diff <= tol:
         return 0.0
     if abs(objective) <= 1e-12:
         return math.inf
     return diff / abs(objective)
+
+
+#: statuses whose objective is not measured against the bound (a rejected or missing solution)
+_NO_GAP = ("error", "invalid", "no_solution", "infeasible", "unbounded")
 
 
 def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
@@ -472,7 +476,8 @@ def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
     ``gap`` is each objective's gap to the *best proven bound of the table*
     (:func:`best_bound`), so a heuristic is measured against the tightest bound any method
     proved, not its own weaker one (the result JSON keeps each run's gap to its own bound);
-    ``∞`` marks an objective of 0 below a positive bound, ``-`` a gap that is undefined. ``vs
+    ``∞`` marks an objective of 0 below a positive bound, ``-`` a gap that is undefined (no
+    bound, or a row whose solution is missing or was rejected by the evaluator). ``vs
     best`` is the objective over the best verified one. An exact method of a restricted model
     shows its kind as ``exact*`` and a note says for which model its status and bound hold.
     The notes: the best verified objective, the best proven bound and where it comes from, the
@@ -489,7 +494,7 @@ def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
     for r in results:
         m = ms.get(r.method)
         ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
-        gap = gap_to(r.objective, bound, sense) if r.status.value not in ("error",) else None
+        gap = None if r.status.value in _NO_GAP else gap_to(r.objective, bound, sense)
         kind = "?" if m is None else m.kind + ("*" if m.restricted else "")
         rows.append(
             [

@@ -511,6 +511,21 @@ def cmd_report(args) -> int:
     return 0
 
 
+#: The options ``mobopt bench`` passes on to the benchmark runner (mobopt.benchmarks.runner.main).
+BENCH_EXTRA_HELP = """more options (read by the benchmark runner):
+  --time-limit SECONDS   override every run's time limit
+  --methods a,b          only these methods
+  --problems p,q         only these problems
+  --runs r1,r2           only these runs of the suite
+  --retry-errors         run again the tasks that ended with status error
+  --report-only          rebuild the report from the results already in the output directory
+  --no-plots             no figures in the report
+  --quiet                no progress bar
+  --isolation MODE       forkserver, subprocess or inline (default auto)
+  --solutions N          save the solutions of the first N instances of every run (pictures)
+"""
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="mobopt",
@@ -522,11 +537,23 @@ def build_parser() -> argparse.ArgumentParser:
     def common(sp, limit=True):
         sp.add_argument("instance", help="instance YAML file (or the name of a bundled instance)")
         if limit:
-            sp.add_argument("--time-limit", type=float, default=None, metavar="SECONDS")
+            sp.add_argument(
+                "--time-limit",
+                type=float,
+                default=None,
+                metavar="SECONDS",
+                help="seconds (> 0) per method; an exact method then returns its incumbent and "
+                "bound (status feasible, stop time_limit)",
+            )
             sp.add_argument(
                 "--seed", type=int, default=0, help="seed of every random choice (default 0)"
             )
-            sp.add_argument("--json", default=None, metavar="OUT.json")
+            sp.add_argument(
+                "--json",
+                default=None,
+                metavar="OUT.json",
+                help="also write the result(s) as JSON (docs/contract.md lists the fields)",
+            )
             sp.add_argument(
                 "--option",
                 action="append",
@@ -540,13 +567,37 @@ def build_parser() -> argparse.ArgumentParser:
                 help="append HiGHS's log of every solve to FILE",
             )
 
-    s = sub.add_parser("solve", help="solve an instance with one method")
+    s = sub.add_parser(
+        "solve",
+        help="solve an instance with one method",
+        description="Solve an instance with one method; every solution is checked by the "
+        "problem's independent evaluator. Exit status 0 whatever the result's status, 1 when the "
+        "method failed (status error), 2 for bad input.",
+    )
     common(s)
-    s.add_argument("--method", default=None)
-    c = sub.add_parser("compare", help="run several methods and tabulate them")
+    s.add_argument(
+        "--method",
+        default=None,
+        help="method name (mobopt methods PROBLEM lists them); default: the exact method",
+    )
+    c = sub.add_parser(
+        "compare",
+        help="run several methods and tabulate them",
+        description="Run several methods on one instance and tabulate them. A method that "
+        "cannot run on the instance or fails gets a row with status error and the others go "
+        "on; without --methods, methods whose declared range excludes the instance are left "
+        "out, with a line saying why. The gap column is each objective's gap to the best bound "
+        "proven in the table.",
+    )
     common(c)
-    c.add_argument("--methods", default=None, help="comma-separated method names (default: all)")
-    c.add_argument("--plot", default=None, metavar="OUT.png")
+    c.add_argument(
+        "--methods",
+        default=None,
+        help="comma-separated method names (default: every method the problem runs in compare)",
+    )
+    c.add_argument(
+        "--plot", default=None, metavar="OUT.png", help="also draw the instance and the solutions"
+    )
     c.add_argument(
         "--html",
         default=None,
@@ -614,13 +665,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     si.add_argument("--seed", type=int, default=0)
     si.add_argument("--json", default=None)
-    b = sub.add_parser("bench", help="run a benchmark suite")
+    b = sub.add_parser(
+        "bench",
+        help="run a benchmark suite",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=BENCH_EXTRA_HELP,
+    )
     b.add_argument("suite", nargs="?", help="suite YAML (or a bundled suite name)")
     b.add_argument("-o", "--output", default=None, metavar="REPORT_DIR")
-    b.add_argument("--workers", type=int, default=1)
-    b.add_argument("--scheduler", default=None, metavar="ADDRESS")
+    b.add_argument("--workers", type=int, default=1, help="runs at once (default 1)")
+    b.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler to use"
+    )
     b.add_argument("--dask", action="store_true", help="run on a local Dask cluster")
-    b.add_argument("--scale", type=float, default=1.0)
+    b.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        help="multiply the suite's instance sizes and time limits (default 1)",
+    )
     b.add_argument(
         "--all",
         action="store_true",

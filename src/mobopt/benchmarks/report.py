@@ -840,12 +840,19 @@ def _plot_vs_size(rows, path, ykey: str, ylabel: str, logy: bool) -> bool:
         return False
     fig, axes = _grid(plt, len(probs))
     for ax, (problem, rs) in zip(axes, probs.items()):
-        methods = list(OrderedDict.fromkeys(r["method"] for r in rs))
-        for m in methods:
+        # one line per method and run: a run is one instance family, and a line joins sizes of
+        # one family only (points of different families side by side are not a trend)
+        series = list(OrderedDict.fromkeys((r["method"], r.get("run")) for r in rs))
+        several_runs = len({run for _, run in series}) > 1
+        colour = {m: f"C{i % 10}" for i, m in enumerate(OrderedDict.fromkeys(m for m, _ in series))}
+        runs = list(OrderedDict.fromkeys(run for _, run in series))
+        style = {run: ("o-", "s--", "^:", "D-.")[i % 4] for i, run in enumerate(runs)}
+        for m, run in series:
             pts = defaultdict(list)
             for r in rs:
                 if (
                     r["method"] == m
+                    and r.get("run") == run
                     and r.get("size") is not None
                     and r.get(ykey) is not None
                     and not killed(r)
@@ -854,7 +861,15 @@ def _plot_vs_size(rows, path, ykey: str, ylabel: str, logy: bool) -> bool:
             if not pts:
                 continue
             xs = sorted(pts)
-            ax.plot(xs, [statistics.median(pts[x]) for x in xs], "o-", ms=4, label=m)
+            label = f"{m} ({run})" if several_runs and run else m
+            ax.plot(
+                xs,
+                [statistics.median(pts[x]) for x in xs],
+                style[run],
+                color=colour[m],
+                ms=4,
+                label=label,
+            )
         if logy and ykey == "runtime_s":
             ax.set_yscale("log")
         ax.set_xlabel("instance size")

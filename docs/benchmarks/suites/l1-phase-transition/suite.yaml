@@ -7,7 +7,7 @@ notes: N = 64 nodes, Gaussian Phi, DCT basis; each instance holds 8 columns (slo
   k-sparse signal, and a column counts as recovered when its relative error is at most 1e-3. The weak
   threshold of basis pursuit (Donoho-Maleki-Montanari 2009; Amelunxen-Lotz-McCoy-Tropp 2014) is rho_W
   = 0.27 at delta = 0.25, 0.386 at delta = 0.5 and 0.536 at delta = 0.75 (interpolated from the table
-  in PROBLEMS.md); at this small N the transition is wide (about 0.1 to 0.15 in rho) and sits slightly
+  in docs/problems/l1-recovery.md); at this small N the transition is wide (about 0.1 to 0.15 in rho) and sits slightly
   above rho_W. Greedy methods look better with Gaussian amplitudes than with +-1 amplitudes, the case
   that separates them from basis pursuit. `objective` is the l1 norm of the coefficients, so gaps here
   compare l1 norms (a failed recovery may have a smaller or larger norm); the study tables are the meaningful
