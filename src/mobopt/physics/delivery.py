@@ -11,6 +11,7 @@ applies it to every candidate stop.
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Sequence
@@ -231,7 +232,10 @@ _BREAK_QUANTILES = np.array(
 )
 
 
-_GL = {n: np.polynomial.legendre.leggauss(n) for n in (32, 64)}
+@functools.cache
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the n-point Gauss-Legendre rule (computed on first use)."""
+    return np.polynomial.legendre.leggauss(n)
 
 
 def _quad(f, a: float, b: float, points: Sequence[float] = ()) -> float:
@@ -249,7 +253,7 @@ def _quad(f, a: float, b: float, points: Sequence[float] = ()) -> float:
     mid, half = (lo + hi) / 2, (hi - lo) / 2
     est = []
     for n in (32, 64):
-        x, w = _GL[n]
+        x, w = _gauss_legendre(n)
         u = mid[:, None] + half[:, None] * x[None, :]
         est.append((np.asarray(f(u.ravel()), float).reshape(u.shape) * w).sum(axis=1) * half)
     total = 0.0
