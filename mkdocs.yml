@@ -71,6 +71,7 @@ nav:
       - Minimum threat: benchmarks/min_threat.md
       - l1 recovery: benchmarks/l1_recovery.md
       - Tracking: benchmarks/tracking.md
+      - Start-up: benchmarks/startup.md
   - Notebooks:
       - Overview: notebooks/index.md
       - Drones on Campolide: notebooks/drones-campolide.md

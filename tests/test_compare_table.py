@@ -102,3 +102,14 @@ def test_restricted_exact_is_marked_and_not_the_best_bound():
     assert rows[0][1] == "exact*"
     assert api.best_bound(res) == (None, None)  # the frozen-clustering LP bounds nothing else
     assert any("restricted model" in n for n in notes)
+
+
+def test_bench_help_lists_every_runner_option():
+    from mobopt.benchmarks.runner import _EXTRA
+    from mobopt.cli import BENCH_EXTRA_HELP, build_parser
+
+    sub = build_parser()._subparsers._group_actions[0].choices["bench"]
+    flags = {s for a in sub._actions for s in a.option_strings}
+    for key in _EXTRA:
+        flag = "--" + key.replace("_", "-")
+        assert flag in flags or flag in BENCH_EXTRA_HELP, flag
