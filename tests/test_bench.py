@@ -567,3 +567,28 @@ def test_cli_bench_runs_a_suite_and_rejects_a_bad_one(tmp_path, capsys):
     assert not (tmp_path / "x").exists()
     assert cli(["bench", str(path), "--tme-limit", "3"]) == 2
     assert "did you mean --time-limit" in capsys.readouterr().err
+
+
+@pytest.mark.unit
+def test_bench_all_writes_under_the_current_directory_by_default(tmp_path, monkeypatch):
+    """``mobopt bench --all`` without ``-o``: one folder per bundled suite under ``./bench``
+    (where a single suite's default folder is), never into the package's or the docs' folders."""
+    from mobopt.benchmarks import runner
+    from mobopt.cli import main
+
+    outputs = []
+
+    def fake_run_suite(suite, output, **kwargs):
+        outputs.append(Path(output))
+        return {"tasks": 0, "ran": 0, "skipped": 0, "rows": [], "output": Path(output)}
+
+    monkeypatch.setattr(runner, "run_suite", fake_run_suite)
+    monkeypatch.chdir(tmp_path)
+    assert main(["bench", "--all", "--quiet"]) == 0
+    names = sorted(runner.load_suite(p).name for p in runner.bundled_suites())
+    assert names and sorted(o.name for o in outputs) == names
+    assert all(o.parent == Path("bench") for o in outputs)
+    for s in names:
+        assert runner.default_output(runner.load_suite(s)).parent == Path("bench")
+    assert (tmp_path / "bench" / "index.md").is_file()
+    assert not (tmp_path / "docs").exists()

@@ -615,7 +615,7 @@ def test_simulate_runs_falls_back_to_the_single_run():
 
 @pytest.mark.unit
 def test_sweep_cell_is_the_mean_of_single_runs():
-    from mobopt.benchmarks.cluster_protocol_bench import _sweep_cell, make
+    from benchmarks.cluster_protocol_bench import _sweep_cell, make
 
     (_, _, _, variant), row = _sweep_cell(("non-uniform", 0.4, 40.0, "thesis", 3))
     inst = make(250, "non-uniform", alpha=0.4, R0=40.0)

@@ -2,7 +2,7 @@
 
 import pytest
 
-from mobopt.benchmarks import drones_e2e
+from benchmarks import drones_e2e
 
 
 @pytest.mark.solver

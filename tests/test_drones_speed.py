@@ -132,7 +132,7 @@ def test_clique_rows_dedup_identical_to_the_loop():
 
 @pytest.mark.solver
 def test_speed_script_smoke_inline(tmp_path, monkeypatch):
-    from mobopt.benchmarks import drones_speed as ds
+    from benchmarks import drones_speed as ds
 
     # importing PuLP (through spopt) in this process makes OSQP 1.1 segfault in later tests;
     # the spopt peer is measured by the benchmark itself, in its own processes
@@ -187,7 +187,7 @@ def test_speed_script_smoke_inline(tmp_path, monkeypatch):
 
 @pytest.mark.solver
 def test_speed_script_isolated_measurements_and_spopt_peer():
-    from mobopt.benchmarks import drones_speed as ds
+    from benchmarks import drones_speed as ds
 
     parts = [opts.get("label") for _, opts in ds.CASES["smoke"]["parts"]]
     row = ds.measure("smoke", parts.index("exact, beta = 0"), timeout=300)

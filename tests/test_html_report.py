@@ -223,7 +223,7 @@ def test_compare_page_says_why_there_is_no_picture(tmp_path, monkeypatch, toy_pr
     import html as html_lib
 
     from mobopt import api
-    from mobopt.benchmarks.compare_page import render_compare_html
+    from mobopt.compare_page import render_compare_html
 
     toy = api.load(str(_toy_instance(tmp_path)))
     res = api.compare(toy, ["exact", "first"])

@@ -305,7 +305,7 @@ def test_cli_end_to_end(tmp_path, monkeypatch, capsys):
 def test_phase_transition_fifty_percent_point_near_rho_w():
     """bp-highs at N = 200, delta = 0.5: the fitted 50 % point lies within [0.97, 1.07] rho_W
     (PROBLEMS.md measured 1-2.5 % above rho_W at this N; 60 signals per k)."""
-    from mobopt.benchmarks.l1_speed import run_phase
+    from benchmarks.l1_speed import run_phase
 
     res = run_phase(
         scale=0.3, deltas=[0.5], methods=["bp-highs"], amplitudes=["sign"], bootstrap=50

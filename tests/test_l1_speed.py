@@ -1,4 +1,4 @@
-"""The paired precision run and the lattice analysis of the l1 benchmark (mobopt.benchmarks.l1_speed)."""
+"""The paired precision run and the lattice analysis of the l1 benchmark (benchmarks.l1_speed)."""
 
 import math
 
@@ -7,7 +7,7 @@ import pytest
 
 @pytest.mark.unit
 def test_lattice_crossing_interpolates_logit_between_the_bracketing_k():
-    from mobopt.benchmarks.l1_speed import _lattice_crossing
+    from benchmarks.l1_speed import _lattice_crossing
 
     c = _lattice_crossing([2, 3, 4, 5], [0.98, 0.8, 0.4, 0.1])
     assert (c["k_below"], c["k_above"]) == (3, 4)
@@ -19,7 +19,7 @@ def test_lattice_crossing_interpolates_logit_between_the_bracketing_k():
 
 @pytest.mark.solver
 def test_paired_run_outcomes_agree_and_match_the_exact_probability():
-    from mobopt.benchmarks.l1_speed import paired_lattice, run_paired
+    from benchmarks.l1_speed import paired_lattice, run_paired
     from mobopt.physics.phase_transition import bp_success_probability
 
     res = run_paired(n=40, delta=0.25, ks=(2, 4), trials=80, bootstrap=20)

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
+from min_threat_oracles import grid_threat, random_instances, shapely_connected
 from mobopt import api
-from mobopt.benchmarks.min_threat_oracles import grid_threat, random_instances, shapely_connected
 from mobopt.core.results import Status
 from mobopt.solvers.min_threat import min_threat_level, voronoi_threat_level
 
@@ -99,7 +99,7 @@ def test_path_length_is_bracketed_by_polygon_visibility():
     """Free heading, a level a little above theta* (open gaps): the Dijkstra length lies between the
     visibility-graph lengths around inscribed and circumscribed polygons of the disks."""
     pytest.importorskip("shapely")
-    from mobopt.benchmarks.min_threat_oracles import visibility_length
+    from min_threat_oracles import visibility_length
     from mobopt.geometry.regions import ConvexRegion
     from mobopt.instances.min_threat import MinThreatInstance
     from mobopt.solvers.min_threat import viable_path

@@ -612,7 +612,7 @@ def test_subtour_lp_bound_is_below_the_exact_bound_and_the_tour():
 def test_study_k_exact_table_matches_the_exact_k_svpp_method(monkeypatch):
     # the gap study's exact k-SVPP reference (one Held-Karp table for k = 2 and 3) against the
     # k-SVPP 'exact' method (its own enumeration with pruning), on a small generated instance
-    from mobopt.benchmarks import svpp_speed as B
+    from benchmarks import svpp_speed as B
 
     doc = generate_svpp(11, n=7, speed=3.0, side=90.0)
     monkeypatch.setattr(B, "study_doc", lambda n, v, i: doc)

@@ -561,7 +561,7 @@ def test_bad_input_names_the_field(patch, field, msg):
 
 @pytest.mark.slow
 def test_speed_benchmark_10k_paths_agree():
-    from mobopt.benchmarks.target_selection_speed import run
+    from benchmarks.target_selection_speed import run
 
     out = run(stops=10000, repeats=1, seed=1)
     assert out["candidates"] == 10000

@@ -439,7 +439,7 @@ def test_disconnected_anchors_are_named():
 def test_a_filter_step_at_100000_nodes_costs_under_a_millisecond():
     """Only the nodes within d0 of the estimate enter an update (k-d tree query), so the median
     step stays well under 1 ms on a 250 x 400 grid (the benchmark's setting)."""
-    from mobopt.benchmarks.tracking_speed import _grid_instance
+    from benchmarks.tracking_speed import _grid_instance
     from mobopt.solvers.tracking import filter_step_cost
 
     inst = _grid_instance(100_000)

@@ -271,11 +271,8 @@ def cmd_compare(args) -> int:
         from mobopt.plotting import pyplot
 
         pyplot()  # matplotlib missing: say so before the methods run
-    if args.html:  # the page module comes with the benchmark harness
-        try:
-            from mobopt.benchmarks.compare_page import render_compare_html
-        except ImportError:
-            raise InstanceError("the HTML page is not available in this build", "--html") from None
+    if args.html:
+        from mobopt.compare_page import render_compare_html
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
     with _Watch(args.log, len(names or ())) as watch:
@@ -592,7 +589,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--all",
         action="store_true",
-        help="run every bundled suite (reports in -o, default docs/benchmarks/suites)",
+        help="run every bundled suite (one folder each under -o, default ./bench)",
     )
     b.add_argument(
         "--fresh", action="store_true", help="discard earlier results in the output directory"

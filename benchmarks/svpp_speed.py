@@ -1,6 +1,6 @@
 """SVPP / k-SVPP speed and quality benchmark (report: docs/benchmarks/svpp.md).
 
-    python -m mobopt.benchmarks.svpp_speed [--part dp,pipeline,exact,gaps,ksvpp,study,tables]
+    python -m benchmarks.svpp_speed [--part dp,pipeline,exact,gaps,ksvpp,study,tables]
                                            [--instances 20] [--exact-n 8,10,12,15] [--exact-seeds 3]
                                            [--exact-time 300] [--json OUT.json]
                                            [--out FOLDER] [--workers 2]

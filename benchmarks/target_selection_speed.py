@@ -1,6 +1,6 @@
 """Speed of exact target selection on large generated instances (default 10,000 candidates).
 
-Run ``python -m mobopt.benchmarks.target_selection_speed [--stops 10000] [--repeats 5]``.
+Run ``python -m benchmarks.target_selection_speed [--stops 10000] [--repeats 5]``.
 Times reported separately, median over the repeats:
 
 - ``probability_s``: per-stop delivery probabilities (both models, vectorised);

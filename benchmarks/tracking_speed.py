@@ -1,7 +1,7 @@
 """Sink tracking benchmark: the thesis's TPM-vs-physical comparisons over many seeds, and the cost
 of one filter step at 550, 10,000 and 100,000 nodes (report: docs/benchmarks/tracking.md).
 
-    python -m mobopt.benchmarks.tracking_speed [--seeds 100] [--sizes 550,10000,100000]
+    python -m benchmarks.tracking_speed [--seeds 100] [--sizes 550,10000,100000]
                                                [--json OUT.json] [--md OUT.md]
 
 Comparisons: ``mobopt simulate`` on the bundled ``tracking-thesis`` instance (and on variants that
@@ -239,7 +239,7 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
     lines = [
         "# Sink tracking: TPM vs physical tracking, and the cost of a filter step",
         "",
-        "Produced by `python -m mobopt.benchmarks.tracking_speed` "
+        "Produced by `python -m benchmarks.tracking_speed` "
         f"(--seeds {seeds}); machine: {platform.processor() or platform.machine()}, Python "
         f"{platform.python_version()}, a shared 2-core box (times are upper bounds).",
         "",

@@ -7,7 +7,7 @@ the problem's exact model when it has one (its docstring, the math blocks kept a
 in preformatted blocks), and the picture of the solutions drawn by the problem's ``plot``,
 embedded as a ``data:`` URI. When matplotlib is missing, the problem has no plot or drawing
 fails, the page says so where the picture would be. The styles and the sorting script are those
-of :mod:`mobopt.benchmarks.html_report`, inline: the page needs no network and no other file.
+of :mod:`mobopt.core.html` (shared with ``mobopt report``), inline: the page needs no network and no other file.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from typing import Any
 
 from mobopt.api import COMPARISON_HEADER, comparison_rows
 from mobopt.api import format_value as _fmt
-from mobopt.benchmarks.html_report import CSS, SCRIPT, _table
+from mobopt.core.html import CSS, SCRIPT, html_table
 
 __all__ = ["comparison_rows", "render_compare_html", "draw_png", "formulation_html"]
 
@@ -157,7 +157,7 @@ def render_compare_html(
         "best verified objective.</p>",
     ]
     parts.append('<section id="comparison"><h2>Comparison</h2>')
-    parts.append(_table(list(HEADER), rows, None) if rows else '<p class="note">no results</p>')
+    parts.append(html_table(list(HEADER), rows, None) if rows else '<p class="note">no results</p>')
     if notes:
         parts.append(
             '<ul class="notes">' + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>"

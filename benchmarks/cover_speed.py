@@ -1,6 +1,6 @@
 """Speed of the sparse coverage machinery (the numbers of docs/benchmarks/cover.md).
 
-Run ``python -m mobopt.benchmarks.cover_speed all [--repeats 3] [--json OUT]``; parts:
+Run ``python -m benchmarks.cover_speed all [--repeats 3] [--json OUT]``; parts:
 
 ``orlib``
     every OR-Library file in a folder given with ``--orlib DIR`` (default: the bundled ``instances/data/orlib_scp``): ``exact`` (the
@@ -40,8 +40,10 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
+from mobopt.instances.schema import BUNDLED_DIR
+
 #: The bundled OR-Library files; the full set (scp4x-scpnrh) is read with --orlib DIR.
-DEFAULT_ORLIB = Path(__file__).resolve().parents[1] / "instances" / "data" / "orlib_scp"
+DEFAULT_ORLIB = BUNDLED_DIR / "orlib_scp"
 
 
 # ------------------------------------------------------------------------------ instances
@@ -200,8 +202,7 @@ def measure(spec: dict, repeats: int) -> dict:
             "/usr/bin/time",
             "-v",
             sys.executable,
-            "-m",
-            "mobopt.benchmarks.cover_speed",
+            str(Path(__file__).resolve()),
             "one",
             json.dumps(spec),
         ]

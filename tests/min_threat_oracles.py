@@ -1,5 +1,5 @@
 """Brute-force oracles and random instances for minimum-threat navigation (tests and
-:mod:`mobopt.benchmarks.min_threat_speed`).
+:mod:`benchmarks.min_threat_speed`).
 
 * :func:`grid_threat` -- a minimax Dijkstra on an 8-neighbour grid of spacing ``h`` over the region.
   Every grid edge is a real segment inside the convex region and its weight is the *exact* maximum

@@ -1,6 +1,6 @@
 r"""Benchmarks of ``l1-recovery``: per-column speed, the phase transition, real readings.
 
-Run ``python -m mobopt.benchmarks.l1_speed STUDY [options]`` with STUDY one of
+Run ``python -m benchmarks.l1_speed STUDY [options]`` with STUDY one of
 
 ``speed``
     Per-column basis-pursuit time at N = 256, M = 77 on the same instances for every back-end:
@@ -226,8 +226,7 @@ def _measure_memory(backend: str, n: int, m: int, k: int, columns: int) -> float
         "/usr/bin/time",
         "-v",
         sys.executable,
-        "-m",
-        "mobopt.benchmarks.l1_speed",
+        str(Path(__file__).resolve()),
         "_speed_single",
         "--backend",
         backend,
@@ -1110,7 +1109,7 @@ def realdata_markdown(res: dict[str, Any]) -> str:
 # ============================================================================ CLI
 def main(argv: Sequence[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m mobopt.benchmarks.l1_speed", description=__doc__.split("\n")[0]
+        prog="python -m benchmarks.l1_speed", description=__doc__.split("\n")[0]
     )
     p.add_argument(
         "study", choices=("speed", "phase", "paired", "theory", "realdata", "all", "_speed_single")

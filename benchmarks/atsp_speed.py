@@ -1,7 +1,7 @@
 """ATSP benchmark: whole ``mobopt solve`` processes of ``exact`` against elkai (LKH-3), with
 OR-Tools and ``local-search`` beside, interleaved in one run (report: docs/benchmarks/atsp.md).
 
-    python -m mobopt.benchmarks.atsp_speed [--tsplib DIR] [--repeats 3] [--only ftv33,ftv70]
+    python -m benchmarks.atsp_speed [--tsplib DIR] [--repeats 3] [--only ftv33,ftv70]
                                            [--ortools-time 30] [--ls-time 10] [--ls-seeds 0,1]
                                            [--no-peers] [--json OUT.json] [--md OUT.md]
 

@@ -1,6 +1,6 @@
 """Speed and correctness of minimum-threat navigation (the numbers of docs/benchmarks/min_threat.md).
 
-Run ``python -m mobopt.benchmarks.min_threat_speed all|speed|path|oracle [--repeats 5] [--instances 200]
+Run ``python -m benchmarks.min_threat_speed all|speed|path|oracle [--repeats 5] [--instances 200]
 [--json OUT]``;
 parts:
 
@@ -30,10 +30,10 @@ import json
 import statistics
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from mobopt.benchmarks.min_threat_oracles import grid_threat, random_instances, shapely_connected
 from mobopt.instances.min_threat import generate_min_threat
 from mobopt.problems import instance_from_dict
 from mobopt.solvers.min_threat import (
@@ -43,6 +43,10 @@ from mobopt.solvers.min_threat import (
     thesis_min_threat,
     voronoi_threat_level,
 )
+
+# the independent oracles live with the tests that check the solvers against them
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from min_threat_oracles import grid_threat, random_instances, shapely_connected  # noqa: E402
 
 SIZES = ((100, 400.0, 120.0), (1000, 1260.0, 380.0), (10000, 4000.0, 1200.0))
 

@@ -1,9 +1,9 @@
 r"""The drone run end to end from an instance file, as a user runs it (docs/benchmarks/drones.md).
 
-``python -m mobopt.benchmarks.drones_e2e [--side 1000] [--k 500] [--dir DIR] [--repeats 1]``
+``python -m benchmarks.drones_e2e [--side 1000] [--k 500] [--dir DIR] [--repeats 1]``
 
 1. writes the ``side`` x ``side`` grid instance of the ``greedy-1m`` case of
-   :mod:`mobopt.benchmarks.drones_speed` as ``mobopt generate`` does (UE seed 2024, one hotspot per
+   :mod:`benchmarks.drones_speed` as ``mobopt generate`` does (UE seed 2024, one hotspot per
    720 street points, 350 UEs per 3,600 points; ``DIR/grid{side}.yaml`` + ``.npz``), unless it is
    there already;
 2. runs, in a fresh interpreter under ``/usr/bin/time -v`` (when present), :func:`run`: load the
@@ -27,7 +27,7 @@ import sys
 import time
 from pathlib import Path
 
-#: the greedy-1m case's UE model (mobopt.benchmarks.drones_speed: UE_SEED, POINTS_PER_HOTSPOT, UE_PER_POINT)
+#: the greedy-1m case's UE model (benchmarks.drones_speed: UE_SEED, POINTS_PER_HOTSPOT, UE_PER_POINT)
 UE_SEED, POINTS_PER_HOTSPOT, UE_PER_POINT = 2024, 720, 350.0 / 3600.0
 
 
@@ -110,8 +110,7 @@ def run(path: str, method: str = "greedy-lazy") -> dict:
 def measure(path: Path, method: str = "greedy-lazy") -> dict:
     cmd = [
         sys.executable,
-        "-m",
-        "mobopt.benchmarks.drones_e2e",
+        str(Path(__file__).resolve()),
         "--child",
         str(path),
         "--method",
@@ -138,7 +137,7 @@ def measure(path: Path, method: str = "greedy-lazy") -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m mobopt.benchmarks.drones_e2e")
+    p = argparse.ArgumentParser(prog="python -m benchmarks.drones_e2e")
     p.add_argument("--side", type=int, default=1000)
     p.add_argument("--k", type=int, default=500)
     p.add_argument(

@@ -1,6 +1,6 @@
 """Lifetimes, speed and LP gaps of the cluster protocol (the numbers of docs/benchmarks/cluster_protocol.md).
 
-Run ``python -m mobopt.benchmarks.cluster_protocol_bench PART [--seeds N] [--workers W] [--json OUT]``:
+Run ``python -m benchmarks.cluster_protocol_bench PART [--seeds N] [--workers W] [--json OUT]``:
 
 ``compare``
     FND and HND of corrected, thesis, EEUC and LEACH over ``--seeds`` election seeds on the
@@ -270,7 +270,7 @@ def plot_sweep(sweep: dict, path: str) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mobopt.benchmarks.cluster_protocol_bench")
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.cluster_protocol_bench")
     ap.add_argument("part", choices=["compare", "timing", "lp", "sweep", "large", "all"])
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
