@@ -51,8 +51,8 @@ def test_cli_show_formats(capsys):
 
 
 def test_compare_page_typesets_with_bundled_katex():
-    from mobopt.benchmarks.compare_page import formulation_html
-    from mobopt.benchmarks.typeset import KATEX_DIR, katex_head
+    from mobopt.compare_page import formulation_html
+    from mobopt.core.typeset import KATEX_DIR, katex_head
 
     head = katex_head()
     assert "renderMathInElement" in head and "url(fonts/" not in head

@@ -1,6 +1,6 @@
 """MkDocs hook of the documentation site: adds the files that live outside ``docs/``.
 
-* the bundled KaTeX (``src/mobopt/benchmarks/katex/``, MIT licence included) under
+* the bundled KaTeX (``src/mobopt/core/katex/``, MIT licence included) under
   ``assets/katex/``, with a small script that typesets the ``arithmatex`` spans;
 * the notebooks of ``examples/`` as pages (``notebooks/NAME.md``, converted by nbconvert's
   Markdown exporter; they are committed without outputs) and ``examples/README.md`` as
@@ -14,7 +14,7 @@ from pathlib import Path
 from mkdocs.structure.files import File
 
 ROOT = Path(__file__).resolve().parents[2]
-KATEX = ROOT / "src" / "mobopt" / "benchmarks" / "katex"
+KATEX = ROOT / "src" / "mobopt" / "core" / "katex"
 
 RENDER_JS = """
 document.addEventListener("DOMContentLoaded", function () {

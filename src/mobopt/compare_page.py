@@ -4,10 +4,10 @@ The page holds, in this order: the comparison table (the columns of the ``compar
 sortable by a click on a header), the lines under it (best verified objective, best proven bound,
 failed or refuted runs), the instance summary (what ``mobopt show`` prints), the formulation of
 the problem's exact model when it has one (the model part of its docstring, the math typeset
-by the bundled KaTeX, :mod:`mobopt.benchmarks.typeset`), and the picture of the solutions drawn by the problem's ``plot``,
+by the bundled KaTeX, :mod:`mobopt.core.typeset`), and the picture of the solutions drawn by the problem's ``plot``,
 embedded as a ``data:`` URI. When matplotlib is missing, the problem has no plot or drawing
 fails, the page says so where the picture would be. The styles and the sorting script are those
-of :mod:`mobopt.benchmarks.html_report`, inline: the page needs no network and no other file.
+of :mod:`mobopt.core.html` (shared with ``mobopt report``), inline: the page needs no network and no other file.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from typing import Any
 
 from mobopt.api import COMPARISON_HEADER, comparison_rows
 from mobopt.api import format_value as _fmt
-from mobopt.benchmarks.html_report import CSS, SCRIPT, _table
-from mobopt.benchmarks.typeset import katex_head
+from mobopt.core.html import CSS, SCRIPT, html_table
+from mobopt.core.typeset import katex_head
 
 __all__ = ["comparison_rows", "render_compare_html", "draw_png", "formulation_html"]
 
@@ -77,7 +77,7 @@ def _inline(text: str) -> str:
 def formulation_html(parts: Sequence[tuple[str, str]]) -> str:
     """The formulation docstrings (``(builder name, reStructuredText)`` pairs) as HTML: display
     math as ``<div class="math display">\\[...\\]</div>``, inline math as ``<span
-    class="math">\\(...\\)</span>`` (typeset by :func:`~mobopt.benchmarks.typeset.katex_head`),
+    class="math">\\(...\\)</span>`` (typeset by :func:`~mobopt.core.typeset.katex_head`),
     code in ``<code>``."""
     from mobopt.core.display import rst_to_markdown
 
@@ -160,7 +160,7 @@ def render_compare_html(
         "best verified objective.</p>",
     ]
     parts.append('<section id="comparison"><h2>Comparison</h2>')
-    parts.append(_table(list(HEADER), rows, None) if rows else '<p class="note">no results</p>')
+    parts.append(html_table(list(HEADER), rows, None) if rows else '<p class="note">no results</p>')
     if notes:
         parts.append(
             '<ul class="notes">' + "".join(f"<li>{html.escape(n)}</li>" for n in notes) + "</ul>"
