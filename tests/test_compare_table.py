@@ -113,3 +113,17 @@ def test_bench_help_lists_every_runner_option():
     for key in _EXTRA:
         flag = "--" + key.replace("_", "-")
         assert flag in flags or flag in BENCH_EXTRA_HELP, flag
+
+
+def test_a_failure_outside_the_method_still_gives_a_row(fixed7, monkeypatch):
+    real = api.verify
+
+    def judge(inst, result, **kw):
+        if result.method == "thesis":
+            raise RuntimeError("evaluator broke")
+        return real(inst, result, **kw)
+
+    monkeypatch.setattr(api, "verify", judge)
+    res = api.compare(fixed7, ["thesis", "held-karp"])
+    assert [r.status.value for r in res] == ["error", "optimal"]
+    assert "evaluator broke" in res[0].message

@@ -282,6 +282,15 @@ def compare(
             out.append(solve(inst, m.name, time_limit=time_limit, seed=seed, **given[m.name][0]))
         except (InstanceError, SolverUnavailableError) as exc:  # refused: a row, not an abort
             out.append(_error_result(inst, m, f"not run: {exc}", seed))
+        except Exception as exc:  # anything else (the evaluator of an odd solution, ...)
+            out.append(
+                _error_result(
+                    inst,
+                    m,
+                    f"failed: {exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
+                    seed,
+                )
+            )
     if progress:
         progress(len(runs), len(runs), None)
     return out
