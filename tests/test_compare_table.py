@@ -127,3 +127,12 @@ def test_a_failure_outside_the_method_still_gives_a_row(fixed7, monkeypatch):
     res = api.compare(fixed7, ["thesis", "held-karp"])
     assert [r.status.value for r in res] == ["error", "optimal"]
     assert "evaluator broke" in res[0].message
+
+
+def test_notebook_table_shows_the_same_gaps(fixed7):
+    res = api.compare(fixed7, ["held-karp", "thesis"])
+    gaps = res.table_gaps()
+    hk, th = res
+    assert gaps[0] == 0.0 and gaps[1] == pytest.approx((th.objective - hk.objective) / th.objective)
+    page = res._repr_html_()
+    assert f"{100 * gaps[1]:.3g} %" in page and f"{100 * th.gap:.3g} %" not in page

@@ -19,7 +19,7 @@ from typing import Any
 from mobopt.core.errors import InstanceError, SolverUnavailableError
 from mobopt.core.options import validate_run_options
 from mobopt.core.problem import Method
-from mobopt.core.results import Result, Results, Status, Stop
+from mobopt.core.results import NO_GAP, Result, Results, Status, Stop, gap_to, table_bound
 from mobopt.problems import REGISTRY, get_problem, load_instance
 
 __all__ = [
@@ -271,7 +271,7 @@ def compare(
             skipped.append((m.name, reason))
         else:
             runs.append((m, reason))
-    out = Results(skipped=skipped)
+    out = Results(skipped=skipped, restricted={m.name for m in chosen if m.restricted})
     for i, (m, reason) in enumerate(runs):
         if progress:
             progress(i, len(runs), m.name)
@@ -429,53 +429,13 @@ def format_value(v: Any, digits: int = 6) -> str:
     return str(v)
 
 
-def _proven_bound(r: Result) -> float | None:
-    """The bound a result proves for the problem itself: its bound (an optimum proves itself),
-    none for a failed or rejected run."""
-    if r.status.value in ("error", "invalid", "no_solution"):
-        return None
-    if r.bound is not None:
-        return r.bound
-    return r.objective if r.status == Status.OPTIMAL else None
-
-
 def best_bound(results) -> tuple[float | None, str | None]:
     """The best bound proven for the problem among ``results`` and the method that proved it,
     leaving out exact methods of a restricted model (:attr:`Method.restricted`)."""
     if not results:
         return None, None
-    sense = results[0].sense
     ms = get_problem(results[0].problem).method_map()
-    best, who = None, None
-    for r in results:
-        m = ms.get(r.method)
-        b = _proven_bound(r) if m is None or not m.restricted else None
-        if b is None or not math.isfinite(b):
-            continue
-        if best is None or (b < best if sense == "max" else b > best):
-            best, who = b, r.method
-    return best, who
-
-
-def gap_to(objective: float | None, bound: float | None, sense: str = "max") -> float | None:
-    """Relative gap of ``objective`` to ``bound``: ``(bound - objective) / |objective|`` (in the
-    direction of the sense, never below 0, and 0 within a relative 1e-7 of the bound); ``inf``
-    for an objective of 0 below a non-zero bound; ``None`` when either is missing."""
-    if objective is None or bound is None:
-        return None
-    if not (math.isfinite(objective) and math.isfinite(bound)):
-        return None
-    diff = max(bound - objective if sense == "max" else objective - bound, 0.0)
-    tol = 1e-7 * max(1.0, abs(bound))  # below the 1e-6 at which `optimal` is reported
-    if diff <= tol:
-        return 0.0
-    if abs(objective) <= 1e-12:
-        return math.inf
-    return diff / abs(objective)
-
-
-#: statuses whose objective is not measured against the bound (a rejected or missing solution)
-_NO_GAP = ("error", "invalid", "no_solution", "infeasible", "unbounded")
+    return table_bound(results, {n for n, m in ms.items() if m.restricted})
 
 
 def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
@@ -503,7 +463,7 @@ def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
     for r in results:
         m = ms.get(r.method)
         ratio = r.objective / best if best not in (None, 0) and r.objective is not None else None
-        gap = None if r.status.value in _NO_GAP else gap_to(r.objective, bound, sense)
+        gap = None if r.status.value in NO_GAP else gap_to(r.objective, bound, sense)
         kind = "?" if m is None else m.kind + ("*" if m.restricted else "")
         rows.append(
             [

@@ -97,27 +97,33 @@ def html_table(
 RESULT_COLUMNS = ("method", "status", "stop", "objective", "bound", "gap", "verified", "runtime_s")
 
 
-def _result_cells(r: Any) -> list[str]:
-    gap = r.gap
+def _result_cells(r: Any, gap: Any = "own") -> list[str]:
+    gap = r.gap if gap == "own" else gap
     return [
         str(r.method),
         fmt(r.status),
         fmt(r.stop),
         fmt(r.objective),
         fmt(r.bound),
-        "–" if gap is None else f"{100 * gap:.3g} %",
+        "–" if gap is None else "∞" if gap == math.inf else f"{100 * gap:.3g} %",
         fmt(r.verified),
         f"{r.runtime_s:.3g}",
     ]
 
 
-def result_rows_html(results: Iterable[Any], *, caption: str | None = None) -> str:
-    """One row per result (method, status, objective, bound, gap, verified, seconds)."""
+def result_rows_html(
+    results: Iterable[Any], *, caption: str | None = None, gaps: Sequence[Any] | None = None
+) -> str:
+    """One row per result (method, status, objective, bound, gap, verified, seconds); ``gaps``
+    replaces each result's own gap (a comparison's gaps to its best bound)."""
     results = list(results)
     if caption is None and results:
         caption = f"{results[0].problem} / {results[0].instance}: {len(results)} result(s)"
     return html_table(
-        [_result_cells(r) for r in results],
+        [
+            _result_cells(r) if gaps is None else _result_cells(r, g)
+            for r, g in zip(results, gaps or [None] * len(results))
+        ],
         RESULT_COLUMNS,
         caption=caption,
         numeric=(False, False, False, True, True, True, False, True),

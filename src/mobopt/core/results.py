@@ -10,7 +10,18 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-__all__ = ["Status", "Stop", "Result", "Results", "Evaluation", "relative_gap", "json_safe"]
+__all__ = [
+    "Status",
+    "Stop",
+    "Result",
+    "Results",
+    "Evaluation",
+    "relative_gap",
+    "gap_to",
+    "table_bound",
+    "NO_GAP",
+    "json_safe",
+]
 
 
 class Status(str, Enum):
@@ -61,14 +72,26 @@ class Results(list):
     table in Jupyter; otherwise a plain list. ``skipped`` holds ``(method, reason)`` for the
     methods left out because the instance is outside their declared range."""
 
-    def __init__(self, items=(), *, skipped=()):
+    def __init__(self, items=(), *, skipped=(), restricted=()):
         super().__init__(items)
         self.skipped: list[tuple[str, str]] = list(skipped)
+        #: methods whose bound holds for a restricted model only (never the table's best bound)
+        self.restricted: set[str] = set(restricted)
+
+    def table_gaps(self) -> list[float | None]:
+        """Each result's gap to the best bound proven in the list (:func:`table_bound`), as the
+        comparison table shows it; ``None`` where undefined."""
+        if not self:
+            return []
+        bound, _ = table_bound(self, self.restricted)
+        return [
+            None if r.status.value in NO_GAP else gap_to(r.objective, bound, r.sense) for r in self
+        ]
 
     def _repr_html_(self) -> str:
         from mobopt.core.display import result_rows_html
 
-        return result_rows_html(self)
+        return result_rows_html(self, gaps=self.table_gaps())
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:
@@ -78,6 +101,46 @@ def relative_gap(objective: float | None, bound: float | None) -> float | None:
     if not (math.isfinite(objective) and math.isfinite(bound)):
         return None
     return abs(bound - objective) / max(abs(objective), 1e-9)
+
+
+#: statuses whose objective is not measured against a bound (a rejected or missing solution)
+NO_GAP = ("error", "invalid", "no_solution", "infeasible", "unbounded")
+
+
+def gap_to(objective: float | None, bound: float | None, sense: str = "max") -> float | None:
+    """Relative gap of ``objective`` to ``bound``: ``(bound - objective) / |objective|`` (in the
+    direction of the sense, never below 0, and 0 within a relative 1e-7 of the bound); ``inf``
+    for an objective of 0 below a non-zero bound; ``None`` when either is missing."""
+    if objective is None or bound is None:
+        return None
+    if not (math.isfinite(objective) and math.isfinite(bound)):
+        return None
+    diff = max(bound - objective if sense == "max" else objective - bound, 0.0)
+    tol = 1e-7 * max(1.0, abs(bound))  # below the 1e-6 at which `optimal` is reported
+    if diff <= tol:
+        return 0.0
+    if abs(objective) <= 1e-12:
+        return math.inf
+    return diff / abs(objective)
+
+
+def table_bound(results, restricted=()) -> tuple[float | None, str | None]:
+    """The best bound proven for the problem among ``results`` (an optimum proves itself; failed
+    or rejected runs and the methods named in ``restricted`` prove nothing) and its method."""
+    best, who = None, None
+    for r in results:
+        if r.method in restricted or r.status.value in ("error", "invalid", "no_solution"):
+            continue
+        b = (
+            r.bound
+            if r.bound is not None
+            else (r.objective if r.status == Status.OPTIMAL else None)
+        )
+        if b is None or not math.isfinite(b):
+            continue
+        if best is None or (b < best if r.sense == "max" else b > best):
+            best, who = b, r.method
+    return best, who
 
 
 def json_safe(value: Any) -> Any:
