@@ -50,7 +50,8 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title(f"{inst.name}: physical field, {inst.motion['model']} motion", fontsize=10)
-    ax.legend(fontsize=7, loc="upper right")
+    # below the field: inside, it would hide a corner anchor and the end of the track
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, frameon=False)
     tc = inst.tpm.tc
     ax2.scatter(tc[:, 0], tc[:, 1], s=6, c="0.75")
     ax2.scatter(tc[anc, 0], tc[anc, 1], s=60, marker="^", c="C3", zorder=4)
@@ -65,7 +66,7 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
     ax2.set_title(
         f"topology-preserving map ({len(anc)} anchors, scale {inst.tpm.scale:.3g})", fontsize=10
     )
-    ax2.legend(fontsize=7, loc="upper right")
+    ax2.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, frameon=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
