@@ -12,12 +12,12 @@ import inspect
 import math
 import time
 import traceback
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from mobopt.core.errors import InstanceError, SolverUnavailableError
 from mobopt.core.options import validate_run_options
-from mobopt.core.problem import Method
+from mobopt.core.problem import Instance, Method, Model
 from mobopt.core.results import Result, Results, Status, Stop
 from mobopt.problems import REGISTRY, get_problem, load_instance
 
@@ -64,12 +64,12 @@ def _missing_requirement(m: Method) -> str | None:
     return None if found else m.requires
 
 
-def _accepts(func, name: str) -> bool:
+def _accepts(func: Callable[..., Any], name: str) -> bool:
     sig = inspect.signature(func)
     return name in sig.parameters or any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
 
 
-def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
+def verify(inst: Instance, result: Result, *, rel_tol: float = 1e-6) -> Result:
     """Judge ``result`` with the instance's evaluator and return the updated result.
 
     The objective becomes the evaluator's value. ``verified`` is True when the solution is
@@ -96,7 +96,7 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
         msg = (
             msg + "; " if msg else ""
         ) + f"evaluator objective {ev.objective} differs from claimed {claimed}"
-    status = result.status
+    status: Status = result.status
     if not ev.feasible:
         status = Status.INVALID  # a solution the evaluator rejects is never reported as feasible
     elif status == Status.OPTIMAL and not ok:
@@ -113,7 +113,7 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
     )
 
 
-def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
+def _preload(m: Method, kwargs: Mapping[str, Any]) -> tuple[str, ...]:
     """The libraries to import before ``m`` starts: its declared ones, and Pyomo whenever a
     ``backend`` option asks for the declared Pyomo model."""
     extra = ("pyomo.environ",) if kwargs.get("backend") == "pyomo" else ()
@@ -121,7 +121,7 @@ def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
 
 
 def solve(
-    inst,
+    inst: Instance,
     method: str | None = None,
     *,
     time_limit: float | None = None,
@@ -190,12 +190,12 @@ def solve(
 
 
 def compare(
-    inst,
+    inst: Instance,
     methods: Iterable[str] | None = None,
     *,
     time_limit: float | None = None,
     seed: int | None = None,
-    progress=None,
+    progress: Callable[[int, int, str | None], object] | None = None,
     **options: Any,
 ) -> list[Result]:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
@@ -228,7 +228,7 @@ def compare(
     return Results(out)
 
 
-def _model(inst):
+def _model(inst: Instance) -> Model:
     spec = get_problem(inst.problem)
     if spec.model is None:
         raise InstanceError(
@@ -239,12 +239,12 @@ def _model(inst):
     return spec.model
 
 
-def build_model(inst):
+def build_model(inst: Instance) -> Any:
     """The declared exact model of the instance (a Pyomo model), as ``export`` writes it."""
     return _model(inst).build(inst)
 
 
-def formulation(inst) -> str:
+def formulation(inst: Instance) -> str:
     """The formulation (docstring of the model builder) for this instance's variant."""
     return str(Formulation.of(inst))
 
@@ -254,11 +254,11 @@ class Formulation:
     :func:`formulation` (what ``mobopt show --formulation`` prints); in Jupyter it renders as
     Markdown with the math typeset (``_repr_markdown_``), not as LaTeX source."""
 
-    def __init__(self, parts: list[tuple[str, str]]):
+    def __init__(self, parts: list[tuple[str, str]]) -> None:
         self.parts = parts  # (builder's qualified name, docstring)
 
     @classmethod
-    def of(cls, inst) -> Formulation:
+    def of(cls, inst: Instance) -> Formulation:
         return cls(
             [
                 (f"{f.__module__}.{f.__name__}", inspect.getdoc(f) or "(no formulation text)")
@@ -278,12 +278,12 @@ class Formulation:
         return "\n\n".join(f"`{name}`\n\n{rst_to_markdown(doc)}" for name, doc in self.parts)
 
 
-def formulation_display(inst) -> Formulation:
+def formulation_display(inst: Instance) -> Formulation:
     """:class:`Formulation` of the instance (shows as typeset math in Jupyter)."""
     return Formulation.of(inst)
 
 
-def export_model(inst, path: str) -> None:
+def export_model(inst: Instance, path: str) -> None:
     """Write the exact model as an LP or MPS file (chosen by the extension)."""
     from mobopt.core.files import check_output, output_path
 
@@ -323,7 +323,7 @@ def format_value(v: Any, digits: int = 6) -> str:
     return str(v)
 
 
-def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
+def comparison_rows(results: Sequence[Result]) -> tuple[list[list[str]], list[str]]:
     """The rows of a comparison table (one per result, the columns of :data:`COMPARISON_HEADER`;
     ``vs best`` is the objective over the best verified one) and the lines under it: the best
     verified objective, the best proven bound, and the first line of the message of every run

@@ -160,7 +160,7 @@ def instance_html(
     return html_table(rows, ("field", "value"), caption=caption)
 
 
-def instance_repr_html(self) -> str:
+def instance_repr_html(self: Any) -> str:
     """``_repr_html_`` for an instance dataclass (assign it in the class body)."""
     return instance_html(self)
 

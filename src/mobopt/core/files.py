@@ -23,6 +23,7 @@ import stat
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from types import TracebackType
 
 from mobopt.core.errors import InstanceError
 
@@ -37,7 +38,7 @@ __all__ = [
 ]
 
 
-def _err(path, what: str | None, message: str) -> InstanceError:
+def _err(path: str | os.PathLike[str], what: str | None, message: str) -> InstanceError:
     return InstanceError(message, what, str(path))
 
 
@@ -95,7 +96,7 @@ def check_output(path: str | os.PathLike, what: str | None = "output") -> Path:
     return p
 
 
-def _check_writable_folder(folder: Path, p, what) -> None:
+def _check_writable_folder(folder: Path, p: str | os.PathLike[str], what: str | None) -> None:
     """The nearest existing ancestor of ``folder`` must be a folder we may write into."""
     anc = _first_existing(folder)
     if not anc.is_dir():
@@ -115,7 +116,7 @@ def check_output_dir(path: str | os.PathLike, what: str | None = "output") -> Pa
     return p
 
 
-def _os_error(path, what, exc: OSError) -> InstanceError:
+def _os_error(path: str | os.PathLike[str], what: str | None, exc: OSError) -> InstanceError:
     return _err(path, what, f"cannot write ({exc.strerror or exc.__class__.__name__})")
 
 
@@ -145,6 +146,7 @@ class _Pending:
         self.path = path
         self.what = what
         self.target = _target(path)
+        self.tmp: Path | None
         try:
             st = os.stat(self.target)
         except OSError:
@@ -163,6 +165,7 @@ class _Pending:
             self.tmp = _new_temp(folder, self.target.name, suffix)
 
     def commit(self) -> None:
+        assert self.tmp is not None, "committed twice"
         if self.special:  # write through; never rename over a FIFO or a device
             with open(self.tmp, "rb") as src, open(self.target, "wb") as dst:
                 shutil.copyfileobj(src, dst)
@@ -191,13 +194,15 @@ class OutputGroup:
         # both are in place here; on any exception neither was touched and no temporary remains
     """
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._pending: list[_Pending] = []
 
     def __enter__(self) -> OutputGroup:
         return self
 
-    def _add(self, path, what, suffix=None) -> _Pending:
+    def _add(
+        self, path: str | os.PathLike[str], what: str | None, suffix: str | None = None
+    ) -> _Pending:
         check_output(path, what)
         try:
             pend = _Pending(Path(path), what, suffix)
@@ -222,6 +227,7 @@ class OutputGroup:
         self, path: str | os.PathLike, data: bytes, what: str | None = "output"
     ) -> None:
         pend = self._add(path, what)
+        assert pend.tmp is not None  # a new output holds its temporary until committed
         try:
             with open(pend.tmp, "wb") as fh:
                 fh.write(data)
@@ -271,7 +277,12 @@ class OutputGroup:
         for pend in pending:
             pend.discard()
 
-    def __exit__(self, exc_type, exc, tb) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         if exc_type is None:
             self.commit()
         else:

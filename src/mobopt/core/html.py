@@ -117,7 +117,7 @@ def markdown_to_html(text: str, base: Path) -> str:
     para: list[str] = []
     i = 0
 
-    def flush():
+    def flush() -> None:
         if para:
             out.append(f"<p>{_inline(' '.join(para), base)}</p>")
             para.clear()

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -220,7 +220,7 @@ class Options:
             raise ValueError(f"option declared twice: {', '.join(sorted(dup))}")
         object.__setattr__(self, "items", tuple(flat))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Option]:
         return iter(self.items)
 
     def __len__(self) -> int:

@@ -13,14 +13,26 @@ This module imports nothing from the rest of mobopt except the other ground modu
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Protocol
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.options import Options
 
-__all__ = ["Method", "Model", "Generator", "Problem", "Registry", "EXACT"]
+__all__ = ["Instance", "Method", "Model", "Generator", "Problem", "Registry", "EXACT"]
+
+
+class Instance(Protocol):
+    """What every instance type has, whatever its problem: the id of the problem it belongs to
+    (the key of the registry) and its name. Everything else is the problem's own."""
+
+    @property
+    def problem(self) -> str: ...
+
+    @property
+    def name(self) -> str: ...
+
 
 #: The name under which every problem's default exact method can be asked for.
 EXACT = "exact"
@@ -52,7 +64,7 @@ class Method:
     preload: tuple[str, ...] = ()  # libraries imported before the method's clock starts
     problem: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in ("exact", "heuristic"):
             raise ValueError(
                 f"method {self.name!r}: kind must be 'exact' or 'heuristic', not {self.kind!r}"
@@ -68,7 +80,7 @@ class Model:
     build: Callable[[Any], Any]
     formulation: Callable[[Any], Any] | None = None
 
-    def builders(self, inst) -> list[Callable]:
+    def builders(self, inst: Any) -> list[Callable[..., Any]]:
         funcs = self.formulation(inst) if self.formulation is not None else self.build
         return [funcs] if callable(funcs) else list(funcs)
 
@@ -136,7 +148,7 @@ class Problem:
     aliases: tuple[str, ...] = ()
     binary: Callable[..., Any] | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.sense not in ("max", "min"):
             raise ValueError(f"problem {self.id!r}: sense must be 'max' or 'min'")
         names = [m.name for m in self.methods]
@@ -246,7 +258,7 @@ class Registry:
             if module in self._pending.values():
                 self._load(module)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Problem]:
         return iter(self.problems().values())
 
     def __contains__(self, problem_id: str) -> bool:

@@ -77,10 +77,8 @@ def relative_gap(objective: float | None, bound: float | None) -> float | None:
 
 def json_safe(value: Any) -> Any:
     """Convert to plain JSON types; non-finite floats become ``None`` (JSON has no inf/NaN)."""
-    try:
-        import numpy as np
-    except ImportError:  # pragma: no cover
-        np = None
+    import numpy as np  # a dependency of mobopt; imported here to keep ``core`` light to import
+
     if isinstance(value, Enum):
         return value.value
     if isinstance(value, bool) or value is None or isinstance(value, str):
@@ -89,15 +87,14 @@ def json_safe(value: Any) -> Any:
         return value
     if isinstance(value, float):
         return value if math.isfinite(value) else None
-    if np is not None:
-        if isinstance(value, np.bool_):
-            return bool(value)
-        if isinstance(value, np.integer):
-            return int(value)
-        if isinstance(value, np.floating):
-            return json_safe(float(value))
-        if isinstance(value, np.ndarray):
-            return [json_safe(v) for v in value.tolist()]
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return json_safe(float(value))
+    if isinstance(value, np.ndarray):
+        return [json_safe(v) for v in value.tolist()]
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {k: json_safe(v) for k, v in dataclasses.asdict(value).items()}
     if isinstance(value, Mapping):
@@ -198,7 +195,7 @@ class Result:
 
     def to_json(self) -> dict[str, Any]:
         """The result JSON of ``docs/contract.md`` (plus ``seed``, ``params``, ``metrics``, ``message``)."""
-        return json_safe(
+        doc: dict[str, Any] = json_safe(
             {
                 "problem": self.problem,
                 "instance": self.instance,
@@ -219,6 +216,7 @@ class Result:
                 "message": self.message,
             }
         )
+        return doc
 
     @classmethod
     def from_json(

@@ -110,7 +110,10 @@ def plot_cluster_radius(
     ax.grid(alpha=0.3)
 
     # right: one deployment clustered by I2 at the instance model's optimum
-    radius = float(exact_cluster_radius(inst).solution["radius"])
+    best = exact_cluster_radius(inst).solution
+    if best is None:  # the enumeration is exact and always returns its optimum
+        raise RuntimeError(f"{inst.name}: the exact cluster radius returned no solution")
+    radius = float(best["radius"])
     s = seed if seed is not None else (inst.seed if inst.seed is not None else 0)
     rng = np.random.default_rng(s)
     dep = deploy(inst, rng)

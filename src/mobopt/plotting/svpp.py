@@ -64,7 +64,7 @@ def _draw_field(ax, inst):
 def _draw_path(ax, inst, pieces, color):
     from matplotlib.patches import Arc as ArcPatch
 
-    reading = {}
+    reading: dict[int, float] = {}
     for p in pieces:
         if hasattr(p, "sweep"):
             j = int(np.argmin(np.hypot(*(inst.centers - np.array(p.center)).T)))

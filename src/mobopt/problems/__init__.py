@@ -15,12 +15,12 @@ model builder, its solvers and its plot, then one module here with its ``Problem
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 from mobopt.core.errors import InstanceError
-from mobopt.core.problem import Problem, Registry
+from mobopt.core.problem import Instance, Problem, Registry
 from mobopt.core.results import json_safe
 from mobopt.instances.schema import (
     COMMON_KEYS,
@@ -83,7 +83,7 @@ def problems() -> dict[str, Problem]:
 
 def instance_from_dict(
     data: Any, *, file: str | None = None, base_dir: str | os.PathLike | None = None
-):
+) -> Instance:
     """Build a validated instance from a parsed YAML document."""
     if data is None:
         raise InstanceError("file is empty", None, file)
@@ -98,25 +98,28 @@ def instance_from_dict(
     f.opt("best_known", dict, None)
     f.opt("description", str, "")
     try:
-        inst = spec.read(f, name=name, base_dir=Path(base_dir) if base_dir else Path.cwd())
+        inst: Instance = spec.read(
+            f, name=name, base_dir=Path(base_dir) if base_dir else Path.cwd()
+        )
     except InstanceError as exc:
         raise (exc.with_file(file) if file else exc) from None
     f.done(COMMON_KEYS)
     return inst
 
 
-def load_instance(path: str | os.PathLike):
+def load_instance(path: str | os.PathLike) -> Instance:
     """Read and validate an instance: a YAML file, a bundled instance name, or a native file
     format a problem declares (``.atsp`` for TSPLIB)."""
     p = resolve_bundled(path)
     reader = REGISTRY.file_reader(p.suffix)
     if reader is not None:
-        return reader(p)
+        inst: Instance = reader(p)
+        return inst
     data = read_yaml(p)
     return instance_from_dict(data, file=str(p), base_dir=p.parent)
 
 
-def instance_to_dict(inst) -> dict:
+def instance_to_dict(inst: Instance) -> dict[str, Any]:
     """The YAML document of an instance (round-trips through :func:`instance_from_dict`)."""
     spec = get_problem(inst.problem)
     doc = {"problem": inst.problem, "name": inst.name}
@@ -169,7 +172,7 @@ def dump_instance(doc_or_inst: Any, path: str | os.PathLike, *, binary: str = "a
     return [str(path), str(npz)]
 
 
-def generate(problem_id: str, seed: int = 0, **options) -> dict:
+def generate(problem_id: str, seed: int = 0, **options: Any) -> dict[str, Any]:
     """An instance document from the problem's generator, with its options validated."""
     from mobopt.core.options import SEED
 
@@ -178,7 +181,7 @@ def generate(problem_id: str, seed: int = 0, **options) -> dict:
     return gen.func(seed=SEED.convert(seed, f"generate {problem_id}"), **opts)
 
 
-def plot(inst, results, path: str, **options) -> None:
+def plot(inst: Instance, results: Iterable[Any], path: str, **options: Any) -> None:
     """Draw ``inst`` with the solutions of ``results`` (a list of Result) into ``path`` (PNG)."""
     from mobopt.plotting import save_figure
 

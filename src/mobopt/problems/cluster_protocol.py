@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from mobopt.core.options import Option, Options
 from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import cluster_protocol as data
@@ -41,7 +43,7 @@ GENERATOR_OPTIONS = Options(
 )
 
 
-def _first_cycle_lp(inst):
+def _first_cycle_lp(inst: data.ClusterProtocolInstance) -> Any:
     """The lifetime LP of the corrected protocol's first clustering (seed 0), as ``export`` writes it."""
     cyc, energy, _ = solvers.first_cycle(inst, 0, "corrected")
     if cyc is None:

@@ -3,6 +3,8 @@ under MinDD and kDD, tested on instances with published optima."""
 
 from __future__ import annotations
 
+from typing import Any
+
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, WARM_START, Option, Options
 from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import cover as data
@@ -12,14 +14,14 @@ from mobopt.solvers import cover as solvers
 __all__ = ["PROBLEMS", "build_set_cover_model", "build_max_cover_model"]
 
 
-def build_set_cover_model(inst):
+def build_set_cover_model(inst: data.SetCoverInstance) -> Any:
     """The partial set cover model of a set-cover instance (what ``export`` writes)."""
     return build_partial_cover(
         inst.coverage, inst.row_weights, inst.gamma, costs=inst.costs, conflicts=inst.conflicts
     )
 
 
-def build_max_cover_model(inst):
+def build_max_cover_model(inst: data.MaxCoverInstance) -> Any:
     """The max-k-cover model of a max-cover instance (what ``export`` writes)."""
     return build_max_cover(inst.coverage, inst.row_weights, inst.k, conflicts=inst.conflicts)
 

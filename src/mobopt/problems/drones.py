@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, WARM_START, Option, Options
 from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import drone_generators as gen
 from mobopt.instances import drones as data
+from mobopt.instances.schema import Fields
 from mobopt.models import drones as models
 from mobopt.plotting.drones import plot_drones
 from mobopt.solvers import drones as solvers
@@ -125,10 +131,10 @@ GENERATOR_OPTIONS = Options(
 )
 
 
-def generate(problem: str):
+def generate(problem: str) -> Callable[..., dict[str, Any]]:
     """The generator function of one drone problem id."""
 
-    def run(seed=0, **options):
+    def run(seed: int = 0, **options: Any) -> dict[str, Any]:
         if options.get("family") == "trap-search":
             return solvers.search_greedy_trap(
                 problem,
@@ -140,9 +146,8 @@ def generate(problem: str):
             )
         return gen.generate_drones(problem, seed=seed, **options)
 
-    run.__name__ = f"generate_{problem}"
-    run.__wrapped__ = gen.generate_drones
-    run.__doc__ = gen.generate_drones.__doc__
+    functools.update_wrapper(run, gen.generate_drones)  # its docstring; __wrapped__ for signature
+    run.__name__ = run.__qualname__ = f"generate_{problem}"
     return run
 
 
@@ -235,8 +240,8 @@ def _methods(problem: str) -> tuple[Method, ...]:
     )
 
 
-def _read(problem: str):
-    def read(f, *, name, base_dir):
+def _read(problem: str) -> Callable[..., data.DroneInstance]:
+    def read(f: Fields, *, name: str, base_dir: Path) -> data.DroneInstance:
         return data.read_drones(f, name=name, base_dir=base_dir, problem=problem)
 
     return read

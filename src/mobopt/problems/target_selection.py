@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, Option, Options
 from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import target_selection as data
@@ -86,7 +88,7 @@ GENERATOR_OPTIONS = Options(
 )
 
 
-def generate(seed=0, **options):
+def generate(seed: int = 0, **options: Any) -> dict[str, Any]:
     """The thesis's simulated setting (see :func:`mobopt.instances.target_selection.generate_target_selection`)."""
     for key in ("headways", "arrival_std", "stop_mean", "stop_std", "line_names"):
         if options.get(key) is None:

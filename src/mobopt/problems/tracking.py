@@ -24,13 +24,13 @@ from mobopt.solvers import tracking as solvers
 __all__ = ["PROBLEM"]
 
 
-def _opt_domain():
+def _opt_domain() -> Option:
     return Option(
         "domain", str, None, "physical | tpm (default: the instance's domain)", choices=data.DOMAINS
     )
 
 
-def _opt_integrator():
+def _opt_integrator() -> Option:
     return Option(
         "integrator",
         str,
@@ -40,19 +40,19 @@ def _opt_integrator():
     )
 
 
-def _opt_epsilon():
+def _opt_epsilon() -> Option:
     return Option(
         "epsilon", float, None, "uncertainty gain, K = epsilon I (default: the instance's)", min=0.0
     )
 
 
-def _opt_horizon():
+def _opt_horizon() -> Option:
     return Option(
         "horizon", int, None, "prediction horizon in samples (default: the instance's)", min=1
     )
 
 
-def _opt_motion_seed():
+def _opt_motion_seed() -> Option:
     return Option(
         "motion_seed", int, None, "seed of the random motion (default: the instance's)", min=0
     )

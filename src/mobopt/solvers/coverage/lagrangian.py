@@ -341,14 +341,13 @@ def _lagrangian_rows(data: CoverageData) -> tuple[sp.csr_array, sp.csr_array]:
 
 class _Region:
     r"""The part of the Lagrangian dual that moves in :func:`lagrangian_bound`: the multipliers of
-        the points P and rows R, and the sites V whose :math:`g_v` they change; everything else is
-        folded into constants, so the whole-problem value is still exact:
+    the points P and rows R, and the sites V whose :math:`g_v` they change; everything else is
+    folded into constants, so the whole-problem value is still exact:
 
-        .. math:: L = c + \sum_{w\in P}(
-    ho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_kigl(g_V
-                  \cup g_{ar V}igr),\qquad g_V = A_{VP}\pi_P - Q_{RV}^	op\mu_R + f_V .
+    .. math:: L = c + \sum_{w\in P}(\rho_w-\pi_w) + \sum_{q\in R}\mu_q + \mathrm{top}_k\bigl(g_V
+              \cup g_{\bar V}\bigr),\qquad g_V = A_{VP}\pi_P - Q_{RV}^\top\mu_R + f_V .
 
-        ``sites=None`` is the whole problem (P, R, V everything)."""
+    ``sites=None`` is the whole problem (P, R, V everything)."""
 
     def __init__(self, a, q, qt, rho, elig, k, pi, mu, g, sites, sop):
         self.k = k
