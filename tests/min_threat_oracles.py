@@ -20,7 +20,7 @@ import numpy as np
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
-from mobopt.geometry.intersect import _psd
+from mobopt.geometry.distances import point_segment_distances as _psd
 from mobopt.geometry.regions import ConvexRegion
 from mobopt.instances.min_threat import MinThreatInstance, generate_min_threat
 from mobopt.problems import instance_from_dict

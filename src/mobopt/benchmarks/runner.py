@@ -443,7 +443,7 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     Raises :class:`~mobopt.core.errors.InstanceError` naming the file and field on any problem, before
     anything runs.
     """
-    from mobopt.benchmarks.executors import import_plugins
+    from mobopt.benchmarks.tasks import import_plugins
     from mobopt.problems import get_problem
 
     p = resolve_suite(path)

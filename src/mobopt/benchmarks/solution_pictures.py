@@ -143,7 +143,7 @@ def draw_solution_pictures(
 ) -> list[tuple[str, str]]:
     """Draw the saved solutions of ``rows`` (in their order) into ``out``; returns ``(file name,
     caption)`` pairs. Pictures of an earlier report are removed first."""
-    from mobopt.benchmarks.executors import build_instance, import_plugins
+    from mobopt.benchmarks.tasks import build_instance, import_plugins
     from mobopt.core.results import Result
     from mobopt.problems import get_problem, plot
 

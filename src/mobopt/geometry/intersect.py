@@ -39,6 +39,11 @@ from __future__ import annotations
 import numpy as np
 
 from mobopt.geometry.arcs import Arc
+from mobopt.geometry.distances import arc_end_points as _arc_points
+from mobopt.geometry.distances import arc_segment_distances as _asd
+from mobopt.geometry.distances import point_arc_distances as _pad
+from mobopt.geometry.distances import point_segment_distances as _psd
+from mobopt.geometry.distances import segment_segment_distances as _ssd
 from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import TWO_PI, length_tol
 
@@ -57,109 +62,6 @@ __all__ = [
 def _f(x):
     x = np.asarray(x)
     return float(x) if x.ndim == 0 else x
-
-
-def _dot(a, b):
-    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
-
-
-def _cross(a, b):
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _psd(p, a, b):
-    """Point-segment distance, broadcasting over (..., 2) arrays."""
-    p = np.asarray(p, dtype=float)
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    ab = b - a
-    l2 = _dot(ab, ab)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(l2 > 0, _dot(p - a, ab) / np.where(l2 > 0, l2, 1.0), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    q = a + t[..., None] * ab
-    return np.hypot(p[..., 0] - q[..., 0], p[..., 1] - q[..., 1])
-
-
-def _in_arc(phi, a0, sw):
-    """Whether polar angle phi lies on the arc (a0, sw) (broadcast); |sw| >= 2 pi: always."""
-    s = np.where(sw >= 0, 1.0, -1.0)
-    off = np.mod(s * (phi - a0), TWO_PI)
-    return (np.abs(sw) >= TWO_PI) | (off <= np.abs(sw))
-
-
-def _arc_points(c, r, a0, sw):
-    c = np.asarray(c, dtype=float)
-    r = np.asarray(r, dtype=float)
-    a1 = a0 + sw
-    s = c + r[..., None] * np.stack([np.cos(a0), np.sin(a0)], axis=-1)
-    e = c + r[..., None] * np.stack([np.cos(a1), np.sin(a1)], axis=-1)
-    return s, e
-
-
-def _pad(p, c, r, a0, sw):
-    """Point-arc distance, broadcasting."""
-    p = np.asarray(p, dtype=float)
-    c = np.asarray(c, dtype=float)
-    r = np.asarray(r, dtype=float)
-    a0 = np.asarray(a0, dtype=float)
-    sw = np.asarray(sw, dtype=float)
-    d = p - c
-    rho = np.hypot(d[..., 0], d[..., 1])
-    phi = np.arctan2(d[..., 1], d[..., 0])
-    inside = _in_arc(phi, a0, sw)
-    s, e = _arc_points(c, r, a0, sw)
-    de = np.minimum(np.hypot(*np.moveaxis(p - s, -1, 0)), np.hypot(*np.moveaxis(p - e, -1, 0)))
-    return np.where(inside, np.abs(rho - r), de)
-
-
-def _ssd(a, b, c, d):
-    """Segment-segment distance, broadcasting."""
-    a, b, c, d = (np.asarray(x, dtype=float) for x in (a, b, c, d))
-    o1 = _cross(b - a, c - a)
-    o2 = _cross(b - a, d - a)
-    o3 = _cross(d - c, a - c)
-    o4 = _cross(d - c, b - c)
-    cross = (o1 * o2 < 0) & (o3 * o4 < 0)
-    m = np.minimum(
-        np.minimum(_psd(a, c, d), _psd(b, c, d)), np.minimum(_psd(c, a, b), _psd(d, a, b))
-    )
-    return np.where(cross, 0.0, m)
-
-
-def _asd(c, r, a0, sw, a, b):
-    """Arc-segment distance, broadcasting (see the module docstring for the candidates)."""
-    c, a, b = (np.asarray(x, dtype=float) for x in (c, a, b))
-    r, a0, sw = (np.asarray(x, dtype=float) for x in (r, a0, sw))
-    best = np.minimum(_pad(a, c, r, a0, sw), _pad(b, c, r, a0, sw))
-    s, e = _arc_points(c, r, a0, sw)
-    best = np.minimum(best, np.minimum(_psd(s, a, b), _psd(e, a, b)))
-    ab = b - a
-    L = np.hypot(ab[..., 0], ab[..., 1])
-    okL = L > 0
-    Ls = np.where(okL, L, 1.0)
-    ex = np.stack([ab[..., 0] / Ls, ab[..., 1] / Ls], axis=-1)
-    nx = np.stack([-ex[..., 1], ex[..., 0]], axis=-1)
-    w = a - c
-    t0 = -_dot(w, ex)
-    h = _dot(w, nx)  # signed distance of the centre's line offset
-    disc = r * r - h * h
-    root = np.sqrt(np.maximum(disc, 0.0))
-    for sg in (1.0, -1.0):
-        # line-circle intersections: A + t e with t = t0 +- root
-        t = t0 + sg * root
-        q = a + t[..., None] * ex
-        phi = np.arctan2(q[..., 1] - c[..., 1], q[..., 0] - c[..., 0])
-        hit = okL & (disc >= 0) & (t >= 0) & (t <= L) & _in_arc(phi, a0, sw)
-        best = np.where(hit, 0.0, best)
-        # interior critical points Q = c +- r n
-        qc = c + (sg * r)[..., None] * nx
-        tq = _dot(qc - a, ex)
-        phiq = np.arctan2(sg * nx[..., 1], sg * nx[..., 0])
-        ok = okL & (tq >= 0) & (tq <= L) & _in_arc(phiq, a0, sw)
-        dq = np.abs(_dot(qc - a, nx))
-        best = np.where(ok, np.minimum(best, dq), best)
-    return best
 
 
 def point_segment_distance(p, a, b):

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mobopt.geometry.distances import point_segment_distances
 from mobopt.geometry.primitives import EPS, TWO_PI, Point, length_tol
 
 __all__ = ["RoundedPolygon"]
@@ -154,14 +155,12 @@ class RoundedPolygon:
 
     def polygon_signed_distance(self, points):
         r"""Signed distance :math:`\operatorname{sd}_P` to the *un-grown* polygon (negative inside)."""
-        from mobopt.geometry.intersect import _psd  # local import: intersect imports this module
-
         p = np.asarray(points, dtype=float)
         f = self.edge_values(p)
         inside_val = f.max(axis=-1)
         v = self.vertices
         w = np.roll(v, -1, axis=0)
-        dist = _psd(p[..., None, :], v, w).min(axis=-1)
+        dist = point_segment_distances(p[..., None, :], v, w).min(axis=-1)
         out = np.where(inside_val <= 0, inside_val, dist)
         if np.ndim(out) == 0:
             return float(out)

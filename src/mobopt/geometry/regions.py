@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse import csr_array
 
-from mobopt.geometry.intersect import _in_arc
+from mobopt.geometry.distances import in_arc as _in_arc
 from mobopt.geometry.primitives import EPS
 
 __all__ = ["ConvexRegion", "restrict_to_region", "convexity_defect"]

@@ -41,7 +41,8 @@ import numpy as np
 from mobopt.core.errors import InstanceError
 from mobopt.core.results import Evaluation
 from mobopt.geometry.arcs import Arc
-from mobopt.geometry.intersect import _pad, _psd
+from mobopt.geometry.distances import point_arc_distances as _pad
+from mobopt.geometry.distances import point_segment_distances as _psd
 from mobopt.geometry.paths import is_smooth, path_from_json, path_length
 from mobopt.geometry.primitives import EPS, Pose, angle_diff
 from mobopt.geometry.regions import ConvexRegion, convexity_defect

@@ -28,7 +28,8 @@ import math
 import numpy as np
 from scipy.spatial import Voronoi, cKDTree
 
-from mobopt.geometry.intersect import _pad, _psd
+from mobopt.geometry.distances import point_arc_distances as _pad
+from mobopt.geometry.distances import point_segment_distances as _psd
 
 __all__ = ["breach_distance"]
 
