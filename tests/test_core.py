@@ -115,3 +115,34 @@ def test_highs_start_returned_as_incumbent_is_caught():
         )
         assert out.status.value == "optimal", (backend, out.message)
         assert out.objective == pytest.approx(64.0) and len(out.sites) == 64
+
+
+@pytest.mark.unit
+def test_a_declared_action_knows_its_time_and_a_plain_callable_becomes_one():
+    from mobopt.core.problem import Action, Problem
+
+    def simulate(inst, results, *, trials, seed):
+        return {"trials": trials, "seed": seed}
+
+    rate = Action(simulate, default_trials=7, trials_per_second=4.0)
+    assert rate.seconds(None, 8, 5) == 10.0 and rate.name == "simulate"
+    assert rate(None, [], trials=3, seed=1) == {"trials": 3, "seed": 1}
+    sized = Action(simulate, estimate_seconds=lambda inst, trials, runs: inst * trials)
+    assert sized.seconds(3, 10, 5) == 30.0  # the estimate, not the rate, and runs do not count
+    assert Action(simulate).seconds(None, 10, 5) is None
+    with pytest.raises(ValueError, match="default_trials"):
+        Action(simulate, default_trials=0)
+    p = Problem(
+        "toy",
+        "max",
+        "t",
+        read=lambda f, **k: None,
+        write=dict,
+        evaluate=lambda i, s: None,
+        methods=(),
+        actions={"simulate": simulate},
+    )
+    act = p.action("simulate")
+    assert isinstance(act, Action) and act.func is simulate and act.default_trials == 10000
+    with pytest.raises(InstanceError, match="not available"):
+        p.action("replay")

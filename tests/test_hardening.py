@@ -547,14 +547,17 @@ _SIZE_CASES = {
 def test_every_simulation_can_estimate_its_time():
     """``simulate`` checks the time a request needs before it starts: every simulate action carries
     a measured rate or a size-based estimate (a missing one would run a huge --trials for ever)."""
+    from mobopt import api
     from mobopt.problems import REGISTRY
 
-    sims = [p.actions["simulate"] for p in REGISTRY if "simulate" in p.actions]
-    assert len(sims) >= 4
-    for sim in sims:
-        assert getattr(sim, "trials_per_second", None) or getattr(sim, "estimate_seconds", None), (
-            sim.__name__
-        )
+    problems = [p for p in REGISTRY if "simulate" in p.actions]
+    assert len(problems) >= 4
+    for p in problems:
+        sim = p.action("simulate")
+        assert sim.trials_per_second or sim.estimate_seconds, sim.name
+        inst = api.load(p.examples[0])
+        one, ten = sim.seconds(inst, 100, 5), sim.seconds(inst, 1000, 5)
+        assert one is not None and ten is not None and 0 < one < ten, sim.name
 
 
 @pytest.mark.unit

@@ -448,19 +448,18 @@ def cmd_simulate(args, extra) -> int:
     inst = api.load(args.instance)
     sim = get_problem(inst.problem).action("simulate")
     results = _read_results(args.result, inst)
-    trials = args.trials if args.trials is not None else getattr(sim, "default_trials", 10000)
+    trials = args.trials if args.trials is not None else sim.default_trials
     if trials < 1:
         raise InstanceError(f"must be >= 1, got {trials}", "--trials")
-    rate = getattr(sim, "trials_per_second", None)  # measured throughput of one simulated run
-    estimate = getattr(sim, "estimate_seconds", None)  # or an estimate from the instance's size
-    if rate or estimate:
+    runs = max(len(results), 5)  # without --result the action simulates its default methods
+    need = sim.seconds(inst, trials, runs)
+    if need is not None:
         from mobopt.core.limits import check_time
 
-        runs = max(len(results), 5)  # without --result the action simulates its default methods
-        need = estimate(inst, trials, runs) if estimate else trials * runs / rate
+        per_run = sim.estimate_seconds is None  # a rate: the runs multiply the trials
         check_time(
             need,
-            f"simulating {trials:,} trials" + ("" if estimate else f" x {runs} runs"),
+            f"simulating {trials:,} trials" + (f" x {runs} runs" if per_run else ""),
             "--trials",
         )
     report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))

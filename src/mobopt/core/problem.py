@@ -20,7 +20,7 @@ from typing import Any, Protocol
 from mobopt.core.errors import InstanceError
 from mobopt.core.options import Options
 
-__all__ = ["Instance", "Method", "Model", "Generator", "Problem", "Registry", "EXACT"]
+__all__ = ["Instance", "Method", "Action", "Model", "Generator", "Problem", "Registry", "EXACT"]
 
 
 class Instance(Protocol):
@@ -72,6 +72,45 @@ class Method:
 
 
 @dataclass(frozen=True)
+class Action:
+    """A problem-specific command beside the methods (``mobopt simulate``), and what the command
+    line needs to know before it starts one.
+
+    ``func(inst, results, *, trials, seed, **options) -> report``. ``default_trials`` is used when
+    ``--trials`` is not given. The time a request needs is checked before anything runs, from
+    ``estimate_seconds(inst, trials, runs)`` when the cost depends on the instance's size, else
+    from ``trials_per_second`` (the measured throughput of one simulated run, times ``runs``).
+    """
+
+    func: Callable[..., Any]
+    default_trials: int = 10000
+    trials_per_second: float | None = None
+    estimate_seconds: Callable[[Any, int, int], float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.default_trials < 1:
+            raise ValueError(f"action {self.name!r}: default_trials must be >= 1")
+        if self.trials_per_second is not None and not self.trials_per_second > 0:
+            raise ValueError(f"action {self.name!r}: trials_per_second must be > 0")
+
+    @property
+    def name(self) -> str:
+        """The function's name (for messages)."""
+        return str(getattr(self.func, "__name__", "action"))
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return self.func(*args, **kwargs)
+
+    def seconds(self, inst: Any, trials: int, runs: int) -> float | None:
+        """The time ``trials`` trials of ``runs`` compared results need, or ``None`` (unknown)."""
+        if self.estimate_seconds is not None:
+            return float(self.estimate_seconds(inst, trials, runs))
+        if self.trials_per_second is not None:
+            return trials * runs / self.trials_per_second
+        return None
+
+
+@dataclass(frozen=True)
 class Model:
     """The declared exact model: ``build(inst)`` returns the Pyomo model that ``export`` writes;
     ``formulation(inst)`` returns the builder function(s) whose docstrings ``show --formulation``
@@ -116,8 +155,8 @@ class Problem:
     generator : Generator or None
     plot : callable (instance, results, path, **options) or None
     summary : callable instance -> str, optional
-    actions : mapping name -> callable
-        Problem-specific commands (``simulate``).
+    actions : mapping name -> Action
+        Problem-specific commands (``simulate``); a plain callable is taken as ``Action(func)``.
     file_readers : mapping suffix -> callable(path) -> instance
         Native formats ``load`` reads directly (``.atsp``).
     binary : callable (doc, npz_name, mode) -> (doc, arrays or None), optional
@@ -141,7 +180,7 @@ class Problem:
     generator: Generator | None = None
     plot: Callable[..., Any] | None = None
     summary: Callable[[Any], str] | None = None
-    actions: Mapping[str, Callable[..., Any]] = field(default_factory=dict)
+    actions: Mapping[str, Action | Callable[..., Any]] = field(default_factory=dict)
     file_readers: Mapping[str, Callable[[Any], Any]] = field(default_factory=dict)
     examples: tuple[str, ...] = ()
     absent: Mapping[str, str] = field(default_factory=dict)
@@ -156,6 +195,11 @@ class Problem:
             raise ValueError(f"problem {self.id!r}: a method name is declared twice")
         object.__setattr__(
             self, "methods", tuple(replace(m, problem=self.id) for m in self.methods)
+        )
+        object.__setattr__(
+            self,
+            "actions",
+            {k: a if isinstance(a, Action) else Action(a) for k, a in self.actions.items()},
         )
 
     # ------------------------------------------------------------------ methods
@@ -189,10 +233,12 @@ class Problem:
         msg += f" (did you mean {hint[0]!r}?)" if hint else f"; known: {', '.join(ms)}"
         raise InstanceError(msg, "method")
 
-    def action(self, name: str) -> Callable[..., Any]:
-        if name not in self.actions:
+    def action(self, name: str) -> Action:
+        action = self.actions.get(name)
+        if action is None:
             raise InstanceError(f"'{name}' is not available for problem {self.id!r}", "problem")
-        return self.actions[name]
+        assert isinstance(action, Action)  # wrapped in __post_init__
+        return action
 
 
 class Registry:

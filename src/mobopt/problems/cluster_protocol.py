@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from mobopt.core.options import Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Action, Generator, Method, Model, Problem
 from mobopt.instances import cluster_protocol as data
 from mobopt.models.cluster_protocol import build_cluster_protocol_lp
 from mobopt.plotting.cluster_protocol import plot_cluster_protocol
@@ -109,7 +109,12 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_cluster_protocol,
-    actions={"simulate": solvers.simulate_cluster_protocol},
+    actions={
+        # 2 runs a second: 250-node runs to HND, four variants, measured on a loaded machine
+        "simulate": Action(
+            solvers.simulate_cluster_protocol, default_trials=10, trials_per_second=2.0
+        )
+    },
     examples=(
         "cluster-protocol-small",
         "cluster-protocol-uniform-250",

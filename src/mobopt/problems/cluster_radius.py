@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from mobopt.core.options import Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Action, Generator, Method, Model, Problem
 from mobopt.instances import cluster_radius as data
 from mobopt.models.cluster_radius import build_cluster_radius_lp, formulation_builders
 from mobopt.plotting.cluster_radius import plot_cluster_radius
@@ -78,6 +78,12 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_cluster_radius,
-    actions={"simulate": solvers.simulate_cluster_radius},
+    actions={
+        "simulate": Action(
+            solvers.simulate_cluster_radius,
+            default_trials=30,
+            estimate_seconds=solvers.simulation_seconds,  # the cost grows as N^3
+        )
+    },
     examples=("cluster-radius-n200", "cluster-radius-n400", "cluster-radius-n400-hop"),
 )

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Action, Generator, Method, Model, Problem
 from mobopt.instances import target_selection as data
 from mobopt.models.target_selection import build_target_selection
 from mobopt.plotting.target_selection import plot_target_selection
@@ -142,6 +142,9 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_target_selection,
-    actions={"simulate": solvers.simulate_target_selection},
+    actions={
+        # about 1e5 trials per second and selection on the thesis instance, with margin
+        "simulate": Action(solvers.simulate_target_selection, trials_per_second=1e5)
+    },
     examples=("target-selection-small", "target-selection-thesis", "target-selection-infeasible"),
 )

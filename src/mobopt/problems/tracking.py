@@ -16,7 +16,7 @@ form. There is no declarative optimisation model, hence ``absent["model"]``.
 from __future__ import annotations
 
 from mobopt.core.options import Option, Options
-from mobopt.core.problem import Generator, Method, Problem
+from mobopt.core.problem import Action, Generator, Method, Problem
 from mobopt.instances import tracking as data
 from mobopt.plotting.tracking import plot_tracking
 from mobopt.solvers import tracking as solvers
@@ -137,7 +137,9 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_tracking,
-    actions={"simulate": solvers.simulate_tracking},
+    actions={
+        "simulate": Action(solvers.simulate_tracking, default_trials=1, trials_per_second=5.0)
+    },
     examples=("tracking-small", "tracking-thesis"),
     absent={
         "model": "a filter is an algorithm, not an optimisation model: there is no declarative model to "

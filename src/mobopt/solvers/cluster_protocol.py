@@ -1039,9 +1039,3 @@ def simulate_cluster_protocol(
     report["results"] = replay
     report["text"] = "\n".join(lines)
     return report
-
-
-simulate_cluster_protocol.default_trials = 10
-simulate_cluster_protocol.trials_per_second = (
-    2.0  # 250-node runs to HND, four variants, loaded machine
-)

@@ -848,10 +848,7 @@ def simulate_cluster_radius(
     return report
 
 
-simulate_cluster_radius.default_trials = 30  # read by the CLI when --trials is not given
-
-
-def _simulation_seconds(inst: ClusterRadiusInstance, trials: int, runs: int) -> float:
+def simulation_seconds(inst: ClusterRadiusInstance, trials: int, runs: int) -> float:
     """A low estimate of :func:`simulate_cluster_radius`'s time, read by the CLI before it starts.
 
     A trial's cost grows as N³ (all-pairs hop counts); measured on the 2-core development
@@ -860,6 +857,3 @@ def _simulation_seconds(inst: ClusterRadiusInstance, trials: int, runs: int) -> 
     compared) does not change the cost: the schemes are simulated once per trial.
     """
     return trials * 0.0055 * (inst.nodes / 200.0) ** 3
-
-
-simulate_cluster_radius.estimate_seconds = _simulation_seconds

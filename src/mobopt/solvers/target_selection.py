@@ -809,8 +809,3 @@ def simulate_target_selection(
         "runs": out,
         "text": text,
     }
-
-
-#: Read by ``mobopt simulate`` to refuse a trial count that would run for hours (measured: about
-#: 1e5 trials per second and selection on the thesis instance, with margin).
-simulate_target_selection.trials_per_second = 1e5

@@ -856,10 +856,6 @@ def simulate_tracking(
     return report
 
 
-simulate_tracking.default_trials = 1
-simulate_tracking.trials_per_second = 5.0
-
-
 def _summarise(rows: list[dict], max_nodes: int) -> dict:
     def stat(values):
         v = np.asarray(values, dtype=float)
