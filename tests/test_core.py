@@ -146,3 +146,15 @@ def test_a_declared_action_knows_its_time_and_a_plain_callable_becomes_one():
     assert isinstance(act, Action) and act.func is simulate and act.default_trials == 10000
     with pytest.raises(InstanceError, match="not available"):
         p.action("replay")
+
+
+@pytest.mark.unit
+def test_input_error_is_the_one_bad_input_error_under_both_names():
+    import mobopt
+    from mobopt.core.errors import InputError
+
+    assert mobopt.InstanceError is InputError is mobopt.InputError
+    err = InputError("must be >= 1, got 0", "--trials")
+    assert isinstance(err, ValueError) and str(err) == "field '--trials': must be >= 1, got 0"
+    moved = err.with_file("suite.yaml")
+    assert type(moved) is InputError and str(moved).startswith("suite.yaml: field '--trials'")

@@ -7,6 +7,6 @@ The public entry points are :func:`mobopt.api.load`, :func:`mobopt.api.solve` an
 
 __version__ = "0.1.0"
 
-from mobopt.core.errors import InstanceError, SolverUnavailableError  # noqa: E402
+from mobopt.core.errors import InputError, InstanceError, SolverUnavailableError  # noqa: E402
 
-__all__ = ["__version__", "InstanceError", "SolverUnavailableError"]
+__all__ = ["__version__", "InputError", "InstanceError", "SolverUnavailableError"]

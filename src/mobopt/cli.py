@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from mobopt import __version__
-from mobopt.core.errors import InstanceError, SolverUnavailableError
+from mobopt.core.errors import InputError, SolverUnavailableError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,7 +42,7 @@ def _extra_options(items: Sequence[str], where: str) -> dict[str, Any]:
     while i < len(items):
         tok = items[i]
         if not tok.startswith("--") or len(tok) <= 2:
-            raise InstanceError(f"unexpected argument {tok!r}", where)
+            raise InputError(f"unexpected argument {tok!r}", where)
         key = tok[2:]
         if "=" in key:
             key, val = key.split("=", 1)
@@ -61,7 +61,7 @@ def _kv(items: Sequence[str] | None) -> dict[str, Any]:
     out = {}
     for item in items or []:
         if "=" not in item:
-            raise InstanceError(f"expected KEY=VALUE, got {item!r}", "--option")
+            raise InputError(f"expected KEY=VALUE, got {item!r}", "--option")
         k, v = item.split("=", 1)
         out[k.strip().replace("-", "_")] = _parse_value(v)
     return out
@@ -100,7 +100,7 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
         data = read_yaml(path)  # JSON is YAML
         items = data if isinstance(data, list) else [data]
         if not items:
-            raise InstanceError("no result in the file", None, path)
+            raise InputError("no result in the file", None, path)
         for i, d in enumerate(items):
             where = f"[{i}]" if isinstance(data, list) else ""
             res = Result.from_json(
@@ -110,19 +110,19 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
                 field = f"{where}.solution" if where else "solution"
                 try:
                     ev = _evaluator(inst.problem)(inst, res.solution)
-                except InstanceError as exc:
-                    raise InstanceError(
+                except InputError as exc:
+                    raise InputError(
                         exc.message, f"{field}.{exc.field}" if exc.field else field, str(path)
                     ) from None
                 except Exception as exc:  # a malformed solution the evaluator cannot read
-                    raise InstanceError(
+                    raise InputError(
                         f"does not fit this instance ({exc.__class__.__name__}: {exc})",
                         field,
                         str(path),
                     ) from None
                 unknown = [v for v in ev.violations if "unknown" in v]
                 if unknown:
-                    raise InstanceError(
+                    raise InputError(
                         f"{unknown[0]} (a result of another instance?)", field, str(path)
                     )
             results.append(res)
@@ -359,7 +359,7 @@ def cmd_export(args) -> int:
     from mobopt.core.files import OutputGroup
 
     if not (args.lp or args.mps):
-        raise InstanceError("give --lp OUT.lp or --mps OUT.mps", "export")
+        raise InputError("give --lp OUT.lp or --mps OUT.mps", "export")
     _check_outputs((args.lp, "--lp"), (args.mps, "--mps"))
     inst = api.load(args.instance)
     wanted = [(path, opt) for path, opt in ((args.lp, "--lp"), (args.mps, "--mps")) if path]
@@ -405,17 +405,17 @@ def cmd_generate(args, extra) -> int:
             print(_generator_help(args.problem))
         return 0
     if not args.problem:
-        raise InstanceError(
+        raise InputError(
             "name the problem to generate (mobopt generate PROBLEM --help lists its options)",
             "generate",
         )
     if not args.output:
-        raise InstanceError("give -o OUT.yaml", "generate")
+        raise InputError("give -o OUT.yaml", "generate")
     gen = REGISTRY.generator(args.problem)
     given = _extra_options(extra, "generate")
     for k, v in _kv(args.option).items():
         if k in given:
-            raise InstanceError(f"option {k!r} given twice", f"option {k}")
+            raise InputError(f"option {k!r} given twice", f"option {k}")
         given[k] = v
     opts = gen.options.validate(given, where=f"generate {args.problem}")
     seed = SEED.convert(args.seed, f"generate {args.problem}")
@@ -450,7 +450,7 @@ def cmd_simulate(args, extra) -> int:
     results = _read_results(args.result, inst)
     trials = args.trials if args.trials is not None else sim.default_trials
     if trials < 1:
-        raise InstanceError(f"must be >= 1, got {trials}", "--trials")
+        raise InputError(f"must be >= 1, got {trials}", "--trials")
     runs = max(len(results), 5)  # without --result the action simulates its default methods
     need = sim.seconds(inst, trials, runs)
     if need is not None:
@@ -476,9 +476,7 @@ def cmd_bench(args, extra) -> int:
     try:
         from mobopt.benchmarks.runner import main as bench_main
     except ImportError:
-        raise InstanceError(
-            "the benchmark harness is not available in this build", "bench"
-        ) from None
+        raise InputError("the benchmark harness is not available in this build", "bench") from None
     return bench_main(args, _extra_options(extra, "bench"))
 
 
@@ -646,7 +644,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "plot": cmd_plot,
             "report": cmd_report,
         }[args.command](args)
-    except InstanceError as exc:
+    except InputError as exc:
         print(f"mobopt: error: {exc}", file=sys.stderr)
         return 2
     except SolverUnavailableError as exc:

@@ -53,7 +53,7 @@ from typing import Any
 
 import yaml
 
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 from mobopt.instances.schema import (
     BUNDLED_DIR,
     Fields,
@@ -145,7 +145,7 @@ def resolve_suite(name: str | os.PathLike) -> Path:
         if hint
         else (f"; bundled suites: {', '.join(known)}" if known else "")
     )
-    raise InstanceError(msg, None, str(name))
+    raise InputError(msg, None, str(name))
 
 
 def _scaled_value(v: Any, rule: str, x: float) -> Any:
@@ -174,10 +174,10 @@ def _scaled_count(v: Any, x: float) -> Any:
 def _apply_scale(run: dict[str, Any], x: float, where: str, file: str) -> dict[str, Any]:
     rules = run.get("scale") or {}
     if not isinstance(rules, Mapping):
-        raise InstanceError("expected a mapping of parameter: rule", f"{where}.scale", file)
+        raise InputError("expected a mapping of parameter: rule", f"{where}.scale", file)
     for key, rule in rules.items():
         if rule not in SCALE_RULES:
-            raise InstanceError(
+            raise InputError(
                 f"scale rule must be one of {', '.join(SCALE_RULES)}; got {rule!r}",
                 f"{where}.scale.{key}",
                 file,
@@ -208,12 +208,10 @@ def _apply_scale(run: dict[str, Any], x: float, where: str, file: str) -> dict[s
 
 def _seed_list(value: Any, where: str, file: str) -> list[int]:
     if isinstance(value, bool):
-        raise InstanceError(
-            f"expected a list of integer seeds or a count, got {value!r}", where, file
-        )
+        raise InputError(f"expected a list of integer seeds or a count, got {value!r}", where, file)
     if isinstance(value, int):
         if value < 1:
-            raise InstanceError("a seed count must be >= 1", where, file)
+            raise InputError("a seed count must be >= 1", where, file)
         return list(range(value))
     if (
         isinstance(value, (list, tuple))
@@ -221,7 +219,7 @@ def _seed_list(value: Any, where: str, file: str) -> list[int]:
         and all(isinstance(s, int) and not isinstance(s, bool) for s in value)
     ):
         return list(value)
-    raise InstanceError(f"expected a list of integer seeds or a count, got {value!r}", where, file)
+    raise InputError(f"expected a list of integer seeds or a count, got {value!r}", where, file)
 
 
 def _fmt_param(v: Any) -> str:
@@ -236,23 +234,23 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
     from mobopt.problems import REGISTRY
 
     if not isinstance(block, Mapping):
-        raise InstanceError(f"expected a mapping, got {type(block).__name__}", where, file)
+        raise InputError(f"expected a mapping, got {type(block).__name__}", where, file)
     block = dict(block)
     gname = block.pop("generator", problem)
     try:
         gen = REGISTRY.generator(str(gname))
-    except InstanceError as exc:
-        raise InstanceError(exc.message, f"{where}.generator", file) from None
+    except InputError as exc:
+        raise InputError(exc.message, f"{where}.generator", file) from None
     seeds = _seed_list(block.pop("seeds", [0]), f"{where}.seeds", file)
     fixed = block.pop("fixed", {}) or {}
     if not isinstance(fixed, Mapping):
-        raise InstanceError("expected a mapping", f"{where}.fixed", file)
+        raise InputError("expected a mapping", f"{where}.fixed", file)
     accepted = set(gen.options.names) | {a for o in gen.options for a in o.aliases}
     zipped = block.pop("zip", None) or []
     if isinstance(zipped, list) and zipped and all(isinstance(z, str) for z in zipped):
         zipped = [zipped]
     if not isinstance(zipped, list) or not all(isinstance(z, list) and len(z) >= 2 for z in zipped):
-        raise InstanceError(
+        raise InputError(
             "expected a list of parameter names swept together (or a list of such lists)",
             f"{where}.zip",
             file,
@@ -265,7 +263,7 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
                 if hint
                 else f"; it takes: {', '.join(sorted(accepted))}"
             )
-            raise InstanceError(
+            raise InputError(
                 f"generator {gname!r} has no option {key!r}{extra}", f"{where}.{key}", file
             )
         opt = gen.options.lookup(str(key))
@@ -273,26 +271,26 @@ def _expand_generate(block: Any, problem: str, where: str, file: str) -> list[di
         for value in given if isinstance(given, list) and opt.type is not list else [given]:
             try:
                 opt.convert(value)
-            except InstanceError as exc:
-                raise InstanceError(exc.message, f"{where}.{key}", file) from None
+            except InputError as exc:
+                raise InputError(exc.message, f"{where}.{key}", file) from None
     keys = list(block)
     values = {k: (block[k] if isinstance(block[k], list) else [block[k]]) for k in keys}
     for k, ax in values.items():
         if not ax:
-            raise InstanceError("an empty list sweeps nothing", f"{where}.{k}", file)
+            raise InputError("an empty list sweeps nothing", f"{where}.{k}", file)
     # axes of the grid: single parameters, or groups of zipped parameters (equal-length lists)
     groups: list[list[str]] = []
     grouped = set()
     for z in zipped:
         for k in z:
             if k not in values:
-                raise InstanceError(
+                raise InputError(
                     f"{k!r} is not a swept parameter of this block", f"{where}.zip", file
                 )
             if k in grouped:
-                raise InstanceError(f"{k!r} is zipped twice", f"{where}.zip", file)
+                raise InputError(f"{k!r} is zipped twice", f"{where}.zip", file)
         if len({len(values[k]) for k in z}) != 1:
-            raise InstanceError(
+            raise InputError(
                 f"zipped lists must have the same length: {', '.join(z)}", f"{where}.zip", file
             )
         grouped.update(z)
@@ -343,11 +341,11 @@ def _expand_files(
     if isinstance(patterns, str):
         patterns = [patterns]
     if not isinstance(patterns, list):
-        raise InstanceError("expected a list of files or globs", where, file)
+        raise InputError("expected a list of files or globs", where, file)
     out, seen = [], set()
     for i, pat in enumerate(patterns):
         if not isinstance(pat, str) or not pat:
-            raise InstanceError(f"expected a file name or glob, got {pat!r}", f"{where}[{i}]", file)
+            raise InputError(f"expected a file name or glob, got {pat!r}", f"{where}[{i}]", file)
         if pat.startswith("bundled:"):
             rel = pat[len("bundled:") :]
             if not Path(rel).suffix and not (set(rel) & _GLOB_CHARS):
@@ -363,7 +361,7 @@ def _expand_files(
                 b = resolve_bundled(pat)
                 matches = [str(b)] if b.is_file() else []
         if not matches:
-            raise InstanceError(f"no instance file matches {pat!r}", f"{where}[{i}]", file)
+            raise InputError(f"no instance file matches {pat!r}", f"{where}[{i}]", file)
         for m in matches:
             path = Path(m).resolve()
             if path in seen:
@@ -384,7 +382,7 @@ def _expand_files(
                     got is None
                     or get_problem(str(got), file=str(path)).id != get_problem(problem).id
                 ):
-                    raise InstanceError(
+                    raise InputError(
                         f"{path.name} is a {got!r} instance, not {problem!r}", f"{where}[{i}]", file
                     )
             digest = hashlib.sha1(path.read_bytes()).hexdigest()[:12]
@@ -400,10 +398,10 @@ def _method_specs(
     if value is None or value == "all":
         names = [m.name for m in get_problem(problem).methods if m.in_compare]
         if not names:
-            raise InstanceError(f"problem {problem!r} has no methods yet", f"{where}.methods", file)
+            raise InputError(f"problem {problem!r} has no methods yet", f"{where}.methods", file)
         value = names
     if not isinstance(value, list) or not value:
-        raise InstanceError("expected a list of method names", f"{where}.methods", file)
+        raise InputError("expected a list of method names", f"{where}.methods", file)
     out, labels = [], set()
     for i, item in enumerate(value):
         here = f"{where}.methods[{i}]"
@@ -423,13 +421,13 @@ def _method_specs(
                 ms = seeds
             f.done()
         else:
-            raise InstanceError(f"expected a method name or mapping, got {item!r}", here, file)
+            raise InputError(f"expected a method name or mapping, got {item!r}", here, file)
         try:
             get_problem(problem).method(name)
-        except InstanceError as exc:
-            raise InstanceError(exc.message, here, file) from None
+        except InputError as exc:
+            raise InputError(exc.message, here, file) from None
         if label in labels:
-            raise InstanceError(
+            raise InputError(
                 f"method label {label!r} appears twice; give one a 'label'", here, file
             )
         labels.add(label)
@@ -440,7 +438,7 @@ def _method_specs(
 def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     """Read and check a suite file (plugins are imported, problems, methods and generators looked up).
 
-    Raises :class:`~mobopt.core.errors.InstanceError` naming the file and field on any problem, before
+    Raises :class:`~mobopt.core.errors.InputError` naming the file and field on any problem, before
     anything runs.
     """
     from mobopt.benchmarks.tasks import import_plugins
@@ -450,7 +448,7 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     file = str(p)
     doc = read_yaml(p)
     if doc is None:
-        raise InstanceError("file is empty", None, file)
+        raise InputError("file is empty", None, file)
     f = Fields(doc, "", file)
     name = f.req("suite", str)
     title = f.opt("title", str, "")
@@ -460,14 +458,14 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     plugins = []
     for i, item in enumerate(f.opt("plugins", list, [])):
         if not isinstance(item, str):
-            raise InstanceError("expected a module name or .py file", f"plugins[{i}]", file)
+            raise InputError("expected a module name or .py file", f"plugins[{i}]", file)
         if item.endswith(".py") or "/" in item:
             item = str((base_dir / item).resolve()) if not Path(item).is_absolute() else item
         plugins.append(item)
     try:
         import_plugins(plugins)
     except Exception as exc:
-        raise InstanceError(
+        raise InputError(
             f"cannot import plugin: {exc.__class__.__name__}: {exc}", "plugins", file
         ) from None
     ht = f.sub("hard_timeout", {})
@@ -507,7 +505,7 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
         sf.done()
     runs_raw = f.req("runs", list)
     if not runs_raw:
-        raise InstanceError("a suite needs at least one run", "runs", file)
+        raise InputError("a suite needs at least one run", "runs", file)
     f.done()
 
     runs: list[RunSpec] = []
@@ -515,22 +513,22 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
     for i, raw in enumerate(runs_raw):
         where = f"runs[{i}]"
         if not isinstance(raw, Mapping):
-            raise InstanceError(f"expected a mapping, got {type(raw).__name__}", where, file)
+            raise InputError(f"expected a mapping, got {type(raw).__name__}", where, file)
         min_scale = raw.get("min_scale")
         if min_scale is not None and (
             isinstance(min_scale, bool) or not isinstance(min_scale, (int, float))
         ):
-            raise InstanceError(f"expected a number, got {min_scale!r}", f"{where}.min_scale", file)
+            raise InputError(f"expected a number, got {min_scale!r}", f"{where}.min_scale", file)
         raw = _apply_scale(dict(raw), scale, where, file)
         rf = Fields(raw, where, file)
         problem = rf.req("problem", str)
         try:
             get_problem(problem)
-        except InstanceError as exc:
-            raise InstanceError(exc.message, f"{where}.problem", file) from None
+        except InputError as exc:
+            raise InputError(exc.message, f"{where}.problem", file) from None
         rname = rf.opt("name", str, f"{problem}-{i + 1}")
         if rname in names:
-            raise InstanceError(f"run name {rname!r} appears twice", f"{where}.name", file)
+            raise InputError(f"run name {rname!r} appears twice", f"{where}.name", file)
         names.add(rname)
         rf.opt("min_scale", float, None)
         rf.raw("scale", None)
@@ -554,7 +552,7 @@ def load_suite(path: str | os.PathLike, *, scale: float = 1.0) -> Suite:
                 gw = f"{where}.generate" + (f"[{j}]" if isinstance(gens, list) else "")
                 sources += _expand_generate(g, problem, gw, file)
         if not sources:
-            raise InstanceError("a run needs 'instances' or 'generate'", where, file)
+            raise InputError("a run needs 'instances' or 'generate'", where, file)
         unique: dict[str, dict[str, Any]] = {}
         for src in sources:  # overlapping grids (one-at-a-time sweeps through a common point)
             unique.setdefault(src["instance_id"], src)
@@ -813,7 +811,7 @@ def run_suite(
 
     mark_tasks(tasks, out, solutions)  # after the ids: saving a solution does not change a task
     if not tasks:
-        raise InstanceError(
+        raise InputError(
             "the suite selects no task (check --methods / --problems / min_scale)",
             None,
             str(suite.path),
@@ -879,7 +877,7 @@ def _lock_folder(out: Path):
                 alive = True
         if alive or not holder.isdigit():
             who = f" (pid {holder})" if holder.isdigit() else ""
-            raise InstanceError(
+            raise InputError(
                 f"another `mobopt bench`{who} is writing to this folder; wait for it or use "
                 "another -o",
                 None,
@@ -1064,34 +1062,32 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     unknown = [k for k in opts if k not in _EXTRA]
     if unknown:
         hint = difflib.get_close_matches(unknown[0], _EXTRA, n=1)
-        raise InstanceError(
+        raise InputError(
             f"unknown option --{unknown[0].replace('_', '-')}"
             + (f" (did you mean --{hint[0].replace('_', '-')}?)" if hint else "")
         )
     tl = opts.get("time_limit")
     if tl is not None and (isinstance(tl, bool) or not isinstance(tl, (int, float)) or tl <= 0):
-        raise InstanceError(f"--time-limit must be a positive number, got {tl!r}")
+        raise InputError(f"--time-limit must be a positive number, got {tl!r}")
     solutions = opts.get("solutions")
     if solutions is not None and (
         isinstance(solutions, bool) or not isinstance(solutions, int) or solutions < 0
     ):
-        raise InstanceError(
+        raise InputError(
             f"--solutions must be an integer >= 0 (instances per run), got {solutions!r}",
             "--solutions",
         )
     isolation = str(opts.get("isolation") or "auto")
     if isolation not in ("auto", "forkserver", "subprocess", "inline"):
-        raise InstanceError(
-            f"--isolation must be forkserver, subprocess or inline; got {isolation!r}"
-        )
+        raise InputError(f"--isolation must be forkserver, subprocess or inline; got {isolation!r}")
     workers = getattr(args, "workers", 1)
     workers = 1 if workers is None else int(workers)
     if workers < 1:
-        raise InstanceError(f"--workers must be >= 1, got {workers}", "--workers")
+        raise InputError(f"--workers must be >= 1, got {workers}", "--workers")
     scale = getattr(args, "scale", 1.0)
     scale = 1.0 if scale is None else float(scale)
     if not (math.isfinite(scale) and scale > 0):
-        raise InstanceError(f"--scale must be a finite number > 0, got {scale!r}", "--scale")
+        raise InputError(f"--scale must be a finite number > 0, got {scale!r}", "--scale")
     if getattr(args, "scheduler", None):
         _check_scheduler(str(args.scheduler))
     if getattr(args, "output", None):
@@ -1100,7 +1096,7 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
         check_output_dir(args.output, "-o")  # before the suite is read or planned
     run_all = bool(getattr(args, "all", False) or opts.get("all"))
     if run_all and getattr(args, "html", None):
-        raise InstanceError(
+        raise InputError(
             "--html writes the page of one suite; with --all, run mobopt report on each folder",
             "--html",
         )
@@ -1126,11 +1122,11 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     suite_arg = getattr(args, "suite", None)
     if run_all:
         if suite_arg:
-            raise InstanceError("give a suite or --all, not both")
+            raise InputError("give a suite or --all, not both")
         root = Path(args.output) if getattr(args, "output", None) else DEFAULT_ALL_DIR
         suites = [load_suite(p, scale=scale) for p in bundled_suites()]  # check them all first
         if not suites:
-            raise InstanceError("no bundled suites")
+            raise InputError("no bundled suites")
         index = []
         for s in suites:
             out = root / (s.name + (f"-x{scale:g}" if scale != 1.0 else ""))
@@ -1143,7 +1139,7 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
         _write_index(root, index)
         return 0
     if not suite_arg:
-        raise InstanceError("give a suite file (or a bundled suite name), or --all")
+        raise InputError("give a suite file (or a bundled suite name), or --all")
     res = run_suite(suite_arg, getattr(args, "output", None), **kwargs)
     if not quiet:
         print(summary_markdown(res["summary"]))
@@ -1171,12 +1167,12 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
         parts = urlsplit(text)
         host, port = parts.hostname, parts.port
     except ValueError as exc:  # a port out of range or not a number
-        raise InstanceError(
+        raise InputError(
             f"not a scheduler address ({exc}); expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
             "--scheduler",
         ) from None
     if not host or port is None:
-        raise InstanceError(
+        raise InputError(
             f"{address!r} is not a scheduler address; expected HOST:PORT, e.g. tcp://10.0.0.5:8786",
             "--scheduler",
         )
@@ -1186,7 +1182,7 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
         with socket.create_connection((host, port), timeout=timeout):
             pass
     except OSError as exc:
-        raise InstanceError(
+        raise InputError(
             f"no Dask scheduler answers at {host}:{port} ({exc.strerror or exc})", "--scheduler"
         ) from None
 
