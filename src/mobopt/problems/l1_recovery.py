@@ -46,7 +46,7 @@ PROBLEM = Problem(
     methods=(
         Method(
             "bp-highs",
-            solvers.solve_bp_highs,
+            solvers.bp_highs_l1_recovery,
             "exact",
             "basis pursuit LP per column, HiGHS dual simplex, model built once (certificate)",
             default=True,
@@ -61,7 +61,7 @@ PROBLEM = Problem(
         ),
         Method(
             "bp-clarabel",
-            solvers.solve_bp_clarabel,
+            solvers.bp_clarabel_l1_recovery,
             "exact",
             "basis pursuit per column, cvxpy + Clarabel with a Parameter for y (certificate)",
             options=Options(OUTPUT, CONIC, SOLVER_OPTIONS),
@@ -69,7 +69,7 @@ PROBLEM = Problem(
         ),
         Method(
             "socp",
-            solvers.solve_socp,
+            solvers.socp_l1_recovery,
             "exact",
             "basis pursuit denoising ||As-y|| <= eps per column, cvxpy + Clarabel (certificate)",
             options=Options(OUTPUT, CONIC, SOLVER_OPTIONS),
@@ -77,7 +77,7 @@ PROBLEM = Problem(
         ),
         Method(
             "lasso",
-            solvers.solve_lasso,
+            solvers.lasso_l1_recovery,
             "exact",
             "LASSO per column with OSQP, lambda searched so that ||As-y|| meets eps (certificate)",
             options=Options(
@@ -99,7 +99,7 @@ PROBLEM = Problem(
         ),
         Method(
             "omp",
-            solvers.solve_omp,
+            solvers.omp_l1_recovery,
             "heuristic",
             "orthogonal matching pursuit, batched over columns, support cap ~ rho_W(delta) M",
             options=Options(
@@ -117,7 +117,7 @@ PROBLEM = Problem(
         ),
         Method(
             "cosamp",
-            solvers.solve_cosamp,
+            solvers.cosamp_l1_recovery,
             "heuristic",
             "CoSaMP (Needell-Tropp), batched proxies, iteration cap",
             options=Options(

@@ -107,7 +107,7 @@ PROBLEM = Problem(
     methods=(
         Method(
             "exact",
-            solvers.solve_target_selection,
+            solvers.exact_target_selection,
             "exact",
             "covering-knapsack BLP with HiGHS (highspy matrix; the Pyomo model with backend=pyomo)",
             default=True,

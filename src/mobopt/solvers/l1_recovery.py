@@ -66,6 +66,12 @@ __all__ = [
     "cosamp_columns",
     "omp_support_cap",
     "cosamp_default_sparsity",
+    "bp_highs_l1_recovery",
+    "bp_clarabel_l1_recovery",
+    "socp_l1_recovery",
+    "lasso_l1_recovery",
+    "omp_l1_recovery",
+    "cosamp_l1_recovery",
 ]
 
 WARM_MODES = ("auto", "logical", "previous", "cold")
@@ -1029,7 +1035,7 @@ def _targets(inst: L1RecoveryInstance) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- registered methods
-def solve_bp_highs(
+def bp_highs_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1072,7 +1078,7 @@ def solve_bp_highs(
     )
 
 
-def solve_bp_clarabel(
+def bp_clarabel_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1104,7 +1110,7 @@ def solve_bp_clarabel(
     )
 
 
-def solve_socp(
+def socp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1141,7 +1147,7 @@ def solve_socp(
     )
 
 
-def solve_lasso(
+def lasso_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1198,7 +1204,7 @@ def solve_lasso(
     )
 
 
-def solve_omp(
+def omp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1230,7 +1236,7 @@ def solve_omp(
     )
 
 
-def solve_cosamp(
+def cosamp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1268,3 +1274,12 @@ def solve_cosamp(
         seed=seed,
         params={"sparsity": k, "max_iter": int(max_iter)},
     )
+
+
+# the entry points' earlier names (method entry points are named <method>_<problem>)
+solve_bp_highs = bp_highs_l1_recovery
+solve_bp_clarabel = bp_clarabel_l1_recovery
+solve_socp = socp_l1_recovery
+solve_lasso = lasso_l1_recovery
+solve_omp = omp_l1_recovery
+solve_cosamp = cosamp_l1_recovery

@@ -29,7 +29,7 @@ from mobopt.models.target_selection import build_target_selection, model_data
 from mobopt.solvers.highs import highs_version, solve_matrix, solve_with_highs
 
 __all__ = [
-    "solve_target_selection",
+    "exact_target_selection",
     "solve_target_selection_matrix",
     "greedy_target_selection",
     "umdpc_target_selection",
@@ -335,7 +335,7 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
     return run.status, run.stop, run.bound, idx, version, run.message, timing
 
 
-def solve_target_selection(
+def exact_target_selection(
     inst: TargetSelectionInstance,
     *,
     time_limit: float | None = None,
@@ -386,9 +386,9 @@ def solve_target_selection(
 
 
 def solve_target_selection_matrix(inst: TargetSelectionInstance, **options) -> Result:
-    """:func:`solve_target_selection` with ``backend="highspy"``."""
+    """:func:`exact_target_selection` with ``backend="highspy"``."""
     options["backend"] = "highspy"
-    return solve_target_selection(inst, **options)
+    return exact_target_selection(inst, **options)
 
 
 # --------------------------------------------------------------------------------------------
@@ -669,9 +669,9 @@ def stash_target_selection(
 
 
 def _default_runs(inst: TargetSelectionInstance) -> list[tuple[str, Result]]:
-    runs = [("exact", solve_target_selection(inst))]
+    runs = [("exact", exact_target_selection(inst))]
     other = "thesis" if inst.probability_model == "exact" else "exact"
-    runs.append((f"exact ({other} model)", solve_target_selection(inst.with_model(other))))
+    runs.append((f"exact ({other} model)", exact_target_selection(inst.with_model(other))))
     runs += [
         ("greedy", greedy_target_selection(inst)),
         ("umdpc", umdpc_target_selection(inst)),
@@ -809,3 +809,7 @@ def simulate_target_selection(
         "runs": out,
         "text": text,
     }
+
+
+# the entry points' earlier names (method entry points are named <method>_<problem>)
+solve_target_selection = exact_target_selection
