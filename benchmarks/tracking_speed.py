@@ -133,7 +133,7 @@ def motions(seeds: int) -> list[dict]:
     """The thesis's section 3.4: motions 1 (constant speed, bottom to top) and 2 (the U-turn)
     tracked in the TPM; estimation error in map units and in metres (back-mapped) after the first
     10 s (the thesis's "stable stage"), over ``seeds`` noise seeds."""
-    from mobopt.solvers.tracking import _config, run_filter
+    from mobopt.solvers.tracking import filter_config, run_filter
 
     base = api.load("tracking-thesis")
     rows = []
@@ -149,7 +149,7 @@ def motions(seeds: int) -> list[dict]:
                 units, metres, reacq = [], [], []
                 for seed in range(seeds):
                     run = run_filter(
-                        inst, _config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth
+                        inst, filter_config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth
                     )
                     units.append(float(np.hypot(*(run.estimates - truth_t).T)[10:].mean()))
                     metres.append(float(np.hypot(*(run.estimates_xy - truth.pos).T)[10:].mean()))

@@ -25,8 +25,8 @@ from mobopt.physics.sensing import (
 )
 from mobopt.physics.tpm import build_tpm, ens_anchors, radio_graph, sink_virtual_coordinates
 from mobopt.solvers.tracking import (
-    _config,
     discretise,
+    filter_config,
     integrate_riccati,
     run_filter,
     state_matrices,
@@ -312,7 +312,10 @@ def test_epsilon_zero_is_filterpys_extended_kalman_filter(domain):
     update), fed the same nodes and readings, give the same estimates."""
     inst = dataclasses.replace(api.load("tracking-small"), reacquire=False, p_guard="none")
     run = run_filter(
-        inst, _config(inst, domain=domain, epsilon=0.0, integrator="discrete"), seed=5, record=True
+        inst,
+        filter_config(inst, domain=domain, epsilon=0.0, integrator="discrete"),
+        seed=5,
+        record=True,
     )
     ref = _filterpy_replay(inst, run, domain)
     assert np.all(np.isfinite(run.estimates))
@@ -327,7 +330,7 @@ def test_epsilon_zero_with_probability_readings_in_the_physical_domain_is_filter
         p_guard="none",
         physical_measurement="probability",
     )
-    run = run_filter(inst, _config(inst, domain="physical", epsilon=0.0), seed=2, record=True)
+    run = run_filter(inst, filter_config(inst, domain="physical", epsilon=0.0), seed=2, record=True)
     assert np.allclose(run.estimates, _filterpy_replay(inst, run, "physical"), atol=1e-8)
 
 
@@ -337,8 +340,8 @@ def test_continuous_and_discrete_forms_both_track_the_small_instance():
     held, and the information form) both follow the U-turn to within a few decimetres and stay
     within 0.3 m of each other on average (they are different discretisations, not equal)."""
     inst = api.load("tracking-small")
-    d = run_filter(inst, _config(inst, epsilon=0.0, integrator="discrete"), seed=1)
-    c = run_filter(inst, _config(inst, epsilon=0.0, integrator="continuous"), seed=1)
+    d = run_filter(inst, filter_config(inst, epsilon=0.0, integrator="discrete"), seed=1)
+    c = run_filter(inst, filter_config(inst, epsilon=0.0, integrator="continuous"), seed=1)
     for run in (d, c):
         assert np.hypot(*(run.estimates - run.truth.pos).T).mean() < 0.2
     assert np.hypot(*(d.estimates - c.estimates).T).mean() < 0.3

@@ -14,7 +14,7 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
     Right: the topology-preserving map with the sink's map trajectory (eq. 8) and the TPM
     estimates of the results run in that domain. Without results, the corrected robust EKF is
     run in both domains (noise ``seed``, default 0)."""
-    from mobopt.solvers.tracking import _config, run_filter
+    from mobopt.solvers.tracking import filter_config, run_filter
 
     plt = pyplot()
     truth = inst.default_truth
@@ -30,7 +30,9 @@ def plot_tracking(inst, results, path, *, seed: int | None = None) -> None:
             runs.append((f"{res.method} ({res.solution.get('domain', inst.domain)})", est, est_t))
     if not runs:
         for dom in ("physical", "tpm"):
-            run = run_filter(inst, _config(inst, domain=dom), seed=0 if seed is None else seed)
+            run = run_filter(
+                inst, filter_config(inst, domain=dom), seed=0 if seed is None else seed
+            )
             runs.append(
                 (f"rekf ({dom})", run.estimates_xy, run.estimates if dom == "tpm" else None)
             )

@@ -69,6 +69,7 @@ from mobopt.instances.tracking import DOMAINS, FILTERS, TrackingInstance, Truth,
 from mobopt.physics.sensing import receive_probability_uncertain
 
 __all__ = [
+    "filter_config",
     "state_matrices",
     "discretise",
     "riccati_rhs",
@@ -216,7 +217,7 @@ class Run:
     step_cpu_seconds: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
-def _config(
+def filter_config(
     inst: TrackingInstance,
     *,
     domain=None,
@@ -225,6 +226,8 @@ def _config(
     horizon=None,
     riccati="corrected",
 ) -> FilterConfig:
+    """The filter's settings for ``inst``: each given option overrides the instance's value
+    (``domain``, ``epsilon`` >= 0, ``integrator``, ``horizon`` >= 1 samples)."""
     eps = inst.epsilon if epsilon is None else float(epsilon)
     if not (math.isfinite(eps) and eps >= 0):
         raise InstanceError(f"must be >= 0, got {eps!r}", "epsilon")
@@ -630,7 +633,7 @@ def rekf_tracking(
     return _run_method(
         inst,
         "rekf",
-        _config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
+        filter_config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
         seed,
         motion_seed,
     )
@@ -651,7 +654,7 @@ def rekf_thesis_tracking(
     return _run_method(
         inst,
         "rekf-thesis",
-        _config(
+        filter_config(
             inst,
             domain=domain,
             epsilon=epsilon,
@@ -677,7 +680,7 @@ def ekf_tracking(
     return _run_method(
         inst,
         "ekf",
-        _config(inst, domain=domain, epsilon=0.0, integrator=integrator, horizon=horizon),
+        filter_config(inst, domain=domain, epsilon=0.0, integrator=integrator, horizon=horizon),
         seed,
         motion_seed,
     )
@@ -705,7 +708,7 @@ def exact_tracking(
     return _run_method(
         inst,
         "exact",
-        _config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
+        filter_config(inst, domain=domain, epsilon=epsilon, integrator=integrator, horizon=horizon),
         seed,
         motion_seed,
         bound=0.0,
@@ -823,7 +826,7 @@ def simulate_tracking(
         truth = inst.truth(mseed) if mseed is not None else inst.default_truth
         runs = {}
         for dom in DOMAINS:
-            cfg = _config(
+            cfg = filter_config(
                 inst, domain=dom, epsilon=eps, integrator=integ, horizon=horizon, riccati=riccati
             )
             runs[dom] = run_filter(inst, cfg, seed=base + i, truth=truth)
@@ -952,7 +955,7 @@ def filter_step_cost(
     """Cost of every filter step of one run (s): wall time (mean, median, 90th percentile, max)
     and the thread's CPU time (median, 90th percentile, max; free of the waits of a loaded
     machine), and the nodes used per update."""
-    cfg = _config(inst, domain=domain, integrator=integrator)
+    cfg = filter_config(inst, domain=domain, integrator=integrator)
     run = run_filter(inst, cfg, seed=seed, timing=True)
     t = run.step_seconds[1:]
     c = run.step_cpu_seconds[1:]
