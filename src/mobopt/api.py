@@ -13,12 +13,12 @@ import math
 import re
 import time
 import traceback
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from mobopt.core.errors import InstanceError, SolverUnavailableError
 from mobopt.core.options import validate_run_options
-from mobopt.core.problem import Method
+from mobopt.core.problem import Instance, Method, Model
 from mobopt.core.results import NO_GAP, Result, Results, Status, Stop, gap_to, table_bound
 from mobopt.problems import REGISTRY, get_problem, load_instance
 
@@ -84,12 +84,12 @@ def _missing_requirement(m: Method) -> str | None:
     return None if found else m.requires
 
 
-def _accepts(func, name: str) -> bool:
+def _accepts(func: Callable[..., Any], name: str) -> bool:
     sig = inspect.signature(func)
     return name in sig.parameters or any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
 
 
-def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
+def verify(inst: Instance, result: Result, *, rel_tol: float = 1e-6) -> Result:
     """Judge ``result`` with the instance's evaluator and return the updated result.
 
     The objective becomes the evaluator's value. ``verified`` is True when the solution is
@@ -116,7 +116,7 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
         msg = (
             msg + "; " if msg else ""
         ) + f"evaluator objective {ev.objective} differs from claimed {claimed}"
-    status = result.status
+    status: Status = result.status
     if not ev.feasible:
         status = Status.INVALID  # a solution the evaluator rejects is never reported as feasible
     elif status == Status.OPTIMAL and not ok:
@@ -133,7 +133,9 @@ def verify(inst, result: Result, *, rel_tol: float = 1e-6) -> Result:
     )
 
 
-def _error_result(inst, m: Method, message: str, seed: int | None, runtime: float = 0.0) -> Result:
+def _error_result(
+    inst: Instance, m: Method, message: str, seed: int | None, runtime: float = 0.0
+) -> Result:
     """The row of a method that could not run or failed: status ``error``, ``message`` why."""
     return Result(
         inst.problem,
@@ -156,7 +158,7 @@ def _with_defaults(m: Method, kwargs: Mapping[str, Any]) -> dict[str, Any]:
     return {**{o.name: o.default for o in m.options.items}, **kwargs}
 
 
-def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
+def _preload(m: Method, kwargs: Mapping[str, Any]) -> tuple[str, ...]:
     """The libraries to import before ``m`` starts: its declared ones, and Pyomo whenever a
     ``backend`` option asks for the declared Pyomo model."""
     extra = ("pyomo.environ",) if kwargs.get("backend") == "pyomo" else ()
@@ -164,7 +166,7 @@ def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
 
 
 def solve(
-    inst,
+    inst: Instance,
     method: str | None = None,
     *,
     time_limit: float | None = None,
@@ -225,12 +227,12 @@ def solve(
 
 
 def compare(
-    inst,
+    inst: Instance,
     methods: Iterable[str] | None = None,
     *,
     time_limit: float | None = None,
     seed: int | None = None,
-    progress=None,
+    progress: Callable[[int, int, str | None], object] | None = None,
     **options: Any,
 ) -> Results:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
@@ -296,7 +298,7 @@ def compare(
     return out
 
 
-def _model(inst):
+def _model(inst: Instance) -> Model:
     spec = get_problem(inst.problem)
     if spec.model is None:
         raise InstanceError(
@@ -307,12 +309,12 @@ def _model(inst):
     return spec.model
 
 
-def build_model(inst):
+def build_model(inst: Instance) -> Any:
     """The declared exact model of the instance (a Pyomo model), as ``export`` writes it."""
     return _model(inst).build(inst)
 
 
-def formulation(inst) -> str:
+def formulation(inst: Instance) -> str:
     """The formulation (docstring of the model builder) for this instance's variant."""
     return str(Formulation.of(inst))
 
@@ -332,11 +334,11 @@ class Formulation:
     Only the model is kept: the builders' sections about the Python function (parameters,
     return value, exceptions) are left out (:func:`mobopt.core.display.formulation_only`)."""
 
-    def __init__(self, parts: list[tuple[str, str]]):
+    def __init__(self, parts: list[tuple[str, str]]) -> None:
         self.parts = parts  # (builder's qualified name, docstring)
 
     @classmethod
-    def of(cls, inst) -> Formulation:
+    def of(cls, inst: Instance) -> Formulation:
         from mobopt.core.display import formulation_only
 
         return cls(
@@ -382,12 +384,12 @@ class Formulation:
         )
 
 
-def formulation_display(inst) -> Formulation:
+def formulation_display(inst: Instance) -> Formulation:
     """:class:`Formulation` of the instance (shows as typeset math in Jupyter)."""
     return Formulation.of(inst)
 
 
-def export_model(inst, path: str) -> None:
+def export_model(inst: Instance, path: str) -> None:
     """Write the exact model as an LP or MPS file (chosen by the extension)."""
     from mobopt.core.files import check_output, output_path
 
@@ -429,7 +431,7 @@ def format_value(v: Any, digits: int = 6) -> str:
     return str(v)
 
 
-def best_bound(results) -> tuple[float | None, str | None]:
+def best_bound(results: Sequence[Result]) -> tuple[float | None, str | None]:
     """The best bound proven for the problem among ``results`` and the method that proved it,
     leaving out exact methods of a restricted model (:attr:`Method.restricted`)."""
     if not results:
@@ -438,7 +440,7 @@ def best_bound(results) -> tuple[float | None, str | None]:
     return table_bound(results, {n for n, m in ms.items() if m.restricted})
 
 
-def comparison_rows(results) -> tuple[list[list[str]], list[str]]:
+def comparison_rows(results: Sequence[Result]) -> tuple[list[list[str]], list[str]]:
     """The rows of a comparison table (one per result, the columns of :data:`COMPARISON_HEADER`)
     and the lines under it.
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import types
+from collections.abc import Callable
 from typing import Any
 
 __all__ = ["lazy_import", "lazy_attr"]
@@ -34,7 +35,7 @@ class _LazyModule(types.ModuleType):
         self.__dict__[attr] = value
         return value
 
-    def __dir__(self):
+    def __dir__(self) -> list[str]:
         return dir(self._load())
 
     def __repr__(self) -> str:
@@ -49,7 +50,7 @@ def lazy_import(name: str) -> Any:
     return sys.modules.get(name) or _LazyModule(name)
 
 
-def lazy_attr(module: str, name: str):
+def lazy_attr(module: str, name: str) -> Callable[..., Any]:
     """A callable standing for ``module.name``, importing ``module`` on the first call."""
 
     def call(*args: Any, **kwargs: Any) -> Any:

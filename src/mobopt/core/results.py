@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Iterable, Mapping
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -72,7 +72,13 @@ class Results(list):
     table in Jupyter; otherwise a plain list. ``skipped`` holds ``(method, reason)`` for the
     methods left out because the instance is outside their declared range."""
 
-    def __init__(self, items=(), *, skipped=(), restricted=()):
+    def __init__(
+        self,
+        items: Iterable[Result] = (),
+        *,
+        skipped: Iterable[tuple[str, str]] = (),
+        restricted: Iterable[str] = (),
+    ) -> None:
         super().__init__(items)
         self.skipped: list[tuple[str, str]] = list(skipped)
         #: methods whose bound holds for a restricted model only (never the table's best bound)
@@ -124,7 +130,9 @@ def gap_to(objective: float | None, bound: float | None, sense: str = "max") -> 
     return diff / abs(objective)
 
 
-def table_bound(results, restricted=()) -> tuple[float | None, str | None]:
+def table_bound(
+    results: Iterable[Result], restricted: Collection[str] = ()
+) -> tuple[float | None, str | None]:
     """The best bound proven for the problem among ``results`` (an optimum proves itself; failed
     or rejected runs and the methods named in ``restricted`` prove nothing) and its method."""
     best, who = None, None
@@ -145,10 +153,8 @@ def table_bound(results, restricted=()) -> tuple[float | None, str | None]:
 
 def json_safe(value: Any) -> Any:
     """Convert to plain JSON types; non-finite floats become ``None`` (JSON has no inf/NaN)."""
-    try:
-        import numpy as np
-    except ImportError:  # pragma: no cover
-        np = None
+    import numpy as np  # a dependency of mobopt; imported here to keep ``core`` light to import
+
     if isinstance(value, Enum):
         return value.value
     if isinstance(value, bool) or value is None or isinstance(value, str):
@@ -157,15 +163,14 @@ def json_safe(value: Any) -> Any:
         return value
     if isinstance(value, float):
         return value if math.isfinite(value) else None
-    if np is not None:
-        if isinstance(value, np.bool_):
-            return bool(value)
-        if isinstance(value, np.integer):
-            return int(value)
-        if isinstance(value, np.floating):
-            return json_safe(float(value))
-        if isinstance(value, np.ndarray):
-            return [json_safe(v) for v in value.tolist()]
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return json_safe(float(value))
+    if isinstance(value, np.ndarray):
+        return [json_safe(v) for v in value.tolist()]
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {k: json_safe(v) for k, v in dataclasses.asdict(value).items()}
     if isinstance(value, Mapping):
@@ -266,7 +271,7 @@ class Result:
 
     def to_json(self) -> dict[str, Any]:
         """The result JSON of ``docs/contract.md`` (plus ``seed``, ``params``, ``metrics``, ``message``)."""
-        return json_safe(
+        doc: dict[str, Any] = json_safe(
             {
                 "problem": self.problem,
                 "instance": self.instance,
@@ -287,6 +292,7 @@ class Result:
                 "message": self.message,
             }
         )
+        return doc
 
     @classmethod
     def from_json(

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mobopt.core.lazy import lazy_attr
-from mobopt.geometry.intersect import _in_arc
+from mobopt.geometry.distances import in_arc as _in_arc
 from mobopt.geometry.primitives import EPS
 
 csr_array = lazy_attr("scipy.sparse", "csr_array")

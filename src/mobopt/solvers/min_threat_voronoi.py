@@ -28,7 +28,8 @@ import math
 import numpy as np
 
 from mobopt.core.lazy import lazy_attr
-from mobopt.geometry.intersect import _pad, _psd
+from mobopt.geometry.distances import point_arc_distances as _pad
+from mobopt.geometry.distances import point_segment_distances as _psd
 
 Voronoi = lazy_attr("scipy.spatial", "Voronoi")
 cKDTree = lazy_attr("scipy.spatial", "cKDTree")
