@@ -71,3 +71,27 @@ def test_normalise_masks_only_the_time_column():
     table = "method  objective  time (s)\n------  ---------  --------\nexact   19.8       0.013\n"
     assert gen.normalise(table) == gen.normalise(table.replace("0.013", "1.250"))
     assert gen.normalise(table) != gen.normalise(table.replace("19.8", "19.9"))
+
+
+def _python_blocks(path: Path) -> list[str]:
+    import re
+
+    return re.findall(r"```python\n(.*?)```", path.read_text(), re.S)
+
+
+@pytest.mark.solver
+def test_readme_python_example_runs(capsys):
+    blocks = _python_blocks(ROOT / "README.md")
+    assert blocks, "the README has a Python example"
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), {})
+    import yaml
+
+    from mobopt.instances.schema import BUNDLED_DIR
+
+    known = yaml.safe_load((BUNDLED_DIR / "kdd-campolide.yaml").read_text())["best_known"]
+    words = capsys.readouterr().out.split()
+    # status, objective, bound (the recorded optimum) and greedy's share of it
+    assert words[0] == "optimal"
+    assert float(words[1]) == float(words[2]) == pytest.approx(known["objective"])
+    assert 0.0 < float(words[3]) <= 1.0
