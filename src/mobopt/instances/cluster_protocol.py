@@ -920,8 +920,13 @@ def evaluate_cluster_protocol(
 
     A run that stops before any node dies (``max_rounds`` reached) is feasible with
     FND = the rounds run, a lower bound. The claimed ``fnd`` / ``hnd`` / ``death_round`` must agree
-    with the ledger.
+    with the ledger. MASP and MobiCluster runs go to their flow ledger
+    (:func:`mobopt.instances.cluster_baselines.evaluate_flow_run`).
     """
+    if isinstance(solution, Mapping) and solution.get("variant") in ("masp", "mobicluster"):
+        from mobopt.instances.cluster_baselines import evaluate_flow_run
+
+        return evaluate_flow_run(inst, solution)
     try:
         led = ledger(inst, solution)
     except (KeyError, TypeError, ValueError, IndexError) as exc:

@@ -7,6 +7,7 @@ from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import cluster_protocol as data
 from mobopt.models.cluster_protocol import build_cluster_protocol_lp
 from mobopt.plotting.cluster_protocol import plot_cluster_protocol
+from mobopt.solvers import cluster_baselines as baselines
 from mobopt.solvers import cluster_protocol as solvers
 
 __all__ = ["PROBLEM"]
@@ -19,6 +20,58 @@ UNTIL = Options(
         "run until the first death (fnd), half dead (hnd) or all dead (all)",
         choices=solvers.UNTIL,
     )
+)
+
+_POSITIVE = {"min": 0.0, "min_exclusive": True}
+MASP_OPTIONS = Options(
+    UNTIL,
+    Option(
+        "assignment",
+        str,
+        "exact",
+        "subsink assignment the run uses: the integer program (HiGHS) or the greedy heuristic",
+        choices=("exact", "greedy"),
+    ),
+    Option(
+        "rebuild",
+        str,
+        "greedy",
+        "assignment after a node dies (FND never depends on it): greedy, or the same method",
+        choices=("greedy", "same"),
+    ),
+    Option("node_range", float, 30.0, "node communication range (m)", **_POSITIVE),
+    Option("ms_range", float, 30.0, "mobile sink range: subsinks lie within it (m)", **_POSITIVE),
+    Option("speed", float, 10.0, "bus speed (m/s), sets the sink's contact time", **_POSITIVE),
+    Option("rate", float, 250_000.0, "sink link rate (bit/s)", **_POSITIVE),
+    Option("slack", int, 0, "candidate subsinks up to this many hops beyond the shortest", min=0),
+)
+MOBICLUSTER_OPTIONS = Options(
+    UNTIL,
+    Option("node_range", float, 60.0, "node communication range (m)", **_POSITIVE),
+    Option("ms_range", float, 100.0, "mobile sink range (m)", **_POSITIVE),
+    Option(
+        "rn_range", float, None, "rendezvous nodes lie within it (m; default ms_range)", **_POSITIVE
+    ),
+    Option("radius_near", float, 20.0, "cover range of nodes near the route (m)", **_POSITIVE),
+    Option("radius_far", float, 30.0, "cover range of nodes far from the route (m)", **_POSITIVE),
+    Option(
+        "split",
+        float,
+        None,
+        "route distance between near and far (m; default half the largest)",
+        min=0.0,
+    ),
+    Option("candidate_p", float, 0.2, "probability of becoming a CH candidate", min=0.0, max=1.0),
+    Option(
+        "aggregation", float, 0.3, "a head's packet: this share of its cluster's raw bits", min=0.0
+    ),
+    Option(
+        "rounds_per_cycle",
+        int,
+        None,
+        "rounds between reclusterings (default the instance's k)",
+        min=1,
+    ),
 )
 
 GENERATOR_OPTIONS = Options(
@@ -98,6 +151,21 @@ PROBLEM = Problem(
             "heuristic",
             "LEACH baseline: p = 0.05 heads per cycle, heads send straight to the route",
             options=UNTIL,
+        ),
+        Method(
+            "masp",
+            baselines.masp_cluster_protocol,
+            "heuristic",
+            "MASP baseline: flat, shortest paths to subsinks assigned by an integer program (HiGHS)",
+            options=MASP_OPTIONS,
+            preload=("highspy",),
+        ),
+        Method(
+            "mobicluster",
+            baselines.mobicluster_cluster_protocol,
+            "heuristic",
+            "MobiCluster baseline: two cover-range sizes, 30 % aggregation, rendezvous nodes",
+            options=MOBICLUSTER_OPTIONS,
         ),
     ),
     model=Model(_first_cycle_lp, lambda inst: build_cluster_protocol_lp),
