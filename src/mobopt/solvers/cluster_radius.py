@@ -631,6 +631,10 @@ def _one_seed(
     return first
 
 
+#: Clusterings ``simulate`` can run: the thesis's two, and the two baselines it compares with.
+SCHEMES = ("I1", "I2", "masp", "mobicluster")
+
+
 def _options(options: Mapping[str, Any]) -> dict:
     opts = dict(options)
     out = {
@@ -649,9 +653,10 @@ def _options(options: Mapping[str, Any]) -> dict:
         )
     schemes = out["schemes"]
     schemes = [s.strip() for s in schemes.split(",")] if isinstance(schemes, str) else list(schemes)
-    if not schemes or any(s not in ("I1", "I2") for s in schemes):
+    if not schemes or any(s not in SCHEMES for s in schemes):
         raise InstanceError(
-            f"schemes must be a subset of I1,I2, got {out['schemes']!r}", "simulate.schemes"
+            f"schemes must be a subset of {','.join(SCHEMES)}, got {out['schemes']!r}",
+            "simulate.schemes",
         )
     out["schemes"] = schemes
     if out["hops"] not in ("graph", "euclidean"):
@@ -705,7 +710,7 @@ def simulate_cluster_radius(
     before the first node would run out of energy. Reported against the analytic ``C*``, mean
     member hops ``E_intra / (TP (N - C))`` and ``E*/N``.
 
-    Options: ``radius``, ``schemes`` ("I1,I2"), ``hops`` ("graph" | "euclidean"), ``compete``
+    Options: ``radius``, ``schemes`` ("I1,I2"; also ``masp``, ``mobicluster``: :mod:`mobopt.solvers.cluster_radius_baselines`), ``hops`` ("graph" | "euclidean"), ``compete``
     ("range" | "hops"), ``initial_energy`` (5000), ``energy_spread`` (0.1), ``lifetime`` (true),
     ``max_rounds`` (100000).
 
@@ -741,8 +746,10 @@ def simulate_cluster_radius(
     children = root.spawn(trials)
     per_seed: dict[str, list[dict]] = {s: [] for s in opts["schemes"]}
     isolated = []
+    from mobopt.solvers.cluster_radius_baselines import masp_tours, mobicluster_tours
+
     for child in children:
-        s_dep, s_i1, s_i2 = child.spawn(3)
+        s_dep, s_i1, s_i2, _, s_mc = child.spawn(5)
         dep = deploy(
             inst,
             np.random.default_rng(s_dep),
@@ -774,6 +781,20 @@ def simulate_cluster_radius(
                         max_rounds=opts["max_rounds"],
                     )
                 )
+        if "masp" in opts["schemes"]:
+            per_seed["masp"].append(
+                masp_tours(inst, dep, lifetime=opts["lifetime"], max_rounds=opts["max_rounds"])
+            )
+        if "mobicluster" in opts["schemes"]:
+            per_seed["mobicluster"].append(
+                mobicluster_tours(
+                    inst,
+                    dep,
+                    np.random.default_rng(s_mc),
+                    lifetime=opts["lifetime"],
+                    max_rounds=opts["max_rounds"],
+                )
+            )
     analytic = {
         "clusters": clusters,
         "ahd": ev.metrics["avg_member_hops"],
@@ -808,7 +829,9 @@ def simulate_cluster_radius(
         "disconnected_from_sink_share": _stats(isolated),
     }
     for scheme, rows in per_seed.items():
-        report[scheme] = {k: _stats([r[k] for r in rows if r[k] is not None]) for k in keys}
+        report[scheme] = {k: _stats([r[k] for r in rows if r.get(k) is not None]) for k in keys}
+        if scheme in ("masp", "mobicluster"):
+            report[scheme]["books_balance"] = all(r["books_balance"] for r in rows)
     report["per_seed"] = {s: rows for s, rows in per_seed.items()}
     report["runtime_s"] = time.perf_counter() - t_start
     # text table
