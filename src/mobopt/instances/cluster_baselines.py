@@ -21,7 +21,8 @@ model alone:
 
 It checks the structure it is given (members within ``node_range`` of their head, hops within
 ``node_range``, the uploader within ``ms_range`` of the route, paths through alive participants,
-for MASP every path a shortest path in hops to a subsink) and that every node's books balance:
+for MASP every path a shortest path in hops to a subsink; a node MASP leaves out, because the
+sink's contact time cannot take its packet, spends nothing) and that every node's books balance:
 initial energy = spent + residual, and no node recorded alive ends below zero.
 """
 
@@ -146,12 +147,11 @@ def _check_flow(inst, cyc, alive, k, variant, node_range, ms_range, D) -> list[s
     if len(starts) != len(paths) or sorted(starts) != np.flatnonzero(ch).tolist():
         return out + [f"cycle {k}: every head needs exactly one path"]
     rd = inst.route_distance
-    uploaders = np.flatnonzero(part & (rd <= ms_range + _LENGTH_TOL))
     hops_to = {}
     for p in paths:
         p = np.asarray(p, dtype=np.int64)
-        if np.any(p < 0) or np.any(p >= n) or np.any(~part[p]):
-            out.append(f"cycle {k}: a path passes a node that does not take part")
+        if np.any(p < 0) or np.any(p >= n) or np.any(~alive[p]):
+            out.append(f"cycle {k}: a path passes a node that is not alive")
             continue
         if len(set(p.tolist())) != len(p):
             out.append(f"cycle {k}: the path of head {p[0]} visits a node twice")
@@ -162,13 +162,9 @@ def _check_flow(inst, cyc, alive, k, variant, node_range, ms_range, D) -> list[s
         if variant == "masp":
             j = int(p[-1])
             if j not in hops_to:
-                hops_to[j] = unit_disk_hops(D, part, node_range, [j])
+                hops_to[j] = unit_disk_hops(D, alive, node_range, [j])
             if hops_to[j][p[0]] != len(p) - 1:
                 out.append(f"cycle {k}: the path of node {p[0]} is not a shortest path")
-    if variant == "masp":  # a node left out must have no path to any subsink
-        reach = unit_disk_hops(D, alive, node_range, uploaders) if uploaders.size else None
-        if reach is not None and np.any(alive & ~part & (reach >= 0)):
-            out.append(f"cycle {k}: a node with a path to a subsink is left out")
     return out
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.results import Result, Status, Stop
-from mobopt.instances.cluster_baselines import evaluate_flow_run, unit_disk_hops
+from mobopt.instances.cluster_baselines import evaluate_flow_run
 from mobopt.instances.cluster_protocol import (
     ENERGY_RTOL,
     PROBLEM_ID,
@@ -163,10 +163,11 @@ def _feasible_upload(assign: np.ndarray, subsinks: np.ndarray, capacity) -> bool
 
 
 def masp_greedy(cands: Sequence[np.ndarray], subsinks: np.ndarray, capacity=None) -> np.ndarray:
-    """The greedy assignment: sensors with the fewest candidate subsinks first (ties: fewest
-    hops, then index... here index), each to the candidate with the smallest load that still has
-    upload time; a subsink's share of a slice is the slice's capacity split equally among the
-    subsinks then in range."""
+    """The greedy assignment: sensors with the fewest candidate subsinks first (ties: the lower
+    index), each to the candidate with the smallest load that still has upload time, a subsink's
+    share of a slice being the slice's capacity split equally among the subsinks then in range;
+    then every sensor left out tries its candidates again, least loaded first, and keeps the
+    first one with which the sink's whole contact time can still take every packet (an LP)."""
     n = len(cands)
     share = {int(j): math.inf for j in subsinks}
     if capacity:
@@ -185,6 +186,16 @@ def masp_greedy(cands: Sequence[np.ndarray], subsinks: np.ndarray, capacity=None
         if best is not None:
             assign[i] = best
             load[best] += 1
+    if capacity:  # repair: a node the equal shares left out joins where the sink can still take it
+        for i in order:
+            if assign[i] >= 0:
+                continue
+            for j in sorted(np.asarray(cands[i]).tolist(), key=lambda j: (load[j], j)):
+                assign[i] = j
+                if _feasible_upload(assign, subsinks, capacity):
+                    load[j] += 1
+                    break
+                assign[i] = -1
     return assign
 
 
@@ -212,14 +223,24 @@ def masp_exact(cands, subsinks, n: int, capacity=None, *, time_limit=None, start
     return assign, run, model
 
 
+def _hops_from(D: np.ndarray, on: np.ndarray, node_range: float, roots: np.ndarray) -> np.ndarray:
+    """Hop counts (roots x nodes, -1 = unreachable) over the unit-disk graph of the nodes ``on``."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import shortest_path
+
+    adj = (D <= node_range + 1e-9) & on[None, :] & on[:, None]
+    np.fill_diagonal(adj, False)
+    h = shortest_path(csr_matrix(adj), directed=False, unweighted=True, indices=roots)
+    return np.where(np.isfinite(h), h, -1).astype(np.int64)
+
+
 def _bfs_parent(D: np.ndarray, on: np.ndarray, node_range: float, root: int, hop: np.ndarray):
     """Next hop towards ``root`` from every node: the nearest neighbour one hop closer."""
     n = len(on)
     par = np.full(n, -1, dtype=np.int64)
-    adj = (D <= node_range + 1e-9) & on[None, :]
-    for v in np.flatnonzero(on & (hop > 0)):
-        c = np.flatnonzero(adj[v] & (hop == hop[v] - 1))
-        par[v] = c[np.argmin(D[v, c])]
+    rows = np.flatnonzero(on & (hop > 0))
+    ok = (D[rows] <= node_range + 1e-9) & on[None, :] & (hop[None, :] == hop[rows, None] - 1)
+    par[rows] = np.argmin(np.where(ok, D[rows], np.inf), axis=1)  # ties: the lower index
     return par
 
 
@@ -291,7 +312,7 @@ def masp_structure(inst, alive, D, s: MaspSettings, cache: dict) -> FlowCycle | 
     subsinks = np.flatnonzero(alive & (rd <= s.ms_range))
     if subsinks.size == 0:
         return None
-    H = np.stack([unit_disk_hops(D, alive, s.node_range, [j]) for j in subsinks])
+    H = _hops_from(D, alive, s.node_range, subsinks)
     cands = masp_candidates(H, subsinks, s.slack)
     capacity = masp_slices(inst.xy[subsinks], subsinks, inst.route, s, inst.protocol.data_bits)
     t0 = time.perf_counter()

@@ -39,8 +39,8 @@ Variants (``variant``):
     diagonal, members join the nearest head, every head sends straight to the route.
 
 Limits: mobopt re-clusters only at cycle ends and after a death; the thesis does not say what
-happens after a death inside a cycle. MASP and MobiCluster are not implemented (the thesis's
-figures for them are quoted in the documentation only).
+happens after a death inside a cycle. MASP and MobiCluster, the thesis's published baselines,
+are in :mod:`mobopt.solvers.cluster_baselines`.
 """
 
 from __future__ import annotations
