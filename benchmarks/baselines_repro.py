@@ -128,7 +128,10 @@ def part1_sweep(seeds, log):
         for label, s in {
             "MASP exact assignment": MaspSettings(),
             "MASP greedy assignment": MaspSettings(assignment="greedy"),
-            "MASP bus 40 m/s (contact time binds)": MaspSettings(speed=40.0),
+            "MASP bus 20 m/s": MaspSettings(speed=20.0),
+            "MASP bus 40 m/s (contact time binds; IP limited to 30 s)": MaspSettings(
+                speed=40.0, time_limit=30.0
+            ),
             "MASP slack 1 hop": MaspSettings(slack=1),
         }.items():
             run = _flow(inst, "masp", s, [0], "fnd")[0]
@@ -163,6 +166,41 @@ def part2(trials, log, measurements=None, aggregation_note=""):
                 for s in ("I1", "I2", "masp", "mobicluster")
             )
         )
+    return out
+
+
+def part2_sweep(trials, log):
+    """MobiCluster's open choices in ch. 6 on the same deployments as ``simulate``'s seeds."""
+    from mobopt.solvers.cluster_radius import deploy
+    from mobopt.solvers.cluster_radius_baselines import mobicluster_tours
+
+    grid = {
+        "default (radii 2/3, aggregation 0.3)": {},
+        "aggregation 0.7": {"aggregation": 0.7},
+        "aggregation 1.0 (none)": {"aggregation": 1.0},
+        "radii 3/4": {"radius_near": 3.0, "radius_far": 4.0},
+        "radii 4/6": {"radius_near": 4.0, "radius_far": 6.0},
+        "candidate p 0.1": {"candidate_p": 0.1},
+    }
+    out = {}
+    for n in (200, 400, 600, 800):
+        inst = api.load(f"cluster-radius-n{n}")
+        children = np.random.SeedSequence(0).spawn(trials)
+        deps = []
+        for child in children:
+            s_dep, _, _, _, s_mc = child.spawn(5)
+            deps.append((deploy(inst, np.random.default_rng(s_dep)), s_mc))
+        out[n] = {}
+        for label, kw in grid.items():
+            rows = [mobicluster_tours(inst, d, np.random.default_rng(sm), **kw) for d, sm in deps]
+            out[n][label] = {
+                "energy_per_node": _stats([r["energy_per_node"] for r in rows]),
+                "lifetime": _stats([r["lifetime"] for r in rows]),
+            }
+            log(
+                f"  ch6 N={n} mobicluster {label}: E {out[n][label]['energy_per_node']['mean']:.1f}"
+                f" L {out[n][label]['lifetime']['mean']:.1f}"
+            )
     return out
 
 
@@ -226,6 +264,7 @@ def main(argv=None):
     ap.add_argument("--sweep-seeds", type=int, default=5)
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--out", default="docs/benchmarks")
+    ap.add_argument("--parts", default="all", help="all, or a list of ch5,ch5_sweep,ch6,ch6_sweep")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -234,13 +273,25 @@ def main(argv=None):
     def log(msg):
         print(f"[{time.perf_counter() - t0:7.1f} s] {msg}", flush=True)
 
+    raw = out / "baselines_raw.json"
+    parts = set(args.parts.split(","))
     res = {"settings": vars(args)}
-    res["ch5"] = part1(list(range(args.seeds)), log)
-    res["ch5_sweep"] = part1_sweep(list(range(args.sweep_seeds)), log)
-    res["ch6"] = part2(args.trials, log)
-    res["ch6_M10"] = part2(args.trials, log, measurements=10)
-    res["seconds"] = time.perf_counter() - t0
-    (out / "baselines_raw.json").write_text(json.dumps(res, indent=1, default=str))
+    if parts != {"all"} and raw.exists():  # add to an earlier run's results
+        res = json.loads(raw.read_text())
+        for key in ("ch6", "ch6_M10", "ch6_sweep"):
+            if key in res:
+                res[key] = {int(k): v for k, v in res[key].items()}
+    if parts & {"all", "ch5"}:
+        res["ch5"] = part1(list(range(args.seeds)), log)
+    if parts & {"all", "ch5_sweep"}:
+        res["ch5_sweep"] = part1_sweep(list(range(args.sweep_seeds)), log)
+    if parts & {"all", "ch6"}:
+        res["ch6"] = part2(args.trials, log)
+        res["ch6_M10"] = part2(args.trials, log, measurements=10)
+    if parts & {"all", "ch6_sweep"}:
+        res["ch6_sweep"] = part2_sweep(args.trials, log)
+    res["seconds_" + args.parts] = time.perf_counter() - t0
+    raw.write_text(json.dumps(res, indent=1, default=str))
     figure(res, out / "baselines.png")
     log(f"wrote {out / 'baselines_raw.json'} and {out / 'baselines.png'}")
 

@@ -75,7 +75,7 @@ class MaspSettings:
     step: float = 1.0  # length of a capacity slice along the route (m)
     slack: int = 0  # candidate subsinks up to this many hops beyond the shortest
     assignment: str = "exact"  # or "greedy"
-    time_limit: float | None = None
+    time_limit: float | None = 60.0  # per assignment IP; then incumbent + bound
     rebuild: str = "greedy"  # assignment after a death: "greedy", or the "same" method
 
 
@@ -166,8 +166,9 @@ def masp_greedy(cands: Sequence[np.ndarray], subsinks: np.ndarray, capacity=None
     """The greedy assignment: sensors with the fewest candidate subsinks first (ties: the lower
     index), each to the candidate with the smallest load that still has upload time, a subsink's
     share of a slice being the slice's capacity split equally among the subsinks then in range;
-    then every sensor left out tries its candidates again, least loaded first, and keeps the
-    first one with which the sink's whole contact time can still take every packet (an LP)."""
+    then every sensor left out tries its three least loaded candidates again and keeps the first
+    one with which the sink's whole contact time can still take every packet (an LP), until the
+    total contact time is used up."""
     n = len(cands)
     share = {int(j): math.inf for j in subsinks}
     if capacity:
@@ -187,10 +188,14 @@ def masp_greedy(cands: Sequence[np.ndarray], subsinks: np.ndarray, capacity=None
             assign[i] = best
             load[best] += 1
     if capacity:  # repair: a node the equal shares left out joins where the sink can still take it
+        total = sum(cap for _, cap in capacity)
         for i in order:
             if assign[i] >= 0:
                 continue
-            for j in sorted(np.asarray(cands[i]).tolist(), key=lambda j: (load[j], j)):
+            if int((assign >= 0).sum()) + 1 > total + 1e-9:
+                break  # the sink's whole contact time is used up
+            tries = sorted(np.asarray(cands[i]).tolist(), key=lambda j: (load[j], j))[:3]
+            for j in tries:
                 assign[i] = j
                 if _feasible_upload(assign, subsinks, capacity):
                     load[j] += 1
@@ -665,7 +670,15 @@ def masp_cluster_protocol(
     if assignment not in ("exact", "greedy"):
         raise InstanceError(f"must be exact or greedy, got {assignment!r}", "option assignment")
     s = MaspSettings(
-        node_range, ms_range, speed, rate, 1.0, int(slack), assignment, time_limit, rebuild
+        node_range,
+        ms_range,
+        speed,
+        rate,
+        1.0,
+        int(slack),
+        assignment,
+        60.0 if time_limit is None else time_limit,
+        rebuild,
     )
     run = simulate_flow(inst, "masp", s, seed=seed or 0, until=until)
     info = run.infos[0] if run.infos else {}
