@@ -206,3 +206,21 @@ def test_methods_are_registered_and_bad_options_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "candidate_p" in err[0]
     assert not out.exists()
+
+
+@pytest.mark.unit
+def test_simulate_actions_run_the_baselines():
+    from mobopt.solvers.cluster_protocol import simulate_cluster_protocol
+    from mobopt.solvers.cluster_radius import simulate_cluster_radius
+
+    inst = api.load("cluster-protocol-small")
+    rep = simulate_cluster_protocol(inst, trials=1, seed=2, variants="mobicluster", until="fnd")
+    run = simulate_flow(inst, "mobicluster", seed=2, until="fnd")
+    assert rep["variants"]["mobicluster"]["fnd"] == [run.fnd]
+    rep = simulate_cluster_radius(
+        api.load("cluster-radius-n200"), trials=1, seed=0, schemes="masp,mobicluster"
+    )
+    for s in ("masp", "mobicluster"):
+        assert rep[s]["books_balance"]
+        assert rep[s]["energy_per_node"]["mean"] > 0
+        assert rep[s]["lifetime"]["mean"] >= 0

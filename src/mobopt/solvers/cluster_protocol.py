@@ -889,7 +889,8 @@ def simulate_cluster_protocol(
 ) -> dict:
     """Run the protocol variants over ``trials`` seeds and report lifetimes.
 
-    Options: ``variants`` (default ``corrected,thesis,eeuc,leach``), ``until`` (``hnd``),
+    Options: ``variants`` (default ``corrected,thesis,eeuc,leach``; also ``masp`` and
+    ``mobicluster``, with their default settings), ``until`` (``hnd``),
     ``lp_bound`` (false: also solve the first cycle's lifetime LP for the first seed),
     ``lp_cycles`` (0: for the first seed of ``corrected``, compare the eta-rule's frozen lifetime
     with the LP bound for each of the first N clusterings, from the energies of that moment).
@@ -908,10 +909,11 @@ def simulate_cluster_protocol(
     variants = options.get("variants", "corrected,thesis,eeuc,leach")
     if isinstance(variants, str):
         variants = [v.strip() for v in variants.split(",") if v.strip()]
+    known_variants = ("corrected", "thesis", "eeuc", "leach", "masp", "mobicluster")
     for v in variants:
-        if v not in ("corrected", "thesis", "eeuc", "leach"):
+        if v not in known_variants:
             raise InstanceError(
-                f"unknown variant {v!r}; known: corrected, thesis, eeuc, leach", "option variants"
+                f"unknown variant {v!r}; known: {', '.join(known_variants)}", "option variants"
             )
     until = options.get("until", "hnd")
     if until not in UNTIL:
@@ -945,7 +947,15 @@ def simulate_cluster_protocol(
     )  # batched for corrected and thesis
 
     for vi, v in enumerate(variants):
-        runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
+        if v in ("masp", "mobicluster"):  # the published baselines, with their defaults
+            from mobopt.solvers.cluster_baselines import simulate_flow
+
+            runs = [
+                simulate_flow(inst, v, seed=base + t, until=until, record=False)
+                for t in range(trials)
+            ]
+        else:
+            runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
         fnd = [r.fnd for r in runs]
         hnd = [r.hnd for r in runs]
         entry = {
