@@ -51,14 +51,11 @@ def _stats(v):
     }
 
 
-def _curve(runs, length):
-    out = np.zeros((len(runs), length))
-    for t, r in enumerate(runs):
-        a = np.asarray(r.alive, float)
-        m = min(length, a.size)
-        out[t, :m] = a[:m]
-        out[t, m:] = a[-1] if a.size else 0
-    return out.mean(axis=0)
+def _curve(runs):
+    """Mean alive nodes per round over the runs, up to the shortest run (every run stops at its
+    HND, so a longer mean would mix in padding)."""
+    length = min(len(r.alive) for r in runs)
+    return np.mean([np.asarray(r.alive[:length], float) for r in runs], axis=0)
 
 
 def _flow(inst, variant, settings, seeds, until):
@@ -83,12 +80,11 @@ def part1(seeds, log):
             res[v] = runs
         res["mobicluster"] = _flow(inst, "mobicluster", MobiClusterSettings(), seeds, "hnd")
         res["masp"] = _flow(inst, "masp", MaspSettings(), seeds[:1], "hnd")  # deterministic
-        length = max(len(r.alive) for rs in res.values() for r in rs)
         out[layout] = {
             v: {
                 "fnd": _stats([r.fnd for r in rs]),
                 "hnd": _stats([r.hnd for r in rs]),
-                "curve": [round(x, 2) for x in _curve(rs, length).tolist()],
+                "curve": [round(x, 2) for x in _curve(rs).tolist()],
             }
             for v, rs in res.items()
         }
@@ -243,13 +239,17 @@ def figure(res, path):
     ):
         for s in ("I1", "I2", "masp", "mobicluster"):
             y = [res["ch6"][n][s][key]["mean"] for n in ns]
-            ax.plot(ns, y, marker="o", label=s)
+            ax.plot(ns, y, marker="o", label=s + (" (M = 40)" if s in ("I1", "I2") else ""))
+        for m, style in ((10, ":"), (20, "-.")):
+            if f"ch6_M{m}" in res:
+                y = [res[f"ch6_M{m}"][n]["I2"][key]["mean"] for n in ns]
+                ax.plot(ns, y, style, color="C1", marker=".", label=f"I2, M = {m}")
         if key == "energy_per_node":
             ax.plot(
                 ns,
                 [res["ch6"][n]["analytic_energy_per_node"] for n in ns],
                 "k--",
-                label="analytic E*/N",
+                label="analytic E*/N (M = 40)",
             )
         ax.set_xlabel("N")
         ax.set_title(f"ch. 6: {lab}")
@@ -264,7 +264,9 @@ def main(argv=None):
     ap.add_argument("--sweep-seeds", type=int, default=5)
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--out", default="docs/benchmarks")
-    ap.add_argument("--parts", default="all", help="all, or a list of ch5,ch5_sweep,ch6,ch6_sweep")
+    ap.add_argument(
+        "--parts", default="all", help="all, or a list of ch5,ch5_sweep,ch6,ch6_M,ch6_sweep"
+    )
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -278,7 +280,7 @@ def main(argv=None):
     res = {"settings": vars(args)}
     if parts != {"all"} and raw.exists():  # add to an earlier run's results
         res = json.loads(raw.read_text())
-        for key in ("ch6", "ch6_M10", "ch6_sweep"):
+        for key in ("ch6", "ch6_M10", "ch6_M20", "ch6_M30", "ch6_sweep"):
             if key in res:
                 res[key] = {int(k): v for k, v in res[key].items()}
     if parts & {"all", "ch5"}:
@@ -288,6 +290,9 @@ def main(argv=None):
     if parts & {"all", "ch6"}:
         res["ch6"] = part2(args.trials, log)
         res["ch6_M10"] = part2(args.trials, log, measurements=10)
+    if parts & {"all", "ch6_M"}:
+        for m in (20, 30):
+            res[f"ch6_M{m}"] = part2(args.trials, log, measurements=m)
     if parts & {"all", "ch6_sweep"}:
         res["ch6_sweep"] = part2_sweep(args.trials, log)
     res["seconds_" + args.parts] = time.perf_counter() - t0
