@@ -756,16 +756,3 @@ def mobicluster_cluster_protocol(
 def check_run(inst, run: FlowRun):
     """The flow ledger's verdict on a run (used by tests and the benchmark)."""
     return evaluate_flow_run(inst, run.solution())
-
-
-def summary_curve(runs: Sequence[FlowRun], length: int) -> np.ndarray:
-    """Mean alive-node curve over runs, padded with each run's last value."""
-    out = np.zeros((len(runs), length))
-    for t, r in enumerate(runs):
-        a = np.asarray(r.alive, float)
-        if a.size == 0:
-            continue
-        m = min(length, a.size)
-        out[t, :m] = a[:m]
-        out[t, m:] = a[-1] if r.stopped == "" else a[-1]
-    return out.mean(axis=0)
