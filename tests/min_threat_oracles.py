@@ -1,5 +1,5 @@
 """Brute-force oracles and random instances for minimum-threat navigation (tests and
-:mod:`mobopt.benchmarks.min_threat_speed`).
+:mod:`benchmarks.min_threat_speed`).
 
 * :func:`grid_threat` -- a minimax Dijkstra on an 8-neighbour grid of spacing ``h`` over the region.
   Every grid edge is a real segment inside the convex region and its weight is the *exact* maximum
@@ -20,7 +20,7 @@ import numpy as np
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
-from mobopt.geometry.intersect import _psd
+from mobopt.geometry.distances import point_segment_distances as _psd
 from mobopt.geometry.regions import ConvexRegion
 from mobopt.instances.min_threat import MinThreatInstance, generate_min_threat
 from mobopt.problems import instance_from_dict
