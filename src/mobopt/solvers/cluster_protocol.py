@@ -970,6 +970,8 @@ def simulate_cluster_protocol(
             "energy": {k: float(np.mean([r.spent[k] for r in runs])) for k in runs[0].spent},
             "stopped": [r.stopped for r in runs if r.stopped][:3],
         }
+        if v == "masp" and runs[0].infos:  # the first assignment: integer program and greedy
+            entry["assignment"] = dict(runs[0].infos[0])
         report["variants"][v] = entry
         hnd_text = "-" if until == "fnd" else f"{entry['hnd_stats']['mean']:.1f}"
         lines.append(
@@ -987,6 +989,15 @@ def simulate_cluster_protocol(
                 clusters=list(first.clusters),
                 variant=v,
             )
+    if "masp" in report["variants"] and "assignment" in report["variants"]["masp"]:
+        a = report["variants"]["masp"]["assignment"]
+        lines.append(
+            f"masp assignment: IP {a.get('exact_objective')} (bound {a.get('exact_bound')}, "
+            f"{a.get('exact_status')}, {a.get('exact_s', 0):.2f} s), greedy "
+            f"{a.get('greedy_objective')} ({a.get('greedy_s', 0):.2f} s); collected "
+            f"{a.get('exact_collected')} / {a.get('greedy_collected')}, largest subsink load "
+            f"{a.get('exact_max_load')} / {a.get('greedy_max_load')}"
+        )
     report["lifetime_bound"] = None
     if want_lp:
         cyc, E1, _ = first_cycle(inst, base, "corrected")

@@ -867,6 +867,15 @@ def simulate_cluster_radius(
         f"(initial energy {opts['initial_energy']:g} ± {100 * opts['energy_spread']:g}%); "
         f"{report['runtime_s']:.1f} s"
     )
+    masp_rows = per_seed.get("masp") or []
+    if masp_rows:
+        ties = sum(r["assignment_exact"] == r["assignment_greedy"] for r in masp_rows)
+        foot += (
+            f"\nmasp assignment (IP, HiGHS, vs greedy): equal objective in {ties} of "
+            f"{len(masp_rows)} deployments; largest subsink load "
+            f"{np.mean([r['max_load_exact'] for r in masp_rows]):.2f} vs "
+            f"{np.mean([r['max_load_greedy'] for r in masp_rows]):.2f} (mean)"
+        )
     report["text"] = "\n".join([title, *lines, foot])
     return report
 
