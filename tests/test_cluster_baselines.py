@@ -68,6 +68,40 @@ def test_masp_integer_program_matches_brute_force(seed):
     assert all(g[i] in cands[i] for i in range(n) if g[i] >= 0)
 
 
+@pytest.mark.unit
+@pytest.mark.parametrize("caps", [(2.0, 2.0), (1.0, 3.0), (3.0, 0.5)])
+def test_masp_overlapping_contact_windows_match_brute_force(caps):
+    """Slice A hears subsinks 0 and 1, slice B hears 1 and 2: loads l are feasible exactly when
+    l0 <= A, l2 <= B and l0 + l1 + l2 <= A + B (the sink splits slice time freely)."""
+    a_cap, b_cap = caps
+    n = 7
+    subsinks = np.array([0, 1, 2])
+    cands = [
+        np.array([0]),
+        np.array([1]),
+        np.array([2]),
+        np.array([0, 1]),
+        np.array([1, 2]),
+        np.array([0, 2]),
+        np.array([0, 1, 2]),
+    ]
+    capacity = [(np.array([0, 1]), a_cap), (np.array([1, 2]), b_cap)]
+    best = None
+    for combo in itertools.product(*[[-1] + list(map(int, c)) for c in cands]):
+        a = np.array(combo)
+        load = np.bincount(a[a >= 0], minlength=3)
+        if load[0] > a_cap or load[2] > b_cap or load.sum() > a_cap + b_cap:
+            continue
+        v = masp_value(a, n)[0]
+        best = v if best is None else max(best, v)
+    assign, run, _ = masp_exact(cands, subsinks, n, capacity)
+    assert masp_value(assign, n)[0] == best == round(run.objective)
+    g = masp_greedy(cands, subsinks, capacity)
+    load = np.bincount(g[g >= 0], minlength=3)
+    assert load[0] <= a_cap and load[2] <= b_cap and load.sum() <= a_cap + b_cap
+    assert masp_value(g, n)[0] <= best
+
+
 def flat_three(**over):
     """A at (10, 10) is a subsink (10 m from the route); B at (10, 35) is 25 m from A and 35 m from
     the route; C at (10, 58) is 23 m from B. MASP: C -> B -> A -> bus, B -> A -> bus."""
