@@ -136,6 +136,27 @@ def part1_sweep(seeds, log):
     return out
 
 
+def part1_more(seeds, log):
+    """MobiCluster's FND over more seeds: the default and the radii that order the layouts."""
+    out = {}
+    settings = {
+        "default": MobiClusterSettings(),
+        "radii 30/45 m": MobiClusterSettings(radius_near=30.0, radius_far=45.0),
+    }
+    for layout, name in INSTANCES.items():
+        inst = api.load(name)
+        out[layout] = {}
+        for label, s in settings.items():
+            runs = _flow(inst, "mobicluster", s, seeds, "fnd")
+            out[layout][label] = _stats([r.fnd for r in runs])
+            st = out[layout][label]
+            log(
+                f"  {layout} mobicluster {label}, {len(seeds)} seeds: FND {st['mean']:.0f} ± "
+                f"{st['std']:.0f} (standard error {st['std'] / np.sqrt(len(seeds)):.0f})"
+            )
+    return out
+
+
 def part2(trials, log, measurements=None, aggregation_note=""):
     out = {}
     for n in (200, 400, 600, 800):
@@ -263,6 +284,7 @@ def main(argv=None):
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--sweep-seeds", type=int, default=5)
     ap.add_argument("--trials", type=int, default=5)
+    ap.add_argument("--more-seeds", type=int, default=30)
     ap.add_argument("--out", default="docs/benchmarks")
     ap.add_argument(
         "--parts", default="all", help="all, or a list of ch5,ch5_sweep,ch6,ch6_M,ch6_sweep"
@@ -287,6 +309,8 @@ def main(argv=None):
         res["ch5"] = part1(list(range(args.seeds)), log)
     if parts & {"all", "ch5_sweep"}:
         res["ch5_sweep"] = part1_sweep(list(range(args.sweep_seeds)), log)
+    if parts & {"all", "ch5_more"}:
+        res["ch5_more"] = part1_more(list(range(args.more_seeds)), log)
     if parts & {"all", "ch6"}:
         res["ch6"] = part2(args.trials, log)
         res["ch6_M10"] = part2(args.trials, log, measurements=10)
