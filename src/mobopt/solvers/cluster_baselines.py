@@ -156,7 +156,7 @@ def _feasible_upload(assign: np.ndarray, subsinks: np.ndarray, capacity) -> bool
     cands = [np.array([a]) if a >= 0 else np.zeros(0, np.int64) for a in assign]
     model = build_masp_ip(cands, subsinks, n, capacity)
     model.lp.integrality_ = []
-    run = solve_matrix(model.lp, threads=1)
+    run = solve_matrix(model.lp)
     if run.x is None:
         return False
     return bool(np.sum(run.x[: model.n_x]) >= int((np.asarray(assign) >= 0).sum()) - 1e-6)
@@ -219,7 +219,9 @@ def masp_exact(cands, subsinks, n: int, capacity=None, *, time_limit=None, start
             if j >= 0:
                 x0[pos[(i, j)]] = 1.0
         x0[-1] = masp_value(start, n)[2]
-    run = solve_matrix(model.lp, time_limit=time_limit, threads=1, start=x0)
+    # no threads option: HiGHS rejects a thread count that differs from the one its process-wide
+    # scheduler started with, so a run after another HiGHS run in the same process would fail
+    run = solve_matrix(model.lp, time_limit=time_limit, start=x0)
     if run.x is None:
         return None, run, model
     assign = np.full(n, -1, dtype=np.int64)
