@@ -38,7 +38,11 @@ from mobopt.core.results import Result, Status, Stop
 from mobopt.geometry.primitives import TWO_PI
 from mobopt.instances.svpp import SvppInstance
 from mobopt.solvers.svpp import (
+    _FIRST,
+    Sub,
+    _arc_table,
     build_path,
+    dp_batch,
     dp_order,
     held_karp,
     local_search_order,
@@ -277,8 +281,12 @@ def _partitions(items, k):
     yield from rec(0, [], 0)
 
 
-def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 9) -> Result:
-    """Exact for small n: every partition into k clusters, each solved by Held–Karp (cached)."""
+def ksvpp_partitions(
+    inst: SvppInstance, *, time_limit: float | None = None, max_n: int = 9
+) -> Result:
+    """Exact for small n: every partition into k clusters, each solved by Held–Karp (cached).
+
+    The reference the subset-table method of :func:`ksvpp_exact` is tested against."""
     t0 = time.perf_counter()
     if inst.n > max_n:
         raise InstanceError(
@@ -311,7 +319,7 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
         return Result(
             inst.problem,
             inst.name,
-            "exact",
+            "partitions",
             Status.NO_SOLUTION if not complete else Status.INFEASIBLE,
             Stop.TIME_LIMIT if not complete else Stop.COMPLETED,
             None,
@@ -323,7 +331,7 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
     if complete:
         return _result(
             inst,
-            "exact",
+            "partitions",
             best_tours,
             t0,
             status=Status.OPTIMAL,
@@ -334,7 +342,7 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
         )
     return _result(
         inst,
-        "exact",
+        "partitions",
         best_tours,
         t0,
         status=Status.FEASIBLE,
@@ -342,4 +350,432 @@ def ksvpp_exact(inst: SvppInstance, *, time_limit: float | None = None, max_n: i
         bound=lb,
         params={"max_n": max_n},
         metrics={"clusters_solved": len(cache)},
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# the exact method at any size: subset table, best split of a giant tour, min-max local search,
+# certified bounds
+
+
+def subset_table(inst: SvppInstance, *, deadline: float | None = None) -> np.ndarray | None:
+    r"""The exact SVPP length of the base plus every subset of sensors, from one Held–Karp pass.
+
+    ``c[mask]`` (bit :math:`b` of ``mask`` is sensor :math:`b+1`) is the length of the shortest
+    tour through the base and exactly the sensors of ``mask`` (``inf`` where none exists;
+    ``c[0]`` is the base's own loop). Held–Karp over (visited set, last leg and its direction
+    pair) for each first leg out of the base, as :func:`mobopt.solvers.svpp.held_karp`, but every
+    layer is also *closed*: the state of a set :math:`S` holds every path from the base through
+    :math:`S`, so adding the leg back to the base and the two arcs it changes gives the optimum
+    of :math:`S` itself. One pass costs about one Held–Karp on all :math:`n` circles (no
+    predecessors are kept). Periodic tours ride the base counter-clockwise (a reversed tour has
+    the same length and the leg set is closed under reversal). ``None`` when ``deadline`` stops it.
+    """
+    S = Sub(inst)
+    m = S.m
+    L = S.L
+    A = _arc_table(S)  # (i, j, k, pin, pout): arc on j entered from i, left to k
+    F = [(k, p) for k in range(1, m) for p in range(4) if _FIRST[p] == (S.start_dir or 0)]
+    nf = len(F)
+    k0 = np.array([k for k, _ in F], dtype=np.int64)
+    p0 = np.array([p for _, p in F], dtype=np.int64)
+    cost = np.full(1 << (m - 1), np.inf)
+    cost[0] = dp_order(inst, [0])[0]
+    if m == 1:
+        return cost
+    # closing: leg j -> 0 by pcl, then the base's arc from pcl to the first leg f
+    Abase = A[
+        np.arange(m)[None, :, None],
+        0,
+        k0[:, None, None],
+        np.arange(4)[None, None, :],
+        p0[:, None, None],
+    ]  # (f, j, pcl)
+    Lc = L[:, :, 0].T  # (j, pcl)
+    layer: dict[int, np.ndarray] = {}
+    for f, (k, p) in enumerate(F):
+        D = layer.setdefault(1 << (k - 1), np.full((nf, m, m, 4), np.inf))
+        D[f, 0, k, p] = L[p, 0, k]
+    r4 = range(4)
+    rf = range(nf)
+    for _size in range(1, m):
+        nxt: dict[int, np.ndarray] = {}
+        for mask, D in layer.items():
+            if deadline is not None and time.perf_counter() > deadline:
+                return None
+            ins = [v for v in range(1, m) if mask >> (v - 1) & 1]
+            outs = [v for v in range(1, m) if not mask >> (v - 1) & 1]
+            I = [0] + ins
+            X = D[np.ix_(rf, I, ins, r4)]  # (f, i, j, pin)
+            Ac = A[np.ix_(I, ins, [0], r4, r4)][:, :, 0]  # (i, j, pin, pcl)
+            Y = (X[..., None] + Ac[None]).min(axis=(1, 3))  # (f, j, pcl)
+            cost[mask] = float((Y + Lc[ins][None] + Abase[:, ins, :]).min())
+            if not outs:
+                continue
+            Aij = A[np.ix_(I, ins, outs, r4, r4)]  # (i, j, k, pin, pout)
+            Z = (X[:, :, :, None, :, None] + Aij[None]).min(axis=(1, 4))  # (f, j, k, pout)
+            Z = Z + np.moveaxis(L[np.ix_(r4, ins, outs)], 0, -1)[None]
+            for b, k in enumerate(outs):
+                nm = mask | 1 << (k - 1)
+                Dn = nxt.get(nm)
+                if Dn is None:
+                    Dn = nxt[nm] = np.full((nf, m, m, 4), np.inf)
+                Dn[:, ins, k, :] = np.minimum(Dn[:, ins, k, :], Z[:, :, b, :])
+        layer = nxt
+    return cost
+
+
+def minmax_partition(cost: Sequence[float], sensors: int, k: int) -> tuple[float, list[int] | None]:
+    r"""The best partition of ``sensors`` items into exactly ``k`` non-empty blocks for the
+    min-max objective, given the cost of every block (``cost[mask]``).
+
+    :math:`g_1(S)=c(S)`, :math:`g_j(S)=\min_{T}\max(c(T), g_{j-1}(S\setminus T))` over the
+    blocks :math:`T\subsetneq S` holding the lowest element of :math:`S` (so each partition is
+    seen once); :math:`O(k\,3^{s})`. Returns the value and the blocks (as masks)."""
+    c = [float(v) for v in cost]
+    full = (1 << sensors) - 1
+    if k > sensors or k < 1:
+        return math.inf, None
+    g = [c]
+    choice: list[dict[int, int]] = [{}]
+    for j in range(2, k + 1):
+        prev = g[-1]
+        new = [math.inf] * (full + 1)
+        ch: dict[int, int] = {}
+        targets = range(1, full + 1) if j < k else (full,)
+        for S in targets:
+            if bin(S).count("1") < j:
+                continue
+            low = S & -S
+            rest = S ^ low
+            best, arg = math.inf, -1
+            T = rest
+            while True:
+                block = T | low
+                R = S ^ block
+                if R:
+                    cb = c[block]
+                    if cb < best:
+                        v = prev[R]
+                        v = cb if cb > v else v
+                        if v < best:
+                            best, arg = v, block
+                if T == 0:
+                    break
+                T = (T - 1) & rest
+            new[S] = best
+            ch[S] = arg
+        g.append(new)
+        choice.append(ch)
+    value = g[k - 1][full]
+    if not math.isfinite(value):
+        return math.inf, None
+    blocks = []
+    S = full
+    for j in range(k, 1, -1):
+        b = choice[j - 1][S]
+        blocks.append(b)
+        S ^= b
+    blocks.append(S)
+    return value, blocks
+
+
+def _segments_dp(inst, seq, k):
+    """Best split of the cyclic sensor sequence ``seq`` into k contiguous non-empty segments,
+    every start position tried; a segment's tour keeps its order (directions by the exact DP)."""
+    s = len(seq)
+    if k > s:
+        return math.inf, None
+    seq2 = np.array(list(seq) + list(seq), dtype=np.int64)
+    longest = s - k + 1
+    # c[r, l]: tour through the base and seq2[r : r + l]
+    c = np.full((s, longest + 1), np.inf)
+    for ln in range(1, longest + 1):
+        orders = np.array([np.r_[0, seq2[r : r + ln]] for r in range(s)], dtype=np.int64)
+        c[:, ln] = dp_batch(inst, orders)
+    best, arg = math.inf, None
+    idx = np.arange(s + 1)
+    for r in range(s):
+        # h[e]: best max over splits of seq[r : r + e] into j segments
+        seg = np.full((s + 1, s + 1), np.inf)  # seg[b, e] = cost of seq[r+b : r+e]
+        for b in range(s):
+            ln = np.arange(1, min(longest, s - b) + 1)
+            seg[b, b + ln] = c[(r + b) % s, ln]
+        h = seg[0].copy()
+        cuts = []
+        for _j in range(2, k + 1):
+            M = np.maximum(h[:, None], seg)  # (b, e)
+            M[idx[:, None] >= idx[None, :]] = np.inf
+            cuts.append(M.argmin(axis=0))
+            h = M.min(axis=0)
+        if h[s] < best:
+            best = float(h[s])
+            ends = [s]
+            for a in reversed(cuts):
+                ends.append(int(a[ends[-1]]))
+            ends = ends[::-1]
+            arg = [[int(seq2[r + q]) for q in range(a, b)] for a, b in zip([0] + ends[:-1], ends)]
+    return best, arg
+
+
+def _tour_of(inst, cluster, polish, deadline):
+    """(cost, order, dirs) of one cluster (base first) in its given order, then order local
+    search when ``polish``."""
+    cost, dirs = dp_order(inst, cluster)
+    order = list(cluster)
+    if polish and len(cluster) > 3:
+        o2, c2, _ = local_search_order(inst, order, deadline=deadline, max_rounds=200)
+        if c2 < cost:
+            cost, dirs = dp_order(inst, o2)
+            order = list(o2)
+    return cost, order, dirs
+
+
+def improve_tours(inst: SvppInstance, tours: list, *, deadline: float | None = None) -> list:
+    r"""Min-max descent over the k tours: move one sensor of the longest tour to the best
+    position of another tour (every position scored by the exact direction DP), or swap two
+    sensors between the longest tour and another, accepting a move when the larger of the two
+    tours' lengths drops; both changed tours are then re-ordered by the order local search.
+    ``tours``: ``(cost, order, dirs)`` with the base first."""
+    tours = [(float(c), list(o), list(d)) for c, o, d in tours]
+    eps = 1e-9
+    while deadline is None or time.perf_counter() < deadline:
+        a = int(np.argmax([t[0] for t in tours]))
+        ca, oa, _ = tours[a]
+        if len(oa) <= 2:
+            break
+        moved = False
+        # relocations out of the longest tour, best first
+        rem = [oa[:q] + oa[q + 1 :] for q in range(1, len(oa))]
+        rem_cost = dp_batch(inst, np.array(rem, dtype=np.int64))
+        cand = []
+        for b, (_, ob, _) in enumerate(tours):
+            if b == a:
+                continue
+            for q in range(1, len(oa)):
+                v = oa[q]
+                ins = [ob[:r] + [v] + ob[r:] for r in range(1, len(ob) + 1)]
+                cc = dp_batch(inst, np.array(ins, dtype=np.int64))
+                r = int(np.argmin(cc))
+                new_max = max(float(rem_cost[q - 1]), float(cc[r]))
+                if new_max < ca - eps * max(1.0, ca):
+                    cand.append((new_max, b, q, ins[r]))
+        cand.sort(key=lambda x: x[0])
+        for _, b, q, ob_new in cand[:3]:
+            na = _tour_of(inst, rem[q - 1], True, deadline)
+            nb = _tour_of(inst, ob_new, True, deadline)
+            if max(na[0], nb[0]) < ca - eps * max(1.0, ca):
+                tours[a], tours[b] = na, nb
+                moved = True
+                break
+        if moved:
+            continue
+        # swaps between the longest tour and another (all pairs of one tour in two DP batches)
+        best = None
+        for b, (_, ob, _) in enumerate(tours):
+            if b == a or len(ob) < 2:
+                continue
+            qs, rs = np.meshgrid(np.arange(1, len(oa)), np.arange(1, len(ob)), indexing="ij")
+            qs, rs = qs.ravel(), rs.ravel()
+            A_o = np.tile(np.array(oa, dtype=np.int64), (len(qs), 1))
+            B_o = np.tile(np.array(ob, dtype=np.int64), (len(qs), 1))
+            va, vb = A_o[np.arange(len(qs)), qs], B_o[np.arange(len(qs)), rs]
+            A_o[np.arange(len(qs)), qs] = vb
+            B_o[np.arange(len(qs)), rs] = va
+            mx = np.maximum(dp_batch(inst, A_o), dp_batch(inst, B_o))
+            h = int(np.argmin(mx))
+            if mx[h] < ca - eps * max(1.0, ca) and (best is None or mx[h] < best[0]):
+                best = (float(mx[h]), b, [int(v) for v in A_o[h]], [int(v) for v in B_o[h]])
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+        if best is None:
+            break
+        _, b, na_o, nb_o = best
+        na = _tour_of(inst, na_o, True, deadline)
+        nb = _tour_of(inst, nb_o, True, deadline)
+        if max(na[0], nb[0]) >= ca - eps * max(1.0, ca):
+            break
+        tours[a], tours[b] = na, nb
+    return tours
+
+
+def sum_lower_bound(inst: SvppInstance, *, time_limit: float | None = 10.0) -> float:
+    r"""A lower bound on the *sum* of the k tours' lengths.
+
+    The k tours are k cycles through the base, each with at least one sensor, that together pass
+    every sensor once. Their legs cost at least :math:`m_{ij}=\min_p L_{ijp}` each, so the legs
+    cost at least the ATSP on the base copied k times (:math:`m_{0j}` out of every copy,
+    :math:`m_{i0}` into it, no arc between two copies: a Hamiltonian cycle there is exactly k
+    non-empty cycles through the base); its proven bound (exact ATSP, capped at ``time_limit``)
+    is used. The arcs on the circles are at least the reading lengths (:math:`k\ell_0` on the
+    base, every tour reads it) and, when no leg is routed, at least :math:`2\pi R` per tour
+    (Fenchel; with routed legs part of the turning is inside a leg, so only the readings count)."""
+    from mobopt.instances.atsp import AtspInstance
+    from mobopt.solvers.atsp import solve_atsp
+
+    k = int(inst.k or 1)
+    n = inst.n
+    w = inst.leg_bound
+    fin = np.isfinite(w)
+    big = 10.0 * (float(w[fin].max()) + 1.0) if fin.any() else 1.0
+    w = np.where(fin, w, big)
+    N = n - 1 + k
+    M = np.zeros((N, N))
+    M[k:, k:] = w[1:, 1:]
+    M[:k, k:] = w[0, 1:][None, :]
+    M[k:, :k] = w[1:, 0][:, None]
+    M[:k, :k] = big * max(1, n)
+    np.fill_diagonal(M, 0.0)
+    ell = inst.ell
+    reading = float(ell[1:].sum()) + k * float(ell[0])
+    arcs = reading if inst.routes else max(reading, k * TWO_PI * inst.R)
+    if N <= 3:
+        # tiny: at most two sensors and k <= 2; the cycles are forced
+        if k == 1 and n == 3:
+            legs = min(w[0, 1] + w[1, 2] + w[2, 0], w[0, 2] + w[2, 1] + w[1, 0])
+        else:
+            legs = float(sum(w[0, i] + w[i, 0] for i in range(1, n)))
+        return float(legs) + arcs
+    res = solve_atsp(AtspInstance(M, name="k-svpp-sum-bound"), time_limit=time_limit, seed=0)
+    legs = float(res.bound) if res.bound is not None else 0.0
+    return legs + arcs
+
+
+def _initial_tours(inst, deadline):
+    """Warm start: the corrected k-SVPP clusters (re-planned), and the best split of the
+    local-search SVPP tour, each improved by :func:`improve_tours`; the better one."""
+    cands = []
+    o, d, _ = _split_from_svpp(inst, "local-search")
+    for clusters in (ksplit(inst, o, d, inst.k), None):
+        if clusters is None:
+            _, segs = _segments_dp(inst, o[1:], inst.k)
+            if segs is None:
+                continue
+            clusters = [[0] + sg for sg in segs]
+        tours = []
+        for c in clusters:
+            kept = _tour(inst, c)
+            new = _replan(inst, c, "local-search")
+            tours.append(new if new[0] < kept[0] else kept)
+        cands.append(improve_tours(inst, tours, deadline=deadline))
+    return min(cands, key=lambda ts: max(t[0] for t in ts))
+
+
+def ksvpp_exact(
+    inst: SvppInstance,
+    *,
+    time_limit: float | None = None,
+    max_table_n: int = 13,
+    bound_seconds: float = 10.0,
+) -> Result:
+    r"""k-SVPP, exact at any n under a time limit: incumbent, certified bound, proof when it fits.
+
+    1. Warm start (:func:`_initial_tours`): the corrected k-SVPP rule and the best split of the
+       local-search SVPP tour into k contiguous segments (every start tried), each improved by
+       the min-max descent :func:`improve_tours`.
+    2. Bound: the largest of the farthest round trip (:func:`ksvpp_lower_bound`) and the sum
+       bound over k (:func:`sum_lower_bound`; the longest tour is at least the mean).
+    3. Proof, for n <= ``max_table_n``: :func:`subset_table` gives the exact SVPP length of every
+       cluster in one Held–Karp pass, :func:`minmax_partition` the best partition into k
+       non-empty clusters. Each chosen cluster is solved again by
+       :func:`mobopt.solvers.svpp.held_karp`; status ``optimal`` only when those lengths and
+       the table agree and no heuristic tour beats the table's optimum.
+
+    On a time limit (or above ``max_table_n``) the result is the incumbent with the bound of 2,
+    status ``feasible`` unless the bound already meets the incumbent. Every sensor is read by
+    exactly one tour and every tour reads at least one sensor.
+    """
+    t0 = time.perf_counter()
+    dl = None if time_limit is None else t0 + float(time_limit)
+    k = int(inst.k or 1)
+    s = inst.n - 1
+    params = {"max_table_n": max_table_n, "bound_seconds": bound_seconds}
+    if k > s:
+        return Result(
+            inst.problem,
+            inst.name,
+            "exact",
+            Status.INFEASIBLE,
+            Stop.COMPLETED,
+            None,
+            None,
+            None,
+            time.perf_counter() - t0,
+            sense="min",
+            params=params,
+            message=f"k = {k} tours cannot each read a sensor: there are {s}",
+        )
+    heur_dl = None if dl is None else t0 + 0.4 * (dl - t0)
+    tours = _initial_tours(inst, heur_dl)
+    t_heur = time.perf_counter() - t0
+    inc = max(t[0] for t in tours)
+    lb_rt = ksvpp_lower_bound(inst)
+    left = None if dl is None else max(0.5, dl - time.perf_counter())
+    cap = bound_seconds if left is None else min(bound_seconds, 0.25 * left)
+    lb_sum = sum_lower_bound(inst, time_limit=cap) / k
+    bound = max(lb_rt, lb_sum)
+    metrics = {
+        "warm_start_s": t_heur,
+        "round_trip_bound": lb_rt,
+        "sum_bound_over_k": lb_sum,
+    }
+    status, stop, msg = Status.FEASIBLE, Stop.COMPLETED, ""
+    if inst.n <= max_table_n:
+        t1 = time.perf_counter()
+        table = subset_table(inst, deadline=dl)
+        if table is None:
+            stop, msg = Stop.TIME_LIMIT, "the subset table did not finish within the time limit"
+        else:
+            value, blocks = minmax_partition(table, s, k)
+            metrics["table_s"] = time.perf_counter() - t1
+            if blocks is None:
+                return Result(
+                    inst.problem,
+                    inst.name,
+                    "exact",
+                    Status.INFEASIBLE,
+                    Stop.COMPLETED,
+                    None,
+                    None,
+                    None,
+                    time.perf_counter() - t0,
+                    sense="min",
+                    params=params,
+                    metrics=metrics,
+                    message="no partition into k clusters has tours with clear legs",
+                )
+            exact_tours = []
+            agree = True
+            for b in blocks:
+                nodes = [0] + [v + 1 for v in range(s) if b >> v & 1]
+                c, order, dirs, _ = held_karp(inst, nodes)
+                agree &= math.isclose(c, table[b], rel_tol=1e-7, abs_tol=1e-6)
+                exact_tours.append((c, order, dirs))
+            best = max(t[0] for t in exact_tours)
+            if agree and inc >= value * (1 - 1e-7) - 1e-6:
+                tours = exact_tours
+                status, stop, bound = Status.OPTIMAL, Stop.CONVERGED, value
+            else:
+                msg = "the subset table and the cluster solves disagree: not proven"
+                if best < inc:
+                    tours = exact_tours
+    else:
+        if dl is not None and time.perf_counter() < dl:
+            tours = improve_tours(inst, tours, deadline=dl)
+        msg = f"n = {inst.n} > max_table_n = {max_table_n}: incumbent and certified bound"
+        stop = Stop.TIME_LIMIT if dl is not None else Stop.COMPLETED
+    inc = max(t[0] for t in tours)
+    if status != Status.OPTIMAL and inc <= bound * (1 + 1e-9) + 1e-9:
+        status = Status.OPTIMAL
+    return _result(
+        inst,
+        "exact",
+        tours,
+        t0,
+        status=status,
+        stop=stop,
+        bound=bound,
+        params=params,
+        metrics=metrics,
+        message=msg,
     )
