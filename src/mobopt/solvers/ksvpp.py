@@ -358,6 +358,10 @@ def ksvpp_partitions(
 # certified bounds
 
 
+#: (arriving pairs, leaving pairs) of each direction on a circle: pairs p = 2 d_tail + d_head
+_BY_DIRECTION = (([0, 2], [0, 1]), ([1, 3], [2, 3]))
+
+
 def subset_table(inst: SvppInstance, *, deadline: float | None = None) -> np.ndarray | None:
     r"""The exact SVPP length of the base plus every subset of sensors, from one Held–Karp pass.
 
@@ -412,9 +416,14 @@ def subset_table(inst: SvppInstance, *, deadline: float | None = None) -> np.nda
             cost[mask] = float((Y + Lc[ins][None] + Abase[:, ins, :]).min())
             if not outs:
                 continue
-            Aij = A[np.ix_(I, ins, outs, r4, r4)]  # (i, j, k, pin, pout)
-            Z = (X[:, :, :, None, :, None] + Aij[None]).min(axis=(1, 4))  # (f, j, k, pout)
-            Z = Z + np.moveaxis(L[np.ix_(r4, ins, outs)], 0, -1)[None]
+            # by the direction d on j: the arriving pairs end in d, the leaving ones start in d
+            # (the other eight (pin, pout) combinations are infinite)
+            Z = np.empty((nf, len(ins), len(outs), 4))
+            for pins, pouts in _BY_DIRECTION:
+                Aij = A[np.ix_(I, ins, outs, pins, pouts)]  # (i, j, k, pin, pout)
+                Xd = X[:, :, :, None, pins, None]
+                Z[..., pouts] = (Xd + Aij[None]).min(axis=(1, 4))  # (f, j, k, pout)
+            Z += np.moveaxis(L[np.ix_(r4, ins, outs)], 0, -1)[None]
             for b, k in enumerate(outs):
                 nm = mask | 1 << (k - 1)
                 Dn = nxt.get(nm)
