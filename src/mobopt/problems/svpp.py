@@ -184,8 +184,33 @@ KSVPP = Problem(
             "exact",
             ksolvers.ksvpp_exact,
             "exact",
-            "every partition into k clusters x Held-Karp; small n",
+            "warm start (corrected rule, best split, min-max descent), certified bound; proof by "
+            "one Held-Karp table of every cluster and a subset DP for n <= max_table_n",
             default=True,
+            options=Options(
+                Option(
+                    "max_table_n",
+                    int,
+                    13,
+                    "prove by the subset table up to this n (memory and time ~ 2^n n^4)",
+                    min=2,
+                    max=15,
+                ),
+                Option(
+                    "bound_seconds",
+                    float,
+                    10.0,
+                    "cap of the exact ATSP inside the sum bound",
+                    min=0.0,
+                    min_exclusive=True,
+                ),
+            ),
+        ),
+        Method(
+            "partitions",
+            ksolvers.ksvpp_partitions,
+            "exact",
+            "every partition into k clusters x Held-Karp (the reference enumeration); small n",
             options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12)),
         ),
         Method(
@@ -225,8 +250,8 @@ KSVPP = Problem(
     plot=plot_svpp,
     examples=("k-svpp-tiny7", "k-svpp-thesis50"),
     absent={
-        "model": "the exact method enumerates partitions and solves each cluster by Held-Karp; "
-        "no MILP is declared for k-SVPP yet"
+        "model": "the exact method solves every cluster by Held-Karp (one table) and partitions "
+        "them by a subset DP; no MILP is declared for k-SVPP"
     },
 )
 

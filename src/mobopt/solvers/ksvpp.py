@@ -653,21 +653,115 @@ def sum_lower_bound(inst: SvppInstance, *, time_limit: float | None = 10.0) -> f
 def _initial_tours(inst, deadline):
     """Warm start: the corrected k-SVPP clusters (re-planned), and the best split of the
     local-search SVPP tour, each improved by :func:`improve_tours`; the better one."""
+    o = thesis_order(inst)
+    o, _, _ = local_search_order(inst, o, max_rounds=100, deadline=deadline)
+    cost, d = dp_order(inst, o)
+    if not math.isfinite(cost):
+        raise RuntimeError("the SVPP order has no viable direction choice")
     cands = []
-    o, d, _ = _split_from_svpp(inst, "local-search")
     for clusters in (ksplit(inst, o, d, inst.k), None):
         if clusters is None:
             _, segs = _segments_dp(inst, o[1:], inst.k)
             if segs is None:
                 continue
             clusters = [[0] + sg for sg in segs]
-        tours = []
-        for c in clusters:
-            kept = _tour(inst, c)
-            new = _replan(inst, c, "local-search")
-            tours.append(new if new[0] < kept[0] else kept)
+        tours = [_tour_of(inst, c, True, deadline) for c in clusters]
         cands.append(improve_tours(inst, tours, deadline=deadline))
     return min(cands, key=lambda ts: max(t[0] for t in ts))
+
+
+def _metric_closure(inst):
+    """All-pairs shortest paths over the shortest legs :math:`m_{ij}` (a metric; a chain of legs
+    costs at least this between its ends)."""
+    from scipy.sparse.csgraph import shortest_path
+
+    w = inst.leg_bound.copy()
+    w[~np.isfinite(w)] = 0.0  # csgraph: 0 off the diagonal means no edge
+    np.fill_diagonal(w, 0.0)
+    return shortest_path(w, method="D", directed=True)
+
+
+def _group_bounds(inst, sp, Q):
+    r"""For every subset G of the sensors ``Q``: the TSP over the metric closure through the base
+    and G (Held–Karp on the bits of ``Q``) plus the readings of the base and G (at least
+    :math:`2\pi R` without routed legs) — a lower bound on every tour that reads G."""
+    q = len(Q)
+    nodes = [0] + list(Q)
+    D = sp[np.ix_(nodes, nodes)]
+    H = np.full((1 << q, q), np.inf)
+    for j in range(q):
+        H[1 << j, j] = D[0, j + 1]
+    tsp = np.zeros(1 << q)
+    Dq = D[1:, 1:]
+    back = D[1:, 0]
+    bits = (np.arange(1 << q)[:, None] >> np.arange(q)[None, :]) & 1
+    for mask in range(1, 1 << q):
+        h = H[mask]
+        tsp[mask] = float((h + back).min())
+        free = bits[mask] == 0
+        if free.any():
+            cand = (h[:, None] + Dq).min(axis=0)
+            for l in np.flatnonzero(free):
+                nm = mask | 1 << int(l)
+                if cand[l] < H[nm, l]:
+                    H[nm, l] = cand[l]
+    ell = inst.ell
+    reading = float(ell[0]) + bits @ ell[np.asarray(Q, dtype=np.int64)]
+    turn = 0.0 if inst.routes else TWO_PI * inst.R
+    val = tsp + np.maximum(reading, turn)
+    val[0] = 0.0
+    return val
+
+
+def partition_bound(
+    inst: SvppInstance, *, size: int = 11, deadline: float | None = None
+) -> tuple[float, list[int]]:
+    r"""A min-max lower bound from a few far-apart sensors (a pigeonhole argument, exact in them).
+
+    For any set :math:`Q` of sensors, the k tours split :math:`Q` into k groups (some may be
+    empty); the tour reading group :math:`G` costs at least :math:`b(G)`, the TSP through the base
+    and :math:`G` over the metric closure of the shortest legs (a chain of legs between two circles
+    of :math:`G` costs at least their shortest-path distance) plus the readings. So the longest
+    tour is at least :math:`\min_{\text{partitions of } Q}\max_G b(G)`, computed exactly by
+    :func:`_group_bounds` and :func:`minmax_partition` (b is monotone, so exactly k non-empty
+    groups suffice). :math:`Q` (``size`` sensors) is chosen greedily far from the base and from
+    each other, then improved by single swaps while ``deadline`` allows. Returns the bound and
+    :math:`Q`."""
+    k = int(inst.k or 1)
+    s = inst.n - 1
+    sp = _metric_closure(inst)
+    dd = sp + sp.T
+    size = max(min(size, s), 1)
+    Q = [int(np.argmax(dd[0, 1:])) + 1]
+    while len(Q) < size:
+        rest = [v for v in range(1, inst.n) if v not in Q]
+        score = [min(dd[v, q] for q in Q) + 0.5 * dd[0, v] for v in rest]
+        Q.append(rest[int(np.argmax(score))])
+
+    def value(Qs):
+        if len(Qs) < k:
+            return float(max(_group_bounds(inst, sp, Qs)))
+        return minmax_partition(_group_bounds(inst, sp, Qs), len(Qs), k)[0]
+
+    best = value(Q)
+    improved = True
+    while improved and (deadline is None or time.perf_counter() < deadline):
+        improved = False
+        # try replacing the member whose removal costs least by the best outsider
+        for pos in range(len(Q)):
+            if deadline is not None and time.perf_counter() > deadline:
+                break
+            outs = sorted(
+                (v for v in range(1, inst.n) if v not in Q),
+                key=lambda v: -min(dd[v, q] for q in Q if q != Q[pos]),
+            )[:4]
+            for v in outs:
+                cand = Q[:pos] + [v] + Q[pos + 1 :]
+                val = value(cand)
+                if val > best + 1e-9 * max(1.0, best):
+                    best, Q, improved = val, cand, True
+                    break
+    return float(best), Q
 
 
 def ksvpp_exact(
