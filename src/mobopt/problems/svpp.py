@@ -204,6 +204,14 @@ KSVPP = Problem(
                     min=0.0,
                     min_exclusive=True,
                 ),
+                Option(
+                    "bound_size",
+                    int,
+                    10,
+                    "sensors of the partition bound (its cost ~ 3^size)",
+                    min=1,
+                    max=13,
+                ),
             ),
         ),
         Method(

@@ -764,65 +764,112 @@ def partition_bound(
     return float(best), Q
 
 
+def iterated_descent(
+    inst: SvppInstance, tours: list, *, deadline: float, seed: int | None = 0
+) -> tuple[list, int]:
+    """Kicks and descents until ``deadline``: move two or three random sensors of the longest
+    tour into random tours (best position by the DP), descend by :func:`improve_tours`, keep the
+    result when its longest tour is shorter. Returns the best tours and the number of kicks."""
+    rng = np.random.default_rng(seed)
+    best = tours
+    kicks = 0
+    while time.perf_counter() < deadline:
+        cur = [(c, list(o), list(d)) for c, o, d in best]
+        a = int(np.argmax([t[0] for t in cur]))
+        for _ in range(int(rng.integers(2, 4))):
+            oa = cur[a][1]
+            if len(oa) <= 2:
+                break
+            q = int(rng.integers(1, len(oa)))
+            v = oa[q]
+            b = int(rng.choice([x for x in range(len(cur)) if x != a]))
+            ob = cur[b][1]
+            ins = np.array([ob[:r] + [v] + ob[r:] for r in range(1, len(ob) + 1)], dtype=np.int64)
+            r = int(np.argmin(dp_batch(inst, ins)))
+            cur[a] = _tour_of(inst, oa[:q] + oa[q + 1 :], False, None)
+            cur[b] = _tour_of(inst, [int(x) for x in ins[r]], False, None)
+        cur = improve_tours(inst, cur, deadline=deadline)
+        kicks += 1
+        if max(t[0] for t in cur) < max(t[0] for t in best) - 1e-9:
+            best = cur
+    return best, kicks
+
+
+def _no_tour(inst, t0, status, params, metrics, message, bound=None):
+    return Result(
+        inst.problem,
+        inst.name,
+        "exact",
+        status,
+        Stop.COMPLETED,
+        None,
+        bound,
+        None,
+        time.perf_counter() - t0,
+        sense="min",
+        params=params,
+        metrics=metrics,
+        message=message,
+    )
+
+
 def ksvpp_exact(
     inst: SvppInstance,
     *,
     time_limit: float | None = None,
+    seed: int | None = None,
     max_table_n: int = 13,
     bound_seconds: float = 10.0,
+    bound_size: int = 10,
 ) -> Result:
     r"""k-SVPP, exact at any n under a time limit: incumbent, certified bound, proof when it fits.
 
-    1. Warm start (:func:`_initial_tours`): the corrected k-SVPP rule and the best split of the
-       local-search SVPP tour into k contiguous segments (every start tried), each improved by
-       the min-max descent :func:`improve_tours`.
-    2. Bound: the largest of the farthest round trip (:func:`ksvpp_lower_bound`) and the sum
-       bound over k (:func:`sum_lower_bound`; the longest tour is at least the mean).
+    1. Warm start (:func:`_initial_tours`, at most 40 % of the time limit): the corrected k-SVPP
+       rule and the best split of the local-search SVPP tour into k contiguous segments (every
+       start tried), each improved by the min-max descent :func:`improve_tours`.
+    2. Bound: the largest of the farthest round trip (:func:`ksvpp_lower_bound`), the sum bound
+       over k (:func:`sum_lower_bound`: the longest tour is at least the mean) and, when no proof
+       follows, the partition bound over ``bound_size`` far-apart sensors
+       (:func:`partition_bound`).
     3. Proof, for n <= ``max_table_n``: :func:`subset_table` gives the exact SVPP length of every
        cluster in one Held–Karp pass, :func:`minmax_partition` the best partition into k
        non-empty clusters. Each chosen cluster is solved again by
        :func:`mobopt.solvers.svpp.held_karp`; status ``optimal`` only when those lengths and
        the table agree and no heuristic tour beats the table's optimum.
+    4. Otherwise the time left goes to kicks and descents (:func:`iterated_descent`); without a
+       time limit the descent of step 1 is the last word.
 
-    On a time limit (or above ``max_table_n``) the result is the incumbent with the bound of 2,
-    status ``feasible`` unless the bound already meets the incumbent. Every sensor is read by
-    exactly one tour and every tour reads at least one sensor.
+    The result is the incumbent with the best bound, status ``feasible`` unless the bound meets
+    it. Every sensor is read by exactly one tour and every tour reads at least one sensor.
     """
     t0 = time.perf_counter()
     dl = None if time_limit is None else t0 + float(time_limit)
     k = int(inst.k or 1)
     s = inst.n - 1
-    params = {"max_table_n": max_table_n, "bound_seconds": bound_seconds}
+    params = {
+        "max_table_n": max_table_n,
+        "bound_seconds": bound_seconds,
+        "bound_size": bound_size,
+    }
     if k > s:
-        return Result(
-            inst.problem,
-            inst.name,
-            "exact",
-            Status.INFEASIBLE,
-            Stop.COMPLETED,
-            None,
-            None,
-            None,
-            time.perf_counter() - t0,
-            sense="min",
-            params=params,
-            message=f"k = {k} tours cannot each read a sensor: there are {s}",
+        msg = f"k = {k} tours cannot each read a sensor: there are {s}"
+        return _no_tour(inst, t0, Status.INFEASIBLE, params, {}, msg)
+
+    def share(frac):
+        return (
+            None if dl is None else time.perf_counter() + frac * max(0.0, dl - time.perf_counter())
         )
-    heur_dl = None if dl is None else t0 + 0.4 * (dl - t0)
-    tours = _initial_tours(inst, heur_dl)
-    t_heur = time.perf_counter() - t0
-    inc = max(t[0] for t in tours)
+
+    tours = _initial_tours(inst, share(0.4))
+    metrics: dict = {"warm_start_s": time.perf_counter() - t0}
     lb_rt = ksvpp_lower_bound(inst)
     left = None if dl is None else max(0.5, dl - time.perf_counter())
-    cap = bound_seconds if left is None else min(bound_seconds, 0.25 * left)
+    cap = bound_seconds if left is None else min(bound_seconds, 0.2 * left)
     lb_sum = sum_lower_bound(inst, time_limit=cap) / k
     bound = max(lb_rt, lb_sum)
-    metrics = {
-        "warm_start_s": t_heur,
-        "round_trip_bound": lb_rt,
-        "sum_bound_over_k": lb_sum,
-    }
+    metrics.update(round_trip_bound=lb_rt, sum_bound_over_k=lb_sum)
     status, stop, msg = Status.FEASIBLE, Stop.COMPLETED, ""
+    table = None
     if inst.n <= max_table_n:
         t1 = time.perf_counter()
         table = subset_table(inst, deadline=dl)
@@ -832,21 +879,8 @@ def ksvpp_exact(
             value, blocks = minmax_partition(table, s, k)
             metrics["table_s"] = time.perf_counter() - t1
             if blocks is None:
-                return Result(
-                    inst.problem,
-                    inst.name,
-                    "exact",
-                    Status.INFEASIBLE,
-                    Stop.COMPLETED,
-                    None,
-                    None,
-                    None,
-                    time.perf_counter() - t0,
-                    sense="min",
-                    params=params,
-                    metrics=metrics,
-                    message="no partition into k clusters has tours with clear legs",
-                )
+                msg = "no partition into k clusters has tours with clear legs"
+                return _no_tour(inst, t0, Status.INFEASIBLE, params, metrics, msg)
             exact_tours = []
             agree = True
             for b in blocks:
@@ -854,22 +888,31 @@ def ksvpp_exact(
                 c, order, dirs, _ = held_karp(inst, nodes)
                 agree &= math.isclose(c, table[b], rel_tol=1e-7, abs_tol=1e-6)
                 exact_tours.append((c, order, dirs))
-            best = max(t[0] for t in exact_tours)
+            inc = max(t[0] for t in tours)
             if agree and inc >= value * (1 - 1e-7) - 1e-6:
                 tours = exact_tours
                 status, stop, bound = Status.OPTIMAL, Stop.CONVERGED, value
             else:
                 msg = "the subset table and the cluster solves disagree: not proven"
-                if best < inc:
+                table = None
+                if max(t[0] for t in exact_tours) < inc:
                     tours = exact_tours
-    else:
+    if status != Status.OPTIMAL:
+        t1 = time.perf_counter()
+        lb_part, Q = partition_bound(inst, size=bound_size, deadline=share(0.3))
+        metrics.update(partition_bound=lb_part, partition_sensors=len(Q))
+        metrics["bound_s"] = time.perf_counter() - t1
+        bound = max(bound, lb_part)
         if dl is not None and time.perf_counter() < dl:
-            tours = improve_tours(inst, tours, deadline=dl)
-        msg = f"n = {inst.n} > max_table_n = {max_table_n}: incumbent and certified bound"
-        stop = Stop.TIME_LIMIT if dl is not None else Stop.COMPLETED
+            tours, kicks = iterated_descent(inst, tours, deadline=dl, seed=seed or 0)
+            metrics["kicks"] = kicks
+        if table is None and not msg:
+            msg = f"n = {inst.n} > max_table_n = {max_table_n}: incumbent and certified bound"
+        if dl is not None:
+            stop = Stop.TIME_LIMIT
     inc = max(t[0] for t in tours)
     if status != Status.OPTIMAL and inc <= bound * (1 + 1e-9) + 1e-9:
-        status = Status.OPTIMAL
+        status, stop = Status.OPTIMAL, Stop.CONVERGED
     return _result(
         inst,
         "exact",
