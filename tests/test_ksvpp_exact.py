@@ -1,0 +1,172 @@
+"""k-SVPP exact at any size: subset table, min-max partition DP, bounds, the method end to end."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from mobopt import api
+from mobopt.core.results import Status
+from mobopt.instances.svpp import evaluate_ksvpp, generate_ksvpp
+from mobopt.problems import instance_from_dict
+from mobopt.solvers import ksvpp as K
+from mobopt.solvers.svpp import brute_force, held_karp
+
+# (seed, n, k, start, obstacles): periodic and both fixed starts, with and without obstacles
+CASES = [
+    (0, 7, 2, "periodic", 0),
+    (1, 7, 3, "south", 0),
+    (2, 7, 2, "periodic", 2),
+    (3, 7, 3, "north", 1),
+]
+
+
+def _inst(seed, n, k, start="periodic", obstacles=0, side=90.0):
+    doc = generate_ksvpp(seed, n=n, side=side, load="r-low", k=k, start=start, obstacles=obstacles)
+    return instance_from_dict(doc)
+
+
+def _labelled_partitions(s, k):
+    """Every partition of 1..s into exactly k non-empty blocks, by labelling (independent of
+    the restricted-growth enumeration of the solver module)."""
+    seen = set()
+    for lab in itertools.product(range(k), repeat=s):
+        blocks = [tuple(v + 1 for v in range(s) if lab[v] == b) for b in range(k)]
+        if any(not b for b in blocks):
+            continue
+        key = frozenset(blocks)
+        if key not in seen:
+            seen.add(key)
+            yield blocks
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("case", CASES[:2])
+def test_subset_table_is_held_karp_of_every_cluster(case):
+    inst = _inst(*case)
+    s = inst.n - 1
+    table = K.subset_table(inst)
+    assert table.shape == (1 << s,)
+    for mask in range(1, 1 << s):
+        nodes = [0] + [v + 1 for v in range(s) if mask >> v & 1]
+        ref = held_karp(inst, nodes)[0]
+        if math.isfinite(ref):
+            assert table[mask] == pytest.approx(ref, rel=1e-9, abs=1e-9)
+        else:
+            assert not math.isfinite(table[mask])
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_minmax_partition_against_enumeration(k):
+    rng = np.random.default_rng(k)
+    s = 7
+    cost = rng.uniform(1.0, 10.0, 1 << s)
+    cost[rng.random(1 << s) < 0.1] = np.inf  # some clusters have no tour
+    value, blocks = K.minmax_partition(cost, s, k)
+    ref = min(
+        max(cost[sum(1 << (v - 1) for v in b)] for b in part) for part in _labelled_partitions(s, k)
+    )
+    assert value == pytest.approx(ref)
+    assert sorted(blocks) == sorted(set(blocks)) and len(blocks) == k
+    assert sum(blocks) == (1 << s) - 1 and all(b for b in blocks)
+    assert max(cost[b] for b in blocks) == pytest.approx(ref)
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("case", CASES)
+def test_exact_is_optimal_against_the_partition_enumeration(case):
+    inst = _inst(*case)
+    new = K.ksvpp_exact(inst)
+    old = K.ksvpp_partitions(inst)
+    assert new.status == Status.OPTIMAL and old.status == Status.OPTIMAL
+    assert new.objective == pytest.approx(old.objective, rel=1e-9)
+    assert new.bound == pytest.approx(new.objective, rel=1e-9)
+    ev = evaluate_ksvpp(inst, new.solution)
+    assert ev.feasible, ev.violations
+    assert ev.objective == pytest.approx(new.objective, rel=1e-9)
+    # every bound the method reports lies below the optimum
+    for key in ("round_trip_bound", "sum_bound_over_k"):
+        assert new.metrics[key] <= new.objective * (1 + 1e-9)
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("case", [(4, 6, 2, "periodic", 0), (5, 6, 3, "south", 1)])
+def test_exact_against_brute_force(case):
+    # partitions by labelling x every order x every direction vector per cluster (no DP)
+    inst = _inst(*case)
+    k, s = inst.k, inst.n - 1
+    cache = {}
+
+    def cluster(b):
+        if b not in cache:
+            cache[b] = brute_force(inst, [0, *b])[0]
+        return cache[b]
+
+    ref = min(max(cluster(b) for b in part) for part in _labelled_partitions(s, k))
+    r = api.solve(inst, "exact")
+    assert r.status == Status.OPTIMAL and r.verified
+    assert r.objective == pytest.approx(ref, rel=1e-9)
+
+
+@pytest.mark.unit
+def test_partition_and_sum_bounds_are_below_the_optimum():
+    for seed in range(3):
+        inst = _inst(10 + seed, 8, 2 + seed % 2, obstacles=seed % 2)
+        opt = K.ksvpp_exact(inst).objective
+        pb, Q = K.partition_bound(inst, size=5)
+        assert len(set(Q)) == len(Q) == 5 and 0 not in Q
+        assert 0.0 < pb <= opt * (1 + 1e-9)
+        assert K.sum_lower_bound(inst) / inst.k <= opt * (1 + 1e-9)
+        # the partition bound over every sensor is at least the farthest round trip's legs
+        full, _ = K.partition_bound(inst, size=inst.n - 1)
+        assert pb <= full * (1 + 1e-9) <= opt * (1 + 1e-9)
+
+
+@pytest.mark.unit
+def test_descent_never_worsens_and_keeps_every_sensor_once():
+    inst = _inst(7, 9, 3, side=110.0)
+    r = K.ksvpp_corrected(inst)
+    tours = [
+        (t["length"], [inst.index_of(v) for v in t["order"]], t["directions"])
+        for t in r.solution["tours"]
+    ]
+    better = K.improve_tours(inst, tours)
+    assert max(t[0] for t in better) <= max(t[0] for t in tours) + 1e-9
+    seen = sorted(v for _, o, _ in better for v in o[1:])
+    assert seen == list(range(1, inst.n)) and all(o[0] == 0 for _, o, _ in better)
+
+
+@pytest.mark.unit
+def test_table_off_gives_incumbent_and_bound_not_optimal():
+    # above max_table_n: no proof is attempted; the bound stays below the proven optimum
+    inst = _inst(3, 7, 3, "north", 1)
+    opt = K.ksvpp_exact(inst).objective
+    r = api.solve(inst, "exact", time_limit=2, max_table_n=4)
+    assert r.verified and r.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert r.bound <= opt * (1 + 1e-9) <= r.objective * (1 + 1e-9)
+    if r.status == Status.OPTIMAL:
+        assert r.bound == pytest.approx(r.objective)
+
+
+@pytest.mark.unit
+def test_thesis50_exact_runs_under_a_time_limit(capsys):
+    from mobopt.cli import main
+
+    code = main(["solve", "k-svpp-thesis50", "--method", "exact", "--time-limit", "2"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "feasible" in out and "yes" in out
+
+
+@pytest.mark.unit
+def test_bad_table_option_exits_2(capsys):
+    from mobopt.cli import main
+
+    code = main(["solve", "k-svpp-tiny7", "--option", "max_table_n=99"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "max_table_n" in err and "Traceback" not in err
