@@ -544,16 +544,17 @@ def improve_tours(inst: SvppInstance, tours: list, *, deadline: float | None = N
     r"""Min-max descent over the k tours: move one sensor of the longest tour to the best
     position of another tour (every position scored by the exact direction DP), or swap two
     sensors between the longest tour and another, accepting a move when the larger of the two
-    tours' lengths drops; both changed tours are then re-ordered by the order local search.
-    ``tours``: ``(cost, order, dirs)`` with the base first."""
+    tours' lengths drops. When no move improves, every tour is re-ordered by the order local
+    search, and the descent goes on if that shortened one. ``tours``: ``(cost, order, dirs)``
+    with the base first."""
     tours = [(float(c), list(o), list(d)) for c, o, d in tours]
     eps = 1e-9
+    polished = False
     while deadline is None or time.perf_counter() < deadline:
         a = int(np.argmax([t[0] for t in tours]))
         ca, oa, _ = tours[a]
         if len(oa) <= 2:
             break
-        moved = False
         # relocations out of the longest tour, best first
         rem = [oa[:q] + oa[q + 1 :] for q in range(1, len(oa))]
         rem_cost = dp_batch(inst, np.array(rem, dtype=np.int64))
@@ -570,14 +571,11 @@ def improve_tours(inst: SvppInstance, tours: list, *, deadline: float | None = N
                 if new_max < ca - eps * max(1.0, ca):
                     cand.append((new_max, b, q, ins[r]))
         cand.sort(key=lambda x: x[0])
-        for _, b, q, ob_new in cand[:3]:
-            na = _tour_of(inst, rem[q - 1], True, deadline)
-            nb = _tour_of(inst, ob_new, True, deadline)
-            if max(na[0], nb[0]) < ca - eps * max(1.0, ca):
-                tours[a], tours[b] = na, nb
-                moved = True
-                break
-        if moved:
+        if cand:
+            _, b, q, ob_new = cand[0]
+            tours[a] = _tour_of(inst, rem[q - 1], False, deadline)
+            tours[b] = _tour_of(inst, ob_new, False, deadline)
+            polished = False
             continue
         # swaps between the longest tour and another (all pairs of one tour in two DP batches)
         best = None
@@ -597,14 +595,19 @@ def improve_tours(inst: SvppInstance, tours: list, *, deadline: float | None = N
                 best = (float(mx[h]), b, [int(v) for v in A_o[h]], [int(v) for v in B_o[h]])
             if deadline is not None and time.perf_counter() > deadline:
                 break
-        if best is None:
+        if best is not None:
+            _, b, na_o, nb_o = best
+            tours[a] = _tour_of(inst, na_o, False, deadline)
+            tours[b] = _tour_of(inst, nb_o, False, deadline)
+            polished = False
+            continue
+        if polished:
             break
-        _, b, na_o, nb_o = best
-        na = _tour_of(inst, na_o, True, deadline)
-        nb = _tour_of(inst, nb_o, True, deadline)
-        if max(na[0], nb[0]) >= ca - eps * max(1.0, ca):
+        new = [_tour_of(inst, o, True, deadline) for _, o, _ in tours]
+        polished = True
+        if not any(x[0] < t[0] - eps * max(1.0, t[0]) for x, t in zip(new, tours)):
             break
-        tours[a], tours[b] = na, nb
+        tours = [x if x[0] < t[0] else t for x, t in zip(new, tours)]
     return tours
 
 
