@@ -121,6 +121,11 @@ def test_partition_and_sum_bounds_are_below_the_optimum():
         assert len(set(Q)) == len(Q) == 5 and 0 not in Q
         assert 0.0 < pb <= opt * (1 + 1e-9)
         assert K.sum_lower_bound(inst) / inst.k <= opt * (1 + 1e-9)
+        # the heuristics' bound (round trip, greedy partition bound) and their own results
+        hb = K.heuristic_bound(inst)
+        assert K.ksvpp_lower_bound(inst) <= hb <= opt * (1 + 1e-9)
+        r = api.solve(inst, "k-splitour")
+        assert r.verified and r.bound == pytest.approx(hb) and r.objective >= opt * (1 - 1e-9)
         # the partition bound over every sensor is at least the farthest round trip's legs
         full, _ = K.partition_bound(inst, size=inst.n - 1)
         assert pb <= full * (1 + 1e-9) <= opt * (1 + 1e-9)

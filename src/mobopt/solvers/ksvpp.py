@@ -53,6 +53,13 @@ from mobopt.solvers.svpp import (
 __all__ = [
     "ksplit",
     "ksvpp_lower_bound",
+    "heuristic_bound",
+    "partition_bound",
+    "sum_lower_bound",
+    "subset_table",
+    "minmax_partition",
+    "improve_tours",
+    "ksvpp_partitions",
     "ksvpp_splitour",
     "ksvpp_thesis",
     "ksvpp_corrected",
@@ -73,6 +80,17 @@ def ksvpp_lower_bound(inst: SvppInstance) -> float:
     turn = 0.0 if inst.routes else TWO_PI * inst.R  # with routed legs some turning is inside legs
     vals = sp[1:] + back[1:] + np.maximum(ell[0] + ell[1:], turn)
     return float(vals.max())
+
+
+def heuristic_bound(inst: SvppInstance) -> float:
+    """The bound the k-SVPP heuristics carry: the round trip (:func:`ksvpp_lower_bound`) and the
+    partition bound over 8 far-apart sensors picked greedily (:func:`partition_bound` without
+    its swap search; a few tens of milliseconds), the larger."""
+    rt = ksvpp_lower_bound(inst)
+    if inst.n - 1 < int(inst.k or 1):
+        return rt
+    pb, _ = partition_bound(inst, size=8, deadline=time.perf_counter())
+    return max(rt, pb)
 
 
 def prefix_lengths(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> np.ndarray:
@@ -209,7 +227,7 @@ def ksvpp_splitour(inst: SvppInstance, *, order: str = "thesis") -> Result:
         "k-splitour",
         tours,
         t0,
-        bound=ksvpp_lower_bound(inst),
+        bound=heuristic_bound(inst),
         params={"order": order},
         metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]},
     )
@@ -226,7 +244,7 @@ def ksvpp_thesis(inst: SvppInstance, *, order: str = "thesis") -> Result:
         "k-svpp-thesis",
         tours,
         t0,
-        bound=ksvpp_lower_bound(inst),
+        bound=heuristic_bound(inst),
         params={"order": order},
         metrics={"svpp_length": L, "clusters": [len(c) - 1 for c in clusters]},
     )
@@ -252,7 +270,7 @@ def ksvpp_corrected(
         "k-svpp",
         tours,
         t0,
-        bound=ksvpp_lower_bound(inst),
+        bound=heuristic_bound(inst),
         params={"order": order, "replan": replan},
         metrics={
             "svpp_length": L,
