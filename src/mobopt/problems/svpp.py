@@ -192,9 +192,10 @@ KSVPP = Problem(
                     "max_table_n",
                     int,
                     13,
-                    "prove by the subset table up to this n (memory and time ~ 2^n n^4)",
+                    "prove by the subset table up to this n (time ~ 2^n n^4; two layers of "
+                    "states in memory, about 0.25 GB at n = 13 and 0.6 GB at 14)",
                     min=2,
-                    max=15,
+                    max=14,
                 ),
                 Option(
                     "bound_seconds",
