@@ -158,13 +158,20 @@ def test_table_off_gives_incumbent_and_bound_not_optimal():
 
 
 @pytest.mark.unit
-def test_thesis50_exact_runs_under_a_time_limit(capsys):
+def test_thesis50_exact_and_compare_run_under_a_time_limit(capsys):
+    # neither refuses the 50-sensor instance for its size (the partition enumeration, which
+    # would, is not part of compare by default)
     from mobopt.cli import main
 
-    code = main(["solve", "k-svpp-thesis50", "--method", "exact", "--time-limit", "2"])
+    code = main(["compare", "k-svpp-thesis50", "--time-limit", "2"])
     assert code == 0
     out = capsys.readouterr().out
-    assert "feasible" in out and "yes" in out
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line[:1].isalpha()}
+    assert rows["exact"][2] == "feasible" and "partitions" not in rows
+    assert all(rows[m][-2] == "yes" for m in ("exact", "k-svpp", "k-svpp-thesis", "k-splitour"))
+    # the certified bound of exact lies below its own incumbent and every heuristic's length
+    obj, bound = float(rows["exact"][4]), float(rows["exact"][5])
+    assert 0 < bound <= obj and all(float(rows[m][4]) >= bound for m in ("k-svpp", "k-splitour"))
 
 
 @pytest.mark.unit

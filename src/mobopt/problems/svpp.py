@@ -221,6 +221,7 @@ KSVPP = Problem(
             "exact",
             "every partition into k clusters x Held-Karp (the reference enumeration); small n",
             options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12)),
+            in_compare=False,
         ),
         Method(
             "k-svpp",

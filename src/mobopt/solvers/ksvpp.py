@@ -851,7 +851,8 @@ def ksvpp_exact(
     2. Bound: the largest of the farthest round trip (:func:`ksvpp_lower_bound`), the sum bound
        over k (:func:`sum_lower_bound`: the longest tour is at least the mean) and, when no proof
        follows, the partition bound over ``bound_size`` far-apart sensors
-       (:func:`partition_bound`).
+       (:func:`partition_bound`; its swap search gets 30 % of the time left, or
+       ``bound_seconds`` without a time limit).
     3. Proof, for n <= ``max_table_n``: :func:`subset_table` gives the exact SVPP length of every
        cluster in one Held–Karp pass, :func:`minmax_partition` the best partition into k
        non-empty clusters. Each chosen cluster is solved again by
@@ -920,7 +921,8 @@ def ksvpp_exact(
                     tours = exact_tours
     if status != Status.OPTIMAL:
         t1 = time.perf_counter()
-        lb_part, Q = partition_bound(inst, size=bound_size, deadline=share(0.3))
+        part_dl = share(0.3) if dl is not None else time.perf_counter() + bound_seconds
+        lb_part, Q = partition_bound(inst, size=bound_size, deadline=part_dl)
         metrics.update(partition_bound=lb_part, partition_sensors=len(Q))
         metrics["bound_s"] = time.perf_counter() - t1
         bound = max(bound, lb_part)
