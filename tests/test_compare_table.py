@@ -26,13 +26,14 @@ def test_out_of_range_method_named_gets_an_error_row(fixed7):
     assert by["thesis"].status.value == "feasible" and by["thesis"].verified
 
 
-def test_default_list_leaves_out_of_range_methods_out_and_says_why():
-    inst = api.load("k-svpp-tiny7")
-    res = api.compare(inst, max_n=5)  # k-svpp's exact method declares n <= max_n
-    assert "exact" not in [r.method for r in res] and len(res) >= 3
-    assert res.skipped and res.skipped[0][0] == "exact" and "n = 7" in res.skipped[0][1]
+def test_default_list_leaves_out_of_range_methods_out_and_says_why(fixed7):
+    res = api.compare(fixed7, max_n=5)  # held-karp and brute-force declare n <= max_n
+    ran = [r.method for r in res]
+    assert "held-karp" not in ran and "brute-force" not in ran and "thesis" in ran
+    assert [name for name, _ in res.skipped] == ["held-karp", "brute-force"]
+    assert all("n = 7" in why for _, why in res.skipped)
     _, notes = api.comparison_rows(res)
-    assert any(n.startswith("exact: left out (n = 7") for n in notes)
+    assert any(n.startswith("held-karp: left out (n = 7") for n in notes)
 
 
 def test_cli_compare_keeps_the_other_rows(tmp_path, capsys, fixed7):
