@@ -55,6 +55,8 @@ from mobopt.instances.schema import Fields
 
 __all__ = [
     "SvppInstance",
+    "LegOptions",
+    "OPTIONS_MAX_N",
     "Obstacle",
     "read_svpp",
     "read_ksvpp",
@@ -309,6 +311,28 @@ def _blocked_kdtree(c, R, tol, P1, P2, tails, heads):
     return bad
 
 
+#: Up to this many circles :attr:`SvppInstance.leg_options` lists every leg that can be part of an
+#: optimum (one Dijkstra per departure tangent: about 0.4 s at n = 15, 18 s at n = 50).
+OPTIONS_MAX_N = 60
+
+
+@dataclass(frozen=True)
+class LegOptions:
+    r"""Parallel legs per ordered pair of circles (:attr:`SvppInstance.leg_options`).
+
+    Arrays of shape (Q, n, n), ``Q = 4 K``: slot ``q`` is option ``q // 4`` of direction pair
+    ``q % 4``; ``length`` is ``inf`` where a slot is unused. ``nodes[q, i, j]`` = the route's
+    nodes ``(u, w, x, v)`` in :attr:`SvppInstance.tangent_graph` (first tangent ``u -> w``, last
+    tangent ``x -> v``, ``x = -1`` when they are the same); -1 for option 0.
+    """
+
+    length: np.ndarray
+    phi_out: np.ndarray
+    phi_in: np.ndarray
+    nodes: np.ndarray
+    K: int
+
+
 @dataclass(frozen=True, eq=False)
 class SvppInstance:
     r"""An SVPP (or k-SVPP) instance: visiting circles of radius :math:`R`, reading lengths,
@@ -523,14 +547,8 @@ class SvppInstance:
         leg :math:`j\to i` with both directions flipped is the same route backwards."""
         from scipy.sparse.csgraph import dijkstra
 
-        from mobopt.geometry import build_tangent_graph
-
-        R = self.R
         n = self.n
-        obst = [
-            (o.center, o.grown_radius) if o.kind == "disk" else o.region for o in self.obstacles
-        ]
-        g = build_tangent_graph([(tuple(c), R) for c in self.centers], obst, forbidden="all")
+        g = self.tangent_graph
         routes = self._routes
         searches = self._searches
         sign = np.array([1, 1, -1, -1])  # direction of the tail in pair p
@@ -633,15 +651,286 @@ class SvppInstance:
                     routes[(q, j, i)] = ("reverse", (p, i, j))
 
     @cached_property
+    def tangent_graph(self):
+        """The heading-consistent tangent graph of all visiting circles and obstacle hulls
+        (:func:`mobopt.geometry.build_tangent_graph`, every visiting circle forbidden inside)."""
+        from mobopt.geometry import build_tangent_graph
+
+        obst = [
+            (o.center, o.grown_radius) if o.kind == "disk" else o.region for o in self.obstacles
+        ]
+        return build_tangent_graph(
+            [(tuple(c), self.R) for c in self.centers], obst, forbidden="all"
+        )
+
+    @cached_property
+    def _tangent_edges(self):
+        """Tangent edges of :attr:`tangent_graph` as arrays ``(tail, head, length)``."""
+        g = self.tangent_graph
+        coo = g.matrix.tocoo()
+        r, c, w = coo.row.astype(np.int64), coo.col.astype(np.int64), coo.data
+        kind = np.fromiter(
+            (g._edge_kind[g._edge_index[(a, b)]] for a, b in zip(r.tolist(), c.tolist())),
+            dtype=np.int8,
+            count=len(r),
+        )
+        tan = kind == 0
+        return r[tan], c[tan], w[tan]
+
+    def _leg_search(self, i: int, si: int, *, min_only: bool):
+        r"""Shortest routes out of :math:`C_i` in direction :math:`s_i`: every route leaves
+        :math:`C_i` by a tangent at a node ``u`` (to ``w``) and arrives on a visiting circle by a
+        tangent (from ``x``) at a node ``v``. Returns ``(U, W, A, X)``: the departure nodes, their
+        tangents' heads, the route lengths ``A[u, v]`` (``inf`` where none; with ``min_only`` one
+        row, the least over ``u``) and the last tangents' tails ``X`` (-1: the first tangent
+        arrives at ``v`` itself)."""
+        from scipy.sparse import csr_array
+        from scipy.sparse.csgraph import dijkstra
+
+        g = self.tangent_graph
+        tu, tv, tw = self._tangent_edges
+        el, dr = g.node_element, g.node_direction
+        N = g.n_nodes
+        sel = np.flatnonzero((el[tu] == i) & (dr[tu] == si))
+        U, W, LW = tu[sel], tv[sel], tw[sel]
+        if not len(U):
+            return U, W, np.full((0, N), np.inf), None
+        if min_only:
+            # one search from a super-source joined to every w by its first tangent
+            coo = g.matrix.tocoo()
+            rows = np.r_[coo.row, np.full(len(W), N)]
+            cols = np.r_[coo.col, W]
+            data = np.r_[coo.data, LW]
+            M = csr_array((data, (rows, cols)), shape=(N + 1, N + 1))
+            D = dijkstra(M, directed=True, indices=[N])[:, :N]
+            first = np.zeros(1)
+            direct = np.full((1, N), np.inf)
+            np.minimum.at(direct[0], W, LW)
+        else:
+            D = dijkstra(g.matrix, directed=True, indices=W)
+            first = LW
+            direct = np.full((len(W), N), np.inf)
+            direct[np.arange(len(W)), W] = 0.0
+            direct += LW[:, None]
+        arr = np.flatnonzero((el[tv] < self.n) & (el[tv] != i))
+        heads = tv[arr]
+        o = np.argsort(heads, kind="stable")
+        arr, heads = arr[o], heads[o]
+        vals = D[:, tu[arr]] + tw[arr][None, :] + np.asarray(first)[:, None]
+        A = direct.copy()
+        X = np.full(A.shape, -1, dtype=np.int64)
+        if len(arr):
+            starts = np.flatnonzero(np.r_[True, heads[1:] != heads[:-1]])
+            mins = np.minimum.reduceat(vals, starts, axis=1)
+            # the tail of the best last tangent into each head (first of the least)
+            grp = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(arr)]))
+            best = np.full(mins.shape, -1, dtype=np.int64)
+            hit = vals == mins[:, grp]
+            rr, cc = np.nonzero(hit[:, ::-1])
+            cc = len(arr) - 1 - cc
+            best[rr, grp[cc]] = tu[arr[cc]]
+            hv = heads[starts]
+            better = mins < A[:, hv]
+            A[:, hv] = np.where(better, mins, A[:, hv])
+            X[:, hv] = np.where(better, best, -1)
+        return U, W, A, X
+
+    @cached_property
+    def leg_min(self) -> np.ndarray:
+        r"""The shortest viable leg from :math:`C_i` (direction :math:`s_i`) to :math:`C_j`
+        (direction :math:`s_j`) over *every* route of tangents and arcs (any departure and arrival
+        point), shape (4, n, n), ``inf`` on the diagonal and where none exists; n <= 400 (one
+        Dijkstra per circle and direction). A route round other elements can be shorter than the
+        clear direct tangent of the same directions, so this is what a bound valid for the
+        problem itself needs (:attr:`tangents` keeps the direct tangent when it is clear)."""
+        n = self.n
+        out = np.full((4, n, n), np.inf)
+        g = self.tangent_graph
+        el, dr = g.node_element, g.node_direction
+        for i in range(n):
+            for a, si in enumerate((1, -1)):
+                U, _, A, _ = self._leg_search(i, si, min_only=True)
+                if not len(U):
+                    continue
+                for b, sj in enumerate((1, -1)):
+                    m = np.full(n, np.inf)
+                    ok = (el < n) & (dr == sj)
+                    np.minimum.at(m, el[ok], A[0, ok])
+                    out[2 * a + b, i] = m
+        for p in range(4):
+            np.fill_diagonal(out[p], np.inf)
+        return out
+
+    @cached_property
+    def leg_options(self) -> LegOptions | None:
+        r"""Every leg that can be part of an optimal tour, as parallel slots (n <= 60; else None).
+
+                Slot :math:`q = 4k + p` is option :math:`k` of direction pair :math:`p`; option 0 is the
+                leg of :attr:`tangents` (the direct tangent when clear, else the shortest route).
+
+                *Which routes can matter.* A leg of a tour leaves :math:`C_i` at some point :math:`u` and
+                arrives on :math:`C_j` at some :math:`v`; the tour's other costs depend on the leg only
+                through :math:`u` (the arc on :math:`C_i`) and :math:`v` (the arc on :math:`C_j`), so for
+                each :math:`(u, v)` only the shortest route :math:`D(u, v)` matters. The reading-adjusted
+                arc :math:`f(a) = a + 2\pi R\max(0,\lceil(\ell-a)/2\pi R
+        ceil)` of a raw arc
+                :math:`a\in[0, 2\pi R)` satisfies :math:`f(a') \le f(a) + R\delta` whenever the end of the
+                arc moves forward by :math:`R\delta` (so :math:`a' = a + R\delta` or, past a full turn,
+                :math:`a + R\delta - 2\pi R`): :math:`f(a)=a+2\pi Rk\ge\ell` gives
+                :math:`a'+2\pi R k\ge\ell` or :math:`a' + 2\pi R(k+1) \ge \ell`. The same holds for the
+                base's split arc with a fixed start. Hence leg :math:`e=(u,v)` can be replaced by
+                :math:`e'=(u',v')` without lengthening any tour when
+
+                .. math:: R\,\mathrm{fwd}_i(u	o u') + D(u',v') + R\,\mathrm{fwd}_j(v'	o v) \le D(u,v),
+
+                with :math:`\mathrm{fwd}` the angle travelled forward on the circle (both terms
+                :math:`< 2\pi R`). In particular every route at least :math:`4\pi R` longer than the
+                shortest one of its direction pair is replaced by that one: the window. Kept: the routes
+                inside the window that no other route replaces in this sense, plus option 0. Every route
+                is a shortest path in :attr:`tangent_graph` whose first piece is a tangent leaving
+                :math:`C_i` and whose last piece is a tangent arriving on :math:`C_j`; its interior may
+                ride any element. So the exact methods over these slots are exact for the thesis's
+                problem: a cyclic order of the circles, each read on its own visit, and between
+                consecutive circles any viable path of tangents and arcs.
+        """
+        if self.n > OPTIONS_MAX_N:
+            return None
+        n = self.n
+        R = self.R
+        t = self.tangents
+        g = self.tangent_graph
+        el, dr, an = g.node_element, g.node_direction, g.node_angle
+        win = 2.0 * TWO_PI * R
+        tol = 1e-9 * max(1.0, self.scale)
+        found: dict = {}
+        for i in range(n):
+            for a, si in enumerate((1, -1)):
+                U, W, A, X = self._leg_search(i, si, min_only=False)
+                if not len(U):
+                    continue
+                for b, sj in enumerate((1, -1)):
+                    p = 2 * a + b
+                    for j in range(n):
+                        if j == i:
+                            continue
+                        V = np.flatnonzero((el == j) & (dr == sj))
+                        if not len(V):
+                            continue
+                        M = A[:, V]
+                        dmin = float(M.min())
+                        if not math.isfinite(dmin):
+                            continue
+                        r_, c_ = np.nonzero(M < dmin + win - tol)
+                        Lk = M[r_, c_]
+                        uu, vv = U[r_], V[c_]
+                        if len(Lk) > 1:
+                            po, pi = an[uu], an[vv]
+                            fo = np.mod(si * (po[None, :] - po[:, None]), TWO_PI)
+                            fi = np.mod(sj * (pi[:, None] - pi[None, :]), TWO_PI)
+                            cost = R * fo + Lk[None, :] + R * fi
+                            np.fill_diagonal(cost, np.inf)
+                            # replaced by a strictly better one, or by an equal one listed first
+                            idx = np.arange(len(Lk))
+                            strict = cost < Lk[:, None] - tol
+                            tie = (cost <= Lk[:, None] + tol) & (idx[None, :] < idx[:, None])
+                            keep = ~(strict | tie).any(axis=1)
+                            r_, c_, Lk, uu, vv = r_[keep], c_[keep], Lk[keep], uu[keep], vv[keep]
+                        # option 0 (the leg the heuristics use) is kept apart
+                        L0 = t.length[p, i, j]
+                        same = (
+                            (np.abs(Lk - L0) <= 1e-7 * max(1.0, L0))
+                            & (np.abs(np.sin(0.5 * (an[uu] - t.phi_out[p, i, j]))) < 1e-7)
+                            & (np.abs(np.sin(0.5 * (an[vv] - t.phi_in[p, i, j]))) < 1e-7)
+                            if math.isfinite(L0)
+                            else np.zeros(len(Lk), dtype=bool)
+                        )
+                        rest = np.flatnonzero(~same)
+                        if len(rest):
+                            found[(p, i, j)] = (
+                                Lk[rest],
+                                an[uu[rest]],
+                                an[vv[rest]],
+                                np.stack(
+                                    [uu[rest], W[r_[rest]], X[r_[rest], vv[rest]], vv[rest]], -1
+                                ),
+                            )
+        K = 1 + max((len(v[0]) for v in found.values()), default=0)
+        Q = 4 * K
+        length = np.full((Q, n, n), np.inf)
+        phi_out = np.zeros((Q, n, n))
+        phi_in = np.zeros((Q, n, n))
+        nodes = np.full((Q, n, n, 4), -1, dtype=np.int64)
+        length[:4] = t.length
+        phi_out[:4] = t.phi_out
+        phi_in[:4] = t.phi_in
+        for (p, i, j), (Lk, po, pi, nd) in found.items():
+            q = 4 * np.arange(1, len(Lk) + 1) + p
+            length[q, i, j] = Lk
+            phi_out[q, i, j] = po
+            phi_in[q, i, j] = pi
+            nodes[q, i, j] = nd
+        return LegOptions(length, phi_out, phi_in, nodes, K)
+
+    def leg_slots(self, routes: bool = True):
+        r"""``(length, phi_out, phi_in)`` of shape (Q, n, n) over leg *slots*: with ``routes``
+        and n <= :data:`OPTIONS_MAX_N` every leg that can be part of an optimum
+        (:attr:`leg_options`; slot ``q`` = option ``q // 4`` of direction pair ``q % 4``);
+        otherwise the four legs of :attr:`tangents` (Q = 4)."""
+        lo = self.leg_options if routes else None
+        if lo is not None:
+            return lo.length, lo.phi_out, lo.phi_in
+        t = self.tangents
+        return t.length, t.phi_out, t.phi_in
+
+    def option_pieces(self, q: int, i: int, j: int) -> list:
+        """The pieces of slot ``q`` of the leg ``i -> j`` (:attr:`leg_options`)."""
+        if q < 4:
+            key = (q, i, j)
+            if key in self.routes:
+                return self.route_pieces(key)
+            t = self.tangents
+            P1, P2 = t.start[q, i, j], t.end[q, i, j]
+            return [Line(tuple(P1), tuple(P2))] if float(np.hypot(*(P2 - P1))) > 0 else []
+        from scipy.sparse.csgraph import dijkstra
+
+        g = self.tangent_graph
+        u, w, x, v = (int(a) for a in self.leg_options.nodes[q, i, j])
+        chain = [u, w]
+        if x >= 0:
+            _, pred = dijkstra(g.matrix, directed=True, indices=w, return_predecessors=True)
+            back = [x]
+            while back[-1] != w:
+                back.append(int(pred[back[-1]]))
+            chain = [u] + back[::-1] + [v]
+        pieces = []
+        for a, b in zip(chain[:-1], chain[1:]):
+            pc = g.edge_piece(a, b)
+            if pc is None:
+                continue
+            if (
+                isinstance(pc, Arc)
+                and pieces
+                and isinstance(pieces[-1], Arc)
+                and pieces[-1].center == pc.center
+                and pieces[-1].direction == pc.direction
+            ):
+                prev = pieces.pop()
+                pc = Arc(prev.center, prev.radius, prev.start_angle, prev.sweep + pc.sweep)
+            pieces.append(pc)
+        return pieces
+
+    @cached_property
     def leg_bound(self) -> np.ndarray:
-        r"""The shortest leg from :math:`C_i` to :math:`C_j` over the four direction pairs, as the
-        methods use them (the direct tangent when clear, else its route), ``inf`` on the diagonal
-        and where no leg exists; beyond the all-pairs cache (n > 600) :attr:`shortest_tangent`.
-        Every tour of the model pays at least this for each of its legs."""
-        if self.n > 600:
-            return self.shortest_tangent
-        L = self.tangents.length
-        w = np.min(L, axis=0)
+        r"""A lower bound on every viable leg from :math:`C_i` to :math:`C_j` (any directions,
+        any route): the least of :attr:`leg_min` over the four direction pairs for n <= 400,
+        beyond that the span :math:`\max(d_{ij} - 2R, 0)` between the circles; ``inf`` on the
+        diagonal (and where no leg exists)."""
+        if self.n > 400:
+            c = self.centers
+            d = np.sqrt(((c[:, None, :] - c[None, :, :]) ** 2).sum(-1))
+            w = np.maximum(d - 2 * self.R, 0.0)
+        else:
+            w = np.min(self.leg_min, axis=0)
         np.fill_diagonal(w, np.inf)
         return w
 

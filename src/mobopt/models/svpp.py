@@ -37,44 +37,45 @@ def _mod(x: float) -> float:
     return 0.0 if (m < SNAP or m > TWO_PI - SNAP) else m
 
 
-def tangent_data(inst: SvppInstance):
-    r"""The clear directed tangents ``(i, j, p)`` with their length and the angles
+def tangent_data(inst: SvppInstance, routes: bool = False):
+    r"""The legs ``(i, j, q)`` (slot ``q`` of :meth:`SvppInstance.leg_slots`: with ``routes``
+    every leg that can be part of an optimum, else the four legs of the direction pairs,
+    ``q = p``) with their length and the angles
     :math:`\psi^{out} = (s_i\varphi^{out}) \bmod 2\pi` on the tail and
     :math:`\psi^{in} = (s_j\varphi^{in}) \bmod 2\pi` on the head (and, with a fixed start,
     the base's parts :math:`A_t` before and :math:`B_t` after :math:`X_0`)."""
-    t = inst.tangents
-    n = inst.n
+    length, phi_out, phi_in = inst.leg_slots(routes)
     sd = inst.start_direction
     a0 = inst.start_angle
     T, L, psi_out, psi_in, A, B = [], {}, {}, {}, {}, {}
-    for p in range(4):
-        si = 1 - 2 * _FIRST[p]
-        sj = 1 - 2 * _SECOND[p]
-        for i in range(n):
-            for j in range(n):
-                if i == j or not np.isfinite(t.length[p, i, j]):
-                    continue
-                if sd is not None and ((i == 0 and si != sd) or (j == 0 and sj != sd)):
-                    continue
-                key = (i, j, p)
-                T.append(key)
-                L[key] = float(t.length[p, i, j])
-                po, pi = float(t.phi_out[p, i, j]), float(t.phi_in[p, i, j])
-                psi_out[key] = _mod(si * po)
-                psi_in[key] = _mod(sj * pi)
-                if sd is not None:
-                    if i == 0:
-                        A[key] = _mod(si * (po - a0))
-                    if j == 0:
-                        B[key] = _mod(sj * (a0 - pi))
+    for q in range(len(length)):
+        si = 1 - 2 * _FIRST[q % 4]
+        sj = 1 - 2 * _SECOND[q % 4]
+        for i, j in zip(*np.nonzero(np.isfinite(length[q]))):
+            i, j = int(i), int(j)
+            if i == j:
+                continue
+            if sd is not None and ((i == 0 and si != sd) or (j == 0 and sj != sd)):
+                continue
+            key = (i, j, q)
+            T.append(key)
+            L[key] = float(length[q, i, j])
+            po, pi = float(phi_out[q, i, j]), float(phi_in[q, i, j])
+            psi_out[key] = _mod(si * po)
+            psi_in[key] = _mod(sj * pi)
+            if sd is not None:
+                if i == 0:
+                    A[key] = _mod(si * (po - a0))
+                if j == 0:
+                    B[key] = _mod(sj * (a0 - pi))
     return T, L, psi_out, psi_in, A, B
 
 
-def transition_data(inst: SvppInstance, T):
+def transition_data(inst: SvppInstance, T, routes: bool = False):
     r"""The transitions :math:`(i, j, k, p_{in}, p_{out})` through each circle :math:`j` (tangent
     :math:`(i,j,p_{in})` in, :math:`(j,k,p_{out})` out, same direction at :math:`j`, :math:`i\ne k`
     unless :math:`n=2`) with their reading-adjusted arc length on :math:`C_j`."""
-    t = inst.tangents
+    _, phi_out, phi_in = inst.leg_slots(routes)
     n = inst.n
     into = {j: [] for j in range(n)}
     out_of = {j: [] for j in range(n)}
@@ -85,13 +86,13 @@ def transition_data(inst: SvppInstance, T):
     for j in range(n):
         for i, pin in into[j]:
             for k, pout in out_of[j]:
-                if _SECOND[pin] != _FIRST[pout] or (i == k and n > 2):
+                if _SECOND[pin % 4] != _FIRST[pout % 4] or (i == k and n > 2):
                     continue
                 keys.append((i, j, k, pin, pout))
-                cin.append(t.phi_in[pin, i, j])
-                cout.append(t.phi_out[pout, j, k])
+                cin.append(phi_in[pin, i, j])
+                cout.append(phi_out[pout, j, k])
                 jj.append(j)
-                dd.append(_FIRST[pout])
+                dd.append(_FIRST[pout % 4])
     jj = np.array(jj, dtype=np.int64)
     fixed = inst.start is not None
     cost = arc_cost(
@@ -114,6 +115,7 @@ def build_svpp_milp(
     mtz: bool = False,
     formulation: str = "transition",
     symmetry: bool = True,
+    routes: bool = False,
 ) -> pyo.ConcreteModel:
     r"""The compact MILP of SVPP (periodic or fixed start), with a given family of subtour cuts.
 
@@ -193,10 +195,18 @@ def build_svpp_milp(
     :math:`X_{ij}=\sum_p x_{ijp}`, :math:`u_i-u_j+(n-1)X_{ij}\le n-2`, :math:`1\le u_i\le n-1`
     (:math:`i,j\ne 0`), so the exported model is exact without cuts.
 
+    ``routes``: :math:`T` holds every leg slot of :meth:`SvppInstance.leg_slots` (parallel legs
+    per direction pair: every route that can be part of an optimum,
+    :attr:`~mobopt.instances.svpp.SvppInstance.leg_options`); the model is then exact for the
+    problem itself. The route slots are not paired up under reversal, so ``symmetry`` is not
+    applied with more than four slots.
+
     Returns a ``ConcreteModel`` with ``T, x, y, z, arc, length`` and the rows named above;
     ``subtour`` is a ``ConstraintList`` (see :func:`add_subtour_cut`).
     """
-    T, L, psi_out, psi_in, A, B = tangent_data(inst)
+    T, L, psi_out, psi_in, A, B = tangent_data(inst, routes)
+    if len(inst.leg_slots(routes)[0]) > 4:
+        symmetry = False
     n = inst.n
     R = inst.R
     fixed = inst.start is not None
@@ -237,7 +247,7 @@ def build_svpp_milp(
         )
 
     if formulation == "transition":
-        keys, cost = transition_data(inst, T)
+        keys, cost = transition_data(inst, T, routes)
         m.W = pyo.Set(initialize=keys, dimen=5, ordered=True)
         m.w = pyo.Var(m.W, bounds=(0, 1))
         w_in = {t: [] for t in T}
@@ -280,11 +290,11 @@ def build_svpp_milp(
 
     @m.Constraint(m.V)
     def dir_out(m, i):
-        return pyo.quicksum(m.x[t] for t in out_of[i] if _FIRST[t[2]] == 0) == m.y[i]
+        return pyo.quicksum(m.x[t] for t in out_of[i] if _FIRST[t[2] % 4] == 0) == m.y[i]
 
     @m.Constraint(m.V)
     def dir_in(m, i):
-        return pyo.quicksum(m.x[t] for t in into[i] if _SECOND[t[2]] == 0) == m.y[i]
+        return pyo.quicksum(m.x[t] for t in into[i] if _SECOND[t[2] % 4] == 0) == m.y[i]
 
     compact = formulation == "compact"
 
@@ -307,8 +317,8 @@ def build_svpp_milp(
         @m.Constraint(wrap_in_rows)
         def wrap_in(m, i, j, p):
             t = (i, j, p)
-            b = _SECOND[p]
-            w = [u for u in out_of[j] if _FIRST[u[2]] == b and psi_out[u] < psi_in[t] - SNAP]
+            b = _SECOND[p % 4]
+            w = [u for u in out_of[j] if _FIRST[u[2] % 4] == b and psi_out[u] < psi_in[t] - SNAP]
             if not w:
                 return pyo.Constraint.Skip
             return m.z[j] >= m.x[t] + pyo.quicksum(m.x[u] for u in w) - 1
@@ -316,8 +326,8 @@ def build_svpp_milp(
         @m.Constraint(wrap_out_rows)
         def wrap_out(m, i, j, p):
             t = (i, j, p)
-            b = _FIRST[p]
-            w = [u for u in into[i] if _SECOND[u[2]] == b and psi_in[u] > psi_out[t] + SNAP]
+            b = _FIRST[p % 4]
+            w = [u for u in into[i] if _SECOND[u[2] % 4] == b and psi_in[u] > psi_out[t] + SNAP]
             if not w:
                 return pyo.Constraint.Skip
             return m.z[i] >= m.x[t] + pyo.quicksum(m.x[u] for u in w) - 1
@@ -367,17 +377,23 @@ def add_subtour_cut(m: pyo.ConcreteModel, S: Iterable[int]) -> None:
         m.subtour.add(pyo.quicksum(terms) <= len(S) - 1)
 
 
-def tour_values(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> dict:
-    """The MILP point of a tour: ``x`` (the used tangents), ``y`` and ``z``."""
+def tour_values(
+    inst: SvppInstance,
+    order: Sequence[int],
+    dirs: Sequence[int],
+    slots: Sequence[int] | None = None,
+) -> dict:
+    """The MILP point of a tour: ``x`` (the used legs; slot ``slots[t]`` of leg t when given,
+    then the model built with ``routes``), ``y`` and ``z``."""
     n = inst.n
     R = inst.R
-    _, _, psi_out, psi_in, A, B = tangent_data(inst)
+    _, _, psi_out, psi_in, A, B = tangent_data(inst, slots is not None)
     d = {int(order[k]): (0 if dirs[k] == 1 else 1) for k in range(len(order))}
     x = {}
     used = []
     for k in range(len(order)):
         i, j = int(order[k]), int(order[(k + 1) % len(order)])
-        t = (i, j, 2 * d[i] + d[j])
+        t = (i, j, 2 * d[i] + d[j] if slots is None else int(slots[k]))
         x[t] = 1.0
         used.append(t)
     y = {i: 1.0 if d[i] == 0 else 0.0 for i in range(n)}

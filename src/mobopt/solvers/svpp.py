@@ -35,7 +35,7 @@ from mobopt.core.errors import InstanceError
 from mobopt.core.results import Result, Status, Stop
 from mobopt.geometry import Arc, Line, path_to_json
 from mobopt.geometry.primitives import TWO_PI
-from mobopt.instances.svpp import ANGLE_SNAP, SvppInstance, arc_cost, reading_vec
+from mobopt.instances.svpp import ANGLE_SNAP, OPTIONS_MAX_N, SvppInstance, arc_cost, reading_vec
 from mobopt.instances.svpp import mod_angle as _mod
 
 __all__ = [
@@ -78,17 +78,20 @@ COMPAT = _SECOND[:, None] == _FIRST[None, :]  # (pin, pout): the head of pin is 
 class Sub:
     """Tangent data restricted to ``nodes`` (parent indices, ``nodes[0] = 0`` the base)."""
 
-    def __init__(self, inst: SvppInstance, nodes: Sequence[int] | None = None):
+    def __init__(
+        self, inst: SvppInstance, nodes: Sequence[int] | None = None, *, routes: bool = False
+    ):
         nodes = list(range(inst.n)) if nodes is None else [int(v) for v in nodes]
         if nodes[0] != 0:
             raise ValueError("a node subset must start with the base (index 0)")
         self.inst = inst
         self.nodes = np.array(nodes, dtype=np.int64)
-        t = inst.tangents
-        ix = np.ix_(range(4), self.nodes, self.nodes)
-        self.L = t.length[ix]
-        self.phi_out = t.phi_out[ix]
-        self.phi_in = t.phi_in[ix]
+        Lt, po, pi = leg_table(inst, routes)
+        ix = np.ix_(range(len(Lt)), self.nodes, self.nodes)
+        self.L = Lt[ix]
+        self.phi_out = po[ix]
+        self.phi_in = pi[ix]
+        self.Q = len(Lt)
         self.ell = inst.ell[self.nodes]
         self.R = inst.R
         self.m = len(nodes)
@@ -112,6 +115,25 @@ def sub_arrays(inst, nodes=None) -> Sub:
     return Sub(inst, nodes)
 
 
+def leg_table(inst: SvppInstance, routes: bool = True):
+    r"""``(length, phi_out, phi_in)`` of shape (Q, n, n) over leg *slots*: with ``routes`` and
+    n <= :data:`~mobopt.instances.svpp.OPTIONS_MAX_N` every leg that can be part of an optimum
+    (:attr:`SvppInstance.leg_options`, slot ``q`` = option ``q // 4`` of direction pair
+    ``q % 4``); otherwise the four legs of :attr:`SvppInstance.tangents` (Q = 4)."""
+    return inst.leg_slots(routes)
+
+
+def routes_complete(inst: SvppInstance) -> bool:
+    """Whether :func:`leg_table` holds every leg that can be part of an optimum (the exact
+    methods are then exact for the problem itself)."""
+    return inst.leg_options is not None
+
+
+def _slot_dirs(Q):
+    q = np.arange(Q) % 4
+    return _FIRST[q], _SECOND[q]
+
+
 # ---------------------------------------------------------------------------------------------
 # the fixed-order direction DP
 
@@ -120,10 +142,13 @@ def _transitions(R, ell, L, phi_out, phi_in, start_dir, alpha0):
     r"""Step costs ``T[..., t, pin, pout]`` = arc on the t-th circle between leg t-1 (pair pin)
     and leg t (pair pout), plus the length of leg t. ``L, phi_*`` have shape (4, ..., n) (leg t
     from position t to t+1 mod n); ``ell`` (..., n)."""
-    Lp = np.moveaxis(L, 0, -1)  # (..., n, 4)
+    Q = L.shape[0]
+    first, second = _slot_dirs(Q)
+    compat = second[:, None] == first[None, :]
+    Lp = np.moveaxis(L, 0, -1)  # (..., n, Q)
     po = np.moveaxis(phi_out, 0, -1)
     pi = np.moveaxis(np.roll(phi_in, 1, axis=-1), 0, -1)  # leg t-1 arrives at position t
-    d = _FIRST[None, :]  # direction of circle t = tail of pout
+    d = first[None, :]  # direction of circle t = tail of pout
     s = _SIGN[d]
     a = R * _mod(s * (po[..., None, :] - pi[..., :, None]))  # (..., n, 4, 4)
     if alpha0 is not None:
@@ -132,9 +157,9 @@ def _transitions(R, ell, L, phi_out, phi_in, start_dir, alpha0):
         )
         a[..., 0:1, :, :] = fixed
     T = reading_vec(a, ell[..., None, None], R) + Lp[..., None, :]
-    T = np.where(COMPAT, T, np.inf)
+    T = np.where(compat, T, np.inf)
     if start_dir is not None:
-        bad = _FIRST != start_dir
+        bad = first != start_dir
         T[..., 0, :, bad] = np.inf
     return T
 
@@ -181,9 +206,10 @@ def _cycle_dp_tree(T, backtrack=True):
     lead = T.shape[:-3]
     n = T.shape[-3]
     size = 1 << (n - 1).bit_length()
-    eye = np.full((4, 4), np.inf)
+    Q = T.shape[-1]
+    eye = np.full((Q, Q), np.inf)
     np.fill_diagonal(eye, 0.0)
-    P = np.concatenate([T, np.broadcast_to(eye, lead + (size - n, 4, 4))], axis=-3)
+    P = np.concatenate([T, np.broadcast_to(eye, lead + (size - n, Q, Q))], axis=-3)
     args = []
     while P.shape[-3] > 1:
         X = P[..., 0::2, :, :, None] + P[..., 1::2, None, :, :]  # (..., m, a, b, c)
@@ -198,8 +224,8 @@ def _cycle_dp_tree(T, backtrack=True):
     ins = q[..., None]
     outs = q[..., None]
     for arg in reversed(args):
-        flat = arg.reshape(arg.shape[:-2] + (16,))
-        mid = np.take_along_axis(flat, (ins * 4 + outs)[..., None], axis=-1)[..., 0]
+        flat = arg.reshape(arg.shape[:-2] + (Q * Q,))
+        mid = np.take_along_axis(flat, (ins * Q + outs)[..., None], axis=-1)[..., 0]
         new_in = np.stack([ins, mid], axis=-1).reshape(lead + (-1,))
         new_out = np.stack([mid, outs], axis=-1).reshape(lead + (-1,))
         ins, outs = new_in, new_out
@@ -247,6 +273,32 @@ def _start_dir(inst):
     return None if inst.start is None else (0 if inst.start_direction == 1 else 1)
 
 
+def dp_order_routes(inst: SvppInstance, order: Sequence[int]) -> tuple[float, list[int], list[int]]:
+    r"""As :func:`dp_order` over every leg slot of :func:`leg_table` (all the routes that can be
+    part of an optimum): the state is the slot of the current leg (Q = 4K values), so directions
+    and routes are chosen together, exactly. Returns the length, the directions and the slot of
+    every leg (leg t from position t to t+1)."""
+    order = np.asarray(order, dtype=np.int64)
+    if len(order) == 1:
+        c, d = dp_order(inst, order)
+        return c, d, []
+    Lt, po_t, pi_t = leg_table(inst, True)
+    nxt = np.roll(order, -1)
+    L, po, pi = Lt[:, order, nxt], po_t[:, order, nxt], pi_t[:, order, nxt]
+    # drop slots no leg of this order uses (fewer DP states)
+    used = np.flatnonzero(np.isfinite(L).any(axis=1) | (np.arange(len(L)) < 4))
+    T = _transitions(
+        inst.R, inst.ell[order], L[used], po[used], pi[used], _start_dir(inst), inst.start_angle
+    )
+    cost, pairs = _cycle_dp(T)
+    cost = float(cost)
+    if not math.isfinite(cost):
+        return math.inf, [], []
+    slots = [int(used[p]) for p in pairs]
+    dirs = [int(_SIGN[_FIRST[q % 4]]) for q in slots]
+    return cost, dirs, slots
+
+
 def dp_batch(inst: SvppInstance, orders: np.ndarray, chunk: int = 2048) -> np.ndarray:
     """DP lengths of many orders at once (B, n) -> (B,), vectorised over the batch."""
     orders = np.asarray(orders, dtype=np.int64)
@@ -263,14 +315,26 @@ def dp_batch(inst: SvppInstance, orders: np.ndarray, chunk: int = 2048) -> np.nd
     return out
 
 
-def tour_cost(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> float:
-    """Length of the tour with the given order and directions (the sum the DP minimises)."""
+def tour_cost(
+    inst: SvppInstance,
+    order: Sequence[int],
+    dirs: Sequence[int],
+    slots: Sequence[int] | None = None,
+) -> float:
+    """Length of the tour with the given order and directions (the sum the DP minimises); with
+    ``slots``, leg t uses slot ``slots[t]`` of :func:`leg_table`."""
     order = np.asarray(order, dtype=np.int64)
     d = np.array([0 if s == 1 else 1 for s in dirs])
     if len(order) == 1:
         return dp_order(inst, order)[0]
-    L, po, pi, _ = _leg_arrays(inst, order)
-    p = 2 * d + np.roll(d, -1)
+    if slots is not None:
+        Lt, po_t, pi_t = leg_table(inst, True)
+        nx = np.roll(order, -1)
+        L, po, pi = Lt[:, order, nx], po_t[:, order, nx], pi_t[:, order, nx]
+        p = np.asarray(slots, dtype=np.int64)
+    else:
+        L, po, pi, _ = _leg_arrays(inst, order)
+        p = 2 * d + np.roll(d, -1)
     T = _transitions(inst.R, inst.ell[order], L, po, pi, _start_dir(inst), inst.start_angle)
     n = len(order)
     return float(sum(T[t, p[t - 1], p[t]] for t in range(n)))
@@ -280,10 +344,16 @@ def tour_cost(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> 
 # path pieces
 
 
-def build_path(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> list:
-    r"""The pieces of the tour: for each circle the (reading-adjusted) arc, then the tangent to
-    the next. Periodic: starts with the base's arc; fixed start: starts at :math:`X_0`, the
-    base's loops (if any) come first, and the path ends at :math:`X_0`."""
+def build_path(
+    inst: SvppInstance,
+    order: Sequence[int],
+    dirs: Sequence[int],
+    slots: Sequence[int] | None = None,
+) -> list:
+    r"""The pieces of the tour: for each circle the (reading-adjusted) arc, then the leg to the
+    next (slot ``slots[t]`` of :func:`leg_table` when given, else the leg of the direction pair).
+    Periodic: starts with the base's arc; fixed start: starts at :math:`X_0`, the base's loops
+    (if any) come first, and the path ends at :math:`X_0`."""
     order = np.asarray(order, dtype=np.int64)
     c = inst.centers
     R = inst.R
@@ -295,6 +365,12 @@ def build_path(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) ->
         return [Arc(tuple(c[0]), R, a0, dirs[0] * total / R)]
     nxt = np.roll(order, -1)
     p = 2 * d + np.roll(d, -1)
+    if slots is not None and any(int(q) >= 4 for q in slots):
+        q = np.asarray(slots, dtype=np.int64)
+        Lt, po_t, pi_t = leg_table(inst, True)
+        po, pi = po_t[q, order, nxt], pi_t[q, order, nxt]
+        legs = [inst.option_pieces(int(q[t]), int(order[t]), int(nxt[t])) for t in range(n)]
+        return _assemble(inst, order, d, po, pi, lambda t: legs[t])
     if inst.n <= 600:
         tg = inst.tangents
         P1, P2 = tg.start[p, order, nxt], tg.end[p, order, nxt]
@@ -306,6 +382,24 @@ def build_path(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) ->
         P1, P2 = legs.start[p, cols], legs.end[p, cols]
         po, pi = legs.phi_out[p, cols], legs.phi_in[p, cols]
         routes = {}
+
+    def leg_pieces(t):
+        key = (int(p[t]), int(order[t]), int(nxt[t]))
+        if key in routes:
+            return inst.route_pieces(key)
+        if float(np.hypot(*(P2[t] - P1[t]))) > 0:
+            return [Line(tuple(P1[t]), tuple(P2[t]))]
+        return []
+
+    return _assemble(inst, order, d, po, pi, leg_pieces)
+
+
+def _assemble(inst, order, d, po, pi, leg_pieces) -> list:
+    """Arcs on the circles of ``order`` between the legs' end angles, the legs in between."""
+    c = inst.centers
+    R = inst.R
+    n = len(order)
+    tail = None
     pieces = []
     for t in range(n):
         j = int(order[t])
@@ -329,19 +423,20 @@ def build_path(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) ->
             sweep = s * (a + TWO_PI * loops)
             if abs(sweep) > 0:
                 pieces.append(Arc(tuple(c[j]), R, arr, sweep))
-        key = (int(p[t]), j, int(nxt[t]))
-        if key in routes:
-            pieces.extend(inst.route_pieces(key))
-        elif float(np.hypot(*(P2[t] - P1[t]))) > 0:
-            pieces.append(Line(tuple(P1[t]), tuple(P2[t])))
+        pieces.extend(leg_pieces(t))
     if inst.start is not None and tail is not None:
         pieces.append(tail)
     return pieces
 
 
-def solution_of(inst: SvppInstance, order: Sequence[int], dirs: Sequence[int]) -> dict:
-    """The CONTRACT solution of a tour (order of parent indices, directions)."""
-    pieces = build_path(inst, order, dirs)
+def solution_of(
+    inst: SvppInstance,
+    order: Sequence[int],
+    dirs: Sequence[int],
+    slots: Sequence[int] | None = None,
+) -> dict:
+    """The CONTRACT solution of a tour (order of parent indices, directions, leg slots)."""
+    pieces = build_path(inst, order, dirs, slots)
     length = float(sum(p.length for p in pieces))
     return {
         "order": [inst.ids[int(i)] for i in order],
@@ -368,8 +463,7 @@ def _result(
 ) -> Result:
     solution = objective = None
     if tour is not None:
-        order, dirs = tour
-        solution = solution_of(inst, order, dirs)
+        solution = solution_of(inst, *tour)
         objective = solution["length"]
     elif status in (Status.OPTIMAL, Status.FEASIBLE):
         status = Status.NO_SOLUTION
@@ -515,21 +609,27 @@ def _arc_table(S: Sub):
     """ARC[i, j, k, pin, pout]: arc on j entered from i by pin, left to k by pout (inf if the
     pairs disagree on j's direction)."""
     m = S.m
+    first, second = _slot_dirs(S.Q)
+    compat = second[:, None] == first[None, :]
     pi = np.moveaxis(S.phi_in, 0, -1)[:, :, None, :, None]  # (i, j, 1, pin, 1)
     po = np.moveaxis(S.phi_out, 0, -1)[None, :, :, None, :]  # (1, j, k, 1, pout)
-    d = _FIRST[None, None, None, None, :]
+    d = first[None, None, None, None, :]
     jj = np.arange(m)[None, :, None, None, None]
     A = arc_cost(S.R, S.ell[jj], pi, po, d, S.alpha0 if S.start_dir is not None else None, jj == 0)
-    A = np.where(COMPAT[None, None, None], A, np.inf)
+    A = np.where(compat[None, None, None], A, np.inf)
     if S.start_dir is not None:
-        bad = (_FIRST != S.start_dir)[None, None, None, None, :] & (jj == 0)
+        bad = (first != S.start_dir)[None, None, None, None, :] & (jj == 0)
         A = np.where(bad, np.inf, A)
     return A
 
 
 def held_karp(
-    inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
-) -> tuple[float, list[int] | None, list[int] | None, bool]:
+    inst: SvppInstance,
+    nodes: Sequence[int] | None = None,
+    *,
+    deadline: float | None = None,
+    routes: bool = False,
+) -> tuple:
     r"""Exact SVPP by dynamic programming over (set of visited circles, last tangent).
 
     The state is the visited set :math:`S`, the last leg :math:`i\to j` and its direction pair
@@ -538,57 +638,78 @@ def held_karp(
     :math:`j` and the tangent :math:`j\to k`; closing adds the leg into the base and the base's arc.
     :math:`O(2^n n^4)` time; predecessors are kept as int16 (n <= 12 or so).
 
+    With ``routes`` the last leg runs over every slot of :func:`leg_table` (the tangent *and*
+    route of the leg, all routes that can be part of an optimum) and the result is
+    ``(length, order, dirs, complete, slots)``; otherwise over the four legs of the direction
+    pairs, ``(length, order, dirs, complete)``.
+
     Returns ``(length, order, dirs, complete)``; ``complete`` is False when the deadline stopped it.
     """
-    S = Sub(inst, nodes)
+    out = _held_karp(inst, nodes, deadline, routes)
+    return out if routes else out[:4]
+
+
+def _held_karp(inst, nodes, deadline, routes):
+    S = Sub(inst, nodes, routes=routes)
     m = S.m
     if m <= 2:
         order = list(S.nodes)
+        if routes:
+            c, d, q = dp_order_routes(inst, order)
+            return c, order, d, True, q
         c, d = dp_order(inst, order)
-        return c, order, d, True
+        return c, order, d, True, [2 * (x == -1) + (y == -1) for x, y in zip(d, d[1:] + d[:1])]
     L = S.L
+    Q = S.Q
+    first, _ = _slot_dirs(Q)
     A = _arc_table(S)
-    # periodic: reversing a tour flips every direction and keeps its length (the leg set is closed
-    # under reversal), so the base may be taken counter-clockwise
-    F = [(k, p) for k in range(1, m) for p in range(4) if S.start_dir is not None or _FIRST[p] == 0]
+    # periodic: reversing a tour flips every direction and keeps its length (the four legs are
+    # closed under reversal), so the base may be taken counter-clockwise; the route slots are
+    # not matched up under reversal, so with routes both directions are searched
+    F = [
+        (k, p)
+        for k in range(1, m)
+        for p in range(Q)
+        if np.isfinite(L[p, 0, k]) and (S.start_dir is not None or first[p] == 0 or routes)
+    ]
     nf = len(F)
     full = (1 << (m - 1)) - 1
     layer = {}
     pred = {}
     for f, (k, p) in enumerate(F):
         mask = 1 << (k - 1)
-        D = layer.setdefault(mask, np.full((nf, m, m, 4), np.inf))
-        if S.start_dir is None or _FIRST[p] == S.start_dir:
+        D = layer.setdefault(mask, np.full((nf, m, m, Q), np.inf))
+        if S.start_dir is None or first[p] == S.start_dir:
             D[f, 0, k, p] = L[p, 0, k]
     for _size in range(1, m - 1):
         nxt = {}
         for mask, D in layer.items():
             if deadline is not None and time.perf_counter() > deadline:
-                return math.inf, None, None, False
+                return math.inf, None, None, False, None
             ins = [v for v in range(1, m) if mask >> (v - 1) & 1]
             outs = [v for v in range(1, m) if not mask >> (v - 1) & 1]
             I = [0] + ins
-            X = D[np.ix_(range(nf), I, ins, range(4))]  # (f, i, j, pin)
-            Aij = A[np.ix_(I, ins, outs, range(4), range(4))]  # (i, j, k, pin, pout)
+            X = D[np.ix_(range(nf), I, ins, range(Q))]  # (f, i, j, pin)
+            Aij = A[np.ix_(I, ins, outs, range(Q), range(Q))]  # (i, j, k, pin, pout)
             Y = X[:, :, :, None, :, None] + Aij[None]  # (f, i, j, k, pin, pout)
-            Y = Y.transpose(0, 2, 3, 5, 1, 4).reshape(nf, len(ins), len(outs), 4, -1)
+            Y = Y.transpose(0, 2, 3, 5, 1, 4).reshape(nf, len(ins), len(outs), Q, -1)
             arg = Y.argmin(-1)
             val = np.take_along_axis(Y, arg[..., None], -1)[..., 0]  # (f, j, k, pout)
-            val = val + np.moveaxis(L[np.ix_(range(4), ins, outs)], 0, -1)[None]
+            val = val + np.moveaxis(L[np.ix_(range(Q), ins, outs)], 0, -1)[None]
             for b, k in enumerate(outs):
                 nm = mask | 1 << (k - 1)
                 Dn = nxt.get(nm)
                 if Dn is None:
-                    Dn = nxt[nm] = np.full((nf, m, m, 4), np.inf)
-                    pred[nm] = np.full((nf, m, m, 4), -1, dtype=np.int16)
+                    Dn = nxt[nm] = np.full((nf, m, m, Q), np.inf)
+                    pred[nm] = np.full((nf, m, m, Q), -1, dtype=np.int32)
                 cand = val[:, :, b, :]  # (f, j, pout)
                 cur = Dn[:, ins, k, :]
                 better = cand < cur
                 if better.any():
                     Dn[:, ins, k, :] = np.where(better, cand, cur)
                     a = arg[:, :, b, :]
-                    ii = np.array(I)[a // 4]
-                    code = ii * 4 + a % 4
+                    ii = np.array(I)[a // Q]
+                    code = ii * Q + a % Q
                     P = pred[nm][:, ins, k, :]
                     pred[nm][:, ins, k, :] = np.where(better, code, P)
         layer = nxt
@@ -597,8 +718,8 @@ def held_karp(
     best, arg = math.inf, None
     allv = list(range(1, m))
     I = [0] + allv
-    X = D[np.ix_(range(nf), I, allv, range(4))]  # (f, i, j, pin)
-    Ac = A[np.ix_(I, allv, [0], range(4), range(4))][:, :, 0]  # (i, j, pin, pclose)
+    X = D[np.ix_(range(nf), I, allv, range(Q))]  # (f, i, j, pin)
+    Ac = A[np.ix_(I, allv, [0], range(Q), range(Q))][:, :, 0]  # (i, j, pin, pclose)
     Lc = np.moveaxis(L[:, allv, 0], 0, -1)  # (j, pclose)
     # base arc: entered by pclose from j, left by the first leg f = (k0, p0)
     k0 = np.array([k for k, _ in F])
@@ -607,14 +728,14 @@ def held_karp(
         np.array(allv)[None, :, None],
         0,
         k0[:, None, None],
-        np.arange(4)[None, None, :],
+        np.arange(Q)[None, None, :],
         p0[:, None, None],
     ]
     tot = X[:, :, :, :, None] + Ac[None] + Lc[None, None, :, None, :] + Abase[:, None, :, None, :]
     flat = int(np.argmin(tot))
     best = float(tot.reshape(-1)[flat])
     if not math.isfinite(best):
-        return math.inf, None, None, True
+        return math.inf, None, None, True, None
     f, ii, jj, pin, pcl = np.unravel_index(flat, tot.shape)
     # backtrack
     seq_pairs = [pcl]
@@ -624,22 +745,31 @@ def held_karp(
     pairs_rev = [cur_p]
     while mask != (1 << (cur_j - 1)) or cur_i != 0:
         code = int(pred[mask][f, cur_i, cur_j, cur_p])
-        prev_i, prev_p = code // 4, code % 4
+        prev_i, prev_p = code // Q, code % Q
         mask ^= 1 << (cur_j - 1)
         cur_j, cur_i, cur_p = cur_i, prev_i, prev_p
         order_rev.append(cur_j)
         pairs_rev.append(cur_p)
     order_local = [0] + order_rev[::-1]
     pairs = pairs_rev[::-1] + seq_pairs  # legs 0..m-1
-    dirs = [int(_SIGN[_FIRST[p]]) for p in pairs]
+    dirs = [int(_SIGN[first[p]]) for p in pairs]
     order = [int(S.nodes[v]) for v in order_local]
-    return best, order, dirs, True
+    return best, order, dirs, True, [int(p) for p in pairs]
 
 
 def brute_force(
-    inst: SvppInstance, nodes: Sequence[int] | None = None, *, deadline: float | None = None
-) -> tuple[float, list[int] | None, list[int] | None, bool]:
-    """Every order (base first) times every direction vector, summed directly (no DP)."""
+    inst: SvppInstance,
+    nodes: Sequence[int] | None = None,
+    *,
+    deadline: float | None = None,
+    routes: bool = False,
+) -> tuple:
+    """Every order (base first) times every direction vector, summed directly (no DP).
+
+    With ``routes``: every order, each with the slot DP of :func:`dp_order_routes` (directions
+    and routes chosen together), returning ``(length, order, dirs, complete, slots)``."""
+    if routes:
+        return _brute_force_routes(inst, nodes, deadline)
     S = Sub(inst, nodes)
     m = S.m
     rest = list(range(1, m))
@@ -679,6 +809,39 @@ def brute_force(
     return best, order, dirs, complete
 
 
+def _brute_force_routes(inst, nodes, deadline):
+    S = Sub(inst, nodes, routes=True)
+    m = S.m
+    if m <= 2:
+        order = list(S.nodes)
+        c, d, q = dp_order_routes(inst, order)
+        return c, order, d, True, q
+    sd, a0 = _start_dir(inst), inst.start_angle
+    best, arg, complete = math.inf, None, True
+    perms = itertools.permutations(range(1, m))
+    while True:
+        chunk = list(itertools.islice(perms, 64))
+        if not chunk:
+            break
+        if deadline is not None and time.perf_counter() > deadline:
+            complete = False
+            break
+        o = np.array([[0, *p] for p in chunk], dtype=np.int64)
+        nx = np.roll(o, -1, axis=1)
+        T = _transitions(
+            S.R, S.ell[o], S.L[:, o, nx], S.phi_out[:, o, nx], S.phi_in[:, o, nx], sd, a0
+        )
+        cost = _cycle_dp(T, backtrack=False)[0]
+        k = int(np.argmin(cost))
+        if cost[k] < best:
+            best, arg = float(cost[k]), o[k]
+    if arg is None:
+        return math.inf, None, None, complete, None
+    order = [int(S.nodes[v]) for v in arg]
+    c, d, q = dp_order_routes(inst, order)
+    return c, order, d, complete, q
+
+
 # ---------------------------------------------------------------------------------------------
 # lower bound
 
@@ -690,15 +853,17 @@ def lower_bound(
     time_limit: float | None = None,
     tsp: str = "exact",
 ) -> tuple[float, dict]:
-    r"""A certified lower bound on every tour of the model through ``nodes``.
+    r"""A certified lower bound on every viable tour through ``nodes`` (the problem itself, not
+    only the tours the heuristics build).
 
-    Every leg of a tour is one of the legs the methods use (the direct tangent when clear, else its
-    route), so the legs cost at least the TSP over :math:`m_{ij}=\min_p L_{ijp}` (solved by the
-    exact ATSP code; its proven bound is used if the time limit stops it; a pair without any leg
-    gets a large cost, which only weakens the bound if the tour could use it, and it cannot). The
-    tour's own arcs are at least :math:`\sum\ell_i`, and, when no leg is routed, at least
-    :math:`2\pi R` (Fenchel: a closed curve turns by at least :math:`2\pi`, here only on the
-    visiting circles).
+    Every leg of a tour, whatever route it takes, is at least :math:`m_{ij}` =
+    :attr:`SvppInstance.leg_bound` (the shortest route of tangents and arcs from :math:`C_i` to
+    :math:`C_j` over all direction pairs and end points, which can be shorter than the clear
+    direct tangent), so the legs cost at least the TSP over :math:`m` (solved by the exact ATSP
+    code; its proven bound is used if the time limit stops it; a pair without any leg gets a
+    large cost, which only weakens the bound if the tour could use it, and it cannot). The tour's
+    own arcs are at least :math:`\sum\ell_i`. (Fenchel's :math:`2\pi R` of total turning is not
+    added: a leg may ride round other elements and do part of the turning there.)
 
     ``tsp="subtour-lp"`` replaces the exact TSP by its subtour LP bound (the LP cut loop only, no
     incumbent search and no MIP): a weaker but much cheaper certified bound (at n = 50 about
@@ -713,13 +878,9 @@ def lower_bound(
 
     nodes = np.arange(inst.n) if nodes is None else np.asarray(nodes, dtype=np.int64)
     w_all = inst.leg_bound
-    # Fenchel's 2 pi R is only certain when no leg rides round other elements (its turns would
-    # then be part of the leg); the reading arcs are always the tour's own.
-    arcs = (
-        float(inst.ell[nodes].sum())
-        if inst.routes
-        else max(float(inst.ell[nodes].sum()), TWO_PI * inst.R)
-    )
+    # the reading arcs are always the tour's own; Fenchel's 2 pi R is not used, because a leg may
+    # ride round other elements and do part of the turning there
+    arcs = float(inst.ell[nodes].sum())
     if len(nodes) == 1:
         return arcs, {"tsp_w": 0.0, "arcs": arcs}
     w = w_all[np.ix_(nodes, nodes)].copy()
@@ -917,7 +1078,7 @@ def _exact_enum(inst, method, func, time_limit, max_n):
             "method",
         )
     dl = _deadline(t0, time_limit)
-    cost, order, dirs, complete = func(inst, deadline=dl)
+    cost, order, dirs, complete, slots = func(inst, deadline=dl, routes=True)
     if not complete:
         b, _ = lower_bound(inst, time_limit=1.0)
         return _result(
@@ -941,16 +1102,18 @@ def _exact_enum(inst, method, func, time_limit, max_n):
             t0,
             message="no order has clear tangents",
         )
+    exact = routes_complete(inst)
+    bound = cost if exact else lower_bound(inst, time_limit=1.0)[0]
     return _result(
         inst,
         method,
-        Status.OPTIMAL,
+        Status.OPTIMAL if exact else Status.FEASIBLE,
         Stop.COMPLETED,
-        (order, dirs),
-        cost,
+        (order, dirs, slots),
+        bound,
         t0,
         params={"max_n": max_n},
-        metrics={"enumerated_length": cost},
+        metrics={"enumerated_length": cost, "leg_slots": len(leg_table(inst))},
     )
 
 
@@ -1020,9 +1183,15 @@ def svpp_exact(
     3. MIP rounds: solve the MILP with the cuts so far; if the solution has several cycles, add a
        cut per cycle and re-solve; stop when it is one tour.
 
-    The tour is re-measured by the DP on its order (never trusting the solver's value); status
-    ``optimal`` only when that length meets the MILP's bound. On a time limit: the best tour and
-    the best bound (the lower bound of :func:`lower_bound` if larger).
+    The legs are every slot of :func:`leg_table`: for n <= ``OPTIONS_MAX_N`` every route that
+    can be part of an optimum (:attr:`SvppInstance.leg_options`), so the model is exact for the
+    problem itself; beyond, only the direct tangent or shortest route per direction pair, and the
+    MILP is then a restriction: its tour is kept, its bound is not used, and the result is never
+    ``optimal`` (the bound is :func:`lower_bound`).
+
+    The tour is re-measured by the slot DP on its order (never trusting the solver's value);
+    status ``optimal`` only when that length meets the MILP's bound. On a time limit: the best
+    tour and the best bound (the lower bound of :func:`lower_bound` if larger).
     """
     import pyomo.environ as pyo
 
@@ -1042,22 +1211,26 @@ def svpp_exact(
         "solver_options": dict(solver_options or {}),
     }
     if n <= 3:
-        cost, order, dirs, _ = brute_force(inst)
+        cost, order, dirs, _, slots = brute_force(inst, routes=True)
         return _result(
             inst,
             "exact",
             Status.OPTIMAL if order else Status.INFEASIBLE,
             Stop.COMPLETED,
-            (order, dirs) if order else None,
+            (order, dirs, slots) if order else None,
             cost if order else None,
             t0,
             params=params,
             message="n <= 3: solved by enumeration",
         )
+    exact_model = routes_complete(inst)
+    params["leg_slots"] = len(leg_table(inst))
     heur_dl = None if dl is None else t0 + 0.15 * (dl - t0)
     start = thesis_order(inst)
     best_order, best_cost, _ = local_search_order(inst, start, deadline=heur_dl, max_rounds=50)
-    best_dirs = dp_order(inst, best_order)[1] if math.isfinite(best_cost) else None
+    best_dirs = best_slots = None
+    if math.isfinite(best_cost):
+        best_cost, best_dirs, best_slots = dp_order_routes(inst, best_order)
     if not math.isfinite(best_cost):
         best_order = None
     clear = inst.tangents.clear
@@ -1075,7 +1248,8 @@ def svpp_exact(
             message=f"sensor {inst.ids[stuck[0]]!r} has no clear tangent to any other circle "
             "(legs around obstacles are not modelled yet)",
         )
-    m = build_svpp_milp(inst, strengthen=strengthen, formulation=formulation)
+    m = build_svpp_milp(inst, strengthen=strengthen, formulation=formulation, routes=True)
+    symmetric = len(leg_table(inst)[0]) == 4
     rounds = lp_rounds = 0
     cuts = 0
     bound = None
@@ -1109,10 +1283,12 @@ def svpp_exact(
             break
         ws = None
         if warm_start and best_order is not None:
-            o, d = best_order, best_dirs
-            if inst.start is None and d[0] == -1:  # the model rides the base counter-clockwise
+            o, d, q = best_order, best_dirs, best_slots
+            if symmetric and inst.start is None and d[0] == -1:
+                # the model rides the base counter-clockwise
                 o, d = reverse_tour(o, d)
-            ws = _warm_values(m, inst, o, d)
+                q = None
+            ws = _warm_values(m, inst, o, d, q)
         out = solve_with_highs(
             m,
             time_limit=_left(dl),
@@ -1148,10 +1324,10 @@ def svpp_exact(
             order = [0]
             while len(order) < n:
                 order.append(int(succ[order[-1]]))
-            cost, dirs = dp_order(inst, order)
+            cost, dirs, slots = dp_order_routes(inst, order)
             if cost < best_cost:
-                best_cost, best_order, best_dirs = cost, order, dirs
-            proved = out.status == Status.OPTIMAL
+                best_cost, best_order, best_dirs, best_slots = cost, order, dirs, slots
+            proved = out.status == Status.OPTIMAL and exact_model
             stop = Stop.CONVERGED if proved else out.stop
             break
         for cyc in cycles:
@@ -1160,6 +1336,13 @@ def svpp_exact(
         if out.stop == Stop.TIME_LIMIT:
             stop = Stop.TIME_LIMIT
             break
+    if not exact_model:
+        # the MILP's legs are a subset of the real ones: its bound bounds only that restriction
+        bound = None
+        msg = (msg + "; " if msg else "") + (
+            f"n > {OPTIONS_MAX_N}: the MILP uses one leg per direction pair, a restriction; "
+            "the bound is the TSP bound"
+        )
     if not proved:
         lb, _ = lower_bound(inst, time_limit=5.0)
         bound = lb if bound is None else max(bound, lb)
@@ -1189,7 +1372,7 @@ def svpp_exact(
         "exact",
         status,
         Stop.CONVERGED if status == Status.OPTIMAL else stop,
-        (best_order, best_dirs),
+        (best_order, best_dirs, best_slots),
         b,
         t0,
         params=params,
@@ -1207,16 +1390,19 @@ def reverse_tour(order, dirs):
     return o, d
 
 
-def _warm_values(m, inst, order, dirs):
-    """The MIP start of a tour: x of its tangents, y of its directions, z of its arcs."""
+def _warm_values(m, inst, order, dirs, slots=None):
+    """The MIP start of a tour: x of its legs, y of its directions, z of its arcs."""
     from pyomo.common.collections import ComponentMap
 
     from mobopt.models.svpp import tour_values
 
-    vals = tour_values(inst, order, dirs)
+    if slots is None:
+        d = [0 if s == 1 else 1 for s in dirs]
+        slots = [2 * d[t] + d[(t + 1) % len(d)] for t in range(len(d))]
+    vals = tour_values(inst, order, dirs, slots)
     ws = ComponentMap()
-    for i, j, p in m.T:
-        ws[m.x[i, j, p]] = vals["x"].get((i, j, p), 0.0)
+    for key in m.T:
+        ws[m.x[key]] = vals["x"].get(key, 0.0)
     for i in range(inst.n):
         ws[m.y[i]] = vals["y"][i]
         if m.formulation == "compact":
