@@ -621,3 +621,152 @@ def test_study_k_exact_table_matches_the_exact_k_svpp_method(monkeypatch):
         r = api.solve(instance_from_dict(dict(doc, problem="k-svpp", k=k)), "exact")
         assert r.status == Status.OPTIMAL
         assert row[f"k{k}_optimum"] == pytest.approx(r.objective, rel=1e-9)
+
+
+# ------------------------------------------------------- routes round blocking elements (oracle)
+
+
+def _oracle(inst, insert_circles=True):
+    """Independent optimum over orders x insertions x directions, from closed-form tangents.
+
+    Every cyclic order of the circles (base first), every direction per circle, and on every leg
+    either the direct tangent or one inserted element (an obstacle disk, or another visiting
+    circle ridden without reading) in either direction, with tangent-in, arc, tangent-out. Each
+    tangent and each arc on an inserted element is checked against every circle and obstacle
+    here (point-segment distances, sampled arcs); the reading-adjusted arc on each stop. The
+    cyclic choice of legs for an order and direction vector is an exact DP over the legs.
+    """
+    R = inst.R
+    n = inst.n
+    els = [(tuple(c), R) for c in inst.centers] + [
+        (tuple(o.center), o.grown_radius) for o in inst.obstacles
+    ]
+    C = np.array([e[0] for e in els])
+    rad = np.array([e[1] for e in els])
+    tol = 1e-7 * inst.scale
+
+    def seg_ok(a, b, P1, P2):
+        d = P2 - P1
+        L2 = max(float(d @ d), 1e-300)
+        tt = np.clip(((C - P1) @ d) / L2, 0.0, 1.0)
+        dist = np.hypot(*(P1 + tt[:, None] * d - C).T)
+        bad = dist < rad - tol
+        bad[[a, b]] = False
+        return not bad.any()
+
+    def arc_ok(e, a0, sweep):
+        th = a0 + np.linspace(0.0, sweep, 65)
+        pts = C[e] + rad[e] * np.stack([np.cos(th), np.sin(th)], -1)
+        dist = np.hypot(pts[:, None, 0] - C[None, :, 0], pts[:, None, 1] - C[None, :, 1])
+        dist[:, e] = np.inf
+        return bool((dist >= rad[None] - tol).all())
+
+    def tangent(a, sa, b, sb):
+        t = circle_tangent(C[a], rad[a], sa, C[b], rad[b], sb)
+        if t is None:
+            return None
+        P1, P2 = np.array(t.start), np.array(t.end)
+        if not seg_ok(a, b, P1, P2):
+            return None
+        return t.length, math.atan2(*(P1 - C[a])[::-1]), math.atan2(*(P2 - C[b])[::-1])
+
+    def fwd(s, a, b):
+        return (s * (b - a)) % (2 * math.pi)
+
+    def legs(i, si, j, sj):
+        out = []
+        t = tangent(i, si, j, sj)
+        if t is not None:
+            out.append(t)
+        mids = [e for e in range(len(els)) if e not in (i, j) and (insert_circles or e >= n)]
+        for e in mids:
+            for se in (1, -1):
+                t1, t2 = tangent(i, si, e, se), tangent(e, se, j, sj)
+                if t1 is None or t2 is None:
+                    continue
+                sw = fwd(se, t1[2], t2[1])
+                if sw > 1e-12 and not arc_ok(e, t1[2], se * sw):
+                    continue
+                out.append((t1[0] + rad[e] * sw + t2[0], t1[1], t2[2]))
+        return out
+
+    cache = {}
+    best = math.inf
+    for perm in itertools.permutations(range(1, n)):
+        order = (0, *perm)
+        for dirs in itertools.product((1, -1), repeat=n):
+            if inst.start is not None and dirs[0] != inst.start_direction:
+                continue
+            cand = []
+            for t in range(n):
+                key = (order[t], dirs[t], order[(t + 1) % n], dirs[(t + 1) % n])
+                if key not in cache:
+                    cache[key] = legs(*key)
+                cand.append(cache[key])
+            if any(not c for c in cand):
+                continue
+
+            def stop_arc(pos, arr, dep):
+                j, s = order[pos], dirs[pos]
+                if pos == 0 and inst.start is not None:
+                    a0 = inst.start_angle
+                    a = R * (fwd(s, a0, dep) + fwd(s, arr, a0))
+                else:
+                    a = R * fwd(s, arr, dep)
+                    a = 0.0 if min(a, 2 * math.pi * R - a) < 1e-9 * R else a
+                return reading_arc_length(a, float(inst.ell[j]), R)
+
+            for c0 in cand[0]:
+                prev = [(c0[0], c0)]
+                for t in range(1, n):
+                    nxt = []
+                    for c in cand[t]:
+                        v = min(p[0] + stop_arc(t, p[1][2], c[1]) for p in prev)
+                        nxt.append((v + c[0], c))
+                    prev = nxt
+                v = min(p[0] + stop_arc(0, p[1][2], c0[1]) for p in prev)
+                best = min(best, v)
+    return best
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize(
+    "seed,obstacles,one_insertion",
+    [
+        pytest.param(1, 3, True, marks=pytest.mark.slow),
+        pytest.param(3, 3, False, marks=pytest.mark.slow),
+        pytest.param(16, 3, True, marks=pytest.mark.slow),
+        (5, 2, True),
+    ],
+)
+def test_exact_methods_match_an_independent_oracle_with_blocking_obstacles(
+    seed, obstacles, one_insertion
+):
+    doc = generate_svpp(seed, n=5, speed=3, obstacles=obstacles, side=50, load="none")
+    inst = instance_from_dict(doc)
+    oracle = _oracle(inst)
+    hk = S.held_karp(inst, routes=True)
+    bf = S.brute_force(inst, routes=True)
+    # the exact methods can only be better (they also see routes of several insertions)
+    assert hk[0] <= oracle + 1e-6
+    assert bf[0] == pytest.approx(hk[0], rel=1e-9)
+    if one_insertion:  # the best tour needs at most one insertion per leg: the oracle's class
+        assert hk[0] == pytest.approx(oracle, rel=1e-7)
+    else:  # seed 3: a leg round two elements gives 144.28 against the oracle's 146.12
+        assert hk[0] < oracle - 1.0
+    ev = evaluate_svpp(inst, S.solution_of(inst, hk[1], hk[2], hk[4]))
+    assert ev.feasible, ev.violations
+    assert ev.objective == pytest.approx(hk[0], rel=1e-9)
+    r = api.solve(inst, "exact", threads=1)
+    assert r.status == Status.OPTIMAL, (r.message, r.bound, r.objective)
+    assert r.objective == pytest.approx(hk[0], rel=1e-7)
+
+
+@pytest.mark.unit
+def test_one_leg_per_direction_pair_misses_the_optimum_and_is_not_called_optimal():
+    inst = instance_from_dict(generate_svpp(1, n=5, speed=3, obstacles=3, side=50, load="none"))
+    oracle = _oracle(inst)
+    restricted = S.held_karp(inst)[0]  # the direct tangent or shortest route per pair only
+    assert restricted > oracle * 1.02  # 152.2 against 143.4
+    lb, _ = S.lower_bound(inst)
+    assert lb <= oracle + 1e-9

@@ -138,12 +138,12 @@ def _slot_dirs(Q):
 # the fixed-order direction DP
 
 
-def _transitions(R, ell, L, phi_out, phi_in, start_dir, alpha0):
+def _transitions(R, ell, L, phi_out, phi_in, start_dir, alpha0, pairs=None):
     r"""Step costs ``T[..., t, pin, pout]`` = arc on the t-th circle between leg t-1 (pair pin)
     and leg t (pair pout), plus the length of leg t. ``L, phi_*`` have shape (4, ..., n) (leg t
     from position t to t+1 mod n); ``ell`` (..., n)."""
     Q = L.shape[0]
-    first, second = _slot_dirs(Q)
+    first, second = _slot_dirs(Q) if pairs is None else (_FIRST[pairs], _SECOND[pairs])
     compat = second[:, None] == first[None, :]
     Lp = np.moveaxis(L, 0, -1)  # (..., n, Q)
     po = np.moveaxis(phi_out, 0, -1)
@@ -288,7 +288,14 @@ def dp_order_routes(inst: SvppInstance, order: Sequence[int]) -> tuple[float, li
     # drop slots no leg of this order uses (fewer DP states)
     used = np.flatnonzero(np.isfinite(L).any(axis=1) | (np.arange(len(L)) < 4))
     T = _transitions(
-        inst.R, inst.ell[order], L[used], po[used], pi[used], _start_dir(inst), inst.start_angle
+        inst.R,
+        inst.ell[order],
+        L[used],
+        po[used],
+        pi[used],
+        _start_dir(inst),
+        inst.start_angle,
+        pairs=used % 4,
     )
     cost, pairs = _cycle_dp(T)
     cost = float(cost)
