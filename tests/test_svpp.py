@@ -729,19 +729,7 @@ def _oracle(inst, insert_circles=True):
     return best
 
 
-@pytest.mark.unit
-@pytest.mark.parametrize(
-    "seed,obstacles,one_insertion",
-    [
-        pytest.param(1, 3, True, marks=pytest.mark.slow),
-        pytest.param(3, 3, False, marks=pytest.mark.slow),
-        pytest.param(16, 3, True, marks=pytest.mark.slow),
-        (5, 2, True),
-    ],
-)
-def test_exact_methods_match_an_independent_oracle_with_blocking_obstacles(
-    seed, obstacles, one_insertion
-):
+def _check_against_oracle(seed, obstacles, one_insertion):
     doc = generate_svpp(seed, n=5, speed=3, obstacles=obstacles, side=50, load="none")
     inst = instance_from_dict(doc)
     oracle = _oracle(inst)
@@ -757,9 +745,22 @@ def test_exact_methods_match_an_independent_oracle_with_blocking_obstacles(
     ev = evaluate_svpp(inst, S.solution_of(inst, hk[1], hk[2], hk[4]))
     assert ev.feasible, ev.violations
     assert ev.objective == pytest.approx(hk[0], rel=1e-9)
-    r = api.solve(inst, "exact", threads=1)
+    r = api.solve(inst, "exact")
     assert r.status == Status.OPTIMAL, (r.message, r.bound, r.objective)
     assert r.objective == pytest.approx(hk[0], rel=1e-7)
+
+
+@pytest.mark.unit
+def test_exact_methods_match_an_independent_oracle_with_blocking_obstacles():
+    _check_against_oracle(5, 2, True)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "seed,obstacles,one_insertion", [(1, 3, True), (3, 3, False), (16, 3, True)]
+)
+def test_exact_methods_match_the_oracle_on_more_blocked_instances(seed, obstacles, one_insertion):
+    _check_against_oracle(seed, obstacles, one_insertion)
 
 
 @pytest.mark.unit

@@ -37,14 +37,14 @@ def _mod(x: float) -> float:
     return 0.0 if (m < SNAP or m > TWO_PI - SNAP) else m
 
 
-def tangent_data(inst: SvppInstance, routes: bool = False):
+def tangent_data(inst: SvppInstance, routes: bool = False, slots=None):
     r"""The legs ``(i, j, q)`` (slot ``q`` of :meth:`SvppInstance.leg_slots`: with ``routes``
     every leg that can be part of an optimum, else the four legs of the direction pairs,
     ``q = p``) with their length and the angles
     :math:`\psi^{out} = (s_i\varphi^{out}) \bmod 2\pi` on the tail and
     :math:`\psi^{in} = (s_j\varphi^{in}) \bmod 2\pi` on the head (and, with a fixed start,
     the base's parts :math:`A_t` before and :math:`B_t` after :math:`X_0`)."""
-    length, phi_out, phi_in = inst.leg_slots(routes)
+    length, phi_out, phi_in = inst.leg_slots(routes) if slots is None else slots
     sd = inst.start_direction
     a0 = inst.start_angle
     T, L, psi_out, psi_in, A, B = [], {}, {}, {}, {}, {}
@@ -71,11 +71,11 @@ def tangent_data(inst: SvppInstance, routes: bool = False):
     return T, L, psi_out, psi_in, A, B
 
 
-def transition_data(inst: SvppInstance, T, routes: bool = False):
+def transition_data(inst: SvppInstance, T, routes: bool = False, slots=None):
     r"""The transitions :math:`(i, j, k, p_{in}, p_{out})` through each circle :math:`j` (tangent
     :math:`(i,j,p_{in})` in, :math:`(j,k,p_{out})` out, same direction at :math:`j`, :math:`i\ne k`
     unless :math:`n=2`) with their reading-adjusted arc length on :math:`C_j`."""
-    _, phi_out, phi_in = inst.leg_slots(routes)
+    _, phi_out, phi_in = inst.leg_slots(routes) if slots is None else slots
     n = inst.n
     into = {j: [] for j in range(n)}
     out_of = {j: [] for j in range(n)}
@@ -116,6 +116,7 @@ def build_svpp_milp(
     formulation: str = "transition",
     symmetry: bool = True,
     routes: bool = False,
+    slots=None,
 ) -> pyo.ConcreteModel:
     r"""The compact MILP of SVPP (periodic or fixed start), with a given family of subtour cuts.
 
@@ -199,13 +200,14 @@ def build_svpp_milp(
     per direction pair: every route that can be part of an optimum,
     :attr:`~mobopt.instances.svpp.SvppInstance.leg_options`); the model is then exact for the
     problem itself. The route slots are not paired up under reversal, so ``symmetry`` is not
-    applied with more than four slots.
+    applied with more than four slots. ``slots`` overrides the leg table (a triple ``(length,
+    phi_out, phi_in)`` of that layout, e.g. with the legs no better tour can use removed).
 
     Returns a ``ConcreteModel`` with ``T, x, y, z, arc, length`` and the rows named above;
     ``subtour`` is a ``ConstraintList`` (see :func:`add_subtour_cut`).
     """
-    T, L, psi_out, psi_in, A, B = tangent_data(inst, routes)
-    if len(inst.leg_slots(routes)[0]) > 4:
+    T, L, psi_out, psi_in, A, B = tangent_data(inst, routes, slots)
+    if len((inst.leg_slots(routes) if slots is None else slots)[0]) > 4:
         symmetry = False
     n = inst.n
     R = inst.R
@@ -247,7 +249,7 @@ def build_svpp_milp(
         )
 
     if formulation == "transition":
-        keys, cost = transition_data(inst, T, routes)
+        keys, cost = transition_data(inst, T, routes, slots)
         m.W = pyo.Set(initialize=keys, dimen=5, ordered=True)
         m.w = pyo.Var(m.W, bounds=(0, 1))
         w_in = {t: [] for t in T}

@@ -65,6 +65,9 @@ __all__ = [
 PROBLEM = "svpp"
 #: Wall-clock cap of the exact TSP inside the heuristics' lower bound (its proven bound is used).
 BOUND_SECONDS = 10.0
+#: Up to this many circles ``exact`` first solves the arc-share LP bound and drops the legs no
+#: tour shorter than the incumbent can use (reduced-cost fixing) before building the MILP.
+PRUNE_MAX_N = 60
 _FIRST = np.array([0, 0, 1, 1])  # direction index of the tail in pair p
 _SECOND = np.array([0, 1, 0, 1])  # direction index of the head in pair p
 _SIGN = np.array([1.0, -1.0])
@@ -1120,7 +1123,7 @@ def _exact_enum(inst, method, func, time_limit, max_n):
         bound,
         t0,
         params={"max_n": max_n},
-        metrics={"enumerated_length": cost, "leg_slots": len(leg_table(inst))},
+        metrics={"enumerated_length": cost, "leg_slots": len(leg_table(inst)[0])},
     )
 
 
@@ -1231,7 +1234,7 @@ def svpp_exact(
             message="n <= 3: solved by enumeration",
         )
     exact_model = routes_complete(inst)
-    params["leg_slots"] = len(leg_table(inst))
+    params["leg_slots"] = len(leg_table(inst)[0])
     heur_dl = None if dl is None else t0 + 0.15 * (dl - t0)
     start = thesis_order(inst)
     best_order, best_cost, _ = local_search_order(inst, start, deadline=heur_dl, max_rounds=50)
@@ -1255,7 +1258,39 @@ def svpp_exact(
             message=f"sensor {inst.ids[stuck[0]]!r} has no clear tangent to any other circle "
             "(legs around obstacles are not modelled yet)",
         )
-    m = build_svpp_milp(inst, strengthen=strengthen, formulation=formulation, routes=True)
+    slots = None
+    pre_bound = None
+    if exact_model and best_order is not None and n <= PRUNE_MAX_N:
+        # the arc-share LP bound; legs no tour shorter than the incumbent can use are dropped
+        from mobopt.solvers.svpp_bound import direction_bound, prune_leg_slots
+
+        lb, info = direction_bound(inst, time_limit=_left(dl))
+        if math.isfinite(lb):
+            pre_bound = lb
+            params["pruned_legs"] = 0
+            if lb >= best_cost * (1 - 1e-9) - 1e-9:
+                return _result(
+                    inst,
+                    "exact",
+                    Status.OPTIMAL,
+                    Stop.CONVERGED,
+                    (best_order, best_dirs, best_slots),
+                    best_cost,
+                    t0,
+                    params=params,
+                    metrics={"arc_share_bound": lb},
+                    message="the arc-share LP bound meets the incumbent",
+                )
+            if info["status"] == "lp":
+                own = [
+                    (int(q), int(best_order[t]), int(best_order[(t + 1) % n]))
+                    for t, q in enumerate(best_slots)
+                ]
+                slots, dropped = prune_leg_slots(inst, best_cost, lb, info, keep=own)
+                params["pruned_legs"] = dropped
+    m = build_svpp_milp(
+        inst, strengthen=strengthen, formulation=formulation, routes=True, slots=slots
+    )
     symmetric = len(leg_table(inst)[0]) == 4
     rounds = lp_rounds = 0
     cuts = 0
@@ -1352,6 +1387,8 @@ def svpp_exact(
         )
     if not proved:
         lb, _ = lower_bound(inst, time_limit=5.0)
+        if pre_bound is not None:
+            lb = max(lb, pre_bound)
         bound = lb if bound is None else max(bound, lb)
     metrics = {"rounds": rounds, "lp_rounds": lp_rounds, "cuts": cuts, "binaries": len(m.T)}
     if best_order is None:
