@@ -677,7 +677,7 @@ class SvppInstance:
         tan = kind == 0
         return r[tan], c[tan], w[tan]
 
-    def _leg_search(self, i: int, si: int, *, min_only: bool):
+    def _leg_search(self, i: int, si: int, *, min_only: bool, limit: float = np.inf):
         r"""Shortest routes out of :math:`C_i` in direction :math:`s_i`: every route leaves
         :math:`C_i` by a tangent at a node ``u`` (to ``w``) and arrives on a visiting circle by a
         tangent (from ``x``) at a node ``v``. Returns ``(U, W, A, X)``: the departure nodes, their
@@ -707,7 +707,7 @@ class SvppInstance:
             direct = np.full((1, N), np.inf)
             np.minimum.at(direct[0], W, LW)
         else:
-            D = dijkstra(g.matrix, directed=True, indices=W)
+            D = dijkstra(g.matrix, directed=True, indices=W, limit=limit)
             first = LW
             direct = np.full((len(W), N), np.inf)
             direct[np.arange(len(W)), W] = 0.0
@@ -725,7 +725,7 @@ class SvppInstance:
             # the tail of the best last tangent into each head (first of the least)
             grp = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(arr)]))
             best = np.full(mins.shape, -1, dtype=np.int64)
-            hit = vals == mins[:, grp]
+            hit = (vals == mins[:, grp]) & np.isfinite(vals)
             rr, cc = np.nonzero(hit[:, ::-1])
             cc = len(arr) - 1 - cc
             best[rr, grp[cc]] = tu[arr[cc]]
@@ -795,6 +795,36 @@ class SvppInstance:
         """
         if self.n > OPTIONS_MAX_N:
             return None
+        return self._slots_of(self._options(None))
+
+    def near_leg_options(self, k: int = 10):
+        r"""The options of :attr:`leg_options` (without option 0's special place) of the legs from
+        every circle to its ``k`` nearest by :attr:`leg_bound` only, each search stopped beyond
+        the window of its farthest such leg (fast: for bounds that price the other legs without
+        their end points). Flat arrays ``(tail, head, pair, length, phi_out, phi_in)`` and the
+        (n, n) mask of the pairs covered."""
+        n = self.n
+        w = self.leg_bound.copy()
+        np.fill_diagonal(w, np.inf)
+        kk = min(k, n - 1)
+        near = np.zeros((n, n), dtype=bool)
+        if kk > 0:
+            idx = np.argpartition(w, kk - 1, axis=1)[:, :kk]
+            near[np.repeat(np.arange(n), kk), idx.reshape(-1)] = True
+        near &= np.isfinite(w)
+        found = self._options(near)
+        parts = [[], [], [], [], [], []]
+        for (p, i, j), (Lk, po, pi, _) in found.items():
+            m = len(Lk)
+            for lst, val in zip(parts, (np.full(m, i), np.full(m, j), np.full(m, p), Lk, po, pi)):
+                lst.append(val)
+        if not parts[0]:
+            return tuple(np.zeros(0) for _ in range(6)), near
+        out = tuple(np.concatenate(x) for x in parts)
+        out = (out[0].astype(np.int64), out[1].astype(np.int64), out[2].astype(np.int64)) + out[3:]
+        return out, near
+
+    def _options(self, near):
         n = self.n
         R = self.R
         t = self.tangents
@@ -803,15 +833,22 @@ class SvppInstance:
         win = 2.0 * TWO_PI * R
         tol = 1e-9 * max(1.0, self.scale)
         found: dict = {}
+        lm = self.leg_min if near is not None else None
         for i in range(n):
             for a, si in enumerate((1, -1)):
-                U, W, A, X = self._leg_search(i, si, min_only=False)
+                if near is not None:
+                    if not near[i].any():
+                        continue
+                    lim = float(np.max(lm[2 * a : 2 * a + 2, i][:, near[i]])) + win
+                    U, W, A, X = self._leg_search(i, si, min_only=False, limit=lim)
+                else:
+                    U, W, A, X = self._leg_search(i, si, min_only=False)
                 if not len(U):
                     continue
                 for b, sj in enumerate((1, -1)):
                     p = 2 * a + b
                     for j in range(n):
-                        if j == i:
+                        if j == i or (near is not None and not near[i, j]):
                             continue
                         V = np.flatnonzero((el == j) & (dr == sj))
                         if not len(V):
@@ -835,6 +872,9 @@ class SvppInstance:
                             tie = (cost <= Lk[:, None] + tol) & (idx[None, :] < idx[:, None])
                             keep = ~(strict | tie).any(axis=1)
                             r_, c_, Lk, uu, vv = r_[keep], c_[keep], Lk[keep], uu[keep], vv[keep]
+                        if near is not None:
+                            found[(p, i, j)] = (Lk, an[uu], an[vv], None)
+                            continue
                         # option 0 (the leg the heuristics use) is kept apart
                         L0 = t.length[p, i, j]
                         same = (
@@ -854,6 +894,11 @@ class SvppInstance:
                                     [uu[rest], W[r_[rest]], X[r_[rest], vv[rest]], vv[rest]], -1
                                 ),
                             )
+        return found
+
+    def _slots_of(self, found) -> LegOptions:
+        n = self.n
+        t = self.tangents
         K = 1 + max((len(v[0]) for v in found.values()), default=0)
         Q = 4 * K
         length = np.full((Q, n, n), np.inf)

@@ -12,7 +12,7 @@ from mobopt.solvers import svpp as solvers
 __all__ = ["PROBLEMS", "SVPP", "KSVPP"]
 
 BOUND = Option(
-    "bound", bool, True, "compute the certified lower bound (TSP over inner tangents + arcs)"
+    "bound", bool, True, "compute the certified lower bound (TSP over the shortest routes + arcs)"
 )
 BOUND_TSP = Option(
     "bound_tsp",
@@ -21,6 +21,13 @@ BOUND_TSP = Option(
     "the bound's TSP: solved exactly (capped at 10 s), or only its "
     "subtour LP (cheaper, about 1 % weaker)",
     choices=("exact", "subtour-lp"),
+)
+BOUND_ARCS = Option(
+    "bound_arcs",
+    bool,
+    True,
+    "n <= 60: also the arc-share bound (arcs split between the legs, a direction-consistent "
+    "LP), and the order's DP chooses among every route of a leg",
 )
 ORDER = Option(
     "order",
@@ -137,14 +144,14 @@ SVPP = Problem(
             solvers.svpp_thesis,
             "heuristic",
             "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
-            options=Options(BOUND, BOUND_TSP),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS),
         ),
         Method(
             "thesis-exact-order",
             solvers.svpp_thesis_exact_order,
             "heuristic",
             "the thesis's ATSP matrix solved exactly (DFJ), then the DP",
-            options=Options(BOUND, BOUND_TSP),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS),
         ),
         Method(
             "local-search",
@@ -158,6 +165,7 @@ SVPP = Problem(
                 Option("max_rounds", int, 200, "improving moves at most", min=0),
                 BOUND,
                 BOUND_TSP,
+                BOUND_ARCS,
             ),
         ),
     ),

@@ -65,6 +65,10 @@ __all__ = [
 PROBLEM = "svpp"
 #: Wall-clock cap of the exact TSP inside the heuristics' lower bound (its proven bound is used).
 BOUND_SECONDS = 10.0
+#: Up to this many circles the heuristics' arc-share bound lists every leg (and the order's DP
+#: chooses among all routes); beyond, only the legs to the ARC_BOUND_NEAR nearest circles.
+ROUTE_POLISH_MAX_N = 15
+ARC_BOUND_NEAR = 10
 #: Up to this many circles ``exact`` first solves the arc-share LP bound and drops the legs no
 #: tour shorter than the incumbent can use (reduced-cost fixing) before building the MILP.
 PRUNE_MAX_N = 60
@@ -941,13 +945,22 @@ def _heuristic_result(
     *,
     with_bound=True,
     bound_tsp="exact",
+    arcs=True,
     params=None,
     metrics=None,
     message="",
 ):
     cost, dirs = dp_order(inst, order)
+    slots = None
     metrics = dict(metrics or {})
     metrics["routed_legs"] = len(inst.routes) if inst.n <= 600 else 0
+    use_arcs = with_bound and arcs and inst.n <= OPTIONS_MAX_N
+    if use_arcs and inst.n <= ROUTE_POLISH_MAX_N and math.isfinite(cost):
+        # the leg slots are listed for the bound anyway: let the order's DP choose routes too
+        c2, d2, q2 = dp_order_routes(inst, order)
+        if c2 < cost - 1e-9 * max(1.0, cost):
+            metrics["route_gain"] = cost - c2
+            cost, dirs, slots = c2, d2, q2
     bound = None
     if with_bound:
         left = _left(deadline)
@@ -957,6 +970,19 @@ def _heuristic_result(
             tsp=bound_tsp,
         )
         metrics.update({"lower_bound": bound, **info})
+        if use_arcs:
+            from mobopt.solvers.svpp_bound import direction_bound
+
+            left = _left(deadline)
+            ab, ainfo = direction_bound(
+                inst,
+                time_limit=BOUND_SECONDS if left is None else min(left, BOUND_SECONDS),
+                near=None if inst.n <= ROUTE_POLISH_MAX_N else ARC_BOUND_NEAR,
+            )
+            metrics["arc_share_bound"] = ab
+            metrics["arc_share_seconds"] = ainfo["seconds"]
+            if math.isfinite(ab) and ab > bound:
+                bound = ab
     if not math.isfinite(cost):
         return _result(
             inst,
@@ -976,7 +1002,7 @@ def _heuristic_result(
         method,
         Status.FEASIBLE,
         Stop.COMPLETED,
-        (order, dirs),
+        (order, dirs) if slots is None else (order, dirs, slots),
         bound,
         t0,
         params=params,
@@ -995,10 +1021,13 @@ def svpp_thesis(
     time_limit: float | None = None,
     bound: bool = True,
     bound_tsp: str = "exact",
+    bound_arcs: bool = True,
 ) -> Result:
     r"""The thesis's SVPP as printed: ATSP order on the averaged tangent cost plus :math:`\ell_j`
     by Frieze–Galbiati–Maffioli, then the exact direction DP for that order. Carries the lower
-    bound (``bound: false`` skips it; ``bound_tsp`` as in :func:`lower_bound`)."""
+    bound (``bound: false`` skips it; ``bound_tsp`` as in :func:`lower_bound`; ``bound_arcs``
+    adds the arc-share bound of :func:`mobopt.solvers.svpp_bound.direction_bound` for n <= 60,
+    and then the order's DP also chooses among the leg routes)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst)
@@ -1011,7 +1040,8 @@ def svpp_thesis(
         dl,
         with_bound=bound,
         bound_tsp=bound_tsp,
-        params={"bound": bound, "bound_tsp": bound_tsp},
+        arcs=bound_arcs,
+        params={"bound": bound, "bound_tsp": bound_tsp, "bound_arcs": bound_arcs},
         metrics={"order_seconds": t1 - t0},
         message=_obstacle_note(inst),
     )
@@ -1023,6 +1053,7 @@ def svpp_thesis_exact_order(
     time_limit: float | None = None,
     bound: bool = True,
     bound_tsp: str = "exact",
+    bound_arcs: bool = True,
 ) -> Result:
     """As ``thesis`` with the ATSP on the same matrix solved exactly (DFJ)."""
     t0 = time.perf_counter()
@@ -1036,7 +1067,8 @@ def svpp_thesis_exact_order(
         dl,
         with_bound=bound,
         bound_tsp=bound_tsp,
-        params={"bound": bound, "bound_tsp": bound_tsp},
+        arcs=bound_arcs,
+        params={"bound": bound, "bound_tsp": bound_tsp, "bound_arcs": bound_arcs},
         message=_obstacle_note(inst),
     )
 
@@ -1049,6 +1081,7 @@ def svpp_local_search(
     max_rounds: int = 200,
     bound: bool = True,
     bound_tsp: str = "exact",
+    bound_arcs: bool = True,
 ) -> Result:
     """Order local search (2-opt and Or-opt moves, best improvement) scored by the exact DP, from
     the FGM order, the exact-ATSP order or the better of both (``start``)."""
@@ -1073,7 +1106,14 @@ def svpp_local_search(
         dl,
         with_bound=bound,
         bound_tsp=bound_tsp,
-        params={"start": start, "max_rounds": max_rounds, "bound": bound, "bound_tsp": bound_tsp},
+        arcs=bound_arcs,
+        params={
+            "start": start,
+            "max_rounds": max_rounds,
+            "bound": bound,
+            "bound_tsp": bound_tsp,
+            "bound_arcs": bound_arcs,
+        },
         metrics={"rounds": rounds, "start_length": float(min(costs))},
         message=_obstacle_note(inst),
     )

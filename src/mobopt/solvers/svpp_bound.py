@@ -120,14 +120,47 @@ def arc_share_bound(
     return best, info
 
 
-def _pair_costs(inst, how="rows"):
-    """``c[p, i, j]`` = the least share-adjusted cost of a leg option i -> j of pair p."""
-    tail, head, pair, D, po, pi = leg_option_list(inst)
-    a, b = _shares(inst, tail, head, pair, po, pi, how)
-    cost = np.where(np.isfinite(a) & np.isfinite(b), D + a + b, np.inf)
+def _pair_costs(inst, how="rows", near=None):
+    r"""``c[p, i, j]`` = the least share-adjusted cost of a leg option i -> j of pair p.
+
+    With ``near`` (a number k) only the legs to the k nearest circles are listed
+    (:meth:`SvppInstance.near_leg_options`); every other leg is priced at its shortest route
+    :attr:`SvppInstance.leg_min` plus shares that hold whatever its end points: with
+    :math:`\lambda_j` the least arc on :math:`C_j` (:math:`\max(\ell_j, 0)`), :math:`A_j` /
+    :math:`B_j` the largest arrival / departure share of a listed leg, an unlisted leg gets
+    :math:`\min(\lambda_j - B_j, \lambda_j/2)` at its head and
+    :math:`\min(\lambda_i - A_i, \lambda_i/2)` at its tail, and a listed leg that meets no
+    listed leg of the right direction gets :math:`A_j` (:math:`B_j`). Every pair of shares then
+    sums to at most the arc (each arc is at least :math:`\lambda_j`)."""
     n = inst.n
+    if near is None:
+        tail, head, pair, D, po, pi = leg_option_list(inst)
+        a, b = _shares(inst, tail, head, pair, po, pi, how)
+        cost = np.where(np.isfinite(a) & np.isfinite(b), D + a + b, np.inf)
+        c = np.full((4, n, n), np.inf)
+        np.minimum.at(c, (pair, tail, head), cost)
+        return c
+    (tail, head, pair, D, po, pi), mask = inst.near_leg_options(near)
+    a, b = _shares(inst, tail, head, pair, po, pi, how)
+    lam = np.maximum(inst.ell, 0.0)
+    Amax = np.full(n, -np.inf)
+    Bmax = np.full(n, -np.inf)
+    fa, fb = np.isfinite(a), np.isfinite(b)
+    np.maximum.at(Amax, head[fa], a[fa])
+    np.maximum.at(Bmax, tail[fb], b[fb])
+    a = np.where(fa, a, Amax[head])
+    b = np.where(fb, b, Bmax[tail])
+    a_u = np.minimum(lam - Bmax, lam / 2)
+    b_u = np.minimum(lam - Amax, lam / 2)
+    cost = D + a + b
     c = np.full((4, n, n), np.inf)
-    np.minimum.at(c, (pair, tail, head), cost)
+    ok = np.isfinite(cost)
+    np.minimum.at(c, (pair[ok], tail[ok], head[ok]), cost[ok])
+    other = ~mask
+    np.fill_diagonal(other, False)
+    lm = inst.leg_min
+    far = lm + b_u[None, :, None] + a_u[None, None, :]
+    c = np.where(other[None], far, c)
     return c
 
 
@@ -137,6 +170,7 @@ def direction_bound(
     integer: bool = False,
     time_limit: float | None = None,
     how: str = "rows",
+    near: int | None = None,
 ) -> tuple[float, dict]:
     r"""The arc-share bound with the directions kept: binary (or, by default, continuous)
     :math:`x_{ijp}` per direction pair at the share-adjusted cost, one leg out of and into every
@@ -144,7 +178,8 @@ def direction_bound(
     aggregated :math:`X_{ij}` added by the ATSP separation until none is violated (with
     ``integer``, also on the cycles of each integer point). Every tour is a feasible point, so
     the optimum (or the LP value, or HiGHS's bound when the time limit stops it) is a lower
-    bound on SVPP."""
+    bound on SVPP. ``near``: list only the legs to that many nearest circles
+    (:func:`_pair_costs`); the reduced costs are then not for :func:`prune_leg_slots`."""
     import time
 
     from scipy.optimize import Bounds, LinearConstraint, linprog, milp
@@ -154,7 +189,7 @@ def direction_bound(
     from mobopt.solvers.atsp import separate_subtours
 
     t0 = time.perf_counter()
-    c = _pair_costs(inst, how)
+    c = _pair_costs(inst, how, near)
     n = inst.n
     p, i, j = np.nonzero(np.isfinite(c))
     keep = i != j
@@ -292,6 +327,7 @@ def direction_bound(
         "pair_costs": c,
         "lp_value": lp_value,
         "how": how,
+        "near": near,
     }
 
 
