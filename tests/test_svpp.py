@@ -597,14 +597,14 @@ def test_dense_and_kdtree_clearance_agree():
 
 @pytest.mark.solver
 def test_subtour_lp_bound_is_below_the_exact_bound_and_the_tour():
-    inst = _inst(4, n=9, side=100, load="r-low")
+    inst = _inst(4, n=7, side=100, load="r-low")
     lp, info_lp = S.lower_bound(inst, tsp="subtour-lp")
     ex, info_ex = S.lower_bound(inst)
     hk = api.solve(inst, "held-karp")
     assert info_ex["tsp_w_optimal"] and not info_lp["tsp_w_optimal"]
     assert lp <= ex * (1 + 1e-9) <= hk.objective * (1 + 1e-9)
     assert lp >= 0.9 * ex
-    r = api.solve(inst, "thesis", bound_tsp="subtour-lp")
+    r = api.solve(inst, "thesis", bound_tsp="subtour-lp", bound_arcs=False)
     assert r.verified and r.bound == pytest.approx(lp, rel=1e-9)
 
 
@@ -771,3 +771,45 @@ def test_one_leg_per_direction_pair_misses_the_optimum_and_is_not_called_optimal
     assert restricted > oracle * 1.02  # 152.2 against 143.4
     lb, _ = S.lower_bound(inst)
     assert lb <= oracle + 1e-9
+
+
+@pytest.mark.unit
+@pytest.mark.parametrize("seed,start", [(2, "periodic"), (4, "south")])
+def test_arc_share_bounds_lie_below_the_optimum_with_routes(seed, start):
+    from mobopt.solvers.svpp_bound import arc_share_bound, direction_bound
+
+    doc = generate_svpp(seed, n=6, speed=3, obstacles=2, side=60, load="r-low", start=start)
+    inst = instance_from_dict(doc)
+    opt = S.held_karp(inst, routes=True)[0]
+    tsp = S.lower_bound(inst)[0]
+    lp, _ = direction_bound(inst)
+    mip, _ = direction_bound(inst, integer=True)
+    near, _ = direction_bound(inst, near=3)
+    atsp, _ = arc_share_bound(inst, tsp="exact")
+    for b in (tsp, lp, mip, near, atsp):
+        assert b <= opt * (1 + 1e-9)
+    assert lp <= mip * (1 + 1e-9)
+    assert lp > tsp  # the arcs' shares add to the TSP bound on these instances
+    # every route is at least the shortest one the TSP bound uses
+    L = inst.leg_options.length
+    K = inst.leg_options.K
+    lm = inst.leg_min
+    fin = np.isfinite(L)
+    assert (L.reshape(K, 4, inst.n, inst.n) >= lm[None] - 1e-9)[
+        fin.reshape(K, 4, inst.n, inst.n)
+    ].all()
+
+
+@pytest.mark.unit
+def test_every_leg_slot_rebuilds_into_a_path_of_its_length():
+    inst = instance_from_dict(generate_svpp(1, n=5, speed=3, obstacles=3, side=50, load="none"))
+    lo = inst.leg_options
+    for q, i, j in zip(*np.nonzero(np.isfinite(lo.length))):
+        pieces = inst.option_pieces(int(q), int(i), int(j))
+        assert sum(p.length for p in pieces) == pytest.approx(lo.length[q, i, j], rel=1e-9)
+        first, last = pieces[0], pieces[-1]
+        c_i, c_j = inst.centers[i], inst.centers[j]
+        R = inst.R
+        a, b = np.array(first.start), np.array(last.end)
+        assert np.hypot(*(a - c_i)) == pytest.approx(R, rel=1e-9)
+        assert np.hypot(*(b - c_j)) == pytest.approx(R, rel=1e-9)
