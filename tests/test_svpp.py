@@ -786,8 +786,13 @@ def test_arc_share_bounds_lie_below_the_optimum_with_routes(seed, start):
     mip, _ = direction_bound(inst, integer=True)
     near, _ = direction_bound(inst, near=3)
     atsp, _ = arc_share_bound(inst, tsp="exact")
-    for b in (tsp, lp, mip, near, atsp):
+    from mobopt.solvers.svpp_bound import transition_bound
+
+    tr, _ = transition_bound(inst)
+    tr_near, _ = transition_bound(inst, near=3)
+    for b in (tsp, lp, mip, near, atsp, tr, tr_near):
         assert b <= opt * (1 + 1e-9)
+    assert tr >= lp * (1 - 1e-9)  # the best split of the arcs is at least this split
     assert lp <= mip * (1 + 1e-9)
     assert lp > tsp  # the arcs' shares add to the TSP bound on these instances
     # every route is at least the shortest one the TSP bound uses

@@ -29,6 +29,13 @@ BOUND_ARCS = Option(
     "n <= 60: also the arc-share bound (arcs split between the legs, a direction-consistent "
     "LP), and the order's DP chooses among every route of a leg",
 )
+BOUND_TRANSITIONS = Option(
+    "bound_transitions",
+    bool,
+    False,
+    "n <= 15: also the LP of the transition model over every leg route (the tightest bound, "
+    "about 1-4 s at n = 8)",
+)
 ORDER = Option(
     "order",
     str,
@@ -144,14 +151,14 @@ SVPP = Problem(
             solvers.svpp_thesis,
             "heuristic",
             "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
-            options=Options(BOUND, BOUND_TSP, BOUND_ARCS),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS, BOUND_TRANSITIONS),
         ),
         Method(
             "thesis-exact-order",
             solvers.svpp_thesis_exact_order,
             "heuristic",
             "the thesis's ATSP matrix solved exactly (DFJ), then the DP",
-            options=Options(BOUND, BOUND_TSP, BOUND_ARCS),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS, BOUND_TRANSITIONS),
         ),
         Method(
             "local-search",
@@ -166,6 +173,7 @@ SVPP = Problem(
                 BOUND,
                 BOUND_TSP,
                 BOUND_ARCS,
+                BOUND_TRANSITIONS,
             ),
         ),
     ),

@@ -946,6 +946,7 @@ def _heuristic_result(
     with_bound=True,
     bound_tsp="exact",
     arcs=True,
+    transitions=False,
     params=None,
     metrics=None,
     message="",
@@ -983,6 +984,15 @@ def _heuristic_result(
             metrics["arc_share_seconds"] = ainfo["seconds"]
             if math.isfinite(ab) and ab > bound:
                 bound = ab
+        if transitions and inst.n <= ROUTE_POLISH_MAX_N:
+            from mobopt.solvers.svpp_bound import transition_bound
+
+            left = _left(deadline)
+            tb, tinfo = transition_bound(inst, time_limit=left)
+            metrics["transition_bound"] = tb
+            metrics["transition_seconds"] = tinfo["seconds"]
+            if math.isfinite(tb) and tb > bound:
+                bound = tb
     if not math.isfinite(cost):
         return _result(
             inst,
@@ -1022,12 +1032,15 @@ def svpp_thesis(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
+    bound_transitions: bool = False,
 ) -> Result:
     r"""The thesis's SVPP as printed: ATSP order on the averaged tangent cost plus :math:`\ell_j`
     by Frieze–Galbiati–Maffioli, then the exact direction DP for that order. Carries the lower
     bound (``bound: false`` skips it; ``bound_tsp`` as in :func:`lower_bound`; ``bound_arcs``
     adds the arc-share bound of :func:`mobopt.solvers.svpp_bound.direction_bound` for n <= 60,
-    and then the order's DP also chooses among the leg routes)."""
+    and then, for n <= 15, the order's DP also chooses among the leg routes;
+    ``bound_transitions`` adds the transition LP of
+    :func:`mobopt.solvers.svpp_bound.transition_bound` for n <= 15)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst)
@@ -1041,7 +1054,13 @@ def svpp_thesis(
         with_bound=bound,
         bound_tsp=bound_tsp,
         arcs=bound_arcs,
-        params={"bound": bound, "bound_tsp": bound_tsp, "bound_arcs": bound_arcs},
+        transitions=bound_transitions,
+        params={
+            "bound": bound,
+            "bound_tsp": bound_tsp,
+            "bound_arcs": bound_arcs,
+            "bound_transitions": bound_transitions,
+        },
         metrics={"order_seconds": t1 - t0},
         message=_obstacle_note(inst),
     )
@@ -1054,6 +1073,7 @@ def svpp_thesis_exact_order(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
+    bound_transitions: bool = False,
 ) -> Result:
     """As ``thesis`` with the ATSP on the same matrix solved exactly (DFJ)."""
     t0 = time.perf_counter()
@@ -1068,7 +1088,13 @@ def svpp_thesis_exact_order(
         with_bound=bound,
         bound_tsp=bound_tsp,
         arcs=bound_arcs,
-        params={"bound": bound, "bound_tsp": bound_tsp, "bound_arcs": bound_arcs},
+        transitions=bound_transitions,
+        params={
+            "bound": bound,
+            "bound_tsp": bound_tsp,
+            "bound_arcs": bound_arcs,
+            "bound_transitions": bound_transitions,
+        },
         message=_obstacle_note(inst),
     )
 
@@ -1082,6 +1108,7 @@ def svpp_local_search(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
+    bound_transitions: bool = False,
 ) -> Result:
     """Order local search (2-opt and Or-opt moves, best improvement) scored by the exact DP, from
     the FGM order, the exact-ATSP order or the better of both (``start``)."""
@@ -1107,7 +1134,9 @@ def svpp_local_search(
         with_bound=bound,
         bound_tsp=bound_tsp,
         arcs=bound_arcs,
+        transitions=bound_transitions,
         params={
+            "bound_transitions": bound_transitions,
             "start": start,
             "max_rounds": max_rounds,
             "bound": bound,

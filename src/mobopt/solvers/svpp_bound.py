@@ -23,7 +23,13 @@ import numpy as np
 
 from mobopt.instances.svpp import SvppInstance, arc_cost
 
-__all__ = ["arc_share_bound", "leg_option_list"]
+__all__ = [
+    "arc_share_bound",
+    "direction_bound",
+    "leg_option_list",
+    "prune_leg_slots",
+    "transition_bound",
+]
 
 _FIRST = np.array([0, 0, 1, 1])
 _SECOND = np.array([0, 1, 0, 1])
@@ -354,3 +360,206 @@ def prune_leg_slots(inst: SvppInstance, upper: float, value: float, info: dict, 
     for qq, ii, jj in keep:
         L2[qq, ii, jj] = L[qq, ii, jj]
     return (L2, po, pi), int(drop.sum())
+
+
+def transition_bound(
+    inst: SvppInstance,
+    *,
+    near: int | None = None,
+    time_limit: float | None = None,
+) -> tuple[float, dict]:
+    r"""The LP of the transition model over every leg option, with subtour rows: the best bound
+    any split of the arcs into shares can give (the shares are its duals).
+
+    Columns: :math:`x_e` per leg option, :math:`w_\tau` per transition :math:`\tau=(e_{in},
+    e_{out})` at a circle (same direction, not straight back) at its reading-adjusted arc,
+    :math:`y_i`. Rows: one leg out of and into every circle, directions, flow
+    :math:`\sum_{\tau\ni e} w_\tau = x_e` on both ends of every leg, subtour rows on the
+    aggregated :math:`X_{ij}` by the ATSP separation until none is violated. With ``near`` only
+    the options to the ``near`` nearest circles are listed; every other pair of circles gets one
+    leg per direction pair at its shortest route (:attr:`SvppInstance.leg_min`) whose ends meet a
+    *wild* transition slot at each circle, priced at the least arc :math:`\max(\ell_j, 0)`. Every
+    tour maps to a feasible point of no larger cost, so the LP value is a lower bound on SVPP."""
+    import time
+
+    from scipy.optimize import linprog
+    from scipy.sparse import coo_array, csr_array
+
+    from mobopt.solvers.atsp import separate_subtours
+
+    t0 = time.perf_counter()
+    n = inst.n
+    R = inst.R
+    fixed = inst.start is not None
+    s0 = None if not fixed else (0 if inst.start_direction == 1 else 1)
+    if near is None:
+        tail, head, pair, D, po, pi = leg_option_list(inst)
+        ftail = fhead = fpair = np.zeros(0, dtype=np.int64)
+        fD = np.zeros(0)
+    else:
+        (tail, head, pair, D, po, pi), mask = inst.near_leg_options(near)
+        other = ~mask
+        np.fill_diagonal(other, False)
+        lm = inst.leg_min
+        fpair, ftail, fhead = np.nonzero(other[None] & np.isfinite(lm))
+        fD = lm[fpair, ftail, fhead]
+    if fixed:
+        ok = ~((tail == 0) & (_FIRST[pair] != s0)) & ~((head == 0) & (_SECOND[pair] != s0))
+        tail, head, pair, D, po, pi = (x[ok] for x in (tail, head, pair, D, po, pi))
+        ok = ~((ftail == 0) & (_FIRST[fpair] != s0)) & ~((fhead == 0) & (_SECOND[fpair] != s0))
+        ftail, fhead, fpair, fD = (x[ok] for x in (ftail, fhead, fpair, fD))
+    E, F = len(tail), len(ftail)
+    lam = np.maximum(inst.ell, 0.0)
+    # transitions: (in index, out index, cost); index E + j = wild in / wild out of circle j
+    t_in, t_out, t_c = [], [], []
+    wild = near is not None
+    for j in range(n):
+        ins = np.flatnonzero(head == j)
+        outs = np.flatnonzero(tail == j)
+        if len(ins) and len(outs):
+            d_in = _SECOND[pair[ins]]
+            d_out = _FIRST[pair[outs]]
+            A = arc_cost(
+                R,
+                float(inst.ell[j]),
+                pi[ins][:, None],
+                po[outs][None, :],
+                d_out[None, :],
+                inst.start_angle if fixed else None,
+                j == 0,
+            )
+            ok = d_in[:, None] == d_out[None, :]
+            if n > 2:
+                ok &= tail[ins][:, None] != head[outs][None, :]
+            r_, c_ = np.nonzero(ok & np.isfinite(A))
+            t_in.append(ins[r_])
+            t_out.append(outs[c_])
+            t_c.append(A[r_, c_])
+        if wild:
+            t_in.append(ins)
+            t_out.append(np.full(len(ins), E + j))
+            t_c.append(np.full(len(ins), lam[j]))
+            t_in.append(np.full(len(outs), E + j))
+            t_out.append(outs)
+            t_c.append(np.full(len(outs), lam[j]))
+            t_in.append(np.array([E + j]))
+            t_out.append(np.array([E + j]))
+            t_c.append(np.array([lam[j]]))
+    t_in = np.concatenate(t_in) if t_in else np.zeros(0, dtype=np.int64)
+    t_out = np.concatenate(t_out) if t_out else np.zeros(0, dtype=np.int64)
+    t_c = np.concatenate(t_c) if t_c else np.zeros(0)
+    T = len(t_in)
+    # columns: x known [0, E), x far [E, E+F), w [E+F, E+F+T), y [.., +n)
+    ox, of, ow, oy = 0, E, E + F, E + F + T
+    nv = oy + n
+    all_tail = np.r_[tail, ftail]
+    all_head = np.r_[head, fhead]
+    all_pair = np.r_[pair, fpair]
+    X = np.arange(E + F)
+    rows, cols, vals = [], [], []
+
+    def add(r, c, v):
+        rows.append(np.asarray(r, dtype=np.int64))
+        cols.append(np.asarray(c, dtype=np.int64))
+        vals.append(np.broadcast_to(np.asarray(v, dtype=float), np.shape(r)).copy())
+
+    # degrees (rows 0..2n), directions (2n..4n)
+    add(all_tail, X, 1.0)
+    add(n + all_head, X, 1.0)
+    plus_out = _FIRST[all_pair] == 0
+    plus_in = _SECOND[all_pair] == 0
+    add(2 * n + all_tail[plus_out], X[plus_out], 1.0)
+    add(3 * n + all_head[plus_in], X[plus_in], 1.0)
+    add(2 * n + np.arange(n), oy + np.arange(n), -1.0)
+    add(3 * n + np.arange(n), oy + np.arange(n), -1.0)
+    # flows: row 4n + e (arrival end of e), 4n + E + e (departure end); wild: 4n + 2E + j
+    # (wild out of j: far legs out of j), 4n + 2E + n + j (wild in: far legs into j)
+    base = 4 * n
+    W = ow + np.arange(T)
+    known_in = t_in < E
+    add(base + t_in[known_in], W[known_in], 1.0)
+    add(base + np.arange(E), ox + np.arange(E), -1.0)
+    known_out = t_out < E
+    add(base + E + t_out[known_out], W[known_out], 1.0)
+    add(base + E + np.arange(E), ox + np.arange(E), -1.0)
+    nrows = base + 2 * E
+    if wild:
+        wo = ~known_out
+        add(base + 2 * E + (t_out[wo] - E), W[wo], 1.0)
+        add(base + 2 * E + ftail, of + np.arange(F), -1.0)
+        wi = ~known_in
+        add(base + 2 * E + n + (t_in[wi] - E), W[wi], 1.0)
+        add(base + 2 * E + n + fhead, of + np.arange(F), -1.0)
+        nrows += 2 * n
+    A_eq = coo_array(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrows, nv)
+    ).tocsr()
+    b_eq = np.zeros(nrows)
+    b_eq[: 2 * n] = 1.0
+    cost = np.r_[D, fD, t_c, np.zeros(n)]
+    bounds = np.zeros((nv, 2))
+    bounds[:, 1] = 1.0
+    if fixed:
+        bounds[oy, :] = 1.0 if s0 == 0 else 0.0
+    cuts: list = []
+    value = -math.inf
+    rounds = 0
+    status = "lp"
+    while True:
+        if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            status = "time-limit"
+            break
+        A_ub = b_ub = None
+        if cuts:
+            rr, cc = [], []
+            for k, S in enumerate(cuts):
+                inS = np.zeros(n, dtype=bool)
+                inS[list(S)] = True
+                sel = np.flatnonzero(inS[all_tail] & inS[all_head])
+                rr.append(np.full(len(sel), k))
+                cc.append(sel)
+            rr, cc = np.concatenate(rr), np.concatenate(cc)
+            A_ub = csr_array((np.ones(len(rr)), (rr, cc)), shape=(len(cuts), nv))
+            b_ub = np.array([len(S) - 1 for S in cuts], dtype=float)
+        opts = {}
+        if time_limit is not None:
+            opts["time_limit"] = max(time_limit - (time.perf_counter() - t0), 0.05)
+        res = linprog(
+            cost,
+            A_ub=A_ub,
+            b_ub=b_ub,
+            A_eq=A_eq,
+            b_eq=b_eq,
+            bounds=bounds,
+            method="highs",
+            options=opts,
+        )
+        rounds += 1
+        if res.status != 0:
+            status = "time-limit" if res.status == 1 else f"lp status {res.status}"
+            break
+        value = float(res.fun)
+        xv = res.x[: E + F]
+        agg: dict = {}
+        for a_, b_, v in zip(all_tail.tolist(), all_head.tolist(), xv.tolist()):
+            if v > 1e-9:
+                agg[(a_, b_)] = agg.get((a_, b_), 0.0) + v
+        keys = list(agg)
+        sets = separate_subtours(
+            n,
+            np.array([k[0] for k in keys]),
+            np.array([k[1] for k in keys]),
+            np.array([agg[k] for k in keys]),
+            min_cut=True,
+        )
+        if not sets:
+            break
+        cuts.extend(sets)
+    return value, {
+        "status": status,
+        "lp_rounds": rounds,
+        "cuts": len(cuts),
+        "legs": E + F,
+        "transitions": T,
+        "seconds": time.perf_counter() - t0,
+    }
