@@ -154,15 +154,19 @@ def test_held_karp_equals_brute_force(seed, start):
 @pytest.mark.parametrize("seed", range(3))
 def test_bound_optimum_and_heuristics_are_ordered(seed):
     inst = _inst(seed + 20, n=7, load="r-low")
-    opt = S.held_karp(inst)[0]
+    opt = S.held_karp(inst, routes=True)[0]
     lb, _ = S.lower_bound(inst)
     assert lb <= opt + 1e-6
     for m in ("thesis", "thesis-exact-order", "local-search"):
         r = api.solve(inst, m)
         assert r.status == Status.FEASIBLE and r.verified, r.message
         assert r.objective >= opt - 1e-6
-        assert r.bound == pytest.approx(lb)
+        # the larger of the TSP bound and the arc-share bound, both below the optimum
+        assert r.bound == pytest.approx(max(lb, r.metrics["arc_share_bound"]))
+        assert lb - 1e-6 <= r.bound <= opt + 1e-6
         assert r.mip_gap is not None
+        plain = api.solve(inst, m, bound_arcs=False)
+        assert plain.bound == pytest.approx(lb)
 
 
 @pytest.mark.solver
