@@ -351,7 +351,8 @@ def prune_leg_slots(inst: SvppInstance, upper: float, value: float, info: dict, 
     ce = np.where(np.isfinite(a) & np.isfinite(b), D + a + b, np.inf)
     c = info["pair_costs"]
     rc = info["reduced_costs"]
-    lb_e = value + rc[pair, tail, head] + (ce - c[pair, tail, head])
+    with np.errstate(invalid="ignore"):  # inf - inf: a leg no tour can use, dropped below
+        lb_e = value + rc[pair, tail, head] + (ce - c[pair, tail, head])
     slack = 1e-6 * max(1.0, abs(upper))
     drop = ~(lb_e <= upper + slack)
     q, i, j = np.nonzero(np.isfinite(L))
