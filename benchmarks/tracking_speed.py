@@ -1,7 +1,7 @@
 """Sink tracking benchmark: the thesis's TPM-vs-physical comparisons over many seeds, and the cost
 of one filter step at 550, 10,000 and 100,000 nodes (report: docs/benchmarks/tracking.md).
 
-    python -m mobopt.benchmarks.tracking_speed [--seeds 100] [--sizes 550,10000,100000]
+    python -m benchmarks.tracking_speed [--seeds 100] [--sizes 550,10000,100000]
                                                [--json OUT.json] [--md OUT.md]
 
 Comparisons: ``mobopt simulate`` on the bundled ``tracking-thesis`` instance (and on variants that
@@ -133,7 +133,7 @@ def motions(seeds: int) -> list[dict]:
     """The thesis's section 3.4: motions 1 (constant speed, bottom to top) and 2 (the U-turn)
     tracked in the TPM; estimation error in map units and in metres (back-mapped) after the first
     10 s (the thesis's "stable stage"), over ``seeds`` noise seeds."""
-    from mobopt.solvers.tracking import _config, run_filter
+    from mobopt.solvers.tracking import filter_config, run_filter
 
     base = api.load("tracking-thesis")
     rows = []
@@ -149,7 +149,7 @@ def motions(seeds: int) -> list[dict]:
                 units, metres, reacq = [], [], []
                 for seed in range(seeds):
                     run = run_filter(
-                        inst, _config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth
+                        inst, filter_config(inst, domain="tpm", epsilon=eps), seed=seed, truth=truth
                     )
                     units.append(float(np.hypot(*(run.estimates - truth_t).T)[10:].mean()))
                     metres.append(float(np.hypot(*(run.estimates_xy - truth.pos).T)[10:].mean()))
@@ -239,7 +239,7 @@ def markdown(comp: list[dict], costs: list[dict], seeds: int, mot: list[dict] | 
     lines = [
         "# Sink tracking: TPM vs physical tracking, and the cost of a filter step",
         "",
-        "Produced by `python -m mobopt.benchmarks.tracking_speed` "
+        "Produced by `python -m benchmarks.tracking_speed` "
         f"(--seeds {seeds}); machine: {platform.processor() or platform.machine()}, Python "
         f"{platform.python_version()}, a shared 2-core box (times are upper bounds).",
         "",
