@@ -765,33 +765,32 @@ class SvppInstance:
     def leg_options(self) -> LegOptions | None:
         r"""Every leg that can be part of an optimal tour, as parallel slots (n <= 60; else None).
 
-                Slot :math:`q = 4k + p` is option :math:`k` of direction pair :math:`p`; option 0 is the
-                leg of :attr:`tangents` (the direct tangent when clear, else the shortest route).
+        Slot :math:`q = 4k + p` is option :math:`k` of direction pair :math:`p`; option 0 is the
+        leg of :attr:`tangents` (the direct tangent when clear, else the shortest route).
 
-                *Which routes can matter.* A leg of a tour leaves :math:`C_i` at some point :math:`u` and
-                arrives on :math:`C_j` at some :math:`v`; the tour's other costs depend on the leg only
-                through :math:`u` (the arc on :math:`C_i`) and :math:`v` (the arc on :math:`C_j`), so for
-                each :math:`(u, v)` only the shortest route :math:`D(u, v)` matters. The reading-adjusted
-                arc :math:`f(a) = a + 2\pi R\max(0,\lceil(\ell-a)/2\pi R
-        ceil)` of a raw arc
-                :math:`a\in[0, 2\pi R)` satisfies :math:`f(a') \le f(a) + R\delta` whenever the end of the
-                arc moves forward by :math:`R\delta` (so :math:`a' = a + R\delta` or, past a full turn,
-                :math:`a + R\delta - 2\pi R`): :math:`f(a)=a+2\pi Rk\ge\ell` gives
-                :math:`a'+2\pi R k\ge\ell` or :math:`a' + 2\pi R(k+1) \ge \ell`. The same holds for the
-                base's split arc with a fixed start. Hence leg :math:`e=(u,v)` can be replaced by
-                :math:`e'=(u',v')` without lengthening any tour when
+        *Which routes can matter.* A leg of a tour leaves :math:`C_i` at some point :math:`u` and
+        arrives on :math:`C_j` at some :math:`v`; the tour's other costs depend on the leg only
+        through :math:`u` (the arc on :math:`C_i`) and :math:`v` (the arc on :math:`C_j`), so for
+        each :math:`(u, v)` only the shortest route :math:`D(u, v)` matters. The reading-adjusted
+        arc :math:`f(a) = a + 2\pi R\max(0,\lceil(\ell-a)/2\pi R\rceil)` of a raw arc
+        :math:`a\in[0, 2\pi R)` satisfies :math:`f(a') \le f(a) + R\delta` whenever the end of the
+        arc moves forward by :math:`R\delta` (so :math:`a' = a + R\delta` or, past a full turn,
+        :math:`a + R\delta - 2\pi R`): :math:`f(a)=a+2\pi Rk\ge\ell` gives
+        :math:`a'+2\pi R k\ge\ell` or :math:`a' + 2\pi R(k+1) \ge \ell`. The same holds for the
+        base's split arc with a fixed start. Hence leg :math:`e=(u,v)` can be replaced by
+        :math:`e'=(u',v')` without lengthening any tour when
 
-                .. math:: R\,\mathrm{fwd}_i(u	o u') + D(u',v') + R\,\mathrm{fwd}_j(v'	o v) \le D(u,v),
+        .. math:: R\,\mathrm{fwd}_i(u\to u') + D(u',v') + R\,\mathrm{fwd}_j(v'\to v) \le D(u,v),
 
-                with :math:`\mathrm{fwd}` the angle travelled forward on the circle (both terms
-                :math:`< 2\pi R`). In particular every route at least :math:`4\pi R` longer than the
-                shortest one of its direction pair is replaced by that one: the window. Kept: the routes
-                inside the window that no other route replaces in this sense, plus option 0. Every route
-                is a shortest path in :attr:`tangent_graph` whose first piece is a tangent leaving
-                :math:`C_i` and whose last piece is a tangent arriving on :math:`C_j`; its interior may
-                ride any element. So the exact methods over these slots are exact for the thesis's
-                problem: a cyclic order of the circles, each read on its own visit, and between
-                consecutive circles any viable path of tangents and arcs.
+        with :math:`\mathrm{fwd}` the angle travelled forward on the circle (both terms
+        :math:`< 2\pi R`). In particular every route at least :math:`4\pi R` longer than the
+        shortest one of its direction pair is replaced by that one: the window. Kept: the routes
+        inside the window that no other route replaces in this sense, plus option 0. Every route
+        is a shortest path in :attr:`tangent_graph` whose first piece is a tangent leaving
+        :math:`C_i` and whose last piece is a tangent arriving on :math:`C_j`; its interior may
+        ride any element. So the exact methods over these slots are exact for the thesis's
+        problem: a cyclic order of the circles, each read on its own visit, and between
+        consecutive circles any viable path of tangents and arcs.
         """
         if self.n > OPTIONS_MAX_N:
             return None
