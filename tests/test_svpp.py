@@ -161,11 +161,14 @@ def test_bound_optimum_and_heuristics_are_ordered(seed):
         r = api.solve(inst, m)
         assert r.status == Status.FEASIBLE and r.verified, r.message
         assert r.objective >= opt - 1e-6
-        # the larger of the TSP bound and the arc-share bound, both below the optimum
-        assert r.bound == pytest.approx(max(lb, r.metrics["arc_share_bound"]))
+        # the largest of the TSP, arc-share and transition bounds, all below the optimum
+        m_ = r.metrics
+        assert r.bound == pytest.approx(
+            max(lb, m_["arc_share_bound"], m_["transition_bound"]), rel=1e-9
+        )
         assert lb - 1e-6 <= r.bound <= opt + 1e-6
         assert r.mip_gap is not None
-        plain = api.solve(inst, m, bound_arcs=False)
+        plain = api.solve(inst, m, bound_arcs=False, bound_transitions=False)
         assert plain.bound == pytest.approx(lb)
 
 
@@ -608,7 +611,7 @@ def test_subtour_lp_bound_is_below_the_exact_bound_and_the_tour():
     assert info_ex["tsp_w_optimal"] and not info_lp["tsp_w_optimal"]
     assert lp <= ex * (1 + 1e-9) <= hk.objective * (1 + 1e-9)
     assert lp >= 0.9 * ex
-    r = api.solve(inst, "thesis", bound_tsp="subtour-lp", bound_arcs=False)
+    r = api.solve(inst, "thesis", bound_tsp="subtour-lp", bound_arcs=False, bound_transitions=False)
     assert r.verified and r.bound == pytest.approx(lp, rel=1e-9)
 
 

@@ -32,9 +32,9 @@ BOUND_ARCS = Option(
 BOUND_TRANSITIONS = Option(
     "bound_transitions",
     bool,
-    False,
-    "n <= 15: also the LP of the transition model over every leg route (the tightest bound, "
-    "about 1-4 s at n = 8)",
+    True,
+    "n <= 15: also the LP of the transition model over the leg routes a shorter tour can use "
+    "(the tightest bound; 0.2-10 s at n = 12-15)",
 )
 ORDER = Option(
     "order",

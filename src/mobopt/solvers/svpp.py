@@ -946,7 +946,7 @@ def _heuristic_result(
     with_bound=True,
     bound_tsp="exact",
     arcs=True,
-    transitions=False,
+    transitions=True,
     params=None,
     metrics=None,
     message="",
@@ -971,6 +971,7 @@ def _heuristic_result(
             tsp=bound_tsp,
         )
         metrics.update({"lower_bound": bound, **info})
+        ainfo = None
         if use_arcs:
             from mobopt.solvers.svpp_bound import direction_bound
 
@@ -985,10 +986,24 @@ def _heuristic_result(
             if math.isfinite(ab) and ab > bound:
                 bound = ab
         if transitions and inst.n <= ROUTE_POLISH_MAX_N:
-            from mobopt.solvers.svpp_bound import transition_bound
+            from mobopt.solvers.svpp_bound import prune_leg_slots, transition_bound
 
+            slots_tb = None
+            if (
+                ainfo is not None
+                and ainfo["status"] == "lp"
+                and ainfo["near"] is None
+                and math.isfinite(cost)
+                and math.isfinite(metrics["arc_share_bound"])
+            ):
+                # legs no tour shorter than this one can use are left out; the LP then bounds
+                # every shorter tour, so min(length, LP) bounds the optimum
+                slots_tb, dropped = prune_leg_slots(inst, cost, metrics["arc_share_bound"], ainfo)
+                metrics["transition_pruned_legs"] = dropped
             left = _left(deadline)
-            tb, tinfo = transition_bound(inst, time_limit=left)
+            tb, tinfo = transition_bound(inst, time_limit=left, slots=slots_tb)
+            if slots_tb is not None:
+                tb = min(tb, cost)
             metrics["transition_bound"] = tb
             metrics["transition_seconds"] = tinfo["seconds"]
             if math.isfinite(tb) and tb > bound:
@@ -1032,7 +1047,7 @@ def svpp_thesis(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
-    bound_transitions: bool = False,
+    bound_transitions: bool = True,
 ) -> Result:
     r"""The thesis's SVPP as printed: ATSP order on the averaged tangent cost plus :math:`\ell_j`
     by Frieze–Galbiati–Maffioli, then the exact direction DP for that order. Carries the lower
@@ -1040,7 +1055,8 @@ def svpp_thesis(
     adds the arc-share bound of :func:`mobopt.solvers.svpp_bound.direction_bound` for n <= 60,
     and then, for n <= 15, the order's DP also chooses among the leg routes;
     ``bound_transitions`` adds the transition LP of
-    :func:`mobopt.solvers.svpp_bound.transition_bound` for n <= 15)."""
+    :func:`mobopt.solvers.svpp_bound.transition_bound` for n <= 15, over the legs a tour
+    shorter than this one can use)."""
     t0 = time.perf_counter()
     dl = _deadline(t0, time_limit)
     order = thesis_order(inst)
@@ -1073,7 +1089,7 @@ def svpp_thesis_exact_order(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
-    bound_transitions: bool = False,
+    bound_transitions: bool = True,
 ) -> Result:
     """As ``thesis`` with the ATSP on the same matrix solved exactly (DFJ)."""
     t0 = time.perf_counter()
@@ -1108,7 +1124,7 @@ def svpp_local_search(
     bound: bool = True,
     bound_tsp: str = "exact",
     bound_arcs: bool = True,
-    bound_transitions: bool = False,
+    bound_transitions: bool = True,
 ) -> Result:
     """Order local search (2-opt and Or-opt moves, best improvement) scored by the exact DP, from
     the FGM order, the exact-ATSP order or the better of both (``start``)."""

@@ -35,9 +35,10 @@ _FIRST = np.array([0, 0, 1, 1])
 _SECOND = np.array([0, 1, 0, 1])
 
 
-def leg_option_list(inst: SvppInstance):
-    """Every leg option as flat arrays ``(tail, head, pair, length, phi_out, phi_in)``."""
-    L, po, pi = inst.leg_slots(True)
+def leg_option_list(inst: SvppInstance, slots=None):
+    """Every leg option as flat arrays ``(tail, head, pair, length, phi_out, phi_in)`` (of the
+    slot table ``slots`` when given, e.g. from :func:`prune_leg_slots`)."""
+    L, po, pi = inst.leg_slots(True) if slots is None else slots
     q, i, j = np.nonzero(np.isfinite(L))
     return i, j, q % 4, L[q, i, j], po[q, i, j], pi[q, i, j]
 
@@ -368,6 +369,7 @@ def transition_bound(
     *,
     near: int | None = None,
     time_limit: float | None = None,
+    slots=None,
 ) -> tuple[float, dict]:
     r"""The LP of the transition model over every leg option, with subtour rows: the best bound
     any split of the arcs into shares can give (the shares are its duals).
@@ -380,7 +382,9 @@ def transition_bound(
     the options to the ``near`` nearest circles are listed; every other pair of circles gets one
     leg per direction pair at its shortest route (:attr:`SvppInstance.leg_min`) whose ends meet a
     *wild* transition slot at each circle, priced at the least arc :math:`\max(\ell_j, 0)`. Every
-    tour maps to a feasible point of no larger cost, so the LP value is a lower bound on SVPP."""
+    tour maps to a feasible point of no larger cost, so the LP value is a lower bound on SVPP.
+    ``slots``: a pruned slot table (:func:`prune_leg_slots` with an upper bound U); the value is
+    then a lower bound on every tour shorter than U, so ``min(U, value)`` bounds SVPP."""
     import time
 
     from scipy.optimize import linprog
@@ -394,7 +398,7 @@ def transition_bound(
     fixed = inst.start is not None
     s0 = None if not fixed else (0 if inst.start_direction == 1 else 1)
     if near is None:
-        tail, head, pair, D, po, pi = leg_option_list(inst)
+        tail, head, pair, D, po, pi = leg_option_list(inst, slots)
         ftail = fhead = fpair = np.zeros(0, dtype=np.int64)
         fD = np.zeros(0)
     else:
