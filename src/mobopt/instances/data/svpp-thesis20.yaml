@@ -1,7 +1,7 @@
 problem: svpp
 name: svpp-thesis20
 description: 'the thesis''s setting: n = 20 on 200 m x 200 m, v = 3 m/s, u_M = 1 rad/s, 0.02 MB per sensor'
-best_known: {objective: 654.050382, source: 'exact (mobopt MILP, proven in 78 s)', slow: true}
+best_known: {objective: 654.050382, source: 'exact (mobopt MILP over every leg route, proven in 762 s on a loaded machine; 78 s with one leg per direction pair)', slow: true}
 speed: 3.0
 max_turn_rate: 1.0
 sensors:
