@@ -179,7 +179,7 @@ def test_milp_agrees_with_held_karp(seed, start, formulation):
     inst = _inst(seed + 30, n=6, start=start)
     r = api.solve(inst, "exact", formulation=formulation, time_limit=60)
     assert r.status == Status.OPTIMAL and r.verified, r.message
-    assert r.objective == pytest.approx(S.held_karp(inst)[0], rel=1e-7)
+    assert r.objective == pytest.approx(S.held_karp(inst, routes=True)[0], rel=1e-7)
 
 
 @pytest.mark.solver
