@@ -167,7 +167,8 @@ def build_svpp_milp(
        \end{aligned}
 
     (wrap rows: an arrival and a departure on the same circle whose angles wrap force a turn
-    past 0; total_turn: Fenchel, a closed curve turns by at least :math:`2\pi`).
+    past 0; total_turn: Fenchel, a closed curve turns by at least :math:`2\pi`, added only when
+    every leg is a direct tangent: a routed leg does part of its turning round another element).
 
     ``formulation="transition"`` (the default, and what ``exact`` solves) replaces the arc rows
     by a continuous flow through every circle: for each transition :math:`\tau=(i,j,k,p_{in},
@@ -347,8 +348,14 @@ def build_svpp_milp(
                 return pyo.Constraint.Skip
             return pyo.quicksum(m.x[t] for t in ts) <= 1
 
+        # Fenchel holds for the arcs on the circles only when no leg turns on its way (every leg
+        # a direct tangent); a routed leg does part of the turning round another element
+        direct_only = len(T) == 0 or (max(t[2] for t in T) < 4 and not inst.routes)
+
         @m.Constraint()
         def total_turn(m):
+            if not direct_only:
+                return pyo.Constraint.Skip
             if compact:
                 return pyo.quicksum(m.arc[j] for j in m.V) >= TWO_PI * R
             return pyo.quicksum(cost[key] * m.w[key] for key in m.W) >= TWO_PI * R
