@@ -82,9 +82,18 @@ def test_exact_is_optimal_against_the_partition_enumeration(case):
     inst = _inst(*case)
     new = K.ksvpp_exact(inst)
     old = K.ksvpp_partitions(inst)
-    assert new.status == Status.OPTIMAL and old.status == Status.OPTIMAL
+    # both find the optimum over one leg per direction pair; it is the problem's optimum (and
+    # reported so) only when no leg has another route that can be part of an optimum
+    assert new.metrics["restricted_optimum"] == pytest.approx(
+        old.metrics["restricted_optimum"], rel=1e-9
+    )
     assert new.objective == pytest.approx(old.objective, rel=1e-9)
-    assert new.bound == pytest.approx(new.objective, rel=1e-9)
+    exact = K.one_leg_exact(inst)
+    assert (new.status == Status.OPTIMAL) == exact and (old.status == Status.OPTIMAL) == exact
+    if exact:
+        assert new.bound == pytest.approx(new.objective, rel=1e-9)
+    else:
+        assert new.bound <= new.objective * (1 + 1e-9)
     ev = evaluate_ksvpp(inst, new.solution)
     assert ev.feasible, ev.violations
     assert ev.objective == pytest.approx(new.objective, rel=1e-9)
@@ -106,10 +115,19 @@ def test_exact_against_brute_force(case):
             cache[b] = brute_force(inst, [0, *b])[0]
         return cache[b]
 
-    ref = min(max(cluster(b) for b in part) for part in _labelled_partitions(s, k))
+    def cluster_routes(b):
+        # every route of every leg that can be part of an optimum: the problem's own optimum
+        return brute_force(inst, [0, *b], routes=True)[0]
+
+    parts = list(_labelled_partitions(s, k))
+    ref = min(max(cluster(b) for b in part) for part in parts)
+    true_opt = min(max(cluster_routes(b) for b in part) for part in parts)
     r = api.solve(inst, "exact")
-    assert r.status == Status.OPTIMAL and r.verified
-    assert r.objective == pytest.approx(ref, rel=1e-9)
+    assert r.verified
+    assert r.metrics["restricted_optimum"] == pytest.approx(ref, rel=1e-9)
+    assert true_opt <= r.objective * (1 + 1e-9)
+    assert r.bound <= true_opt * (1 + 1e-9)  # the certified bound holds for the problem itself
+    assert (r.status == Status.OPTIMAL) == K.one_leg_exact(inst)
 
 
 @pytest.mark.unit

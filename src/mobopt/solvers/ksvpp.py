@@ -68,6 +68,25 @@ __all__ = [
 ]
 
 
+def one_leg_exact(inst: SvppInstance) -> bool:
+    """Whether one leg per direction pair (the legs of :attr:`SvppInstance.tangents`) holds every
+    leg that can be part of an optimum: :attr:`SvppInstance.leg_options` has no second option.
+    Only then is a tour that is optimal over those legs optimal for the problem itself."""
+    lo = inst.leg_options
+    return lo is not None and lo.K == 1
+
+
+def _turn_counts(inst: SvppInstance) -> bool:
+    """Whether a closed tour's whole turning (Fenchel: 2 pi) happens on the visiting circles, so
+    that its arcs sum to at least 2 pi R: every leg a direct tangent and no other option (checked
+    through :func:`one_leg_exact` up to 15 circles, or when the options are already known)."""
+    if inst.routes:
+        return False
+    if inst.n > 15 and "leg_options" not in inst.__dict__:
+        return False
+    return one_leg_exact(inst)
+
+
 def ksvpp_lower_bound(inst: SvppInstance) -> float:
     """max_i(sp_w(0, i) + sp_w(i, 0) + max(l_0 + l_i, 2 pi R)) (see the module notes)."""
     from scipy.sparse.csgraph import shortest_path
@@ -77,7 +96,7 @@ def ksvpp_lower_bound(inst: SvppInstance) -> float:
     sp = shortest_path(w, method="D", directed=True, indices=[0])[0]
     back = shortest_path(w.T, method="D", directed=True, indices=[0])[0]
     ell = inst.ell
-    turn = 0.0 if inst.routes else TWO_PI * inst.R  # with routed legs some turning is inside legs
+    turn = TWO_PI * inst.R if _turn_counts(inst) else 0.0  # routed legs turn inside legs
     vals = sp[1:] + back[1:] + np.maximum(ell[0] + ell[1:], turn)
     return float(vals.max())
 
@@ -346,7 +365,7 @@ def ksvpp_partitions(
             time.perf_counter() - t0,
             sense="min",
         )
-    if complete:
+    if complete and one_leg_exact(inst):
         return _result(
             inst,
             "partitions",
@@ -356,7 +375,20 @@ def ksvpp_partitions(
             stop=Stop.COMPLETED,
             bound=best,
             params={"max_n": max_n},
-            metrics={"clusters_solved": len(cache)},
+            metrics={"clusters_solved": len(cache), "restricted_optimum": best},
+        )
+    if complete:
+        # optimal over one leg per direction pair; other routes of a leg may do better
+        return _result(
+            inst,
+            "partitions",
+            best_tours,
+            t0,
+            status=Status.FEASIBLE,
+            stop=Stop.COMPLETED,
+            bound=lb,
+            params={"max_n": max_n},
+            metrics={"clusters_solved": len(cache), "restricted_optimum": best},
         )
     return _result(
         inst,
@@ -658,7 +690,7 @@ def sum_lower_bound(inst: SvppInstance, *, time_limit: float | None = 10.0) -> f
     np.fill_diagonal(M, 0.0)
     ell = inst.ell
     reading = float(ell[1:].sum()) + k * float(ell[0])
-    arcs = reading if inst.routes else max(reading, k * TWO_PI * inst.R)
+    arcs = max(reading, k * TWO_PI * inst.R) if _turn_counts(inst) else reading
     if N <= 3:
         # tiny: at most two sensors and k <= 2; the cycles are forced
         if k == 1 and n == 3:
@@ -728,7 +760,7 @@ def _group_bounds(inst, sp, Q):
                     H[nm, l] = cand[l]
     ell = inst.ell
     reading = float(ell[0]) + bits @ ell[np.asarray(Q, dtype=np.int64)]
-    turn = 0.0 if inst.routes else TWO_PI * inst.R
+    turn = TWO_PI * inst.R if _turn_counts(inst) else 0.0
     val = tsp + np.maximum(reading, turn)
     val[0] = 0.0
     return val
@@ -911,9 +943,21 @@ def ksvpp_exact(
                 agree &= math.isclose(c, table[b], rel_tol=1e-7, abs_tol=1e-6)
                 exact_tours.append((c, order, dirs))
             inc = max(t[0] for t in tours)
-            if agree and inc >= value * (1 - 1e-7) - 1e-6:
+            exact_model = one_leg_exact(inst)
+            metrics["one_leg_exact"] = exact_model
+            metrics["restricted_optimum"] = value
+            if agree and exact_model and inc >= value * (1 - 1e-7) - 1e-6:
                 tours = exact_tours
                 status, stop, bound = Status.OPTIMAL, Stop.CONVERGED, value
+            elif agree and not exact_model:
+                # optimal over one leg per direction pair only: a routed leg may be shorter
+                msg = (
+                    "the subset table is optimal over one leg per direction pair; a leg has other "
+                    "routes that can be part of an optimum, so the tour is not proven"
+                )
+                table = None
+                if max(t[0] for t in exact_tours) < inc:
+                    tours = exact_tours
             else:
                 msg = "the subset table and the cluster solves disagree: not proven"
                 table = None
