@@ -16,6 +16,7 @@ from collections.abc import Iterable, Mapping
 from typing import Any
 
 from mobopt.core.errors import InstanceError, SolverUnavailableError
+from mobopt.core.limits import budget_limit, remaining, time_budget
 from mobopt.core.options import validate_run_options
 from mobopt.core.problem import Method
 from mobopt.core.results import Result, Results, Status, Stop
@@ -120,6 +121,17 @@ def _preload(m: Method, kwargs: dict) -> tuple[str, ...]:
     return tuple(m.preload) + extra
 
 
+def _method_budget(time_limit: float | None) -> float | None:
+    """The method's share of the time: its ``time_limit``, clamped (inside a command's
+    :func:`~mobopt.core.limits.time_budget`, e.g. ``mobopt solve --time-limit``) to what is left
+    after keeping a reserve for the evaluator and the output files."""
+    left = remaining()
+    if left is None:
+        return time_limit
+    reserve = min(0.1 * left, 0.25 + 0.03 * left)
+    return budget_limit(time_limit, reserve=reserve)
+
+
 def solve(
     inst,
     method: str | None = None,
@@ -137,8 +149,10 @@ def solve(
     method : str, optional
         Method name (``mobopt methods PROBLEM``); default (and ``"exact"``) the problem's exact method.
     time_limit : float, optional
-        Seconds (> 0) for everything after loading; exact methods return their incumbent and bound
-        when it is hit.
+        Seconds (> 0) for the method; exact methods return their incumbent and bound when it is
+        hit. Inside a :func:`mobopt.core.limits.time_budget` (``mobopt solve --time-limit`` opens
+        one for the whole command) the method gets what is left of it, minus a reserve for the
+        evaluator and the output.
     seed : int, optional
         Seed (>= 0) of randomised methods (and of HiGHS).
     **options
@@ -153,16 +167,18 @@ def solve(
         raise SolverUnavailableError(
             f"method {m.name!r} needs the package {missing!r} (pip install 'mobopt[bench]')"
         )
-    if time_limit is not None and _accepts(m.func, "time_limit"):
-        kwargs["time_limit"] = time_limit
     if seed is not None and _accepts(m.func, "seed"):
         kwargs["seed"] = seed
     spec = get_problem(inst.problem)
     for module in _preload(m, kwargs):
         importlib.import_module(module)
+    budget = _method_budget(time_limit)  # after the imports: they count against the budget
+    if budget is not None and _accepts(m.func, "time_limit"):
+        kwargs["time_limit"] = budget
     t0 = time.perf_counter()
     try:
-        result = m.func(inst, **kwargs)
+        with time_budget(budget):  # every HiGHS run inside stays within the method's share
+            result = m.func(inst, **kwargs)
     except InstanceError:
         raise
     except SolverUnavailableError:

@@ -224,6 +224,15 @@ class _Watch:
 
 
 def cmd_solve(args) -> int:
+    from mobopt.core.limits import time_budget
+
+    # --time-limit is the budget of the whole command, counted from the start of the process:
+    # loading, the method (every HiGHS run inside it) and the evaluator take their share of it
+    with time_budget(args.time_limit, from_process_start=True):
+        return _solve(args)
+
+
+def _solve(args) -> int:
     from mobopt import api
 
     _check_outputs((args.json, "--json"), (args.log, "--log"))

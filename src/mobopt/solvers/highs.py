@@ -60,6 +60,15 @@ __all__ = [
 OPTIMAL_GAP = 1e-6
 
 
+def _budgeted(time_limit: float | None) -> float | None:
+    """``time_limit`` (seconds) clamped to what is left of the command's time budget
+    (:func:`mobopt.core.limits.budget_limit`), at least 1 ms; None when neither applies."""
+    from mobopt.core.limits import budget_limit
+
+    t = budget_limit(None if time_limit is None else float(time_limit))
+    return None if t is None else float(max(t, 1e-3))
+
+
 def highs_options(
     *,
     time_limit: float | None = None,
@@ -75,8 +84,9 @@ def highs_options(
         opts["mip_rel_gap"] = (
             float(mip_gap) if mip_gap is not None else float(opts.get("mip_rel_gap", OPTIMAL_GAP))
         )
+    time_limit = _budgeted(time_limit)
     if time_limit is not None:
-        opts["time_limit"] = float(max(float(time_limit), 1e-3))
+        opts["time_limit"] = time_limit
     if threads is not None:
         opts["threads"] = int(threads)
     if seed is not None:
@@ -167,6 +177,9 @@ def apply_options(h, options: Mapping[str, Any]) -> None:
     """Set HiGHS options with their types; an option HiGHS rejects is a ValueError naming it."""
     import highspy
 
+    options = dict(options)
+    if options.get("time_limit") is not None:  # never beyond the command's time budget
+        options["time_limit"] = _budgeted(options["time_limit"])
     for key, value in options.items():
         if isinstance(value, bool):
             st = h.setOptionValue(key, value)
@@ -498,8 +511,9 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         tee=tee,
         solver_options=options,
     )
+    time_limit = _budgeted(time_limit)
     if time_limit is not None:
-        kwargs["time_limit"] = float(max(time_limit, 1e-3))
+        kwargs["time_limit"] = time_limit
     if threads is not None:
         kwargs["threads"] = int(threads)
     try:

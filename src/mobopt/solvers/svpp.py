@@ -999,6 +999,12 @@ def _aggregate(model, n):
     )
 
 
+#: Seconds per binary to build the Pyomo MILP of :func:`svpp_exact` (about 1,500 binaries in 1.0
+#: to 3.0 s at n = 20 on the 2-core test machine, quiet to loaded); with less time than that left
+#: the MILP is not built.
+MILP_BUILD_SECONDS_PER_BINARY = 1e-3
+
+
 def svpp_exact(
     inst: SvppInstance,
     *,
@@ -1054,6 +1060,9 @@ def svpp_exact(
             params=params,
             message="n <= 3: solved by enumeration",
         )
+    # the bound after a time-limited MIP gets the last part of the time (at most 5 s)
+    lb_s = 5.0 if dl is None else min(5.0, max(0.1 * (dl - t0), 0.05))
+    mip_dl = None if dl is None else dl - lb_s
     heur_dl = None if dl is None else t0 + 0.15 * (dl - t0)
     start = thesis_order(inst)
     best_order, best_cost, _ = local_search_order(inst, start, deadline=heur_dl, max_rounds=50)
@@ -1075,6 +1084,24 @@ def svpp_exact(
             message=f"sensor {inst.ids[stuck[0]]!r} has no clear tangent to any other circle "
             "(legs around obstacles are not modelled yet)",
         )
+    build_s = MILP_BUILD_SECONDS_PER_BINARY * 4 * n * (n - 1)  # ~4 binaries per ordered pair
+    if mip_dl is not None and mip_dl - time.perf_counter() < build_s:
+        # the time left cannot even build the MILP: the local search's tour and the bound
+        lb, _ = lower_bound(inst, time_limit=_left(dl))
+        found = best_order is not None
+        return _result(
+            inst,
+            "exact",
+            Status.FEASIBLE if found else Status.NO_SOLUTION,
+            Stop.TIME_LIMIT,
+            (best_order, best_dirs) if found else None,
+            min(lb, best_cost) if found else lb,
+            t0,
+            params=params,
+            metrics={"rounds": 0, "lp_rounds": 0, "cuts": 0, "milp_skipped": True},
+            message=f"the time left is below the MILP's estimated build time (~{build_s:.1f} s): "
+            "the local search's tour with the lower bound",
+        )
     m = build_svpp_milp(inst, strengthen=strengthen, formulation=formulation)
     rounds = lp_rounds = 0
     cuts = 0
@@ -1087,9 +1114,13 @@ def svpp_exact(
         ints = [(v, v.domain) for v in m.component_data_objects(pyo.Var) if v.is_integer()]
         for v, _ in ints:
             v.domain = pyo.Reals
-        while dl is None or time.perf_counter() < dl:
+        while mip_dl is None or time.perf_counter() < mip_dl:
             out = solve_with_highs(
-                m, time_limit=_left(dl), seed=seed, threads=threads, solver_options=solver_options
+                m,
+                time_limit=_left(mip_dl),
+                seed=seed,
+                threads=threads,
+                solver_options=solver_options,
             )
             lp_rounds += 1
             if not out.has_solution:
@@ -1104,7 +1135,7 @@ def svpp_exact(
         for v, dom in ints:
             v.domain = dom
     while True:
-        if dl is not None and time.perf_counter() >= dl:
+        if mip_dl is not None and time.perf_counter() >= mip_dl:
             stop = Stop.TIME_LIMIT
             break
         ws = None
@@ -1115,7 +1146,7 @@ def svpp_exact(
             ws = _warm_values(m, inst, o, d)
         out = solve_with_highs(
             m,
-            time_limit=_left(dl),
+            time_limit=_left(mip_dl),
             seed=seed,
             threads=threads,
             warm_start=ws,
@@ -1161,7 +1192,7 @@ def svpp_exact(
             stop = Stop.TIME_LIMIT
             break
     if not proved:
-        lb, _ = lower_bound(inst, time_limit=5.0)
+        lb, _ = lower_bound(inst, time_limit=lb_s if dl is None else _left(dl))
         bound = lb if bound is None else max(bound, lb)
     metrics = {"rounds": rounds, "lp_rounds": lp_rounds, "cuts": cuts, "binaries": len(m.T)}
     if best_order is None:
