@@ -1,5 +1,3 @@
-import sys
+from mobopt.cli import run
 
-from mobopt.cli import main
-
-sys.exit(main())
+run()

@@ -684,5 +684,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+def run() -> None:  # pragma: no cover - exits the process
+    """The console entry point: :func:`main`, then a quick exit. The output is flushed and the
+    ``atexit`` handlers run (temporary folders are removed), but the interpreter does not tear
+    down every object one by one: after a Pyomo model that teardown alone took over a second,
+    which a ``--time-limit`` budget cannot give back."""
+    import atexit
+
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()
