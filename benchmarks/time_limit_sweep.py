@@ -30,11 +30,15 @@ from pathlib import Path
 #: problem -> (exact method, largest bundled instance, generator arguments of a large instance)
 CASES: dict[str, tuple[str, str, list[str]]] = {
     "atsp": ("exact", "atsp-ftv70", ["--n", "300"]),
-    "set-cover": ("exact", "cover-scpa1", ["--rows", "2000", "--columns", "20000"]),
+    "set-cover": (
+        "exact",
+        "cover-scpa1",
+        ["--rows", "1000", "--columns", "10000", "--density", "0.02"],
+    ),
     "max-cover": (
         "exact",
         "cover-max-scp41-k10",
-        ["--rows", "5000", "--columns", "3000", "--k", "30"],
+        ["--rows", "2000", "--columns", "2000", "--k", "20"],
     ),
     "kdd": (
         "exact",
@@ -51,12 +55,12 @@ CASES: dict[str, tuple[str, str, list[str]]] = {
     "l1-recovery": (
         "bp-highs",
         "l1-intel-temperature-2d",
-        ["--nodes", "2048", "--measurements", "512", "--slots", "64"],
+        ["--nodes", "1024", "--measurements", "256", "--slots", "16"],
     ),
     "target-selection": (
         "exact",
         "target-selection-thesis",
-        ["--sensors", "5000", "--stops", "200", "--width", "6000", "--height", "6000"],
+        ["--sensors", "2000", "--stops", "100", "--width", "4000", "--height", "4000"],
     ),
     "cluster-radius": (
         "exact",
@@ -78,7 +82,7 @@ CASES: dict[str, tuple[str, str, list[str]]] = {
     "tracking": (
         "exact",
         "tracking-thesis",
-        ["--layout", "grid", "--rows", "60", "--cols", "60", "--width", "60", "--height", "60"],
+        ["--layout", "grid", "--rows", "40", "--cols", "40", "--width", "40", "--height", "40"],
     ),
 }
 
@@ -189,6 +193,13 @@ def main(argv=None) -> int:
     ap.add_argument("--json", default=None, metavar="OUT.json")
     ap.add_argument("--md", default=None, metavar="OUT.md")
     ap.add_argument("--mobopt", default=None, help="the mobopt command (default: this Python's)")
+    ap.add_argument(
+        "--merge",
+        nargs="+",
+        default=None,
+        metavar="RAW.json",
+        help="no runs: write --json / --md from the runs of earlier raw files, in order",
+    )
     a = ap.parse_args(argv)
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
     from mobopt.core.files import check_output
@@ -200,6 +211,10 @@ def main(argv=None) -> int:
             except ValueError as exc:
                 print(f"time_limit_sweep: error: {exc}", file=sys.stderr)
                 return 2
+    if a.merge:
+        rows = [r for f in a.merge for r in json.loads(Path(f).read_text())["runs"]]
+        _dump(a, rows, None)
+        return 0
     mobopt = a.mobopt.split() if a.mobopt else [sys.executable, "-m", "mobopt"]
     problems = a.problems or list(CASES)
     unknown = [p for p in problems if p not in CASES]

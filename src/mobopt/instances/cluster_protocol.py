@@ -177,6 +177,52 @@ def point_polyline_distance(xy: np.ndarray, route: np.ndarray) -> np.ndarray:
     return best
 
 
+#: Bytes per unordered pair of nodes within range while the unit-disk graph is built (the pair
+#: array, both directions, the COO and CSR copies): 4.5 GB peak for 5.6e7 pairs at 20,000 nodes.
+BYTES_PER_PAIR = 100.0
+
+
+def pairs_within_bound(xy: np.ndarray, r: float) -> float:
+    """An upper bound on the number of unordered pairs of points closer than ``r``, in O(n):
+    the points binned into r x r cells, every pair within ``r`` lies in one cell or two touching
+    ones, so it is at most sum_c n_c (n_c - 1) / 2 + sum over touching cells n_c n_d."""
+    xy = np.asarray(xy, float)
+    n = len(xy)
+    if n < 2 or not (r > 0):
+        return 0.0
+    lo = xy.min(axis=0)
+    span = xy.max(axis=0) - lo
+    if not np.isfinite(span).all():
+        return float(n) * (n - 1) / 2
+    side = max(float(r), float(span.max()) / 1e6)  # larger cells keep the bound valid
+    if not np.isfinite(side):
+        return float(n) * (n - 1) / 2
+    cells = np.floor((xy - lo) / side).astype(np.int64)
+    width = int(cells[:, 1].max()) + 3
+    key = (cells[:, 0] + 1) * width + (cells[:, 1] + 1)
+    uniq, counts = np.unique(key, return_counts=True)
+    c = counts.astype(float)
+    total = float((c * (c - 1) / 2).sum())
+    for dx, dy in ((1, -1), (1, 0), (1, 1), (0, 1)):  # each touching pair of cells once
+        other = uniq + dx * width + dy
+        pos = np.searchsorted(uniq, other)
+        pos[pos >= len(uniq)] = 0
+        hit = uniq[pos] == other
+        total += float((c[hit] * c[pos[hit]]).sum())
+    return min(total, float(n) * (n - 1) / 2)
+
+
+def check_pair_memory(n: int, pairs: float, r: float, field: str = "nodes") -> None:
+    """Refuse (exit 2, with the estimate) a unit-disk graph whose pair lists cannot fit."""
+    from mobopt.core.limits import check_memory
+
+    check_memory(
+        BYTES_PER_PAIR * pairs,
+        f"the neighbour lists of {n:,} nodes (up to ~{pairs:.3g} pairs within {r:g} m)",
+        field,
+    )
+
+
 def generate_layout(count: int, layout: str, width: float, height: float, seed) -> np.ndarray:
     """Seeded node positions (count, 2).
 
@@ -282,6 +328,8 @@ class ClusterProtocolInstance:
             raise InstanceError("the route has zero length (all its points coincide)", "route")
         object.__setattr__(self, "xy", xy)
         object.__setattr__(self, "route", route)
+        reach = max(self.protocol.R0, self.ms_range)
+        check_pair_memory(len(xy), pairs_within_bound(xy, reach), reach)
         if not self.reachable.any():
             raise InstanceError(
                 f"no node is within ms_range = {self.ms_range:g} m of the route, so the MS "
@@ -609,6 +657,10 @@ def generate_cluster_protocol(
     }
     if route not in routes:
         raise InstanceError(f"must be one of {', '.join(routes)}; got {route!r}", "generate.route")
+    # before drawing anything: the expected pairs within R0 of a uniform layout (a clustered one
+    # is checked on its points when the instance is built)
+    area = min(math.pi * R0 * R0 / (width * height), 1.0)
+    check_pair_memory(count, count * (count - 1) / 2 * area, R0, "count")
     doc: dict[str, Any] = {
         "problem": PROBLEM_ID,
         "name": name or f"cluster-protocol-{layout}-{count}-s{seed}",
@@ -641,14 +693,29 @@ def summarize_cluster_protocol(inst: ClusterProtocolInstance) -> str:
 
 
 # -------------------------------------------------------------------------------- the energy ledger
-def _distance_matrix(inst) -> np.ndarray:
-    from mobopt.core.limits import check_memory
+class _Distances:
+    """Node-to-node distances computed when asked, never as an n x n matrix: ``D[i, j]`` (scalars
+    or index arrays, element by element) and ``D.rows(s)`` (a block of rows)."""
 
-    check_memory(
-        40.0 * inst.n * inst.n, f"the ledger's distance matrices for {inst.n:,} nodes", "nodes"
-    )
-    xy = inst.xy
-    return np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+    def __init__(self, xy: np.ndarray):
+        self.xy = xy
+
+    def __getitem__(self, key):
+        a, b = key
+        d = self.xy[a] - self.xy[b]
+        return np.hypot(d[..., 0], d[..., 1])
+
+    def rows(self, s: np.ndarray) -> np.ndarray:
+        d = self.xy[s][:, None, :] - self.xy[None, :, :]
+        return np.hypot(d[..., 0], d[..., 1])
+
+
+#: Entries (rows x nodes) of one block of distance rows in the ledger's broadcasts.
+_BLOCK = 1 << 22
+
+
+def _distance_matrix(inst) -> _Distances:
+    return _Distances(inst.xy)
 
 
 def _control_and_round_energy(inst, cyc, alive, R, variant, D):
@@ -679,9 +746,12 @@ def _control_and_round_energy(inst, cyc, alive, R, variant, D):
             return
         rad = np.broadcast_to(np.asarray(radius, float), (n,))[s]
         ctrl[s] += tx(lc, np.maximum(rad, 0.0))
-        hear = (D[s] <= rad[:, None]) & listeners[None, :]
-        hear[np.arange(s.size), s] = False
-        ctrl[:] += rx * hear.sum(axis=0)
+        step = max(_BLOCK // max(n, 1), 1)  # blocks of senders: memory O(block), not O(n^2)
+        for lo in range(0, s.size, step):
+            sb, rb = s[lo : lo + step], rad[lo : lo + step]
+            hear = (D.rows(sb) <= rb[:, None]) & listeners[None, :]
+            hear[np.arange(sb.size), sb] = False
+            ctrl[:] += rx * hear.sum(axis=0)
         msgs += int(s.size)
 
     def unicast(src, dst):
