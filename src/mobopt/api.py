@@ -162,6 +162,10 @@ def solve(
     m: Method = REGISTRY.method(inst.problem, method)
     time_limit, seed = validate_run_options(time_limit, seed, f"{inst.problem}/{m.name}")
     kwargs = m.options.validate(options, where=f"{inst.problem}/{m.name}")
+    if kwargs.get("solver_options"):  # raw HiGHS options: unknown names are bad input
+        from mobopt.solvers.highs import check_solver_options
+
+        check_solver_options(kwargs["solver_options"], "option solver_options")
     missing = _missing_requirement(m)
     if missing:
         raise SolverUnavailableError(

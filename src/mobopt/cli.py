@@ -452,6 +452,29 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _check_action_options(func, options: dict, where: str) -> None:
+    """An option the action does not take is bad input naming the known ones (an action that
+    takes ``**options`` checks them itself)."""
+    import inspect
+
+    params = inspect.signature(func).parameters
+    if any(p.kind == p.VAR_KEYWORD for p in params.values()):
+        return
+    known = [
+        n
+        for i, (n, p) in enumerate(params.items())
+        if i >= 2  # the instance and the results
+        and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+        and n not in ("trials", "seed")
+    ]
+    for key in options:
+        if key not in known:
+            raise InstanceError(
+                f"unknown option {key!r} for {where}; known: {', '.join(known) or 'none'}",
+                f"option {key}",
+            )
+
+
 def cmd_simulate(args, extra) -> int:
     from mobopt import api
     from mobopt.problems import get_problem
@@ -475,7 +498,9 @@ def cmd_simulate(args, extra) -> int:
             f"simulating {trials:,} trials" + ("" if estimate else f" x {runs} runs"),
             "--trials",
         )
-    report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))
+    sim_options = _extra_options(extra, "simulate")
+    _check_action_options(sim, sim_options, f"simulate {inst.problem}")
+    report = sim(inst, results, trials=trials, seed=args.seed, **sim_options)
     text = report.get("text") if isinstance(report, dict) else None
     print(text or json.dumps(report, indent=2, default=str))
     if args.json:

@@ -7,7 +7,8 @@
   destination through a temporary file in the same folder and :func:`os.replace` it in place, so
   a failure leaves the old file untouched and no temporary behind. A **symlink** is written
   through to its target (atomically, the link stays a link); a **FIFO, character or block
-  device** is opened and written directly (it is never renamed over).
+  device** is opened and written directly (it is never renamed over); a FIFO that no process
+  reads is refused at once (:class:`NoReaderError`) instead of blocking.
 * :class:`OutputGroup` does the same for several outputs of one command, all or nothing: every
   temporary is written first, then all are renamed.
 
@@ -17,6 +18,7 @@ Only the standard library and :mod:`mobopt.core.errors` are imported here.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import shutil
 import stat
@@ -138,6 +140,29 @@ def _unlink(p: Path | None) -> None:
             os.unlink(p)
 
 
+class NoReaderError(OSError):
+    """A FIFO that no process has open for reading (writing to it would block for ever)."""
+
+
+def _open_special(target: Path):
+    """Open a FIFO or a device for writing without blocking on a FIFO nobody reads: the open is
+    non-blocking (it fails at once without a reader), the writes after it block as usual."""
+    try:
+        mode = os.stat(target).st_mode
+    except OSError:
+        mode = 0
+    if not stat.S_ISFIFO(mode):
+        return open(target, "wb")
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NONBLOCK)
+    except OSError as exc:
+        if exc.errno == errno.ENXIO:
+            raise NoReaderError(exc.errno, "no process is reading this FIFO") from None
+        raise
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "wb")
+
+
 class _Pending:
     """One output being written: its temporary, and how to put it in place."""
 
@@ -164,7 +189,7 @@ class _Pending:
 
     def commit(self) -> None:
         if self.special:  # write through; never rename over a FIFO or a device
-            with open(self.tmp, "rb") as src, open(self.target, "wb") as dst:
+            with open(self.tmp, "rb") as src, _open_special(self.target) as dst:
                 shutil.copyfileobj(src, dst)
             _unlink(self.tmp)
         else:

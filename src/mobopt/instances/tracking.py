@@ -568,6 +568,32 @@ def _read_motion(f: Fields, width: float, height: float) -> dict:
     return spec
 
 
+#: Bytes per node besides the radio graph's pairs (positions, hop counts to the anchors, the
+#: topology map, the filter's per-sample arrays), rounded up from 0.4 KB measured at 90,000 nodes.
+BYTES_PER_NODE = 2048.0
+
+
+def _check_size(count: int, width: float, height: float, radio, field: str) -> None:
+    """Refuse a node layout whose radio graph cannot fit, before any position is drawn (a
+    uniform layout's expected pairs within the radio range)."""
+    from mobopt.core.limits import check_memory
+    from mobopt.instances.cluster_protocol import BYTES_PER_PAIR
+
+    try:
+        r = float(radio)
+        share = min(math.pi * r * r / (float(width) * float(height)), 1.0)
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return  # the field checks name the bad number
+    if not math.isfinite(share):
+        share = 1.0
+    pairs = count * (count - 1) / 2 * share
+    check_memory(
+        BYTES_PER_PAIR * pairs + BYTES_PER_NODE * count,
+        f"{count:,} nodes with ~{pairs:.3g} radio links",
+        field,
+    )
+
+
 def read_tracking(f: Fields, *, name: str, base_dir: Path) -> TrackingInstance:
     seed = f.opt("seed", int, 0, min=0)
     ff = f.sub("field")
@@ -594,13 +620,17 @@ def read_tracking(f: Fields, *, name: str, base_dir: Path) -> TrackingInstance:
         count = layout["rows"] * layout["cols"] if kind == "grid" else layout["count"]
         if count > 5_000_000:
             raise nf.error(None, f"{count:,} nodes; at most 5,000,000")
+        _check_size(count, width, height, f.raw("radio_range"), "nodes")
         xy = layout_positions(layout, width, height, seed)
         ids = tuple(range(len(xy)))
     else:
         items = f.items("nodes")
         pts, ids_l = [], []
-        for it in items:
-            ids_l.append(it.req("id"))
+        for k, it in enumerate(items):
+            nid = it.req("id")
+            if isinstance(nid, bool) or not isinstance(nid, (int, str)):
+                raise f.error(f"nodes[{k}].id", f"expected an integer or a string, got {nid!r}")
+            ids_l.append(nid)
             pts.append((it.req("x", float), it.req("y", float)))
             it.done()
         if len(set(ids_l)) != len(ids_l):
@@ -610,6 +640,9 @@ def read_tracking(f: Fields, *, name: str, base_dir: Path) -> TrackingInstance:
     radio = f.req("radio_range", float, min=0, min_exclusive=True)
     raw_anchors = f.raw("anchors", {"count": 5, "rule": "ens"})
     if isinstance(raw_anchors, (list, tuple)):
+        for k, a in enumerate(raw_anchors):
+            if isinstance(a, bool) or not isinstance(a, (int, str)):
+                raise f.error(f"anchors[{k}]", f"expected a node id (integer or string), got {a!r}")
         anchor_ids, anchor_count, rule = tuple(raw_anchors), len(raw_anchors), "given"
     else:
         af = f.sub("anchors")
@@ -754,6 +787,10 @@ def generate_tracking(
 ) -> dict:
     """A tracking instance document (the thesis's 550-node setting by default); ``seed`` seeds the
     random layout and the random motion."""
+    grid = layout == "grid"
+    _check_size(
+        rows * cols if grid else count, width, height, radio_range, "rows" if grid else "count"
+    )
     nodes: dict[str, Any] = (
         {"layout": "grid", "rows": rows, "cols": cols}
         if layout == "grid"

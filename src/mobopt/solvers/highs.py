@@ -577,3 +577,27 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         message=str(tc.name),
         highs=hs,
     )
+
+
+def check_solver_options(options: Mapping[str, Any] | None, field: str = "solver_options") -> None:
+    """Refuse (InstanceError, exit status 2) raw HiGHS options that HiGHS does not know or whose
+    value it rejects, before any model is built: tried on a throwaway ``Highs`` object."""
+    from mobopt.core.errors import InstanceError
+
+    if not options:
+        return
+    if not isinstance(options, Mapping):
+        raise InstanceError(f"expected a mapping of HiGHS options, got {options!r}", field)
+    try:
+        h = new_highs()
+    except SolverUnavailableError:
+        return  # the method says so itself
+    for key, value in options.items():
+        if not isinstance(key, str):
+            raise InstanceError(f"option names are strings, got {key!r}", field)
+        try:
+            apply_options(h, {key: value})
+        except (ValueError, TypeError):
+            raise InstanceError(
+                f"HiGHS has no option {key!r} or rejects the value {value!r}", f"{field}.{key}"
+            ) from None

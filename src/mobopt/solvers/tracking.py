@@ -228,9 +228,28 @@ def _config(
     eps = inst.epsilon if epsilon is None else float(epsilon)
     if not (math.isfinite(eps) and eps >= 0):
         raise InstanceError(f"must be >= 0, got {eps!r}", "epsilon")
+    if integrator is not None and integrator not in ("discrete", "continuous"):
+        raise InstanceError(
+            f"must be one of discrete, continuous; got {integrator!r}", "option integrator"
+        )
+    if horizon is not None and (
+        isinstance(horizon, bool)
+        or not isinstance(horizon, (int, np.integer, float))
+        or float(horizon) != int(horizon)
+    ):
+        raise InstanceError(f"expected an integer, got {horizon!r}", "option horizon")
+    if domain is not None and domain not in DOMAINS:
+        raise InstanceError(f"must be one of {', '.join(DOMAINS)}; got {domain!r}", "option domain")
     m = inst.horizon if horizon is None else int(horizon)
     if m < 1:
         raise InstanceError(f"must be >= 1, got {m}", "horizon")
+    samples = int(round(float(inst.motion["duration"]) / float(inst.dt)))
+    if horizon is not None and m >= samples:
+        raise InstanceError(
+            f"horizon {m} leaves no sample to predict in a run of {samples} samples "
+            f"(at most {samples - 1})",
+            "option horizon",
+        )
     return FilterConfig(
         domain or inst.domain,
         eps,
