@@ -74,14 +74,67 @@ def npz_bytes(arrays: Mapping[str, Any]) -> bytes:
     return buf.getvalue()
 
 
+def _check_headers(path: Path, field: str, file: str | None) -> None:
+    """Before numpy allocates anything: the file must be a zip archive of ``.npy`` members whose
+    headers agree with their stored sizes (a header may claim 10^12 rows), and the arrays together
+    must fit in memory."""
+    from mobopt.core.limits import check_memory
+
+    if not path.exists():
+        raise FileNotFoundError(path)
+    if path.is_dir():
+        raise IsADirectoryError(path)
+    if not zipfile.is_zipfile(path):
+        with open(path, "rb") as fh:
+            magic = fh.read(6)
+        what = "a single .npy array" if magic == b"\x93NUMPY" else "not a zip archive"
+        raise InstanceError(
+            f"{path.name} is {what}; an .npz archive of the graph arrays is expected", field, file
+        )
+    total = 0
+    with zipfile.ZipFile(path) as zf:
+        for info in zf.infolist():
+            name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            try:
+                with zf.open(info) as fh:
+                    version = np.lib.format.read_magic(fh)
+                    read = (
+                        np.lib.format.read_array_header_1_0
+                        if version == (1, 0)
+                        else np.lib.format.read_array_header_2_0
+                    )
+                    shape, _, dtype = read(fh)
+                    header = fh.tell()
+            except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
+                raise InstanceError(
+                    f"unreadable array header in {path.name}: {exc}", f"{field}.{name}", file
+                ) from None
+            count = 1
+            for d in shape:
+                count *= int(d)
+            need = count * dtype.itemsize
+            if dtype.hasobject or need > info.file_size - header:
+                raise InstanceError(
+                    f"array header claims shape {tuple(shape)} of {dtype} ({need:,} bytes), but "
+                    f"the member holds {max(info.file_size - header, 0):,} bytes",
+                    f"{field}.{name}",
+                    file,
+                )
+            total += need
+    check_memory(2.0 * total, f"the arrays of {path.name}", field, file)
+
+
 def read_npz(path: str | os.PathLike, *, where: str, file: str | None = None) -> dict:
     """Read and check the arrays of an ``.npz`` street graph; errors name ``{where}.npz[.array]``."""
     path = Path(path)
     field = f"{where}.npz"
     label = file or str(path)
     try:
+        _check_headers(path, field, file)
         with np.load(path, allow_pickle=False) as z:
             raw = {name: z[name] for name in z.files}
+    except InstanceError:
+        raise
     except FileNotFoundError:
         raise InstanceError(f"npz file not found: {path}", field, file) from None
     except IsADirectoryError:

@@ -792,10 +792,14 @@ def _read_graph(f: Fields, base_dir: Path) -> StreetGraph:
     nodes = g.items("nodes")
     ids, xy, ue_rows = [], [], []
     n_slots = None
-    for nf in nodes:
+    seen: dict[str, int] = {}
+    for k, nf in enumerate(nodes):
         nid = nf.req("id")
         if not isinstance(nid, (int, str)) or isinstance(nid, bool):
             raise nf.error("id", f"node id must be an integer or a string, got {nid!r}")
+        if str(nid) in seen:  # edges name nodes by id: a second node of that id is ambiguous
+            raise nf.error("id", f"duplicate node id {nid!r} (node {seen[str(nid)]} has it too)")
+        seen[str(nid)] = k
         ids.append(nid)
         xy.append((nf.req("x", float), nf.req("y", float)))
         raw = nf.raw("ue", 0.0)

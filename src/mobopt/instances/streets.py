@@ -329,6 +329,25 @@ def _lonlat_to_xy(lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
     return np.column_stack([x, y])
 
 
+def _graphml_duplicate_ids(path: Path, where: str) -> None:
+    """networkx merges two ``<node>`` elements of one id into one node: refuse that instead."""
+    import xml.etree.ElementTree as ET
+
+    seen: set[str] = set()
+    try:
+        for _, el in ET.iterparse(path, events=("end",)):
+            if el.tag.rsplit("}", 1)[-1] == "node":
+                nid = el.get("id")
+                if nid in seen:
+                    raise InstanceError(
+                        f"graphml {path.name}: duplicate node id {nid!r}", f"{where}.file"
+                    )
+                seen.add(nid)
+            el.clear()
+    except ET.ParseError:
+        return  # networkx reports the XML error itself
+
+
 def read_graphml(
     path: str | os.PathLike,
     *,
@@ -356,6 +375,7 @@ def read_graphml(
         raise InstanceError(
             f"unreadable graphml {path.name}: {exc.__class__.__name__}: {exc}", f"{where}.file"
         ) from None
+    _graphml_duplicate_ids(path, where)
     ids = list(g.nodes())
     if not ids:
         raise InstanceError(
