@@ -339,7 +339,35 @@ def _point(f: Fields, key: str, *, heading: bool = False):
     return (x, y), h
 
 
+#: Largest coordinate or length (m) accepted: the geometry multiplies two of them, and 1e9 m
+#: keeps every product (and Qhull's) far from overflow.
+MAX_LENGTH = 1e9
+
+
+def _too_large(value, path: str) -> str | None:
+    """The dotted path of the first number in ``value`` beyond :data:`MAX_LENGTH` in size."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, (int, float)):
+        return path if not abs(value) <= MAX_LENGTH else None
+    if isinstance(value, Mapping):
+        items = value.items()
+    elif isinstance(value, (list, tuple)):
+        items = enumerate(value)
+    else:
+        return None
+    for k, v in items:
+        bad = _too_large(v, f"{path}.{k}" if isinstance(k, str) else f"{path}[{k}]")
+        if bad:
+            return bad
+    return None
+
+
 def read_min_threat(f: Fields, *, name: str, base_dir: Path) -> MinThreatInstance:
+    for key in ("region", "start", "destination", "turn_radius", "agents"):
+        bad = _too_large(f.raw(key, None), key) if f.has(key) else None
+        if bad:
+            raise f.error(bad, f"coordinates and lengths must be at most {MAX_LENGTH:g} m in size")
     region = region_from_spec(f.raw("region"), f._name("region"))
     start, heading = _point(f, "start", heading=True)
     dest, _ = _point(f, "destination")
@@ -352,6 +380,12 @@ def read_min_threat(f: Fields, *, name: str, base_dir: Path) -> MinThreatInstanc
         v = f.req("speed", float, min=0, min_exclusive=True)
         u = f.req("max_turn_rate", float, min=0, min_exclusive=True)
         turn = v / u
+        if not (math.isfinite(turn) and turn <= MAX_LENGTH):
+            raise f.error(
+                "speed",
+                f"speed / max_turn_rate = {turn:g} m is not a usable turning radius (at most "
+                f"{MAX_LENGTH:g} m)",
+            )
     else:
         raise f.error("turn_radius", "required key is missing (or give speed and max_turn_rate)")
     agents, ids = [], []
@@ -448,6 +482,18 @@ def generate_min_threat(
     flying west (heading pi, or free), the destination on the left. Agents are kept out of the
     disks of radius ``R_i + 2 turn_radius`` around the start and ``R_i`` around the destination
     (re-drawn), so no instance starts or ends inside a threat disk."""
+    from mobopt.core.limits import check_memory
+
+    for key, v in (("width", width), ("height", height), ("radius", radius)):
+        if not (math.isfinite(v) and v <= MAX_LENGTH):
+            raise InstanceError(f"must be at most {MAX_LENGTH:g} m, got {v:g}", key)
+    if not width > 6 * turn_radius:
+        raise InstanceError(
+            f"a {width:g} m corridor leaves no room to turn (width must exceed 6 turn_radius = "
+            f"{6 * turn_radius:g} m)",
+            "width",
+        )
+    check_memory(1000.0 * agents, f"{agents:,} agents", "agents")  # the document, then the model
     rng = np.random.default_rng(seed)
     sx, sy = width - max(0.08 * width, 3 * turn_radius), height / 2
     fx, fy = min(0.08 * width, width / 3), height / 2

@@ -669,6 +669,11 @@ def _number(f: Fields, key: str, **checks) -> float:
     return f.req(key, float, **checks)
 
 
+#: Largest length (m) accepted for a turning radius or a field side: products of two such
+#: lengths stay far from overflow.
+MAX_LENGTH = 1e9
+
+
 def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
     speed = f.opt("speed", float, None, min=0.0, min_exclusive=True)
     rate = f.opt("max_turn_rate", float, None, min=0.0, min_exclusive=True)
@@ -690,6 +695,13 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         raise f.error(
             "turn_radius",
             f"turn_radius {R} disagrees with speed / max_turn_rate = {speed / rate:g}",
+        )
+    if not (math.isfinite(R) and R <= MAX_LENGTH):
+        key = "turn_radius" if has_r else "speed"
+        raise f.error(
+            key,
+            f"the turning radius {'' if has_r else 'speed / max_turn_rate '}= {R:g} m is not "
+            f"usable (at most {MAX_LENGTH:g} m)",
         )
     rates = DEFAULT_RATES
     if f.has("rates"):
@@ -1249,6 +1261,20 @@ def generate_svpp(
     R = speed / max_turn_rate
     if n < 2:
         raise InstanceError(f"n must be >= 2, got {n}", "n")
+    if not (math.isfinite(R) and R <= MAX_LENGTH):
+        raise InstanceError(
+            f"speed / max_turn_rate = {R:g} m is not a usable turning radius (at most "
+            f"{MAX_LENGTH:g} m)",
+            "speed",
+        )
+    if not (math.isfinite(side) and side <= MAX_LENGTH):
+        raise InstanceError(f"must be at most {MAX_LENGTH:g} m, got {side:g}", "side")
+    if side <= 2 * R:
+        raise InstanceError(
+            f"a {side:g} m field cannot hold a visiting circle of radius R = {R:g} m "
+            "(side must exceed 2R)",
+            "side",
+        )
     rmin = max(4.0, R - safety_distance)  # a hull the robot can ride (Assumption 1)
     obs = (
         _gen_obstacles(rng, obstacles, side, safety_distance, rmin, max(12.0, rmin + 4.0))
