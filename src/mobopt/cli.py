@@ -125,6 +125,11 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
                     raise InstanceError(
                         f"{unknown[0]} (a result of another instance?)", field, str(path)
                     )
+                if not ev.feasible:  # malformed or infeasible: neither drawn nor simulated
+                    first = ev.violations[0] if ev.violations else "infeasible"
+                    raise InstanceError(
+                        f"the evaluator rejects this solution: {first}", field, str(path)
+                    )
             results.append(res)
     return results
 
