@@ -18,6 +18,7 @@ from __future__ import annotations
 import base64
 import csv
 import html
+import io
 import os
 import re
 from collections.abc import Sequence
@@ -93,7 +94,22 @@ def data_uri(path: Path) -> str | None:
     return f"data:{mime};base64,{base64.b64encode(raw).decode('ascii')}"
 
 
+def _inside(base: Path, target: str) -> bool:
+    """``target`` (a link of the summary) names a file inside the run folder ``base``, symlinks
+    resolved: nothing outside the folder is ever embedded in the page."""
+    try:
+        root = base.resolve()
+        return (root / target).resolve().is_relative_to(root)
+    except (OSError, ValueError, RuntimeError):
+        return False
+
+
 def _image(target: str, alt: str, base: Path) -> str:
+    if not re.match(r"^[a-z]+://", target) and not _inside(base, target):
+        return (
+            f'<span class="missing">[figure {html.escape(target)} lies outside the results '
+            "folder: not embedded]</span>"
+        )
     uri = None if re.match(r"^[a-z]+://", target) else data_uri(base / target)
     if uri is None:
         return f'<span class="missing">[figure {html.escape(target)} not found]</span>'
@@ -184,16 +200,58 @@ def markdown_to_html(text: str, base: Path) -> str:
 
 
 def _csv_table(path: Path, title: str, limit: int = 2000) -> str:
-    try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            rows = list(csv.reader(fh))
-    except OSError:
+    if not path.exists():
         return ""
+    try:
+        rows = list(csv.reader(io.StringIO(_read_text(path))))
+    except csv.Error as exc:
+        raise InstanceError(f"unreadable CSV ({exc})", None, str(path)) from None
     if not rows:
         return ""
     header, body = rows[0], rows[1 : limit + 1]
     note = f" (first {limit} of {len(rows) - 1} rows)" if len(rows) - 1 > limit else ""
     return f"<h2>{html.escape(title)}{note}</h2>" + _table(header, body, None)
+
+
+def _read_text(path: Path) -> str:
+    """A UTF-8 text file of the run folder, or bad input naming it."""
+    if path.is_dir():
+        raise InstanceError("is a directory, not a file", None, str(path))
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InstanceError(f"unreadable ({exc.strerror or exc})", None, str(path)) from None
+    if b"\0" in raw:
+        raise InstanceError("a binary file, not text", None, str(path))
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InstanceError(
+            f"not UTF-8 text (byte {exc.start}: {raw[exc.start : exc.start + 1]!r})",
+            None,
+            str(path),
+        ) from None
+
+
+def _check_results_csv(path: Path) -> None:
+    """results.csv must be the runner's: its header, and at least one row."""
+    from mobopt.benchmarks.report import FIELDS
+
+    rows = list(csv.reader(io.StringIO(_read_text(path))))
+    if not rows:
+        raise InstanceError("empty: no header and no results", None, str(path))
+    missing = [
+        c for c in ("task_id", "problem", "instance", "method", "status") if c not in rows[0]
+    ]
+    if missing or not set(rows[0]) <= set(FIELDS):
+        foreign = sorted(set(rows[0]) - set(FIELDS))
+        what = f"missing the column(s) {', '.join(missing)}" if missing else ""
+        what += ("; " if what else "") + (
+            f"unknown column(s) {', '.join(foreign[:5])}" if foreign else ""
+        )
+        raise InstanceError(f"not a mobopt results file ({what})", "header", str(path))
+    if len(rows) < 2:
+        raise InstanceError("no result rows (only the header)", None, str(path))
 
 
 def render_html(run_dir: str | os.PathLike, *, title: str | None = None) -> str:
@@ -202,15 +260,16 @@ def render_html(run_dir: str | os.PathLike, *, title: str | None = None) -> str:
     if not d.is_dir():
         raise InstanceError("not a folder", "RUN_DIR", str(d))
     summary = d / "summary.md"
-    if not summary.exists():
+    if not os.path.lexists(summary):
         if not (d / "results.csv").exists():
             raise InstanceError(
                 "no summary.md or results.csv here: not a results directory", "RUN_DIR", str(d)
             )
+        _check_results_csv(d / "results.csv")  # before write_report writes into the folder
         from mobopt.benchmarks.report import write_report
 
         write_report(d)
-    text = summary.read_text(encoding="utf-8")
+    text = _read_text(summary)
     body = markdown_to_html(text, d)
     m = re.search(r"<h1>(.*?)</h1>", body)
     page_title = title or (re.sub(r"<[^>]+>", "", m.group(1)) if m else f"mobopt report: {d.name}")
