@@ -68,9 +68,10 @@ def _kv(items: Sequence[str] | None) -> dict[str, Any]:
 
 
 def _write_json(path: str, data: Any, what: str = "--json") -> None:
-    from mobopt.core.files import write_text
+    from mobopt.core.files import keep_scratch, write_text
 
     write_text(path, json.dumps(data, indent=2) + "\n", what)
+    keep_scratch()  # the result may name files in the scratch folders
 
 
 def _check_outputs(*pairs: tuple[str | None, str]) -> None:
@@ -228,6 +229,33 @@ class _Watch:
             self.bar.set_postfix_str("  ".join(parts))
 
 
+class _stdout_to_stderr:
+    """While methods run, what C code (HiGHS) writes on file descriptor 1 goes to stderr: stdout
+    carries the table alone, and a solver's messages cannot corrupt it."""
+
+    def __enter__(self):
+        self.saved = None
+        try:
+            fd = sys.stdout.fileno()
+            err = sys.stderr.fileno()
+        except (AttributeError, ValueError, OSError):  # no real descriptors (pytest, notebooks)
+            return self
+        sys.stdout.flush()
+        self.fd, self.saved = fd, os.dup(fd)
+        os.dup2(err, fd)
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            try:
+                sys.stdout.flush()
+            except (OSError, ValueError):
+                pass
+            os.dup2(self.saved, self.fd)
+            os.close(self.saved)
+        return False
+
+
 def cmd_solve(args) -> int:
     from mobopt.core.limits import time_budget
 
@@ -242,7 +270,7 @@ def _solve(args) -> int:
 
     _check_outputs((args.json, "--json"), (args.log, "--log"))
     inst = api.load(args.instance)
-    with _Watch(args.log, 1) as watch:
+    with _Watch(args.log, 1) as watch, _stdout_to_stderr():
         watch.method(0, 1, args.method or "exact", lines=False)
         res = api.solve(
             inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option)
@@ -292,7 +320,7 @@ def cmd_compare(args) -> int:
             raise InstanceError("the HTML page is not available in this build", "--html") from None
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
-    with _Watch(args.log, len(names or ())) as watch:
+    with _Watch(args.log, len(names or ())) as watch, _stdout_to_stderr():
         results = api.compare(
             inst,
             names,
@@ -303,9 +331,12 @@ def cmd_compare(args) -> int:
         )
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
+            from mobopt.core.files import keep_scratch
+
             out.write_text(
                 args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json"
             )
+            keep_scratch()  # the results may name files in the scratch folders
         picture = None
         if args.plot:
             from mobopt.problems import plot

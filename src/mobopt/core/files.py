@@ -36,6 +36,8 @@ __all__ = [
     "output_path",
     "write_with",
     "OutputGroup",
+    "scratch_folder",
+    "keep_scratch",
 ]
 
 
@@ -332,3 +334,31 @@ def write_with(
     """``writer(tmp_path)`` then put the file in place (all or nothing)."""
     with output_path(path, what) as tmp:
         writer(tmp)
+
+
+_SCRATCH: list[str] = []
+_KEEP = False
+
+
+def _remove_scratch() -> None:
+    if not _KEEP:
+        for path in _SCRATCH:
+            shutil.rmtree(path, ignore_errors=True)
+
+
+def scratch_folder(prefix: str = "mobopt-") -> Path:
+    """A new temporary folder removed when the process exits, unless :func:`keep_scratch` was
+    called (a result file written by the command refers to the files in it)."""
+    import atexit
+
+    if not _SCRATCH:
+        atexit.register(_remove_scratch)
+    path = tempfile.mkdtemp(prefix=prefix)
+    _SCRATCH.append(path)
+    return Path(path)
+
+
+def keep_scratch() -> None:
+    """Keep this process's scratch folders after exit (a written result names files in them)."""
+    global _KEEP
+    _KEEP = True

@@ -513,9 +513,16 @@ def _read_radio(f: Fields) -> RadioEnergy:
         d0 = f.opt("d0", float, None, min=0, min_exclusive=True)
     f.done()
     try:
-        return RadioEnergy(**kw, d0=d0)
+        radio = RadioEnergy(**kw, d0=d0)
     except ValueError as exc:
         raise f.error(None, str(exc)) from None
+    if all(getattr(radio, k) == 0 for k in ("e_elec", "e_fs", "e_mp", "e_sens", "e_aggr")):
+        raise f.error(
+            None,
+            "every radio energy is 0: no node ever spends energy, so the lifetime is unbounded "
+            "(give at least one of e_elec, e_fs, e_mp, e_sens, e_aggr > 0)",
+        )
+    return radio
 
 
 def _read_protocol(f: Fields) -> Protocol:

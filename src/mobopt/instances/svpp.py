@@ -744,6 +744,14 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
                 raise s.error("data", str(exc)) from None
         else:
             value = ell or 0.0
+        if not (math.isfinite(value) and value <= MAX_LENGTH):
+            raise s.error(
+                "data" if data is not None else "reading_length",
+                f"a reading length of {value:g} m is not usable (at most {MAX_LENGTH:g} m)",
+            )
+        for key, v in (("x", x), ("y", y)):
+            if not abs(v) <= MAX_LENGTH:
+                raise s.error(key, f"must be at most {MAX_LENGTH:g} m in size, got {v:g}")
         s.done()
         ids.append(sid)
         xy.append((x, y))

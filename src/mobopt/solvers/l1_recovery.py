@@ -857,9 +857,11 @@ def _safe(text: str) -> str:
 
 @functools.lru_cache(maxsize=1)
 def _scratch_dir() -> Path:
-    import tempfile
+    """One scratch folder per process for the recovered-signal files; removed when the process
+    exits unless a result file that names them was written (``mobopt solve --json``)."""
+    from mobopt.core.files import scratch_folder
 
-    return Path(tempfile.mkdtemp(prefix="mobopt-l1-"))
+    return scratch_folder("mobopt-l1-")
 
 
 def output_paths(
