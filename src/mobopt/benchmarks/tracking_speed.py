@@ -20,6 +20,7 @@ import argparse
 import dataclasses
 import json
 import math
+import os
 import platform
 import resource
 import sys
@@ -333,12 +334,25 @@ def main(argv=None) -> int:
     p.add_argument("--no-comparison", action="store_true")
     p.add_argument("--no-motions", action="store_true")
     args = p.parse_args(argv)
+    from mobopt.core.errors import InstanceError
+    from mobopt.core.files import check_output
+
+    try:  # before minutes of measuring: a destination that cannot be written ends the run now
+        for path, what in ((args.json, "--json"), (args.md, "--md")):
+            if path:
+                check_output(path, what)
+    except InstanceError as exc:
+        print(f"tracking_speed: error: {exc}", file=sys.stderr)
+        return 2
     sizes = [int(s) for s in args.sizes.split(",") if s]
     costs = step_costs(sizes)
     mot = [] if args.no_motions else motions(args.seeds)
     comp = [] if args.no_comparison else comparisons(args.seeds)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"peak memory {peak:.0f} MB", file=sys.stderr)
+    for path in (args.json, args.md):  # check_output accepts missing folders: make them
+        if path:
+            os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump(
