@@ -75,6 +75,7 @@ _SIZE_CASES = {
         ["generate", "tracking", "--rows", "2500", "--cols", "2000", "-o", "{d}/t.yaml"],
         "rows",
     ),
+    "svpp-3000-sensors": (["generate", "svpp", "--n", "3000", "-o", "{d}/s.yaml"], "n"),
     "min-threat-1e9-agents": (
         ["generate", "min-threat", "--agents", str(10**9), "-o", "{d}/m.yaml"],
         "agents",

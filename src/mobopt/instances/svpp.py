@@ -674,6 +674,20 @@ def _number(f: Fields, key: str, **checks) -> float:
 MAX_LENGTH = 1e9
 
 
+#: Peak bytes of the tangent tables per n^3 (every tangent of every pair checked against every
+#: circle): 534 MB at n = 150 and 4.3 GB at n = 300, measured.
+TANGENT_BYTES_PER_N3 = 160.0
+
+
+def check_tangent_memory(n: int, field: str) -> None:
+    """Refuse (exit 2, with the estimate) an instance whose tangent tables cannot fit."""
+    from mobopt.core.limits import check_memory
+
+    check_memory(
+        TANGENT_BYTES_PER_N3 * float(n) ** 3, f"the tangent tables of {n:,} visiting circles", field
+    )
+
+
 def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
     speed = f.opt("speed", float, None, min=0.0, min_exclusive=True)
     rate = f.opt("max_turn_rate", float, None, min=0.0, min_exclusive=True)
@@ -758,6 +772,7 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         ells.append(value)
         datas.append(data)
         givens.append(ell)
+    check_tangent_memory(len(xy), "sensors")
     centers = np.array(xy, dtype=float)
     sd = f.opt("safety_distance", float, 0.0, min=0.0)
     obstacles = []
@@ -1269,6 +1284,7 @@ def generate_svpp(
     R = speed / max_turn_rate
     if n < 2:
         raise InstanceError(f"n must be >= 2, got {n}", "n")
+    check_tangent_memory(n, "n")
     if not (math.isfinite(R) and R <= MAX_LENGTH):
         raise InstanceError(
             f"speed / max_turn_rate = {R:g} m is not a usable turning radius (at most "
