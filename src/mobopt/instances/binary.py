@@ -113,10 +113,17 @@ def _check_headers(path: Path, field: str, file: str | None) -> None:
             for d in shape:
                 count *= int(d)
             need = count * dtype.itemsize
-            if dtype.hasobject or need > info.file_size - header:
+            if dtype.hasobject:
                 raise InstanceError(
-                    f"array header claims shape {tuple(shape)} of {dtype} ({need:,} bytes), but "
-                    f"the member holds {max(info.file_size - header, 0):,} bytes",
+                    f"unreadable npz {path.name}: an object array (it would need pickle)",
+                    f"{field}.{name}",
+                    file,
+                )
+            if need > info.file_size - header:
+                raise InstanceError(
+                    f"{path.name}: the array header claims shape {tuple(shape)} of {dtype} "
+                    f"({need:,} bytes), but the member holds "
+                    f"{max(info.file_size - header, 0):,} bytes",
                     f"{field}.{name}",
                     file,
                 )
