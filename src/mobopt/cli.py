@@ -259,9 +259,10 @@ class _stdout_to_stderr:
 def cmd_solve(args) -> int:
     from mobopt.core.limits import time_budget
 
-    # --time-limit is the budget of the whole command, counted from the start of the process:
-    # loading, the method (every HiGHS run inside it) and the evaluator take their share of it
-    with time_budget(args.time_limit, from_process_start=True):
+    # --time-limit is the budget of the whole command (counted from the start of the process
+    # when this is the process's command, from this call when main() runs inside a longer-lived
+    # one): loading, the method (every HiGHS run inside it) and the evaluator share it
+    with time_budget(args.time_limit, from_process_start=_PROCESS_COMMAND):
         return _solve(args)
 
 
@@ -745,6 +746,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+_PROCESS_COMMAND = False  # set by run(): this process exists to run one command
+
+
 def run() -> None:  # pragma: no cover - exits the process
     """The console entry point: :func:`main`, then a quick exit. The output is flushed and the
     ``atexit`` handlers run (temporary folders are removed), but the interpreter does not tear
@@ -752,6 +756,8 @@ def run() -> None:  # pragma: no cover - exits the process
     which a ``--time-limit`` budget cannot give back."""
     import atexit
 
+    global _PROCESS_COMMAND
+    _PROCESS_COMMAND = True
     code = main()
     for stream in (sys.stdout, sys.stderr):
         try:
