@@ -201,7 +201,6 @@ def main(argv=None) -> int:
         help="no runs: write --json / --md from the runs of earlier raw files, in order",
     )
     a = ap.parse_args(argv)
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
     from mobopt.core.files import check_output
 
     for path, what in ((a.json, "--json"), (a.md, "--md")):  # before the first run

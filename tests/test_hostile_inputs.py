@@ -614,7 +614,7 @@ def test_scratch_folders_do_not_outlive_the_process(tmp_path):
 
 @pytest.mark.unit
 def test_benchmark_output_paths_are_checked_first(tmp_path, capsys):
-    from mobopt.benchmarks.tracking_speed import main as tracking_speed
+    from benchmarks.tracking_speed import main as tracking_speed
 
     (tmp_path / "afile").write_text("")
     t0 = time.process_time()

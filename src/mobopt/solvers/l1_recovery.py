@@ -66,6 +66,12 @@ __all__ = [
     "cosamp_columns",
     "omp_support_cap",
     "cosamp_default_sparsity",
+    "bp_highs_l1_recovery",
+    "bp_clarabel_l1_recovery",
+    "socp_l1_recovery",
+    "lasso_l1_recovery",
+    "omp_l1_recovery",
+    "cosamp_l1_recovery",
 ]
 
 WARM_MODES = ("auto", "logical", "previous", "cold")
@@ -1031,7 +1037,7 @@ def _targets(inst: L1RecoveryInstance) -> np.ndarray:
 
 
 # --------------------------------------------------------------------------- registered methods
-def solve_bp_highs(
+def bp_highs_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1074,7 +1080,7 @@ def solve_bp_highs(
     )
 
 
-def solve_bp_clarabel(
+def bp_clarabel_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1106,7 +1112,7 @@ def solve_bp_clarabel(
     )
 
 
-def solve_socp(
+def socp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1143,7 +1149,7 @@ def solve_socp(
     )
 
 
-def solve_lasso(
+def lasso_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1200,7 +1206,7 @@ def solve_lasso(
     )
 
 
-def solve_omp(
+def omp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1232,7 +1238,7 @@ def solve_omp(
     )
 
 
-def solve_cosamp(
+def cosamp_l1_recovery(
     inst,
     *,
     time_limit: float | None = None,
@@ -1270,3 +1276,12 @@ def solve_cosamp(
         seed=seed,
         params={"sparsity": k, "max_iter": int(max_iter)},
     )
+
+
+# the entry points' earlier names (method entry points are named <method>_<problem>)
+solve_bp_highs = bp_highs_l1_recovery
+solve_bp_clarabel = bp_clarabel_l1_recovery
+solve_socp = socp_l1_recovery
+solve_lasso = lasso_l1_recovery
+solve_omp = omp_l1_recovery
+solve_cosamp = cosamp_l1_recovery
