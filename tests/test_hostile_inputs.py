@@ -621,3 +621,27 @@ def test_benchmark_output_paths_are_checked_first(tmp_path, capsys):
     assert tracking_speed(["--md", str(tmp_path / "afile" / "x.md"), "--seeds", "1"]) == 2
     assert time.process_time() - t0 < 5  # refused before measuring anything
     assert "--md" in capsys.readouterr().err
+
+
+@pytest.mark.unit
+def test_a_method_whose_arithmetic_failed_is_an_error_not_invalid():
+    from mobopt import api
+    from mobopt.core.results import Result, Status, Stop
+
+    inst = api.load("atsp-br17")
+    nan = Result(
+        "atsp",
+        inst.name,
+        "patching",
+        Status.FEASIBLE,
+        Stop.COMPLETED,
+        float("nan"),
+        None,
+        {"tour": list(range(17))},
+        0.0,
+        sense="min",
+    )
+    out = api.verify(inst, nan)
+    assert out.status == Status.ERROR and "NaN" in out.message
+    wrong = nan.replace(objective=1.0, solution={"tour": [0, 0, 1]})  # the evaluator's verdict
+    assert api.verify(inst, wrong).status == Status.INVALID

@@ -79,6 +79,18 @@ def verify(inst: Instance, result: Result, *, rel_tol: float = 1e-6) -> Result:
     A solution the evaluator finds infeasible gets the status ``invalid``.
     """
     spec = get_problem(inst.problem)
+    claimed_nan = isinstance(result.objective, float) and math.isnan(result.objective)
+    if claimed_nan and result.status in (Status.OPTIMAL, Status.FEASIBLE):
+        # a method whose own arithmetic failed (0/0) is an error, not a solution to judge:
+        # ``invalid`` stays for solutions the evaluator rejects
+        return result.replace(
+            status=Status.ERROR,
+            stop=Stop.ERROR,
+            verified=None,
+            sense=spec.sense,
+            message=(result.message + "; " if result.message else "")
+            + "the method's own objective is NaN (its arithmetic failed)",
+        )
     if result.solution is None or result.status not in (Status.OPTIMAL, Status.FEASIBLE):
         return result.replace(verified=None if result.solution is None else False, sense=spec.sense)
     ev = spec.evaluate(inst, result.solution)
