@@ -75,7 +75,6 @@ _SIZE_CASES = {
         ["generate", "tracking", "--rows", "2500", "--cols", "2000", "-o", "{d}/t.yaml"],
         "rows",
     ),
-    "svpp-3000-sensors": (["generate", "svpp", "--n", "3000", "-o", "{d}/s.yaml"], "n"),
     "min-threat-1e9-agents": (
         ["generate", "min-threat", "--agents", str(10**9), "-o", "{d}/m.yaml"],
         "agents",
@@ -93,6 +92,22 @@ def test_sizes_that_cannot_fit_are_refused_before_allocating(tmp_path, capsys, m
     _refused(code, err, f"field '{field}'", "needs ~", "GiB")
     assert time.process_time() - t0 < 5  # refused from the sizes, not after building anything
     assert _listing(tmp_path) == set()
+
+
+@pytest.mark.unit
+def test_svpp_all_pairs_tangents_that_cannot_fit_are_refused(tmp_path, capsys, monkeypatch):
+    """3,000 sensors: the exact method's all-pairs tangent tables (O(n^3) while built) are refused
+    before they are built, and no result file is written."""
+    monkeypatch.delenv("MOBOPT_MAX_MEMORY_GB", raising=False)
+    ang = np.linspace(0, 2 * np.pi, 3000, endpoint=False)
+    pts = [
+        {"id": k, "x": float(5e3 * np.cos(a)), "y": float(5e3 * np.sin(a))}
+        for k, a in enumerate(ang)
+    ]
+    bad = _write(tmp_path, "s.yaml", {"problem": "svpp", "turn_radius": 2.0, "sensors": pts})
+    code, _, err = _run(capsys, ["solve", bad, "--json", tmp_path / "r.json"])
+    _refused(code, err, "field 'sensors'", "tangent tables of 3,000", "GiB")
+    assert not (tmp_path / "r.json").exists()
 
 
 @pytest.mark.unit

@@ -440,8 +440,10 @@ class SvppInstance:
     @cached_property
     def tangents(self) -> Tangents:
         r"""All ordered pairs: arrays of shape (4, n, n) (and (4, n, n, 2)); the diagonal is
-        not a tangent (``inf``)."""
+        not a tangent (``inf``). Refused (exit 2, with the estimate) before anything is built
+        when the tables cannot fit (:func:`check_tangent_memory`)."""
         n = self.n
+        check_tangent_memory(n, "sensors")
         ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
         off = ii != jj
         t = self.legs(ii[off], jj[off])
@@ -674,8 +676,9 @@ def _number(f: Fields, key: str, **checks) -> float:
 MAX_LENGTH = 1e9
 
 
-#: Peak bytes of the tangent tables per n^3 (every tangent of every pair checked against every
-#: circle): 534 MB at n = 150 and 4.3 GB at n = 300, measured.
+#: Peak bytes of the all-pairs tangent tables per n^3 (every tangent of every pair checked
+#: against every circle): 534 MB at n = 150 and 4.3 GB at n = 300, measured. Methods that only
+#: follow one order (the DP on a given order) never build them.
 TANGENT_BYTES_PER_N3 = 160.0
 
 
@@ -772,7 +775,6 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         ells.append(value)
         datas.append(data)
         givens.append(ell)
-    check_tangent_memory(len(xy), "sensors")
     centers = np.array(xy, dtype=float)
     sd = f.opt("safety_distance", float, 0.0, min=0.0)
     obstacles = []
@@ -1284,7 +1286,6 @@ def generate_svpp(
     R = speed / max_turn_rate
     if n < 2:
         raise InstanceError(f"n must be >= 2, got {n}", "n")
-    check_tangent_memory(n, "n")
     if not (math.isfinite(R) and R <= MAX_LENGTH):
         raise InstanceError(
             f"speed / max_turn_rate = {R:g} m is not a usable turning radius (at most "
