@@ -39,8 +39,8 @@ Variants (``variant``):
     diagonal, members join the nearest head, every head sends straight to the route.
 
 Limits: mobopt re-clusters only at cycle ends and after a death; the thesis does not say what
-happens after a death inside a cycle. MASP and MobiCluster are not implemented (the thesis's
-figures for them are quoted in the documentation only).
+happens after a death inside a cycle. MASP and MobiCluster, the thesis's published baselines,
+are in :mod:`mobopt.solvers.cluster_baselines`.
 """
 
 from __future__ import annotations
@@ -889,7 +889,8 @@ def simulate_cluster_protocol(
 ) -> dict:
     """Run the protocol variants over ``trials`` seeds and report lifetimes.
 
-    Options: ``variants`` (default ``corrected,thesis,eeuc,leach``), ``until`` (``hnd``),
+    Options: ``variants`` (default ``corrected,thesis,eeuc,leach``; also ``masp`` and
+    ``mobicluster``, with their default settings), ``until`` (``hnd``),
     ``lp_bound`` (false: also solve the first cycle's lifetime LP for the first seed),
     ``lp_cycles`` (0: for the first seed of ``corrected``, compare the eta-rule's frozen lifetime
     with the LP bound for each of the first N clusterings, from the energies of that moment).
@@ -908,10 +909,11 @@ def simulate_cluster_protocol(
     variants = options.get("variants", "corrected,thesis,eeuc,leach")
     if isinstance(variants, str):
         variants = [v.strip() for v in variants.split(",") if v.strip()]
+    known_variants = ("corrected", "thesis", "eeuc", "leach", "masp", "mobicluster")
     for v in variants:
-        if v not in ("corrected", "thesis", "eeuc", "leach"):
+        if v not in known_variants:
             raise InstanceError(
-                f"unknown variant {v!r}; known: corrected, thesis, eeuc, leach", "option variants"
+                f"unknown variant {v!r}; known: {', '.join(known_variants)}", "option variants"
             )
     until = options.get("until", "hnd")
     if until not in UNTIL:
@@ -945,7 +947,15 @@ def simulate_cluster_protocol(
     )  # batched for corrected and thesis
 
     for vi, v in enumerate(variants):
-        runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
+        if v in ("masp", "mobicluster"):  # the published baselines, with their defaults
+            from mobopt.solvers.cluster_baselines import simulate_flow
+
+            runs = [
+                simulate_flow(inst, v, seed=base + t, until=until, record=False)
+                for t in range(trials)
+            ]
+        else:
+            runs = simulate_runs(inst, v, [base + t for t in range(trials)], until=until)
         fnd = [r.fnd for r in runs]
         hnd = [r.hnd for r in runs]
         entry = {
@@ -960,6 +970,8 @@ def simulate_cluster_protocol(
             "energy": {k: float(np.mean([r.spent[k] for r in runs])) for k in runs[0].spent},
             "stopped": [r.stopped for r in runs if r.stopped][:3],
         }
+        if v == "masp" and runs[0].infos:  # the first assignment: integer program and greedy
+            entry["assignment"] = dict(runs[0].infos[0])
         report["variants"][v] = entry
         hnd_text = "-" if until == "fnd" else f"{entry['hnd_stats']['mean']:.1f}"
         lines.append(
@@ -977,6 +989,15 @@ def simulate_cluster_protocol(
                 clusters=list(first.clusters),
                 variant=v,
             )
+    if "masp" in report["variants"] and "assignment" in report["variants"]["masp"]:
+        a = report["variants"]["masp"]["assignment"]
+        lines.append(
+            f"masp assignment: IP {a.get('exact_objective')} (bound {a.get('exact_bound')}, "
+            f"{a.get('exact_status')}, {a.get('exact_s', 0):.2f} s), greedy "
+            f"{a.get('greedy_objective')} ({a.get('greedy_s', 0):.2f} s); collected "
+            f"{a.get('exact_collected')} / {a.get('greedy_collected')}, largest subsink load "
+            f"{a.get('exact_max_load')} / {a.get('greedy_max_load')}"
+        )
     report["lifetime_bound"] = None
     if want_lp:
         cyc, E1, _ = first_cycle(inst, base, "corrected")
