@@ -721,8 +721,13 @@ class _Distances:
 _BLOCK = 1 << 22
 
 
-def _distance_matrix(inst) -> _Distances:
-    return _Distances(inst.xy)
+def _distance_matrix(inst) -> np.ndarray:
+    """The dense n x n distance matrix (for callers that need one; the ledger does not)."""
+    from mobopt.core.limits import check_memory
+
+    check_memory(40.0 * inst.n * inst.n, f"the distance matrices of {inst.n:,} nodes", "nodes")
+    xy = inst.xy
+    return np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
 
 
 def _control_and_round_energy(inst, cyc, alive, R, variant, D):
@@ -902,7 +907,7 @@ def ledger(inst: ClusterProtocolInstance, solution: Mapping[str, Any]) -> dict:
     cycles = solution.get("cycles") or []
     rnd = 0
     tol = ENERGY_RTOL * p.initial_energy
-    D = _distance_matrix(inst) if cycles else None
+    D = _Distances(inst.xy) if cycles else None
     for k, cyc in enumerate(cycles):
         if int(cyc.get("start_round", rnd + 1)) != rnd + 1:
             violations.append(
