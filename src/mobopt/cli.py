@@ -68,9 +68,10 @@ def _kv(items: Sequence[str] | None) -> dict[str, Any]:
 
 
 def _write_json(path: str, data: Any, what: str = "--json") -> None:
-    from mobopt.core.files import write_text
+    from mobopt.core.files import keep_scratch, write_text
 
     write_text(path, json.dumps(data, indent=2) + "\n", what)
+    keep_scratch()  # the result may name files in the scratch folders
 
 
 def _check_outputs(*pairs: tuple[str | None, str]) -> None:
@@ -124,6 +125,11 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
                 if unknown:
                     raise InputError(
                         f"{unknown[0]} (a result of another instance?)", field, str(path)
+                    )
+                if not ev.feasible:  # malformed or infeasible: neither drawn nor simulated
+                    first = ev.violations[0] if ev.violations else "infeasible"
+                    raise InputError(
+                        f"the evaluator rejects this solution: {first}", field, str(path)
                     )
             results.append(res)
     return results
@@ -223,12 +229,49 @@ class _Watch:
             self.bar.set_postfix_str("  ".join(parts))
 
 
+class _stdout_to_stderr:
+    """While methods run, what C code (HiGHS) writes on file descriptor 1 goes to stderr: stdout
+    carries the table alone, and a solver's messages cannot corrupt it."""
+
+    def __enter__(self):
+        self.saved = None
+        try:
+            fd = sys.stdout.fileno()
+            err = sys.stderr.fileno()
+        except (AttributeError, ValueError, OSError):  # no real descriptors (pytest, notebooks)
+            return self
+        sys.stdout.flush()
+        self.fd, self.saved = fd, os.dup(fd)
+        os.dup2(err, fd)
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            try:
+                sys.stdout.flush()
+            except (OSError, ValueError):
+                pass
+            os.dup2(self.saved, self.fd)
+            os.close(self.saved)
+        return False
+
+
 def cmd_solve(args) -> int:
+    from mobopt.core.limits import time_budget
+
+    # --time-limit is the budget of the whole command (counted from the start of the process
+    # when this is the process's command, from this call when main() runs inside a longer-lived
+    # one): loading, the method (every HiGHS run inside it) and the evaluator share it
+    with time_budget(args.time_limit, from_process_start=_PROCESS_COMMAND):
+        return _solve(args)
+
+
+def _solve(args) -> int:
     from mobopt import api
 
     _check_outputs((args.json, "--json"), (args.log, "--log"))
     inst = api.load(args.instance)
-    with _Watch(args.log, 1) as watch:
+    with _Watch(args.log, 1) as watch, _stdout_to_stderr():
         watch.method(0, 1, args.method or "exact", lines=False)
         res = api.solve(
             inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option)
@@ -275,7 +318,7 @@ def cmd_compare(args) -> int:
         from mobopt.compare_page import render_compare_html
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
-    with _Watch(args.log, len(names or ())) as watch:
+    with _Watch(args.log, len(names or ())) as watch, _stdout_to_stderr():
         results = api.compare(
             inst,
             names,
@@ -286,9 +329,12 @@ def cmd_compare(args) -> int:
         )
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
+            from mobopt.core.files import keep_scratch
+
             out.write_text(
                 args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json"
             )
+            keep_scratch()  # the results may name files in the scratch folders
         picture = None
         if args.plot:
             from mobopt.problems import plot
@@ -440,6 +486,29 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _check_action_options(func, options: dict, where: str) -> None:
+    """An option the action does not take is bad input naming the known ones (an action that
+    takes ``**options`` checks them itself)."""
+    import inspect
+
+    params = inspect.signature(func).parameters
+    if any(p.kind == p.VAR_KEYWORD for p in params.values()):
+        return
+    known = [
+        n
+        for i, (n, p) in enumerate(params.items())
+        if i >= 2  # the instance and the results
+        and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+        and n not in ("trials", "seed")
+    ]
+    for key in options:
+        if key not in known:
+            raise InputError(
+                f"unknown option {key!r} for {where}; known: {', '.join(known) or 'none'}",
+                f"option {key}",
+            )
+
+
 def cmd_simulate(args, extra) -> int:
     from mobopt import api
     from mobopt.problems import get_problem
@@ -462,7 +531,9 @@ def cmd_simulate(args, extra) -> int:
             f"simulating {trials:,} trials" + (f" x {runs} runs" if per_run else ""),
             "--trials",
         )
-    report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))
+    sim_options = _extra_options(extra, "simulate")
+    _check_action_options(getattr(sim, "func", sim), sim_options, f"simulate {inst.problem}")
+    report = sim(inst, results, trials=trials, seed=args.seed, **sim_options)
     text = report.get("text") if isinstance(report, dict) else None
     print(text or json.dumps(report, indent=2, default=str))
     if args.json:
@@ -669,5 +740,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+_PROCESS_COMMAND = False  # set by run(): this process exists to run one command
+
+
+def run() -> None:  # pragma: no cover - exits the process
+    """The console entry point: :func:`main`, then a quick exit. The output is flushed and the
+    ``atexit`` handlers run (temporary folders are removed), but the interpreter does not tear
+    down every object one by one: after a Pyomo model that teardown alone took over a second,
+    which a ``--time-limit`` budget cannot give back."""
+    import atexit
+
+    global _PROCESS_COMMAND
+    _PROCESS_COMMAND = True
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()

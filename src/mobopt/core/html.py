@@ -83,7 +83,22 @@ def data_uri(path: Path) -> str | None:
     return f"data:{mime};base64,{base64.b64encode(raw).decode('ascii')}"
 
 
+def _inside(base: Path, target: str) -> bool:
+    """``target`` (a link of the Markdown) names a file inside the folder ``base``, symlinks
+    resolved: nothing outside the folder is ever embedded in a page."""
+    try:
+        root = base.resolve()
+        return (root / target).resolve().is_relative_to(root)
+    except (OSError, ValueError, RuntimeError):
+        return False
+
+
 def html_image(target: str, alt: str, base: Path) -> str:
+    if not re.match(r"^[a-z]+://", target) and not _inside(base, target):
+        return (
+            f'<span class="missing">[figure {html.escape(target)} lies outside the results '
+            "folder: not embedded]</span>"
+        )
     uri = None if re.match(r"^[a-z]+://", target) else data_uri(base / target)
     if uri is None:
         return f'<span class="missing">[figure {html.escape(target)} not found]</span>'

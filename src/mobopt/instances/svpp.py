@@ -464,8 +464,10 @@ class SvppInstance:
     @cached_property
     def tangents(self) -> Tangents:
         r"""All ordered pairs: arrays of shape (4, n, n) (and (4, n, n, 2)); the diagonal is
-        not a tangent (``inf``)."""
+        not a tangent (``inf``). Refused (exit 2, with the estimate) before anything is built
+        when the tables cannot fit (:func:`check_tangent_memory`)."""
         n = self.n
+        check_tangent_memory(n, "sensors")
         ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
         off = ii != jj
         t = self.legs(ii[off], jj[off])
@@ -1002,6 +1004,26 @@ def _number(f: Fields, key: str, **checks) -> float:
     return f.req(key, float, **checks)
 
 
+#: Largest length (m) accepted for a turning radius or a field side: products of two such
+#: lengths stay far from overflow.
+MAX_LENGTH = 1e9
+
+
+#: Peak bytes of the all-pairs tangent tables per n^3 (every tangent of every pair checked
+#: against every circle): 534 MB at n = 150 and 4.3 GB at n = 300, measured. Methods that only
+#: follow one order (the DP on a given order) never build them.
+TANGENT_BYTES_PER_N3 = 160.0
+
+
+def check_tangent_memory(n: int, field: str) -> None:
+    """Refuse (exit 2, with the estimate) an instance whose tangent tables cannot fit."""
+    from mobopt.core.limits import check_memory
+
+    check_memory(
+        TANGENT_BYTES_PER_N3 * float(n) ** 3, f"the tangent tables of {n:,} visiting circles", field
+    )
+
+
 def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
     speed = f.opt("speed", float, None, min=0.0, min_exclusive=True)
     rate = f.opt("max_turn_rate", float, None, min=0.0, min_exclusive=True)
@@ -1023,6 +1045,13 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
         raise f.error(
             "turn_radius",
             f"turn_radius {R} disagrees with speed / max_turn_rate = {speed / rate:g}",
+        )
+    if not (math.isfinite(R) and R <= MAX_LENGTH):
+        key = "turn_radius" if has_r else "speed"
+        raise f.error(
+            key,
+            f"the turning radius {'' if has_r else 'speed / max_turn_rate '}= {R:g} m is not "
+            f"usable (at most {MAX_LENGTH:g} m)",
         )
     rates = DEFAULT_RATES
     if f.has("rates"):
@@ -1065,6 +1094,14 @@ def _read_common(f: Fields, *, name: str, problem: str) -> SvppInstance:
                 raise s.error("data", str(exc)) from None
         else:
             value = ell or 0.0
+        if not (math.isfinite(value) and value <= MAX_LENGTH):
+            raise s.error(
+                "data" if data is not None else "reading_length",
+                f"a reading length of {value:g} m is not usable (at most {MAX_LENGTH:g} m)",
+            )
+        for key, v in (("x", x), ("y", y)):
+            if not abs(v) <= MAX_LENGTH:
+                raise s.error(key, f"must be at most {MAX_LENGTH:g} m in size, got {v:g}")
         s.done()
         ids.append(sid)
         xy.append((x, y))
@@ -1582,6 +1619,20 @@ def generate_svpp(
     R = speed / max_turn_rate
     if n < 2:
         raise InstanceError(f"n must be >= 2, got {n}", "n")
+    if not (math.isfinite(R) and R <= MAX_LENGTH):
+        raise InstanceError(
+            f"speed / max_turn_rate = {R:g} m is not a usable turning radius (at most "
+            f"{MAX_LENGTH:g} m)",
+            "speed",
+        )
+    if not (math.isfinite(side) and side <= MAX_LENGTH):
+        raise InstanceError(f"must be at most {MAX_LENGTH:g} m, got {side:g}", "side")
+    if side <= 2 * R:
+        raise InstanceError(
+            f"a {side:g} m field cannot hold a visiting circle of radius R = {R:g} m "
+            "(side must exceed 2R)",
+            "side",
+        )
     rmin = max(4.0, R - safety_distance)  # a hull the robot can ride (Assumption 1)
     obs = (
         _gen_obstacles(rng, obstacles, side, safety_distance, rmin, max(12.0, rmin + 4.0))
