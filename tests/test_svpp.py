@@ -425,7 +425,9 @@ def test_ksvpp_methods_are_viable_and_ordered(seed):
     inst = instance_from_dict(generate_ksvpp(seed, n=6, side=90, load="r-low", k=2 + seed % 2))
     lb = K.ksvpp_lower_bound(inst)
     ex = K.ksvpp_exact(inst)
-    assert ex.status == Status.OPTIMAL
+    # optimal over one leg per direction pair; proven for the problem only when that is exact
+    assert (ex.status == Status.OPTIMAL) == K.one_leg_exact(inst)
+    assert ex.bound <= ex.objective * (1 + 1e-9)
     split = K.ksvpp_splitour(inst)
     fixed = K.ksvpp_corrected(inst)
     for r in (ex, split, fixed, K.ksvpp_thesis(inst)):
@@ -625,9 +627,11 @@ def test_study_k_exact_table_matches_the_exact_k_svpp_method(monkeypatch):
     monkeypatch.setattr(B, "study_doc", lambda n, v, i: doc)
     row = B._kexact_task(7, 3, 0)
     for k in (2, 3):
-        r = api.solve(instance_from_dict(dict(doc, problem="k-svpp", k=k)), "exact")
-        assert r.status == Status.OPTIMAL
-        assert row[f"k{k}_optimum"] == pytest.approx(r.objective, rel=1e-9)
+        inst = instance_from_dict(dict(doc, problem="k-svpp", k=k))
+        r = api.solve(inst, "exact")
+        # both are optima over one leg per direction pair (the problem's own only when exact)
+        assert (r.status == Status.OPTIMAL) == K.one_leg_exact(inst)
+        assert row[f"k{k}_optimum"] == pytest.approx(r.metrics["restricted_optimum"], rel=1e-9)
 
 
 # ------------------------------------------------------- routes round blocking elements (oracle)
