@@ -20,6 +20,7 @@ from mobopt.core.options import validate_run_options
 from mobopt.core.problem import Method
 from mobopt.core.results import Result, Results, Status, Stop
 from mobopt.problems import REGISTRY, get_problem, load_instance
+from mobopt.solvers import backends
 
 __all__ = [
     "load",
@@ -127,6 +128,7 @@ def solve(
     time_limit: float | None = None,
     seed: int | None = None,
     check: bool = True,
+    solver: str | None = None,
     **options: Any,
 ) -> Result:
     """Run one method on an instance and return its verified :class:`Result`.
@@ -141,11 +143,17 @@ def solve(
         when it is hit.
     seed : int, optional
         Seed (>= 0) of randomised methods (and of HiGHS).
+    solver : str, optional
+        The solver of the method's integer or linear programs: ``highs`` (default), ``scip``,
+        ``cbc``, ``gurobi``, ``cplex``, ``xpress`` (:func:`mobopt.solvers.backends.installed`
+        lists the usable ones). An unknown or missing solver, or one given to a method whose
+        loop is written against HiGHS (``backends.HIGHS_ONLY``), raises InstanceError.
     **options
         The method's declared options (``mobopt methods PROBLEM --options``); an unknown name or a
         bad value raises :class:`~mobopt.core.errors.InstanceError` naming it.
     """
     m: Method = REGISTRY.method(inst.problem, method)
+    solver_name = _check_solver_for(inst.problem, m.name, solver)
     time_limit, seed = validate_run_options(time_limit, seed, f"{inst.problem}/{m.name}")
     kwargs = m.options.validate(options, where=f"{inst.problem}/{m.name}")
     missing = _missing_requirement(m)
@@ -161,8 +169,10 @@ def solve(
     for module in _preload(m, kwargs):
         importlib.import_module(module)
     t0 = time.perf_counter()
+    solves: list = []
     try:
-        result = m.func(inst, **kwargs)
+        with backends.using(solver_name) as solves:
+            result = m.func(inst, **kwargs)
     except InstanceError:
         raise
     except SolverUnavailableError:
@@ -182,11 +192,44 @@ def solve(
             seed=seed,
             message=f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
         )
+    if solver_name != "highs":
+        result = _note_solver(result, solver_name, solves)
     if result.method != m.name:
         result = result.replace(method=m.name)
     if result.seed is None and seed is not None:
         result = result.replace(seed=seed)
     return verify(inst, result) if check else result
+
+
+def _check_solver_for(problem: str, method: str, solver: str | None) -> str:
+    from mobopt.solvers import backends
+
+    name = backends.check_solver(solver, "solver")
+    why = backends.HIGHS_ONLY.get((problem, method))
+    if name != "highs" and why:
+        raise InstanceError(f"{problem}/{method} runs on HiGHS only: {why}", "solver")
+    return name
+
+
+def _note_solver(result: Result, name: str, solves: list) -> Result:
+    """Name the solver that solved the method's programs; say what ran on HiGHS instead."""
+    programs = [e for e in solves if not e.get("direct")]
+    direct = len(solves) - len(programs)
+    metrics = dict(result.metrics)
+    metrics["solver_solves"] = len(programs)
+    msg = result.message or ""
+    changes: dict[str, Any] = {"metrics": metrics}
+    if programs:
+        changes["solver"] = name
+        changes["solver_version"] = str(programs[-1].get("version", ""))
+    if direct:
+        msg = (msg + "; " if msg else "") + (
+            f"{direct} auxiliary solve(s) of this method ran on HiGHS directly"
+        )
+    if not programs and not direct:
+        msg = (msg + "; " if msg else "") + f"no program was solved, so {name} was not used"
+    changes["message"] = msg
+    return result.replace(**changes)
 
 
 def compare(
@@ -196,13 +239,18 @@ def compare(
     time_limit: float | None = None,
     seed: int | None = None,
     progress=None,
+    solver: str | None = None,
     **options: Any,
 ) -> list[Result]:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
 
     ``options`` go to every method that declares them; an option that no chosen method declares is
-    an error (nothing is silently dropped).
+    an error (nothing is silently dropped). ``solver`` (see :func:`solve`) goes to every method
+    except those that run on HiGHS only, which run on HiGHS and say so in their message.
     """
+    from mobopt.solvers import backends
+
+    solver_name = backends.check_solver(solver, "solver")
     spec = get_problem(inst.problem)
     names = (
         list(methods)
@@ -222,7 +270,18 @@ def compare(
         if progress:
             progress(i, len(chosen), m.name)
         mine = {k: v for k, v in options.items() if k in m.options}
-        out.append(solve(inst, m.name, time_limit=time_limit, seed=seed, **mine))
+        why = backends.HIGHS_ONLY.get((inst.problem, m.name)) if solver_name != "highs" else None
+        r = solve(
+            inst,
+            m.name,
+            time_limit=time_limit,
+            seed=seed,
+            solver=None if why else solver_name,
+            **mine,
+        )
+        if why:
+            r = r.replace(message=(r.message + "; " if r.message else "") + f"ran on HiGHS: {why}")
+        out.append(r)
     if progress:
         progress(len(chosen), len(chosen), None)
     return Results(out)

@@ -227,15 +227,23 @@ def cmd_solve(args) -> int:
     from mobopt import api
 
     _check_outputs((args.json, "--json"), (args.log, "--log"))
+    solver = _solver(args)
     inst = api.load(args.instance)
     with _Watch(args.log, 1) as watch:
         watch.method(0, 1, args.method or "exact", lines=False)
         res = api.solve(
-            inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option)
+            inst,
+            args.method,
+            time_limit=args.time_limit,
+            seed=args.seed,
+            solver=solver,
+            **_kv(args.option),
         )
     if args.json:  # written before anything is printed, so a closed pipe cannot lose it
         _write_json(args.json, res.to_json())
     print(format_table([res]))
+    if line := _solver_line([res], solver):
+        print(line)
     if res.metrics:
         print(
             "metrics: "
@@ -254,6 +262,29 @@ def cmd_solve(args) -> int:
                 "          " + "  ".join([str(row["slot"]), *(_fmt(row.get(k), 5) for k in keys)])
             )
     return 1 if res.status.value == "error" else 0
+
+
+def _solver(args) -> str | None:
+    """``--solver`` checked before the instance is read (exit 2 naming the installed ones)."""
+    if getattr(args, "solver", None) is None:
+        return None
+    from mobopt.solvers.backends import check_solver
+
+    return check_solver(args.solver, "--solver")
+
+
+def _solver_line(results, solver: str | None) -> str | None:
+    """With ``--solver``: which solver solved each method's programs (heuristics left out)."""
+    if solver is None:
+        return None
+    parts = []
+    for r in results:
+        n = (r.metrics or {}).get("solver_solves")
+        if n:
+            parts.append(f"{r.method}: {r.solver} {r.solver_version} ({n} solve{'s' * (n > 1)})")
+        elif r.solver == "highs":
+            parts.append(f"{r.method}: highs {r.solver_version}")
+    return "programs solved by " + ("; ".join(parts) if parts else f"none ({solver} unused)")
 
 
 def _exit_of(results) -> int:
@@ -276,6 +307,7 @@ def cmd_compare(args) -> int:
             from mobopt.benchmarks.compare_page import render_compare_html
         except ImportError:
             raise InstanceError("the HTML page is not available in this build", "--html") from None
+    solver = _solver(args)
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
     with _Watch(args.log, len(names or ())) as watch:
@@ -285,6 +317,7 @@ def cmd_compare(args) -> int:
             time_limit=args.time_limit,
             seed=args.seed,
             progress=watch.method,
+            solver=solver,
             **_kv(args.option),
         )
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
@@ -306,6 +339,8 @@ def cmd_compare(args) -> int:
                 args.html, render_compare_html(inst, results, picture=picture, run=run), "--html"
             )
     print(format_table(results))
+    if line := _solver_line(results, solver):
+        print(line)
     if args.plot:
         print(f"plot written to {args.plot}")
     if args.html:
@@ -316,6 +351,13 @@ def cmd_compare(args) -> int:
 def cmd_methods(args) -> int:
     from mobopt.problems import get_problem, problems
 
+    if args.solvers:
+        from mobopt.solvers.backends import SOLVERS, installed
+
+        have = installed()
+        for name in SOLVERS:
+            print(f"{name:<8} {have[name] if name in have else 'not installed'}")
+        return 0
     specs = [get_problem(args.problem)] if args.problem else list(problems().values())
     for spec in specs:
         desc = f" - {spec.description}" if spec.description else ""
@@ -521,6 +563,13 @@ def build_parser() -> argparse.ArgumentParser:
                 metavar="FILE",
                 help="append HiGHS's log of every solve to FILE",
             )
+            sp.add_argument(
+                "--solver",
+                default=None,
+                metavar="NAME",
+                help="solver of the integer and linear programs: highs (default), scip, cbc, "
+                "gurobi, cplex, xpress (mobopt methods --solvers lists the installed ones)",
+            )
 
     s = sub.add_parser("solve", help="solve an instance with one method")
     common(s)
@@ -539,6 +588,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("problem", nargs="?")
     m.add_argument(
         "--options", action="store_true", help="also list every method's and generator's options"
+    )
+    m.add_argument(
+        "--solvers", action="store_true", help="list the solvers --solver accepts here, then stop"
     )
     sh = sub.add_parser("show", help="summary of an instance; the model in math")
     common(sh, limit=False)

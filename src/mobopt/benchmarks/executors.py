@@ -327,6 +327,7 @@ def execute_task(task: Mapping[str, Any]) -> dict[str, Any]:
             task["method_name"],
             time_limit=task.get("time_limit"),
             seed=task.get("seed"),
+            solver=task.get("solver"),
             **dict(task.get("options") or {}),
         )
         row.update(

@@ -614,10 +614,16 @@ def plan_tasks(
     problems: Sequence[str] | None = None,
     runs: Sequence[str] | None = None,
     isolation: str | None = None,
+    solver: str | None = None,
 ) -> list[dict[str, Any]]:
-    """The tasks of a suite, in a stable order (run, instance, method, seed)."""
+    """The tasks of a suite, in a stable order (run, instance, method, seed).
+
+    ``solver`` (not ``highs``) goes to every method except those that run on HiGHS only
+    (:data:`mobopt.solvers.backends.HIGHS_ONLY`), and into the task ids, so results of different
+    solvers never stand in for each other."""
     from mobopt.benchmarks.executors import preload_modules
     from mobopt.problems import get_problem
+    from mobopt.solvers.backends import HIGHS_ONLY
 
     preload = preload_modules()
     tasks = []
@@ -655,17 +661,19 @@ def plan_tasks(
                 ident = {
                     k: src.get(k) for k in ("instance_id", "content", "generator", "params", "seed")
                 }
+                alt = solver if solver not in (None, "highs") else None
+                if alt and (run.problem, m.name) in HIGHS_ONLY:
+                    alt = None
                 for seed in m.seeds:
-                    cfg = _digest(
-                        {
-                            "problem": run.problem,
-                            "instance": ident,
-                            "method": m.name,
-                            "options": m.options,
-                            "time_limit": tl,
-                            "seed": seed,
-                        }
-                    )
+                    key = {
+                        "problem": run.problem,
+                        "instance": ident,
+                        "method": m.name,
+                        "options": m.options,
+                        "time_limit": tl,
+                        "seed": seed,
+                    }
+                    cfg = _digest({**key, "solver": alt} if alt else key)
                     tasks.append(
                         {
                             "task_id": f"{run.name}|{src['instance_id']}|{m.label}|{seed}|{cfg}",
@@ -691,6 +699,7 @@ def plan_tasks(
                             "hard_timeout_rule": rule,
                             "plugins": suite.plugins,
                             "preload": preload,
+                            **({"solver": alt} if alt else {}),
                             **({"isolation": isolation} if isolation else {}),
                         }
                     )
@@ -786,6 +795,7 @@ def run_suite(
     on_row: Callable[[dict], None] | None = None,
     executor=None,
     solutions: int | None = None,
+    solver: str | None = None,
 ) -> dict[str, Any]:
     """Run every task of ``suite`` not yet in ``output/results.csv``, then write the report.
 
@@ -800,8 +810,10 @@ def run_suite(
     if not isinstance(suite, Suite):
         suite = load_suite(suite, scale=scale)
     out = Path(output) if output else default_output(suite)
-    full = plan_tasks(suite, time_limit=time_limit)
-    tasks = plan_tasks(suite, time_limit=time_limit, methods=methods, problems=problems, runs=runs)
+    full = plan_tasks(suite, time_limit=time_limit, solver=solver)
+    tasks = plan_tasks(
+        suite, time_limit=time_limit, methods=methods, problems=problems, runs=runs, solver=solver
+    )
     cache_dir = str((out / ".instances").resolve())
     files_dir = str((out / "files").resolve())
     for t in tasks:
@@ -1044,6 +1056,7 @@ _EXTRA = (
     "isolation",
     "all",
     "solutions",
+    "solver",
 )
 
 
@@ -1054,7 +1067,8 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
     ``--runs r1,r2`` (filters), ``--fresh`` (discard earlier results), ``--retry-errors``,
     ``--report-only`` (rebuild the report without running), ``--no-plots``, ``--quiet``,
     ``--isolation forkserver|subprocess|inline``, ``--solutions N`` (save the solutions of the
-    first N instances of every run for the report's pictures; 0: none).
+    first N instances of every run for the report's pictures; 0: none), ``--solver NAME`` (the
+    solver of the exact methods' programs, see ``mobopt methods --solvers``).
     """
     from mobopt.benchmarks.report import summary_markdown
 
@@ -1077,6 +1091,9 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
             f"--solutions must be an integer >= 0 (instances per run), got {solutions!r}",
             "--solutions",
         )
+    from mobopt.solvers.backends import check_solver
+
+    solver = check_solver(opts.get("solver"), "--solver")
     isolation = str(opts.get("isolation") or "auto")
     if isolation not in ("auto", "forkserver", "subprocess", "inline"):
         raise InstanceError(
@@ -1120,6 +1137,7 @@ def main(args, extra: Mapping[str, Any] | None = None) -> int:
         plots=not opts.get("no_plots"),
         progress=not quiet,
         solutions=solutions,
+        solver=solver,
     )
     suite_arg = getattr(args, "suite", None)
     if run_all:

@@ -160,6 +160,9 @@ def new_highs():
         h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     attach_watch(h)
+    from mobopt.solvers import backends
+
+    backends.record({"solver": "highs", "direct": True})
     return h
 
 
@@ -251,6 +254,18 @@ def solve_matrix(
     ``start`` is a full column-value vector handed to HiGHS as a MIP start. The objective in the
     result is recomputed from the returned point (``c @ x + offset``).
     """
+    from mobopt.solvers import backends
+
+    if backends.active() != "highs":  # inside backends.using(): another solver
+        return backends.solve_lp(
+            lp,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            start=start,
+            solver_options=solver_options,
+        )
     import highspy
     import numpy as np
 
@@ -435,6 +450,18 @@ def solve_with_highs(
     HighsOutcome
         ``status`` is OPTIMAL only when HiGHS closed the gap within its tolerance.
     """
+    from mobopt.solvers import backends
+
+    if backends.active() != "highs":  # inside backends.using(): another solver
+        return backends.solve_pyomo(
+            model,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            warm_start=warm_start,
+            solver_options=solver_options,
+        )
     opt = _interface()
     # "optimal" must mean a closed gap: HiGHS's default 1e-4 relative gap is tightened unless
     # the caller asks for a looser one (then the result is reported as feasible + bound).
