@@ -273,6 +273,10 @@ def generate_drones(
     gadgets: int = 1,
     tries: int = 2000,
     name: str | None = None,
+    osm: str | None = None,
+    place: str | None = None,
+    bbox=None,
+    ue_file: str | None = None,
 ) -> dict:
     rng = np.random.default_rng(seed)
     if family == "trap-search":
@@ -308,11 +312,26 @@ def generate_drones(
         )
     elif family == "street":
         ids, xy, edges, lengths = street_graph(graph)
+    elif family == "osm":
+        from mobopt.instances import osm as osm_io
+
+        if osm is None and place is None:
+            raise InstanceError("family osm needs --osm FILE (or --place NAME)", "osm")
+        og = osm_io.read_osm(osm, bbox=bbox) if osm else osm_io.read_place(place, bbox=bbox)
+        ids, xy, edges, lengths = og.ids, og.xy, og.edges, og.lengths
     else:
         raise InstanceError(
-            f"unknown family {family!r}; use grid, rgg, street, trap or trap-search", "family"
+            f"unknown family {family!r}; use grid, rgg, street, osm, trap or trap-search", "family"
         )
-    if int(slots) > 1:
+    for key, value in (("osm", osm), ("place", place), ("bbox", bbox), ("ue_file", ue_file)):
+        if family != "osm" and value is not None:
+            raise InstanceError(f"only family osm takes {key} (family is {family!r})", key)
+    if ue_file is not None:
+        points, weights = osm_io.read_points(ue_file)
+        ue = osm_io.snap_weights(og, points, weights)
+        if int(slots) > 1:
+            ue = np.repeat(ue[:, None], int(slots), axis=1)
+    elif int(slots) > 1:
         ue = synthetic_ue_slots(
             np.asarray(xy),
             int(slots),
@@ -336,6 +355,13 @@ def generate_drones(
         "name": name or f"{problem}-{family}-s{seed}",
         "seed": int(seed) if seed is not None else None,
     }
+    if family == "osm":
+        source = osm or place
+        keys["description"] = (
+            f"street graph from OpenStreetMap ({source}; {len(ids)} nodes, {len(edges)} edges), "
+            f"{osm_io.ODBL_CREDIT}; UE "
+            + (f"points from {ue_file} snapped to the nearest node" if ue_file else "hotspots")
+        )
     if coverage_radius is not None:
         keys["coverage_radius"] = float(coverage_radius)
     if problem != "sdd":

@@ -689,6 +689,47 @@ THESIS_HEADWAYS = (600.0, 360.0, 780.0, 480.0, 900.0)
 THESIS_LINES = ("418", "395", "303", "M50", "353")
 
 
+def stop_costs(pos, radius: float, source: int, stop_xy, packet_bits: float) -> list:
+    """(hops, energy) from the ``source`` sensor to each stop, or None for a stop out of reach.
+
+    Sensors at ``pos`` form a unit-disk graph of range ``radius``; a stop is a B node joined to
+    the sensors within range (B nodes relay nothing). Hops are BFS distances plus the last link;
+    the energy is the first-order radio energy of one ``packet_bits`` packet along the cheapest
+    of the fewest-hop paths (a DP over the BFS layers)."""
+    import networkx as nx
+    from scipy.spatial import cKDTree
+
+    pos = np.asarray(pos, dtype=float)
+    tree = cKDTree(pos)
+    g = nx.Graph()
+    g.add_nodes_from(range(len(pos)))
+    for u, v in tree.query_pairs(radius):
+        g.add_edge(int(u), int(v), d=float(np.hypot(*(pos[u] - pos[v]))))
+    hop = nx.single_source_shortest_path_length(g, source)
+    energy = {source: 0.0}
+    for v in sorted(hop, key=hop.get):
+        if v == source:
+            continue
+        best = math.inf
+        for u in g.neighbors(v):
+            if hop.get(u) == hop[v] - 1:
+                best = min(best, energy[u] + float(radio_energy(packet_bits, g[u][v]["d"])))
+        energy[v] = best
+    reached = np.array(sorted(hop), dtype=int)
+    rtree = cKDTree(pos[reached])
+    out = []
+    for xy in np.asarray(stop_xy, dtype=float).reshape(-1, 2):
+        best_h, best_e = None, math.inf
+        for r in rtree.query_ball_point(xy, radius):
+            u = int(reached[r])
+            h = hop[u] + 1
+            e = energy[u] + float(radio_energy(packet_bits, np.hypot(*(pos[u] - xy))))
+            if best_h is None or h < best_h or (h == best_h and e < best_e):
+                best_h, best_e = h, e
+        out.append(None if best_h is None else (int(best_h), float(best_e)))
+    return out
+
+
 def generate_target_selection(
     seed=0,
     *,
@@ -724,7 +765,6 @@ def generate_target_selection(
     arrival ~ N(s, σ_a) with σ_a uniform in ``arrival_std``; stop duration ~ N(μ_y, σ_y) with
     μ_y, σ_y uniform in ``stop_mean``, ``stop_std``. Stops the graph cannot reach are dropped.
     """
-    import networkx as nx
 
     rng = np.random.default_rng(seed)
     headways = [float(h) for h in (headways if isinstance(headways, (list, tuple)) else [headways])]
@@ -770,39 +810,13 @@ def generate_target_selection(
             stop_line.append(j)
             stop_sched.append((phase + fr * length / speed) % headways[j])
     stop_xy = np.array(stop_xy)
-    # unit-disk graph over sensors and B nodes (B nodes relay nothing: only sensor-B links)
-    from scipy.spatial import cKDTree
-
-    tree = cKDTree(pos)
-    g = nx.Graph()
-    g.add_nodes_from(range(sensors))
-    for u, v in tree.query_pairs(radius):
-        g.add_edge(int(u), int(v), d=float(np.hypot(*(pos[u] - pos[v]))))
-    hop = nx.single_source_shortest_path_length(g, source)
-    # cheapest energy among fewest-hop paths: DP over BFS layers
-    energy = {source: 0.0}
-    for v in sorted(hop, key=hop.get):
-        if v == source:
-            continue
-        best = math.inf
-        for u in g.neighbors(v):
-            if hop.get(u) == hop[v] - 1:
-                best = min(best, energy[u] + float(radio_energy(packet_bits, g[u][v]["d"])))
-        energy[v] = best
     cands = []
-    reached = np.array(sorted(hop), dtype=int)
-    rtree = cKDTree(pos[reached])
-    for s, xy in enumerate(stop_xy):
-        near = rtree.query_ball_point(xy, radius)
-        best_h, best_e = None, math.inf
-        for r in near:
-            u = int(reached[r])
-            h = hop[u] + 1
-            e = energy[u] + float(radio_energy(packet_bits, np.hypot(*(pos[u] - xy))))
-            if best_h is None or h < best_h or (h == best_h and e < best_e):
-                best_h, best_e = h, e
-        if best_h is None:
+    for s, (xy, reach) in enumerate(
+        zip(stop_xy, stop_costs(pos, radius, source, stop_xy, packet_bits))
+    ):
+        if reach is None:
             continue
+        best_h, best_e = reach
         j = stop_line[s]
         cands.append(
             {

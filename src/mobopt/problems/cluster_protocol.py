@@ -22,6 +22,22 @@ UNTIL = Options(
 )
 
 GENERATOR_OPTIONS = Options(
+    Option(
+        "family",
+        str,
+        "synthetic",
+        "synthetic: a rectangle field with a straight or loop route; gtfs: a GTFS route's "
+        "shape (or its stops in order) through a field around it",
+        choices=("synthetic", "gtfs"),
+    ),
+    Option("gtfs", str, None, "family gtfs: the feed (.zip or folder; bundled: sample-feed)"),
+    Option(
+        "margin",
+        float,
+        None,
+        "family gtfs: field beyond the route's box on each side (m); default ms_range",
+        min=0.0,
+    ),
     Option("count", int, 250, "number of sensors", min=1, max=1_000_000),
     Option("layout", str, "uniform", "node layout", choices=data.LAYOUTS),
     Option("width", float, 100.0, "field width (m)", min=0.0, min_exclusive=True),
@@ -29,9 +45,9 @@ GENERATOR_OPTIONS = Options(
     Option(
         "route",
         str,
-        "bottom",
-        "bus route: along y = 0, through the middle, or a loop",
-        choices=("bottom", "middle", "loop"),
+        None,
+        "bus route: bottom (along y = 0, the default), middle or loop; family gtfs: a route_id "
+        "(default: the feed's first route with stop times)",
     ),
     Option("ms_range", float, 30.0, "range of the mobile sink (m)", min=0.0, min_exclusive=True),
     Option("alpha", float, 0.4, "cover range weight alpha", min=0.0, max=1.0),
@@ -39,6 +55,25 @@ GENERATOR_OPTIONS = Options(
     Option("explicit", bool, True, "write the nodes out (false: keep the seeded layout spec)"),
     Option("name", str, None, "instance name"),
 )
+
+
+def _generate(seed=0, *, family="synthetic", gtfs=None, margin=None, route=None, **options):
+    """The synthetic generator, or a GTFS route as the bus trajectory (family gtfs)."""
+    from mobopt.core.errors import InstanceError
+
+    if family == "gtfs":
+        from mobopt.instances.gtfs import cluster_protocol_document
+
+        if gtfs is None:
+            raise InstanceError("family gtfs needs --gtfs FEED.zip", "gtfs")
+        for key in ("width", "height", "explicit"):
+            if options.pop(key, None) is not None:
+                raise InstanceError(f"family gtfs takes {key} from the route", key)
+        return cluster_protocol_document(gtfs, seed=seed, route=route, margin=margin, **options)
+    for key, value in (("gtfs", gtfs), ("margin", margin)):
+        if value is not None:
+            raise InstanceError(f"only family gtfs takes {key}", key)
+    return data.generate_cluster_protocol(seed=seed, route=route or "bottom", **options)
 
 
 def _first_cycle_lp(inst):
@@ -102,7 +137,7 @@ PROBLEM = Problem(
     ),
     model=Model(_first_cycle_lp, lambda inst: build_cluster_protocol_lp),
     generator=Generator(
-        data.generate_cluster_protocol,
+        _generate,
         "cluster-protocol instance (thesis ch. 5 settings)",
         GENERATOR_OPTIONS,
     ),

@@ -62,7 +62,22 @@ GENERATOR_OPTIONS = Options(
         "grid",
         "street graph: a grid, a random geometric graph, a bundled street map, "
         "the greedy trap, or a seeded search for a greedy trap",
-        choices=("grid", "rgg", "random-geometric", "street", "trap", "trap-search"),
+        choices=("grid", "rgg", "random-geometric", "street", "osm", "trap", "trap-search"),
+    ),
+    Option(
+        "osm",
+        str,
+        None,
+        "family osm: an OSM XML file (.osm, .osm.bz2) or a bundled extract (west-oakland)",
+    ),
+    Option("place", str, None, "family osm without --osm: a place name osmnx downloads"),
+    Option("bbox", list, None, "family osm: keep [west, south, east, north] (degrees) only"),
+    Option(
+        "ue_file",
+        str,
+        None,
+        "CSV of UE points (lon, lat[, count]) snapped to the nearest street node "
+        "(instead of the synthetic hotspots)",
     ),
     Option("rows", int, 10, "grid rows", min=1, max=100_000),
     Option("cols", int, 10, "grid columns", min=1, max=100_000),
@@ -268,8 +283,8 @@ PROBLEMS = tuple(
         model=Model(models.build_drones, models.builders_for),
         generator=Generator(
             generate(pid),
-            f"{pid}: grid | rgg | street (campolide, piedmont) | trap graphs "
-            "with seeded UE hotspots",
+            f"{pid}: grid | rgg | street (campolide, piedmont) | osm (an OpenStreetMap "
+            "extract) | trap graphs, with seeded UE hotspots or UE points from a CSV",
             GENERATOR_OPTIONS,
         ),
         plot=plot_drones,

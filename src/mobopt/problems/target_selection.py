@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from mobopt.core.errors import InstanceError
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, Option, Options
 from mobopt.core.problem import Generator, Method, Model, Problem
 from mobopt.instances import target_selection as data
@@ -35,6 +36,27 @@ HEURISTIC_BACKEND = Option(
 )
 
 GENERATOR_OPTIONS = Options(
+    Option(
+        "family",
+        str,
+        "thesis",
+        "thesis: straight bus lines across a square field; gtfs: stops, routes and timetable "
+        "of a GTFS feed",
+        choices=("thesis", "gtfs"),
+    ),
+    Option("gtfs", str, None, "family gtfs: the feed (.zip or folder; bundled: sample-feed)"),
+    Option("at", str, "08:00:00", "family gtfs: time of the event (H:MM[:SS])"),
+    Option(
+        "horizon",
+        float,
+        3600.0,
+        "family gtfs: buses arriving up to this long after the event (s)",
+        min=0.0,
+        min_exclusive=True,
+    ),
+    Option("date", str, None, "family gtfs: service day YYYYMMDD (default: every trip)"),
+    Option("routes", list, None, "family gtfs: route ids to keep (default: all)"),
+    Option("bbox", list, None, "family gtfs: keep stops in [west, south, east, north] (degrees)"),
     Option("sensors", int, 400, "sensor nodes of the unit-disk graph", min=1, max=1_000_000),
     Option("stops", int, 37, "bus stops", min=1, max=1_000_000),
     Option("width", float, 2000.0, "field width (m)", min=0.0, min_exclusive=True),
@@ -91,6 +113,20 @@ def generate(seed=0, **options):
     for key in ("headways", "arrival_std", "stop_mean", "stop_std", "line_names"):
         if options.get(key) is None:
             options.pop(key, None)
+    gtfs_keys = ("gtfs", "at", "horizon", "date", "routes", "bbox")
+    if options.pop("family", "thesis") == "gtfs":
+        from mobopt.instances.gtfs import target_selection_document
+
+        feed = options.pop("gtfs", None)
+        if feed is None:
+            raise InstanceError("family gtfs needs --gtfs FEED.zip", "gtfs")
+        for key in ("stops", "width", "height", "headways", "line_names"):
+            if options.pop(key, None) is not None:
+                raise InstanceError(f"family gtfs takes {key} from the feed", key)
+        return target_selection_document(feed, seed=seed, **options)
+    for key in gtfs_keys:
+        if options.pop(key, None) is not None:
+            raise InstanceError(f"only family gtfs takes {key}", key)
     return data.generate_target_selection(seed=seed, **options)
 
 
