@@ -244,9 +244,12 @@ def test_time_limit_returns_incumbent_and_valid_bound_on_scip():
 @pytest.mark.parametrize("solver", ["cbc", "gurobi", "cplex", "xpress"])
 @pytest.mark.parametrize(
     "name,method",
-    [("cover-scp41", None), ("target-selection-small", None), ("atsp-br17", "dfj-pyomo")],
+    [
+        _p("cover-scp41", None),
+        _p("target-selection-small", None, slow=True),
+        _p("atsp-br17", "dfj-pyomo", slow=True),
+    ],
 )
-@pytest.mark.solver
 def test_other_solvers_reach_the_optimum(solver, name, method):
     if solver not in INSTALLED:
         pytest.skip(f"{solver} is not installed")
@@ -269,7 +272,7 @@ def test_unknown_solver_is_bad_input_naming_the_installed_ones():
 
 @pytest.mark.solver
 def test_missing_solver_is_bad_input(monkeypatch):
-    monkeypatch.setitem(backends._FOUND, "xpress", None)
+    monkeypatch.setitem(backends._FOUND, "xpress", None)  # as if absent
     with pytest.raises(InstanceError, match="not installed here"):
         backends.check_solver("xpress")
 

@@ -282,8 +282,8 @@ def _solver_line(results, solver: str | None) -> str | None:
         n = (r.metrics or {}).get("solver_solves")
         if n:
             parts.append(f"{r.method}: {r.solver} {r.solver_version} ({n} solve{'s' * (n > 1)})")
-        elif r.solver == "highs":
-            parts.append(f"{r.method}: highs {r.solver_version}")
+        elif "ran on HiGHS" in (r.message or ""):
+            parts.append(f"{r.method}: highs {r.solver_version} (HiGHS only)")
     return "programs solved by " + ("; ".join(parts) if parts else f"none ({solver} unused)")
 
 

@@ -136,12 +136,15 @@ def _version(name: str) -> str | None:
 _FOUND: dict[str, str | None] = {}
 
 
+def _found(name: str) -> str | None:
+    if name not in _FOUND:
+        _FOUND[name] = _version(name)
+    return _FOUND[name]
+
+
 def installed() -> dict[str, str]:
-    """The solvers usable in this environment, name -> version."""
-    for name in SOLVERS:
-        if name not in _FOUND:
-            _FOUND[name] = _version(name)
-    return {n: v for n in SOLVERS if (v := _FOUND[n]) is not None}
+    """The solvers usable in this environment, name -> version (each probed once a process)."""
+    return {n: v for n in SOLVERS if (v := _found(n)) is not None}
 
 
 def check_solver(name: str | None, field: str = "--solver") -> str:
@@ -150,15 +153,14 @@ def check_solver(name: str | None, field: str = "--solver") -> str:
     if name is None:
         return "highs"
     key = str(name).strip().lower()
-    have = installed()
-    listed = ", ".join(have) or "none"
+    if key in SOLVERS and _found(key) is not None:
+        return key  # only the asked solver is probed on the way in
+    listed = ", ".join(installed()) or "none"
     if key not in SOLVERS:
         raise InstanceError(
             f"unknown solver {name!r} (known: {', '.join(SOLVERS)}; installed: {listed})", field
         )
-    if key not in have:
-        raise InstanceError(f"solver {key!r} is not installed here (installed: {listed})", field)
-    return key
+    raise InstanceError(f"solver {key!r} is not installed here (installed: {listed})", field)
 
 
 @contextlib.contextmanager
