@@ -355,6 +355,8 @@ def cmd_methods(args) -> int:
         for name in SOLVERS:
             print(f"{name:<8} {have[name] if name in have else 'not installed'}")
         return 0
+    from mobopt.solvers.backends import HIGHS_ONLY
+
     specs = [get_problem(args.problem)] if args.problem else list(problems().values())
     for spec in specs:
         desc = f" - {spec.description}" if spec.description else ""
@@ -362,6 +364,8 @@ def cmd_methods(args) -> int:
         for m in spec.methods:
             star = " (default)" if m.default else ""
             needs = f" [needs {m.requires}]" if m.requires else ""
+            if (spec.id, m.name) in HIGHS_ONLY:
+                needs += " [HiGHS only]"
             print(f"  {m.name:<18} {m.kind:<9} {m.summary}{star}{needs}")
             if args.options:
                 lines = m.options.describe(indent="      ")

@@ -39,7 +39,7 @@ __all__ = [
 ]
 
 OSM_DIR = Path(__file__).resolve().parent / "data" / "osm"
-ODBL_CREDIT = "street graph © OpenStreetMap contributors (ODbL 1.0)"
+ODBL_CREDIT = "© OpenStreetMap contributors (ODbL 1.0)"
 
 
 class OsmGraph:
