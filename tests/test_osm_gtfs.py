@@ -362,3 +362,15 @@ def test_bad_gtfs_options_are_exit_2(tmp_path, capsys):
     with pytest.raises(InstanceError, match="H:MM:SS"):
         gtfs.parse_time("25:5:00")
     assert gtfs.parse_time("25:05:00") == 25 * 3600 + 300
+
+
+def test_gtfs_date_and_bbox_filter_the_trips(tmp_path, capsys):
+    # AAMV runs on the WE service (Saturday and Sunday): AAMV1 leaves BEATTY_AIRPORT at 8:00
+    base = ["generate", "target-selection", "--family", "gtfs", "--gtfs", "sample-feed"]
+    base += ["--routes", "[AAMV]", "--at", "07:30", "--bbox", "[-116.8, 36.85, -116.77, 36.88]"]
+    out = tmp_path / "ts.yaml"
+    assert main([*base, "--date", "20240610", "-o", str(out)]) == 2  # a Monday
+    assert "no bus" in capsys.readouterr().err and not out.exists()
+    assert main([*base, "--date", "20240608", "-o", str(out)]) == 0  # a Saturday
+    (cand,) = yaml.safe_load(out.read_text())["candidates"]
+    assert cand["id"] == "BEATTY_AIRPORT" and cand["arrival"]["mean"] == 1800.0
