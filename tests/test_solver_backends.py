@@ -129,18 +129,18 @@ def test_solve_pyomo_loads_values_and_respects_sense():
 # ------------------------------------------------------------------ SCIP as an oracle
 ORACLE = [
     _p("cover-scp41", None, {}),
-    _p("cover-scp41-gamma90", None, {}),
+    _p("cover-scp41-gamma90", None, {}, slow=True),
     _p("kdd-grid5", None, {"reduction": "none"}),
-    _p("kdd-campolide", None, {"reduction": "none"}),
-    _p("ekdd-grid5", None, {"reduction": "none"}),
+    _p("kdd-campolide", None, {"reduction": "none"}, slow=True),
+    _p("ekdd-grid5", None, {"reduction": "none"}, slow=True),
     _p("mindd-grid5", None, {}),
-    _p("mindd-campolide", None, {}),
+    _p("mindd-campolide", None, {}, slow=True),
     _p("target-selection-small", None, {}),
-    _p("target-selection-small-thesis", None, {}),
+    _p("target-selection-small-thesis", None, {}, slow=True),
     _p("atsp-tiny6", "dfj-pyomo", {}),
-    _p("atsp-br17", "dfj-pyomo", {}),
+    _p("atsp-br17", "dfj-pyomo", {}, slow=True),
     _p("atsp-wind30", "dfj-pyomo", {}, slow=True),
-    _p("svpp-tiny6", None, {}),
+    _p("svpp-tiny6", None, {}, slow=True),
     _p("cover-scpa1", None, {}, slow=True),
     _p("ekdd-campolide", None, {"reduction": "none"}, slow=True),
     _p("svpp-fixed7", None, {}, slow=True),
@@ -182,7 +182,7 @@ ORLIB = _orlib_optima()
 
 @pytest.mark.skipif(not ORLIB, reason="shared OR-Library data absent")
 @pytest.mark.parametrize(
-    "stem", [_p("scp41"), _p("scp42")] + [_p(s, slow=True) for s in ("scp43", "scp44", "scp45")]
+    "stem", [_p("scp41")] + [_p(s, slow=True) for s in ("scp42", "scp43", "scp44", "scp45")]
 )
 def test_scip_reaches_orlib_optimum(stem):
     if stem not in ORLIB:
@@ -217,7 +217,7 @@ TSP_OPT = _tsplib_optima()
 @pytest.mark.skipif(not TSP_OPT, reason="shared TSPLIB data absent")
 @pytest.mark.parametrize(
     "stem",
-    [_p("br17"), _p("ftv33")] + [_p(s, slow=True) for s in ("ftv35", "ftv38", "p43", "ftv44")],
+    [_p("br17")] + [_p(s, slow=True) for s in ("ftv33", "ftv35", "ftv38", "p43", "ftv44")],
 )
 def test_scip_runs_the_dfj_loop_to_the_tsplib_optimum(stem):
     if stem not in TSP_OPT:
@@ -287,16 +287,16 @@ def test_cli_exit_2_one_line(capsys):
 
 @pytest.mark.solver
 def test_highs_only_method_refuses_another_solver(capsys):
-    assert main(["solve", "atsp-br17", "--method", "exact", "--solver", "scip"]) == 2
+    assert main(["solve", "atsp-tiny6", "--method", "exact", "--solver", "scip"]) == 2
     assert "HiGHS only" in capsys.readouterr().err
 
 
 @pytest.mark.solver
 def test_compare_runs_highs_only_methods_on_highs_and_says_so():
-    res = api.compare(api.load("atsp-br17"), ["exact", "dfj-pyomo"], solver="scip", time_limit=30)
+    res = api.compare(api.load("atsp-tiny6"), ["exact", "dfj-pyomo"], solver="scip", time_limit=30)
     by = {r.method: r for r in res}
     assert by["exact"].solver == "highs" and "ran on HiGHS" in by["exact"].message
-    assert by["dfj-pyomo"].solver == "scip" and by["dfj-pyomo"].objective == 39
+    assert by["dfj-pyomo"].solver == "scip" and by["dfj-pyomo"].objective == _best("atsp-tiny6")
     assert by["exact"].objective == by["dfj-pyomo"].objective
 
 
