@@ -434,8 +434,8 @@ def _cplex(path, n, is_mip, *, time_limit, rel, absg, seed, start, threads) -> _
         if time_limit is not None:
             c.parameters.timelimit.set(max(float(time_limit), 1e-3))
         c.parameters.mip.tolerances.mipgap.set(rel)
-        if absg is not None:
-            c.parameters.mip.tolerances.absmipgap.set(absg)
+        # CPLEX's own absolute gap (1e-6) would stop small objectives early
+        c.parameters.mip.tolerances.absmipgap.set(0.0 if absg is None else absg)
         if seed is not None:
             c.parameters.randomseed.set(int(seed) % 2**31)
         c.parameters.threads.set(int(threads or 1))
@@ -484,8 +484,10 @@ def _xpress(path, n, is_mip, *, time_limit, rel, absg, seed, start, threads) -> 
         if time_limit is not None:
             p.setControl("timelimit", max(float(time_limit), 1e-3))
         p.setControl("miprelstop", rel)
-        if absg is not None:
-            p.setControl("mipabsstop", absg)
+        p.setControl("mipabsstop", 0.0 if absg is None else absg)
+        # Xpress cuts off anything less than 1e-5 better than the incumbent by default, which
+        # leaves a gap of 1e-4 on objectives near 0.1 (target selection)
+        p.setControl("mipaddcutoff", 0.0)
         if seed is not None:
             p.setControl("randomseed", int(seed) % 2**31)
         p.setControl("threads", int(threads or 1))
