@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from mobopt.core.options import Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Action, Generator, Method, Model, Problem
 from mobopt.instances import cluster_protocol as data
 from mobopt.models.cluster_protocol import build_cluster_protocol_lp
 from mobopt.plotting.cluster_protocol import plot_cluster_protocol
@@ -57,7 +59,15 @@ GENERATOR_OPTIONS = Options(
 )
 
 
-def _generate(seed=0, *, family="synthetic", gtfs=None, margin=None, route=None, **options):
+def _generate(
+    seed: int = 0,
+    *,
+    family: str = "synthetic",
+    gtfs: str | None = None,
+    margin: float | None = None,
+    route: str | None = None,
+    **options: Any,
+) -> dict[str, Any]:
     """The synthetic generator, or a GTFS route as the bus trajectory (family gtfs)."""
     from mobopt.core.errors import InstanceError
 
@@ -76,7 +86,7 @@ def _generate(seed=0, *, family="synthetic", gtfs=None, margin=None, route=None,
     return data.generate_cluster_protocol(seed=seed, route=route or "bottom", **options)
 
 
-def _first_cycle_lp(inst):
+def _first_cycle_lp(inst: data.ClusterProtocolInstance) -> Any:
     """The lifetime LP of the corrected protocol's first clustering (seed 0), as ``export`` writes it."""
     cyc, energy, _ = solvers.first_cycle(inst, 0, "corrected")
     if cyc is None:
@@ -142,7 +152,12 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_cluster_protocol,
-    actions={"simulate": solvers.simulate_cluster_protocol},
+    actions={
+        # 2 runs a second: 250-node runs to HND, four variants, measured on a loaded machine
+        "simulate": Action(
+            solvers.simulate_cluster_protocol, default_trials=10, trials_per_second=2.0
+        )
+    },
     examples=(
         "cluster-protocol-small",
         "cluster-protocol-uniform-250",
