@@ -21,7 +21,7 @@ import yaml
 
 from mobopt import api
 from mobopt.cli import main
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 from mobopt.core.results import Status
 
 pytest.importorskip("osmnx")
@@ -359,7 +359,7 @@ def test_bad_gtfs_options_are_exit_2(tmp_path, capsys):
     assert "not a GTFS zip" in capsys.readouterr().err
     assert main(["generate", "target-selection", "--gtfs", "sample-feed", "-o", out]) == 2
     assert "only family gtfs" in capsys.readouterr().err
-    with pytest.raises(InstanceError, match="H:MM:SS"):
+    with pytest.raises(InputError, match="H:MM:SS"):
         gtfs.parse_time("25:5:00")
     assert gtfs.parse_time("25:05:00") == 25 * 3600 + 300
 

@@ -15,7 +15,7 @@ import yaml
 
 from mobopt import api
 from mobopt.cli import main
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 from mobopt.core.results import Status, Stop
 from mobopt.solvers import backends
 from shared_data import SHARED_DATA
@@ -264,7 +264,7 @@ def test_other_solvers_reach_the_optimum(solver, name, method):
 # ------------------------------------------------------------------ choosing, refusing, listing
 @pytest.mark.solver
 def test_unknown_solver_is_bad_input_naming_the_installed_ones():
-    with pytest.raises(InstanceError) as err:
+    with pytest.raises(InputError) as err:
         api.solve(api.load("cover-scp41"), solver="glpk-ish")
     assert "glpk-ish" in str(err.value) and "highs" in str(err.value)
     assert backends.check_solver(" SCIP ") == "scip"
@@ -273,7 +273,7 @@ def test_unknown_solver_is_bad_input_naming_the_installed_ones():
 @pytest.mark.solver
 def test_missing_solver_is_bad_input(monkeypatch):
     monkeypatch.setitem(backends._FOUND, "xpress", None)  # as if absent
-    with pytest.raises(InstanceError, match="not installed here"):
+    with pytest.raises(InputError, match="not installed here"):
         backends.check_solver("xpress")
 
 

@@ -5,7 +5,7 @@ library's ``csv``: ``stops.txt``, ``routes.txt``, ``trips.txt`` and ``stop_times
 required, ``frequencies.txt``, ``shapes.txt``, ``calendar.txt`` and ``calendar_dates.txt`` are
 used when present. A missing file or column, a trip naming an unknown route, a stop time naming
 an unknown trip or stop, or a time that is not ``H:MM:SS`` (hours may pass 24) is bad input
-(:class:`~mobopt.core.errors.InstanceError` naming the file, the line and the column).
+(:class:`~mobopt.core.errors.InputError` naming the file, the line and the column).
 
 Coordinates: longitude/latitude become metres on a local tangent plane (equirectangular about
 the south-west corner of what is kept; under 0.1 % error over a few km), x east, y north.
@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 
 __all__ = [
     "Feed",
@@ -78,7 +78,7 @@ def parse_time(text: str, where: str = "time") -> int:
     """``H:MM:SS`` (hours may pass 24, as GTFS allows) in seconds after midnight."""
     m = _TIME.match(str(text))
     if not m:
-        raise InstanceError(f"bad time {text!r} (expected H:MM:SS)", where)
+        raise InputError(f"bad time {text!r} (expected H:MM:SS)", where)
     h, mi, s = (int(g) for g in m.groups())
     return 3600 * h + 60 * mi + s
 
@@ -136,7 +136,7 @@ class _Files:
             try:
                 self.zip = zipfile.ZipFile(path)
             except (zipfile.BadZipFile, OSError) as exc:
-                raise InstanceError(f"{path.name} is not a GTFS zip file ({exc})", "gtfs") from None
+                raise InputError(f"{path.name} is not a GTFS zip file ({exc})", "gtfs") from None
             names = {}
             for n in self.zip.namelist():  # feeds zipped with a top folder are common
                 names.setdefault(n.rsplit("/", 1)[-1], n)
@@ -146,7 +146,7 @@ class _Files:
     def rows(self, name: str, columns, required: bool):
         if name not in self.names:
             if required:
-                raise InstanceError(f"the feed has no {name}", f"gtfs {name}")
+                raise InputError(f"the feed has no {name}", f"gtfs {name}")
             return None
         if self.zip is not None:
             raw = self.zip.read(self.members[name])
@@ -158,7 +158,7 @@ class _Files:
         reader.fieldnames = header
         missing = [c for c in columns if c not in header]
         if missing:
-            raise InstanceError(f"{name} lacks the column {missing[0]}", f"gtfs {name}")
+            raise InputError(f"{name} lacks the column {missing[0]}", f"gtfs {name}")
         return [
             ({k: (v or "").strip() for k, v in row.items() if k}, i)
             for i, row in enumerate(reader, 2)
@@ -173,7 +173,7 @@ def resolve_feed(path: str) -> Path:
         if cand.exists():
             return cand
     bundled = sorted(q.stem for q in GTFS_DIR.glob("*.zip"))
-    raise InstanceError(
+    raise InputError(
         f"GTFS feed not found: {path} (bundled feeds: {', '.join(bundled) or 'none'})", "gtfs"
     )
 
@@ -182,11 +182,11 @@ def _num(row, key, name, line, lo=None, hi=None) -> float:
     try:
         v = float(row[key])
     except (TypeError, ValueError):
-        raise InstanceError(
+        raise InputError(
             f"{name} line {line}: {key} must be a number, got {row.get(key)!r}", f"gtfs {name}"
         ) from None
     if not math.isfinite(v) or (lo is not None and v < lo) or (hi is not None and v > hi):
-        raise InstanceError(f"{name} line {line}: {key} = {v} is out of range", f"gtfs {name}")
+        raise InputError(f"{name} line {line}: {key} = {v} is out of range", f"gtfs {name}")
     return v
 
 
@@ -198,7 +198,7 @@ def read_feed(path: str) -> Feed:
     for row, line in f.rows("stops.txt", _REQUIRED["stops.txt"], True):
         sid = row["stop_id"]
         if not sid:
-            raise InstanceError(f"stops.txt line {line}: empty stop_id", "gtfs stops.txt")
+            raise InputError(f"stops.txt line {line}: empty stop_id", "gtfs stops.txt")
         lt = row.get("location_type") or "0"
         if lt not in ("0", "1") and not (row.get("stop_lat") and row.get("stop_lon")):
             continue  # entrances, generic nodes and boarding areas may leave lat/lon empty
@@ -218,7 +218,7 @@ def read_feed(path: str) -> Feed:
     trips = {}
     for row, line in f.rows("trips.txt", _REQUIRED["trips.txt"], True):
         if row["route_id"] not in routes:
-            raise InstanceError(
+            raise InputError(
                 f"trips.txt line {line}: unknown route_id {row['route_id']!r}", "gtfs trips.txt"
             )
         trips[row["trip_id"]] = {
@@ -231,17 +231,17 @@ def read_feed(path: str) -> Feed:
     for row, line in f.rows("stop_times.txt", _REQUIRED["stop_times.txt"], True):
         where = "gtfs stop_times.txt"
         if row["trip_id"] not in trips:
-            raise InstanceError(
+            raise InputError(
                 f"stop_times.txt line {line}: unknown trip_id {row['trip_id']!r}", where
             )
         if row["stop_id"] not in stops:
-            raise InstanceError(
+            raise InputError(
                 f"stop_times.txt line {line}: unknown stop_id {row['stop_id']!r}", where
             )
         try:
             seq = int(row["stop_sequence"])
         except ValueError:
-            raise InstanceError(
+            raise InputError(
                 f"stop_times.txt line {line}: stop_sequence must be an integer", where
             ) from None
         arr = (
@@ -259,7 +259,7 @@ def read_feed(path: str) -> Feed:
         if dep is None and arr is not None:
             dep = arr
         if arr is not None and dep < arr:
-            raise InstanceError(f"stop_times.txt line {line}: departure before arrival", where)
+            raise InputError(f"stop_times.txt line {line}: departure before arrival", where)
         times[row["trip_id"]].append((seq, arr, dep, row["stop_id"]))
     for tid in times:
         times[tid].sort()
@@ -268,7 +268,7 @@ def read_feed(path: str) -> Feed:
     for row, line in rows or ():
         where = "gtfs frequencies.txt"
         if row["trip_id"] not in trips:
-            raise InstanceError(
+            raise InputError(
                 f"frequencies.txt line {line}: unknown trip_id {row['trip_id']!r}", where
             )
         a = parse_time(row["start_time"], f"{where} line {line} start_time")
@@ -285,7 +285,7 @@ def read_feed(path: str) -> Feed:
     feed.shapes = {k: [(a, b) for _, a, b in sorted(v)] for k, v in pts.items()}
     for t in trips.values():
         if t["shape"] and feed.shapes and t["shape"] not in feed.shapes:
-            raise InstanceError(f"trips.txt: unknown shape_id {t['shape']!r}", "gtfs trips.txt")
+            raise InputError(f"trips.txt: unknown shape_id {t['shape']!r}", "gtfs trips.txt")
     rows = f.rows("calendar.txt", _OPTIONAL["calendar.txt"], False)
     for row, _line in rows or ():
         feed.calendar[row["service_id"]] = {
@@ -299,7 +299,7 @@ def read_feed(path: str) -> Feed:
             row["exception_type"] or 0
         )
     if not feed.times:
-        raise InstanceError("stop_times.txt holds no stop times", "gtfs stop_times.txt")
+        raise InputError("stop_times.txt holds no stop times", "gtfs stop_times.txt")
     return feed
 
 
@@ -361,7 +361,7 @@ def _check_routes(feed: Feed, routes, where: str):
     routes = [str(r) for r in (routes if isinstance(routes, (list, tuple)) else [routes])]
     for r in routes:
         if r not in feed.routes:
-            raise InstanceError(
+            raise InputError(
                 f"unknown route {r!r} (routes of the feed: {', '.join(sorted(feed.routes))})", where
             )
     return set(routes)
@@ -372,7 +372,7 @@ def _check_date(date) -> str | None:
         return None
     d = str(date)
     if not re.match(r"^\d{8}$", d):
-        raise InstanceError(f"expected YYYYMMDD, got {date!r}", "date")
+        raise InputError(f"expected YYYYMMDD, got {date!r}", "date")
     return d
 
 
@@ -382,7 +382,7 @@ def _route_path(feed: Feed, rid: str, trip_ids) -> tuple[list[tuple[float, float
     if not trips:
         trips = [t for t, v in feed.trips.items() if v["route"] == rid and feed.times.get(t)]
     if not trips:
-        raise InstanceError(f"route {rid!r} has no trip with stop times", "route")
+        raise InputError(f"route {rid!r} has no trip with stop times", "route")
     longest = max(trips, key=lambda t: len(feed.times[t]))  # the first in feed order on ties
     shape = feed.trips[longest]["shape"]
     if shape and shape in feed.shapes and len(feed.shapes[shape]) >= 2:
@@ -445,7 +445,7 @@ def target_selection_document(
                     if old is None or a < old[0]:
                         nxt[(s, rid)] = (a, d)
     if not nxt:
-        raise InstanceError(
+        raise InputError(
             f"no bus of the chosen routes reaches a stop within {horizon:g} s after {at}"
             + (f" on {date}" if date else ""),
             "at",
@@ -462,7 +462,7 @@ def target_selection_document(
     if source is None:
         source = int(np.argmin(np.hypot(pos[:, 0] - hi[0] / 2, pos[:, 1] - hi[1] / 2)))
     elif not 0 <= int(source) < sensors:
-        raise InstanceError(f"source must be a sensor index below {sensors}", "source")
+        raise InputError(f"source must be a sensor index below {sensors}", "source")
     reach = stop_costs(pos, radius, int(source), stop_xy, packet_bits)
     cands = []
     for (s, rid), xy, rc in zip(keys, stop_xy, reach):
@@ -489,7 +489,7 @@ def target_selection_document(
             }
         )
     if not cands:
-        raise InstanceError(
+        raise InputError(
             "no stop is reachable from the source sensor; raise radius or sensors", "radius"
         )
     lines = []
@@ -559,11 +559,11 @@ def cluster_protocol_document(
     if route is None:
         with_trips = sorted({t["route"] for tid, t in feed.trips.items() if feed.times.get(tid)})
         if not with_trips:
-            raise InstanceError("no route of the feed has stop times", "route")
+            raise InputError("no route of the feed has stop times", "route")
         route = with_trips[0]
     route = str(route)
     if route not in feed.routes:
-        raise InstanceError(
+        raise InputError(
             f"unknown route {route!r} (routes of the feed: {', '.join(sorted(feed.routes))})",
             "route",
         )
@@ -576,7 +576,7 @@ def cluster_protocol_document(
     keep[1:] = np.any(np.abs(np.diff(xy, axis=0)) > 1e-9, axis=1)  # repeated points
     xy = xy[keep]
     if len(xy) < 2 or float(np.hypot(*np.diff(xy, axis=0).T).sum()) <= 0:
-        raise InstanceError(f"route {route!r} has a trajectory of zero length", "route")
+        raise InputError(f"route {route!r} has a trajectory of zero length", "route")
     width, height = (float(v) for v in xy.max(axis=0) + m)
     nodes = generate_layout(int(count), layout, width, height, seed)
     return {

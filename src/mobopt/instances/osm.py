@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 
 __all__ = [
     "OSM_DIR",
@@ -55,7 +55,7 @@ def _osmnx(field: str):
     try:
         import osmnx
     except ImportError:
-        raise InstanceError(
+        raise InputError(
             "reading OpenStreetMap data needs osmnx (pip install 'mobopt[geo]')", field
         ) from None
     return osmnx
@@ -70,7 +70,7 @@ def resolve_osm(path: str, field: str = "osm") -> Path:
         if cand.is_file():
             return cand
     bundled = sorted(q.name.split(".")[0] for q in OSM_DIR.glob("*.osm*"))
-    raise InstanceError(
+    raise InputError(
         f"OSM file not found: {path} (bundled extracts: {', '.join(bundled) or 'none'})", field
     )
 
@@ -79,13 +79,13 @@ def _check_bbox(bbox, field: str = "bbox") -> tuple[float, float, float, float]:
     try:
         w, s, e, n = (float(v) for v in bbox)
     except (TypeError, ValueError):
-        raise InstanceError(
+        raise InputError(
             f"expected [west, south, east, north] in degrees, got {bbox!r}", field
         ) from None
     if not all(math.isfinite(v) for v in (w, s, e, n)):
-        raise InstanceError("bbox values must be finite", field)
+        raise InputError("bbox values must be finite", field)
     if not (-180 <= w < e <= 180 and -90 <= s < n <= 90):
-        raise InstanceError(
+        raise InputError(
             f"need -180 <= west < east <= 180 and -90 <= south < north <= 90, got {list(bbox)}",
             field,
         )
@@ -100,10 +100,10 @@ def _from_graph(ox, g, bbox, source: str, field: str) -> OsmGraph:
         except ValueError:  # osmnx refuses an empty result
             g = g.subgraph([]).copy()
         if len(g) == 0:
-            raise InstanceError(f"no street node of {source} lies inside {list(bbox)}", "bbox")
+            raise InputError(f"no street node of {source} lies inside {list(bbox)}", "bbox")
         g = ox.truncate.largest_component(g)
     if len(g) < 2:
-        raise InstanceError(f"{source} holds fewer than two street nodes", field)
+        raise InputError(f"{source} holds fewer than two street nodes", field)
     lonlat = {v: (float(d["x"]), float(d["y"])) for v, d in g.nodes(data=True)}
     gp = ox.projection.project_graph(g)
     ids = list(gp.nodes())
@@ -118,7 +118,7 @@ def _from_graph(ox, g, bbox, source: str, field: str) -> OsmGraph:
         if ln < best.get((a, b), math.inf):
             best[(a, b)] = ln
     if not best:
-        raise InstanceError(f"{source} has no street of positive length", field)
+        raise InputError(f"{source} has no street of positive length", field)
     keys = sorted(best)
     edges = np.array(keys, dtype=np.int64).reshape(-1, 2)
     lengths = np.array([best[k] for k in keys])
@@ -138,7 +138,7 @@ def read_osm(path: str, *, bbox=None, field: str = "osm") -> OsmGraph:
     """Read an OSM XML extract (plain or bz2) into a projected, simplified street graph."""
     p = resolve_osm(path, field)
     if p.suffix.lower() == ".pbf":
-        raise InstanceError(
+        raise InputError(
             f"{p.name}: PBF is not read here; convert it to OSM XML first "
             "(osmium cat FILE.osm.pbf -o FILE.osm)",
             field,
@@ -146,10 +146,10 @@ def read_osm(path: str, *, bbox=None, field: str = "osm") -> OsmGraph:
     ox = _osmnx(field)
     try:
         g = ox.graph_from_xml(p, simplify=True, retain_all=False)
-    except InstanceError:
+    except InputError:
         raise
     except Exception as exc:  # XML errors, or no highway in the file
-        raise InstanceError(
+        raise InputError(
             f"{p.name} is not a usable OSM XML street extract ({exc.__class__.__name__}: {exc})",
             field,
         ) from None
@@ -162,7 +162,7 @@ def read_place(place: str, *, bbox=None, network: str = "drive") -> OsmGraph:  #
     try:
         g = ox.graph_from_place(place, network_type=network, simplify=True, retain_all=False)
     except Exception as exc:
-        raise InstanceError(
+        raise InputError(
             f"osmnx could not fetch {place!r}: {exc.__class__.__name__}: {exc}", "place"
         ) from None
     return _from_graph(ox, g, bbox, place, "place")
@@ -178,14 +178,14 @@ def read_points(path: str, field: str = "ue_file") -> tuple[np.ndarray, np.ndarr
     try:
         fh = open(p, newline="", encoding="utf-8-sig")
     except OSError as exc:
-        raise InstanceError(f"cannot read {path}: {exc.strerror or exc}", field) from None
+        raise InputError(f"cannot read {path}: {exc.strerror or exc}", field) from None
     with fh:
         reader = csv.DictReader(fh)
         cols = {c.strip().lower(): c for c in (reader.fieldnames or []) if c}
         lon = cols.get("lon") or cols.get("longitude")
         lat = cols.get("lat") or cols.get("latitude")
         if lon is None or lat is None:
-            raise InstanceError(
+            raise InputError(
                 f"{p.name}: needs columns lon and lat (found: {', '.join(cols) or 'none'})", field
             )
         wcol = next((cols[c] for c in _WEIGHT_COLUMNS if c in cols), None)
@@ -195,20 +195,20 @@ def read_points(path: str, field: str = "ue_file") -> tuple[np.ndarray, np.ndarr
                 x, y = float(row[lon]), float(row[lat])
                 w = 1.0 if wcol is None else float(row[wcol])
             except (TypeError, ValueError):
-                raise InstanceError(
+                raise InputError(
                     f"{p.name} line {row_no}: lon, lat{' and ' + wcol if wcol else ''} must be numbers",
                     field,
                 ) from None
             if not (-180 <= x <= 180 and -90 <= y <= 90):
-                raise InstanceError(f"{p.name} line {row_no}: ({x}, {y}) is not a lon/lat", field)
+                raise InputError(f"{p.name} line {row_no}: ({x}, {y}) is not a lon/lat", field)
             if not (w >= 0 and math.isfinite(w)):
-                raise InstanceError(
+                raise InputError(
                     f"{p.name} line {row_no}: {wcol} must be a finite number >= 0", field
                 )
             pts.append((x, y))
             ws.append(w)
     if not pts:
-        raise InstanceError(f"{p.name} holds no points", field)
+        raise InputError(f"{p.name} holds no points", field)
     return np.array(pts, dtype=float), np.array(ws, dtype=float)
 
 

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from mobopt.core.errors import InstanceError
+from mobopt.core.errors import InputError
 from mobopt.core.results import Status, Stop
 
 __all__ = [
@@ -148,7 +148,7 @@ def installed() -> dict[str, str]:
 
 
 def check_solver(name: str | None, field: str = "--solver") -> str:
-    """``name`` in canonical form; an unknown or missing solver is an InstanceError naming it
+    """``name`` in canonical form; an unknown or missing solver is an InputError naming it
     and the installed ones."""
     if name is None:
         return "highs"
@@ -157,10 +157,10 @@ def check_solver(name: str | None, field: str = "--solver") -> str:
         return key  # only the asked solver is probed on the way in
     listed = ", ".join(installed()) or "none"
     if key not in SOLVERS:
-        raise InstanceError(
+        raise InputError(
             f"unknown solver {name!r} (known: {', '.join(SOLVERS)}; installed: {listed})", field
         )
-    raise InstanceError(f"solver {key!r} is not installed here (installed: {listed})", field)
+    raise InputError(f"solver {key!r} is not installed here (installed: {listed})", field)
 
 
 @contextlib.contextmanager
