@@ -46,16 +46,16 @@ from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra
 
 from mobopt.geometry.arcs import Arc
-from mobopt.geometry.intersect import _arcs_hit_polygon, _pad, _psd, _segments_hit_polygon
+from mobopt.geometry.intersect import _arcs_hit_polygon, _pad, _segments_hit_polygon
 from mobopt.geometry.paths import Piece
 from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import EPS, TWO_PI, Pose, as_point
 from mobopt.geometry.segments import Line
 from mobopt.geometry.tangents import DIRECTION_PAIRS, pose_circles, tangent_matrix
+from mobopt.geometry.visibility import candidate_pairs, overlap_pairs, segment_hits, tangent_pairs
 
 __all__ = ["TangentGraph", "build_tangent_graph", "shortest_path"]
 
-_CHUNK = 1 << 20  # elements per vectorised block (bounds memory)
 
 
 @dataclass(eq=False)
@@ -194,6 +194,8 @@ def build_tangent_graph(
     turning_radius: float | None = None,
     forbidden: str | Iterable[int] = "all",
     tol: float | None = None,
+    candidates: str = "visible",
+    region=None,
 ) -> TangentGraph:
     r"""Build the heading-consistent tangent graph.
 
@@ -213,6 +215,15 @@ def build_tangent_graph(
         turning circles never).
     tol : float, optional
         Length tolerance; default ``EPS * scale`` with ``scale`` the largest coordinate/radius.
+    candidates : "visible" or "all"
+        Which ordered pairs of elements get their tangents computed and tested. ``"all"``: every
+        pair (:func:`~mobopt.geometry.tangents.tangent_matrix`, quadratic memory). ``"visible"``
+        (default): only the pairs :func:`~mobopt.geometry.visibility.candidate_pairs` cannot prove
+        blocked; the free tangents are the same.
+    region : ConvexRegion, optional
+        With ``"visible"``: the polygon every edge must end in (the graph is meant for
+        :func:`~mobopt.geometry.regions.restrict_to_region`); its walls help prove long tangents
+        blocked, so tangents that leave it may be left out. The graph is not restricted here.
 
     Returns
     -------
@@ -321,16 +332,12 @@ def build_tangent_graph(
     poly_of = np.array(poly_of, dtype=int)
 
     # ---- (a) tangent edges -------------------------------------------------------------------
-    tm = tangent_matrix(C, Rr, tol=t)
-    valid = np.isfinite(tm.length)
+    if candidates not in ("visible", "all"):
+        raise ValueError(f"candidates must be 'visible' or 'all', got {candidates!r}")
     sp = np.array(DIRECTION_PAIRS)
-    valid &= ~((sp[:, 0] == -1)[:, None, None] & is_pt[None, :, None])
-    valid &= ~((sp[:, 1] == -1)[:, None, None] & is_pt[None, None, :])
-    q, I, J = np.nonzero(valid)
-    L = tm.length[q, I, J]
-    P1 = tm.start[q, I, J]
-    P2 = tm.end[q, I, J]
-    H = tm.heading[q, I, J]
+    q, I, J, L, P1, P2, H = _tangent_candidates(C, Rr, forb, t, sp, candidates, region)
+    valid = ~((sp[q, 0] == -1) & is_pt[I]) & ~((sp[q, 1] == -1) & is_pt[J])
+    q, I, J, L, P1, P2, H = (x[valid] for x in (q, I, J, L, P1, P2, H))
     S1 = np.where(is_pt[I], 0, sp[q, 0])
     S2 = np.where(is_pt[J], 0, sp[q, 1])
     keep = np.ones(len(q), dtype=bool)
@@ -352,20 +359,9 @@ def build_tangent_graph(
     # forbidden disks (input circles marked forbidden, obstacle disks)
     F = np.flatnonzero(forb)
     if F.size:
-        lo_f, hi_f = C[F] - Rr[F, None], C[F] + Rr[F, None]
         sel = np.flatnonzero(keep)
-        step = max(1, _CHUNK // F.size)
-        for k0 in range(0, sel.size, step):
-            s_ = sel[k0 : k0 + step]
-            lo, hi = np.minimum(P1[s_], P2[s_]), np.maximum(P1[s_], P2[s_])
-            # bounding boxes first: only overlapping (tangent, disk) pairs get the exact test
-            cand = _boxes_overlap(lo, hi, lo_f, hi_f)
-            cand &= (F[None, :] != I[s_, None]) & (F[None, :] != J[s_, None])
-            a_, b_ = np.nonzero(cand)
-            if a_.size:
-                f_ = F[b_]
-                hit = _psd(C[f_], P1[s_[a_]], P2[s_[a_]]) < Rr[f_] - t
-                keep[s_[a_[hit]]] = False
+        hit = segment_hits(C, Rr, forb, P1[sel], P2[sel], I[sel], J[sel], t)
+        keep[sel[hit]] = False
     for p, poly in enumerate(polys):
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(keep & (poly_of[I] != p) & (poly_of[J] != p))
@@ -470,17 +466,7 @@ def build_tangent_graph(
     arc_e = node_element[arc_u] if len(arc_u) else np.zeros(0, dtype=int)
     akeep = np.ones(len(arc_u), dtype=bool)
     if F.size and len(arc_u):
-        step = max(1, _CHUNK // F.size)
-        for k0 in range(0, len(arc_u), step):
-            s_ = np.arange(k0, min(len(arc_u), k0 + step))
-            e_ = arc_e[s_]
-            cand = _boxes_overlap(C[e_] - Rr[e_, None], C[e_] + Rr[e_, None], lo_f, hi_f)
-            cand &= F[None, :] != e_[:, None]
-            a_, b_ = np.nonzero(cand)
-            if a_.size:
-                f_, ea_ = F[b_], e_[a_]
-                hit = _pad(C[f_], C[ea_], Rr[ea_], arc_a0[s_[a_]], arc_sw[s_[a_]]) < Rr[f_] - t
-                akeep[s_[a_[hit]]] = False
+        akeep &= ~_arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t)
     for poly in polys:
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(akeep)
@@ -538,6 +524,48 @@ def build_tangent_graph(
         _edge_a=ea,
         _edge_b=eb,
     )
+
+
+def _tangent_candidates(C, Rr, forb, t, sp, candidates, region):
+    """``(q, I, J, L, P1, P2, H)`` of the tangents of the candidate pairs (all, or visible)."""
+    E = C.shape[0]
+    if candidates == "all" or E < 3:
+        tm = tangent_matrix(C, Rr, tol=t)
+        q, I, J = np.nonzero(np.isfinite(tm.length))
+        return (
+            q,
+            I,
+            J,
+            tm.length[q, I, J],
+            tm.start[q, I, J],
+            tm.end[q, I, J],
+            tm.heading[q, I, J],
+        )
+    walls = None
+    if region is not None and getattr(region, "is_polygon", False):
+        walls = (np.asarray(region.normals), np.asarray(region.offsets), 20 * t)
+    I, J, _ = candidate_pairs(C, Rr, forb, np.arange(E), t, walls)
+    return tangent_pairs(C, Rr, I, J, sp, t)
+
+
+def _arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t):
+    """Whether each arc (on element ``arc_e``) comes closer than ``R_f - t`` to the centre of a
+    forbidden disk ``f``: only disks overlapping the arc's circle are tested."""
+    hit = np.zeros(len(arc_e), dtype=bool)
+    ee, ff = overlap_pairs(C, Rr, np.unique(arc_e), forb)
+    if ee.size == 0:
+        return hit
+    # arcs of each element, grouped: expand (arc, disk overlapping its element)
+    o = np.argsort(arc_e, kind="stable")
+    first = np.searchsorted(arc_e[o], np.arange(C.shape[0] + 1))
+    cnt = first[ee + 1] - first[ee]
+    pair_f = np.repeat(ff, cnt)
+    pos = np.arange(pair_f.size) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(first[ee], cnt)
+    a_ = o[pos]
+    e_ = arc_e[a_]
+    bad = _pad(C[pair_f], C[e_], Rr[e_], arc_a0[a_], arc_sw[a_]) < Rr[pair_f] - t
+    hit[a_[bad]] = True
+    return hit
 
 
 def _resolve(graph: TangentGraph, spec, what: str) -> np.ndarray:

@@ -236,6 +236,7 @@ def _graph(inst: MinThreatInstance, theta: float):
         goal=tuple(inst.destination),
         turning_radius=inst.turn_radius,
         forbidden="all",
+        region=inst.region,
     )
     g = restrict_to_region(g, inst.region, min_arc_radius=inst.turn_radius)
     return g, keep
