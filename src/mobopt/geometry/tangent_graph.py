@@ -52,10 +52,9 @@ from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import EPS, TWO_PI, Pose, as_point
 from mobopt.geometry.segments import Line
 from mobopt.geometry.tangents import DIRECTION_PAIRS, pose_circles, tangent_matrix
-from mobopt.geometry.visibility import candidate_pairs, overlap_pairs, segment_hits, tangent_pairs
+from mobopt.geometry.visibility import candidate_tangents, overlap_pairs, segment_hits
 
 __all__ = ["TangentGraph", "build_tangent_graph", "shortest_path"]
-
 
 
 @dataclass(eq=False)
@@ -218,7 +217,7 @@ def build_tangent_graph(
     candidates : "visible" or "all"
         Which ordered pairs of elements get their tangents computed and tested. ``"all"``: every
         pair (:func:`~mobopt.geometry.tangents.tangent_matrix`, quadratic memory). ``"visible"``
-        (default): only the pairs :func:`~mobopt.geometry.visibility.candidate_pairs` cannot prove
+        (default): only the pairs :func:`~mobopt.geometry.visibility.candidate_tangents` cannot prove
         blocked; the free tangents are the same.
     region : ConvexRegion, optional
         With ``"visible"``: the polygon every edge must end in (the graph is meant for
@@ -544,8 +543,7 @@ def _tangent_candidates(C, Rr, forb, t, sp, candidates, region):
     walls = None
     if region is not None and getattr(region, "is_polygon", False):
         walls = (np.asarray(region.normals), np.asarray(region.offsets), 20 * t)
-    I, J, _ = candidate_pairs(C, Rr, forb, np.arange(E), t, walls)
-    return tangent_pairs(C, Rr, I, J, sp, t)
+    return candidate_tangents(C, Rr, forb, sp, t, walls)
 
 
 def _arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t):

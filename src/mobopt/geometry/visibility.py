@@ -67,13 +67,14 @@ from mobopt.geometry.primitives import TWO_PI
 
 __all__ = [
     "tangent_pairs",
-    "reach_radii",
-    "candidate_pairs",
+    "candidate_tangents",
     "segment_hits",
     "overlap_pairs",
 ]
 
 _EPS_ANGLE = 1e-9
+#: nearest-disk counts of the envelope tiers of :func:`candidate_tangents`
+TIERS = (24, 160)
 _GROUP_STRIDE = 8.0  # > 2 pi: keeps the running maximum of one group out of the next
 
 
@@ -81,8 +82,8 @@ def tangent_pairs(C, R, I, J, sp, tol):
     r"""The four directed common tangents of each ordered pair ``(I[m], J[m])``.
 
     Same closed form as :func:`~mobopt.geometry.tangents.tangent_matrix` (direction pairs ``sp``,
-    shape (4, 2)), on (4, m) arrays; returns ``(q, I, J, L, P1, P2, H)`` for the tangents that
-    exist (``q`` the direction-pair index).
+    shape (4, 2)), on (4, m) arrays; returns ``(q, col, I, J, L, P1, P2, H)`` for the tangents that
+    exist (``q`` the direction-pair index, ``col`` the index of the pair).
     """
     I = np.asarray(I, dtype=np.int64)
     J = np.asarray(J, dtype=np.int64)
@@ -106,250 +107,275 @@ def tangent_pairs(C, R, I, J, sp, tol):
     P2 = P1 + L[:, None] * u
     H = np.mod(np.arctan2(u[:, 1], u[:, 0]), TWO_PI)
     H[H >= TWO_PI] = 0.0
-    return q, Ii, Jj, L, P1, P2, H
-
-
-def _wrap_intervals(g, a, b):
-    """Closed intervals ``[a, b]`` (b - a < 2 pi, any real a) as pieces inside [0, 2 pi]."""
-    a0 = np.mod(a, TWO_PI)
-    b0 = a0 + (b - a)
-    over = b0 > TWO_PI
-    ga = np.concatenate([g, g[over]])
-    aa = np.concatenate([a0, np.zeros(int(over.sum()))])
-    bb = np.concatenate([np.minimum(b0, TWO_PI), b0[over] - TWO_PI])
-    return ga, aa, bb
-
-
-def _covered(n_groups, g, a, b):
-    """Whether the closed intervals ``[a, b]`` of each group cover [0, 2 pi]."""
-    full = np.zeros(n_groups, dtype=bool)
-    whole = (b - a) >= TWO_PI
-    full[g[whole]] = True
-    keep = ~whole & (b > a)
-    g, a, b = _wrap_intervals(g[keep], a[keep], b[keep])
-    if g.size == 0:
-        return full
-    o = np.lexsort((a, g))
-    g, a, b = g[o], a[o], b[o]
-    A = a + _GROUP_STRIDE * g
-    B = np.maximum.accumulate(b + _GROUP_STRIDE * g)
-    first = np.r_[True, g[1:] != g[:-1]]
-    last = np.r_[g[1:] != g[:-1], True]
-    gap = np.zeros(g.size, dtype=bool)
-    gap[first] = a[first] > 0.0
-    inner = ~first
-    gap[inner] = A[inner] > B[np.flatnonzero(inner) - 1]
-    ok_end = np.zeros(n_groups, dtype=bool)
-    ok_end[g[last]] = B[last] >= _GROUP_STRIDE * g[last] + TWO_PI
-    bad = np.zeros(n_groups, dtype=bool)
-    np.logical_or.at(bad, g[gap], True)
-    present = np.zeros(n_groups, dtype=bool)
-    present[g] = True
-    return full | (present & ok_end & ~bad)
+    return q, col, Ii, Jj, L, P1, P2, H
 
 
 def _blocked_intervals(C, R, ii, kk, sigma, rk):
-    """Blocked heading intervals (as ``(lo, hi)`` in phi) of the rays of family ``sigma`` from
-    circle ``ii`` by disk ``kk`` of margin radius ``rk`` (module docstring), ahead and inside."""
+    """Blocked heading intervals ``(lo, hi, dist, pair)`` of the rays of family ``sigma`` from
+    element ``ii`` by disk ``kk`` of margin radius ``rk`` (module docstring): *ahead* (blocking
+    every tangent longer than ``dist = d``) and *inside* (``dist = 0``)."""
     w = C[kk] - C[ii]
     d = np.hypot(w[:, 0], w[:, 1])
     psi = np.arctan2(w[:, 1], w[:, 0])
     ri = R[ii]
-    los, his = [], []
+    m_ = len(ii)
     with np.errstate(invalid="ignore", divide="ignore"):
         lo = np.clip((sigma * ri - rk) / d, -1.0, 1.0)
         hi = np.clip((sigma * ri + rk) / d, -1.0, 1.0)
         ok = (rk > 0) & (d > 0) & (lo < hi)
         # theta in (asin lo, asin hi) -> phi = psi - theta in (psi - asin hi, psi - asin lo)
-        los.append(np.where(ok, psi - np.arcsin(hi), np.nan))
-        his.append(np.where(ok, psi - np.arcsin(lo), np.nan))
-        m = (ri * ri + d * d - rk * rk) / (2 * ri * d)
+        a1, b1 = psi - np.arcsin(hi), psi - np.arcsin(lo)
         inside_all = (rk > 0) & (ri + d < rk)
-        ok2 = (rk > 0) & (d > 0) & (m < 1.0) & ~inside_all
+        m = (ri * ri + d * d - rk * rk) / (2 * ri * d)
+        ok2 = (rk > 0) & (ri > 0) & (d > 0) & (m < 1.0) & ~inside_all
         am = np.arcsin(np.clip(m, -1.0, 1.0))
-        if sigma > 0:  # sin(theta) > m: theta in (am, pi - am)
-            l2, h2 = psi - (math.pi - am), psi - am
-        else:  # sin(theta) < -m: theta in (-pi + am, -am)
-            l2, h2 = psi + am, psi + math.pi - am
-        los.append(np.where(ok2, l2, np.nan))
-        his.append(np.where(ok2, h2, np.nan))
-        los.append(np.where(inside_all, psi - math.pi, np.nan))
-        his.append(np.where(inside_all, psi + math.pi + 2 * _EPS_ANGLE, np.nan))
-    return np.concatenate(los), np.concatenate(his), np.tile(np.arange(len(ii)), 3)
+    if sigma > 0:  # sin(theta) > m: theta in (am, pi - am)
+        a2, b2 = psi - (math.pi - am), psi - am
+    else:  # sin(theta) < -m: theta in (-pi + am, -am)
+        a2, b2 = psi + am, psi + math.pi - am
+    a3, b3 = psi - math.pi, psi + math.pi + 4 * _EPS_ANGLE
+    idx = np.arange(m_)
+    sel = [ok, ok2, inside_all]
+    los = np.concatenate([a[s] for a, s in zip((a1, a2, a3), sel)])
+    his = np.concatenate([b[s] for b, s in zip((b1, b2, b3), sel)])
+    dist = np.concatenate([d[ok], np.zeros(int(ok2.sum()) + int(inside_all.sum()))])
+    pair = np.concatenate([idx[s] for s in sel])
+    return los, his, dist, pair
 
 
-def reach_radii(C, R, forbidden, candidates, rho, tol, walls=None):
-    r"""For each circle in ``candidates``: True when every tangent ray leaving it longer than
-    ``rho`` is proven blocked (module docstring), else False.
-
-    Parameters
-    ----------
-    C, R : ndarray
-        Centres (E, 2) and radii (E,).
-    forbidden : ndarray of bool
-        The blocking disks.
-    candidates : ndarray of int
-        Circles to prove (radius > 0).
-    rho : float
-    tol : float
-        The graph's length tolerance.
-    walls : (normals (K, 2), offsets (K,), tau) or None
-        A convex region every edge must end in, with its end-point tolerance.
-    """
-    candidates = np.asarray(candidates, dtype=np.int64)
-    nc = candidates.size
-    if nc == 0:
-        return np.zeros(0, dtype=bool)
-    F = np.flatnonzero(forbidden)
-    proven = np.ones(nc, dtype=bool)
+def _envelope(C, R, forb, src, K, tol, walls, M):
+    r"""Blocking envelopes of the elements ``src``: ``beta[s, f, b]`` bounds the length of any
+    free tangent leaving ``src[s]`` in family ``f`` (:math:`\sigma = -1, +1`) with a heading in
+    bin ``b`` of ``M`` equal bins of :math:`[0, 2\pi)` (``inf``: nothing proven). Only intervals
+    that contain a whole bin count, so the envelope is conservative. Uses the ``K`` forbidden
+    disks nearest to each source, and the walls."""
+    ns = src.size
+    beta = np.full((ns, 2, M), np.inf)
+    dK = np.full(ns, np.inf)
+    F = np.flatnonzero(forb)
+    width = TWO_PI / M
     if F.size:
-        tree = cKDTree(C[F])
-        nb = tree.query_ball_point(C[candidates], rho, return_sorted=False)
-        cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=nc)
-        rows = np.repeat(np.arange(nc), cnt)
-        kk = F[np.concatenate([np.asarray(x, dtype=np.int64) for x in nb])] if cnt.sum() else F[:0]
-        ii = candidates[rows]
+        kq = min(K + 1, F.size)
+        dd, nb = cKDTree(C[F]).query(C[src], k=kq)
+        nb = np.asarray(nb).reshape(ns, kq)
+        if F.size > K + 1:
+            dK = np.asarray(dd).reshape(ns, kq)[:, -1]
+        rows = np.repeat(np.arange(ns), kq)
+        kk = F[nb.reshape(-1)]
+        ii = src[rows]
         sel = kk != ii
         rows, ii, kk = rows[sel], ii[sel], kk[sel]
-    else:
-        rows = ii = kk = np.zeros(0, dtype=np.int64)
-    rk = R[kk] - 2 * tol
-    for sigma in (-1.0, 1.0):
-        lo, hi, idx = _blocked_intervals(C, R, ii, kk, sigma, rk)
-        g = rows[idx]
-        good = np.isfinite(lo)
-        g, lo, hi = g[good], lo[good] + _EPS_ANGLE, hi[good] - _EPS_ANGLE
-        if walls is not None:
-            normals, offsets, tau = walls
-            alpha = np.arctan2(normals[:, 1], normals[:, 0])
-            gap = offsets[None, :] + tau - C[candidates] @ normals.T + R[candidates][:, None]
-            kap = gap / rho
-            okw = (gap > 0) & (kap < 1.0)
-            r_, w_ = np.nonzero(okw)
-            half = np.arccos(kap[r_, w_])
-            g = np.concatenate([g, r_])
-            lo = np.concatenate([lo, alpha[w_] - half + _EPS_ANGLE])
-            hi = np.concatenate([hi, alpha[w_] + half - _EPS_ANGLE])
-        proven &= _covered(nc, g, lo, hi)
-    return proven
+        rk = R[kk] - 2 * tol
+        for f, sigma in enumerate((-1.0, 1.0)):
+            lo, hi, dist, pair = _blocked_intervals(C, R, ii, kk, sigma, rk[:])
+            lo, hi = lo + _EPS_ANGLE, hi - _EPS_ANGLE
+            b0 = np.ceil(lo / width).astype(np.int64)
+            cnt = np.minimum(np.floor(hi / width).astype(np.int64) - b0, M)
+            good = cnt > 0
+            b0, cnt, dist, pair = b0[good], cnt[good], dist[good], pair[good]
+            rep = np.repeat(np.arange(b0.size), cnt)
+            b = np.mod(b0[rep] + np.arange(rep.size) - np.repeat(np.cumsum(cnt) - cnt, cnt), M)
+            flat = beta[:, f, :].copy().reshape(-1)
+            np.minimum.at(flat, rows[pair[rep]] * M + b, dist[rep])
+            beta[:, f, :] = flat.reshape(ns, M)
+    if walls is not None:
+        normals, offsets, tau = walls
+        alpha = np.arctan2(normals[:, 1], normals[:, 0])
+        g = offsets[None, :] + tau - C[src] @ normals.T + R[src][:, None]  # (ns, W)
+        edges = np.arange(M + 1) * width
+        c = np.cos(edges[None, :] - alpha[:, None])  # (W, M + 1)
+        cmin = np.minimum(c[:, :-1], c[:, 1:])
+        opposite = np.mod(alpha + math.pi, TWO_PI)
+        has_opp = (edges[None, :-1] <= opposite[:, None]) & (opposite[:, None] <= edges[None, 1:])
+        cmin = np.where(has_opp, -1.0, cmin)  # (W, M)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bw = np.where(
+                g[:, :, None] <= 0,
+                0.0,
+                np.where(cmin[None] > 0, g[:, :, None] / cmin[None], np.inf),
+            ).min(axis=1)  # (ns, M)
+        beta = np.minimum(beta, bw[:, None, :])
+    return beta, dK
 
 
-def candidate_pairs(C, R, forbidden, provable, tol, walls=None, spacing=None):
-    r"""Ordered pairs ``(I, J)`` whose tangents may be free (module docstring).
-
-    Circles in ``provable`` (radius > 0) are tried at :math:`\rho = 3, 6, 12` times ``spacing``
-    (default: the median nearest-neighbour distance of the forbidden disks plus twice their median
-    radius); the others, and those never proven, are paired with every circle.
-    Returns ``(I, J, n_unproven)``.
-    """
+def _far_pairs(C, R, src, finite, cm, rmax, tol, cwidth):
+    """``(i, j)`` for the open sources ``src`` and every element ``j`` beyond their near reach
+    whose heading window (where all tangents between the two point) meets, at ``i`` and read
+    backwards at ``j``, a coarse bin of ``cm`` (the envelope's maximum over blocks of bins) long
+    enough to let a tangent through."""
     E = C.shape[0]
-    provable = np.asarray(provable, dtype=np.int64)
-    F = np.flatnonzero(forbidden)
-    if spacing is None:
-        if F.size >= 2:
-            dd, _ = cKDTree(C[F]).query(C[F], k=2)
-            spacing = float(np.median(dd[:, 1]) + 2 * np.median(R[F]))
-        else:
-            spacing = math.inf
-    reach = np.full(E, math.inf)
-    todo = provable
-    if math.isfinite(spacing) and spacing > 0:
-        for mult in (3.0, 6.0, 12.0):
-            if todo.size == 0:
-                break
-            rho = mult * spacing
-            ok = reach_radii(C, R, forbidden, todo, rho, tol, walls)
-            reach[todo[ok]] = rho
-            todo = todo[~ok]
+    nblk = cm.shape[1]
+    rr = np.repeat(np.arange(src.size), E)
+    jj = np.tile(np.arange(E, dtype=np.int64), src.size)
+    ii = src[rr]
+    w = C[jj] - C[ii]
+    d = np.hypot(w[:, 0], w[:, 1])
+    far = d > np.maximum(finite[rr], 0.0) + R[ii] + rmax + tol
+    jj, ii, w, d = jj[far], ii[far], w[far], d[far]
+    psi = np.mod(np.arctan2(w[:, 1], w[:, 0]), TWO_PI)
+    delta = np.arcsin(np.minimum(1.0, (R[ii] + R[jj]) / d))
+    need = d - R[ii] - R[jj] - tol
+    ok = np.ones(d.size, dtype=bool)
+    for ee, ang in ((ii, psi), (jj, psi + math.pi)):
+        c0 = np.floor((ang - delta) / cwidth).astype(np.int64)
+        c1 = np.floor((ang + delta) / cwidth).astype(np.int64)
+        top = np.maximum(cm[ee, np.mod(c0, nblk)], cm[ee, np.mod(c1, nblk)])
+        ok &= ((c1 - c0) > 1) | (top >= need)
+    return ii[ok], jj[ok]
+
+
+def _coarse_max(beta, block):
+    ns, nf, M = beta.shape
+    return beta.reshape(ns, nf, M // block, block).max(axis=3)
+
+
+def candidate_tangents(C, R, forb, sp, tol, walls=None, M=256, tiers=None):
+    r"""The tangents that may be free: ``(q, I, J, L, P1, P2, H)`` (module docstring).
+
+    Every element is a source. Its envelope (:func:`_envelope`) is built from its ``tiers[0]``
+    nearest forbidden disks; sources with bins still open are re-done with the next tier; after
+    the last, their open bins are checked against every other element. A pair is kept when a
+    tangent of it may be shorter than the envelope at its heading; the tangents of the kept pairs
+    are then filtered by the envelope exactly.
+    """
+    tiers = TIERS if tiers is None else tiers
+    E = C.shape[0]
+    width = TWO_PI / M
+    block = 8
     rmax = float(R.max()) if E else 0.0
     tree = cKDTree(C)
-    Is, Js = [], []
-    for rho in np.unique(reach[np.isfinite(reach)]):
-        src = np.flatnonzero(reach == rho)
-        nb = tree.query_ball_point(C[src], rho + R[src] + rmax + tol, return_sorted=False)
-        cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=src.size)
-        Is.append(np.repeat(src, cnt))
-        Js.append(np.concatenate([np.asarray(x, dtype=np.int64) for x in nb]))
-    glob = np.flatnonzero(~np.isfinite(reach))
-    if glob.size:
-        Is.append(np.repeat(glob, E))
-        Js.append(np.tile(np.arange(E, dtype=np.int64), glob.size))
-    if not Is:
-        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), 0
-    I = np.concatenate(Is)
-    J = np.concatenate(Js)
+    beta_all = np.full((E, 2, M), np.inf)
+    todo = np.arange(E, dtype=np.int64)
+    near = np.full(E, np.inf)  # the reach of the near pairs: the first tier's disks
+    pair_i, pair_j = [], []
+    for t_i, K in enumerate(tiers):
+        if todo.size == 0:
+            break
+        beta, dK = _envelope(C, R, forb, todo, K, tol, walls, M)
+        beta_all[todo] = beta
+        if t_i == 0:
+            near[todo] = dK
+        # bins whose bound exceeds the first tier's disks count as open: their long tangents
+        # are looked for among the far pairs of the last tier
+        bmax = beta.max(axis=(1, 2))
+        finite = np.minimum(bmax, near[todo])
+        is_open = bmax > finite
+        last = t_i == len(tiers) - 1
+        done = ~is_open | last
+        src_rows = np.flatnonzero(done)
+        # near pairs: every element within reach of the finite envelope
+        reach = np.maximum(finite[src_rows], 0.0) + R[todo[src_rows]] + rmax + tol
+        nb = tree.query_ball_point(C[todo[src_rows]], reach, return_sorted=False)
+        cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=src_rows.size)
+        pair_i.append(todo[np.repeat(src_rows, cnt)])
+        pair_j.append(
+            np.concatenate([np.asarray(x, dtype=np.int64) for x in nb]) if cnt.sum() else todo[:0]
+        )
+        if last and is_open.any():
+            # open sources of the last tier: every element beyond reach whose heading window
+            # meets a bin long enough at both ends
+            cm = _coarse_max(beta_all, block).max(axis=1)  # (E, M / block)
+            orow = np.flatnonzero(is_open)
+            step = max(1, (1 << 21) // max(E, 1))
+            for o0 in range(0, orow.size, step):
+                fi, fj = _far_pairs(
+                    C,
+                    R,
+                    todo[orow[o0 : o0 + step]],
+                    finite[orow[o0 : o0 + step]],
+                    cm,
+                    rmax,
+                    tol,
+                    width * block,
+                )
+                pair_i.append(fi)
+                pair_j.append(fj)
+        todo = todo[~done]
+    I = np.concatenate(pair_i) if pair_i else np.zeros(0, dtype=np.int64)
+    J = np.concatenate(pair_j) if pair_j else np.zeros(0, dtype=np.int64)
     sel = I != J
-    n_unproven = int(np.isin(provable, glob).sum())
-    return I[sel], J[sel], n_unproven
+    I, J = I[sel], J[sel]
+    q, _, Ii, Jj, L, P1, P2, H = tangent_pairs(C, R, I, J, sp, tol)
+    # both ends: the tangent leaves Ii (family of sigma = -s1) with heading H, and, read
+    # backwards, leaves Jj (sigma = s2) with heading H + pi
+    b = np.minimum((H / width).astype(np.int64), M - 1)
+    rb = np.mod(b + M // 2, M)
+    fam_i = (sp[q, 0] < 0).astype(np.int64)
+    fam_j = (sp[q, 1] > 0).astype(np.int64)
+    keep = (L <= beta_all[Ii, fam_i, b]) & (L <= beta_all[Jj, fam_j, rb])
+    return tuple(x[keep] for x in (q, Ii, Jj, L, P1, P2, H))
 
 
 class _Grid:
     """Forbidden disks hashed by centre into square cells of side ``h``."""
 
-    def __init__(self, C, R, F, h):
-        self.F = F
+    def __init__(self, C, F, h):
         self.h = h
-        self.origin = C[F].min(axis=0) if F.size else np.zeros(2)
+        self.origin = C[F].min(axis=0) - h
         cell = np.floor((C[F] - self.origin) / h).astype(np.int64)
-        self.nx = int(cell[:, 0].max()) + 1 if F.size else 1
-        self.ny = int(cell[:, 1].max()) + 1 if F.size else 1
+        self.nx = int(cell[:, 0].max()) + 2
+        self.ny = int(cell[:, 1].max()) + 2
         key = cell[:, 0] * self.ny + cell[:, 1]
         o = np.argsort(key, kind="stable")
-        self.sorted_disks = F[o]
-        self.start = np.searchsorted(key[o], np.arange(self.nx * self.ny + 1))
+        self.disks = F[o]
+        self.first = np.searchsorted(key[o], np.arange(self.nx * self.ny + 1))
 
-    def pairs(self, lo, hi):
-        """``(item, disk)`` for every item box ``[lo, hi]`` and disk whose centre cell it meets."""
-        g0 = np.floor((lo - self.origin) / self.h).astype(np.int64)
-        g1 = np.floor((hi - self.origin) / self.h).astype(np.int64)
-        g0[:, 0] = np.clip(g0[:, 0], 0, self.nx - 1)
-        g1[:, 0] = np.clip(g1[:, 0], -1, self.nx - 1)
-        g0[:, 1] = np.clip(g0[:, 1], 0, self.ny - 1)
-        g1[:, 1] = np.clip(g1[:, 1], -1, self.ny - 1)
-        wx = np.maximum(g1[:, 0] - g0[:, 0] + 1, 0)
-        wy = np.maximum(g1[:, 1] - g0[:, 1] + 1, 0)
-        ncell = wx * wy
-        item = np.repeat(np.arange(lo.shape[0]), ncell)
-        off = np.arange(item.size) - np.repeat(np.cumsum(ncell) - ncell, ncell)
-        cx = g0[item, 0] + off // np.maximum(wy[item], 1)
-        cy = g0[item, 1] + off % np.maximum(wy[item], 1)
-        key = cx * self.ny + cy
-        a, b = self.start[key], self.start[key + 1]
+    def near(self, item, pts):
+        """``(item, disk)`` for every point ``pts[m]`` (labelled ``item[m]``) and every disk whose
+        centre lies in the 3 x 3 cells around the point's cell."""
+        cell = np.floor((pts - self.origin) / self.h).astype(np.int64)
+        inside = (
+            (cell[:, 0] >= -1)
+            & (cell[:, 0] <= self.nx)
+            & (cell[:, 1] >= -1)
+            & (cell[:, 1] <= self.ny)
+        )
+        item, cell = item[inside], cell[inside]
+        its, keys = [], []
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                cx, cy = cell[:, 0] + dx, cell[:, 1] + dy
+                ok = (cx >= 0) & (cx < self.nx) & (cy >= 0) & (cy < self.ny)
+                its.append(item[ok])
+                keys.append(cx[ok] * self.ny + cy[ok])
+        it, key = np.concatenate(its), np.concatenate(keys)
+        a, b = self.first[key], self.first[key + 1]
         cnt = b - a
-        it = np.repeat(item, cnt)
+        it = np.repeat(it, cnt)
         pos = np.arange(it.size) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(a, cnt)
-        return it, self.sorted_disks[pos]
+        return it, self.disks[pos]
 
 
-def segment_hits(C, R, forbidden, P1, P2, I, J, tol, chunk=1 << 21):
-    """Whether each segment ``[P1, P2]`` (leaving element ``I``, reaching ``J``) comes closer
-    than ``R_f - tol`` to the centre of a forbidden disk ``f`` other than ``I`` and ``J``."""
+def segment_hits(C, R, forbidden, P1, P2, I, J, tol, chunk=1 << 20):
+    r"""Whether each segment ``[P1, P2]`` (leaving element ``I``, reaching ``J``) comes closer
+    than ``R_f - tol`` to the centre of a forbidden disk ``f`` other than ``I`` and ``J``.
+
+    Points are sampled along each segment at most ``h / 2`` apart, ``h = 2 max R_f`` the cell
+    side of a grid of the disk centres: a disk that meets the segment has its centre within
+    :math:`R_f + h/4 < h` of a sample, hence in the 3 x 3 cells around it; only those disks get
+    the exact distance test."""
     F = np.flatnonzero(forbidden)
-    hit = np.zeros(P1.shape[0], dtype=bool)
-    if F.size == 0 or P1.shape[0] == 0:
+    n = P1.shape[0]
+    hit = np.zeros(n, dtype=bool)
+    if F.size == 0 or n == 0:
         return hit
-    rmax = float(R[F].max())
-    h = max(2.0 * rmax, float(np.median(np.hypot(*(P2 - P1).T))) / 2, 1e-9)
-    grid = _Grid(C, R, F, h)
-    lo = np.minimum(P1, P2) - rmax
-    hi = np.maximum(P1, P2) + rmax
-    # blocks of about ``chunk`` (segment, cell) pairs bound the memory
-    w = np.cumsum((np.floor(hi / h) - np.floor(lo / h) + 1).prod(axis=1))
-    cuts = np.searchsorted(w, np.arange(chunk, w[-1], chunk))
-    bounds = np.unique(np.r_[0, cuts, P1.shape[0]])
+    h = max(2.0 * float(R[F].max()), 1e-9)
+    grid = _Grid(C, F, h)
+    L = np.hypot(*(P2 - P1).T)
+    ns = np.ceil(L / (h / 2)).astype(np.int64) + 1  # samples per segment, ends included
+    cum = np.cumsum(ns)
+    cuts = np.searchsorted(cum, np.arange(chunk, cum[-1], chunk))
+    bounds = np.unique(np.r_[0, cuts, n])
     for s0, s1 in zip(bounds[:-1], bounds[1:]):
-        it, f = grid.pairs(lo[s0:s1], hi[s0:s1])
-        it += s0
+        k = ns[s0:s1]
+        item = np.repeat(np.arange(s0, s1), k)
+        frac = (np.arange(item.size) - np.repeat(np.cumsum(k) - k, k)) / np.repeat(
+            np.maximum(k - 1, 1), k
+        )
+        pts = P1[item] + frac[:, None] * (P2[item] - P1[item])
+        it, f = grid.near(item, pts)
         sel = (f != I[it]) & (f != J[it])
         it, f = it[sel], f[sel]
-        # the box of the segment itself against the disk's box, then the exact distance
-        box = (
-            (C[f, 0] + R[f] >= lo[it, 0] + rmax)
-            & (C[f, 0] - R[f] <= hi[it, 0] - rmax)
-            & (C[f, 1] + R[f] >= lo[it, 1] + rmax)
-            & (C[f, 1] - R[f] <= hi[it, 1] - rmax)
-        )
-        it, f = it[box], f[box]
         if it.size:
             bad = _psd(C[f], P1[it], P2[it]) < R[f] - tol
             hit[it[bad]] = True
