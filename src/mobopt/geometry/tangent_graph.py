@@ -46,7 +46,8 @@ from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra
 
 from mobopt.geometry.arcs import Arc
-from mobopt.geometry.intersect import _arcs_hit_polygon, _pad, _segments_hit_polygon
+from mobopt.geometry.distances import point_arc_distances
+from mobopt.geometry.intersect import _arcs_hit_polygon, _segments_hit_polygon
 from mobopt.geometry.paths import Piece
 from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import EPS, TWO_PI, Pose, as_point
@@ -561,7 +562,7 @@ def _arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t):
     pos = np.arange(pair_f.size) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(first[ee], cnt)
     a_ = o[pos]
     e_ = arc_e[a_]
-    bad = _pad(C[pair_f], C[e_], Rr[e_], arc_a0[a_], arc_sw[a_]) < Rr[pair_f] - t
+    bad = point_arc_distances(C[pair_f], C[e_], Rr[e_], arc_a0[a_], arc_sw[a_]) < Rr[pair_f] - t
     hit[a_[bad]] = True
     return hit
 

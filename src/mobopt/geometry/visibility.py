@@ -62,7 +62,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from mobopt.geometry.intersect import _psd
+from mobopt.geometry.distances import point_segment_distances
 from mobopt.geometry.primitives import TWO_PI
 
 __all__ = [
@@ -377,7 +377,7 @@ def segment_hits(C, R, forbidden, P1, P2, I, J, tol, chunk=1 << 20):
         sel = (f != I[it]) & (f != J[it])
         it, f = it[sel], f[sel]
         if it.size:
-            bad = _psd(C[f], P1[it], P2[it]) < R[f] - tol
+            bad = point_segment_distances(C[f], P1[it], P2[it]) < R[f] - tol
             hit[it[bad]] = True
     return hit
 
