@@ -14,6 +14,13 @@ parts:
 ``path``
     the whole ``exact`` method on larger corridors (100 / 200 / 400 agents, 80 sqrt(n) x 20 sqrt(n) m):
     the Dijkstra step dominates, its tangent graph has O(n^2) tangents.
+``scale``
+    the whole ``exact`` method at 250 / 1,000 / 4,000 / 10,000 agents at the density of
+    ``mobopt generate min-threat --agents 1000 --width 2000 --height 600`` (sides scaled by
+    sqrt(n / 1000)), each run in a fresh process (``--repeats`` runs, medians of CPU and wall
+    seconds, peak resident memory), with the pruned tangent graph (``candidates='visible'``, the
+    default) and, up to ``--full-up-to`` agents, the full one (``'all'``) on the same instance:
+    length and threat must agree.
 ``oracle``
     ``--instances`` random instances of 2-50 agents (corridors, disks, convex polygons; half with
     unequal radii): theta* against the 8-neighbour grid bottleneck (h = 1 m; it must lie in
@@ -180,18 +187,94 @@ def part_oracle(count: int) -> dict:
     return stats
 
 
+SCALE_SIZES = (250, 1000, 4000, 10000)
+
+
+def _one_run(agents: int, mode: str, seed: int) -> dict:
+    """Child process: the exact method on one generated corridor; prints a JSON line."""
+    import resource
+
+    import mobopt.solvers.min_threat as mt
+
+    side = (agents / 1000.0) ** 0.5
+    inst = instance_from_dict(
+        generate_min_threat(seed, agents=agents, width=2000.0 * side, height=600.0 * side)
+    )
+    if mode == "all":
+        build = mt.build_tangent_graph
+
+        def full(*a, **k):
+            k.pop("region", None)
+            return build(*a, candidates="all", **k)
+
+        mt.build_tangent_graph = full
+    c0, t0 = time.process_time(), time.perf_counter()
+    r = mt.exact_min_threat(inst)
+    row = {
+        "agents": agents,
+        "mode": mode,
+        "seed": seed,
+        "cpu_s": time.process_time() - c0,
+        "wall_s": time.perf_counter() - t0,
+        "status": r.status.value,
+        "threat": r.objective,
+        "length": (r.solution or {}).get("length"),
+        "peak_gib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20,
+    }
+    print(json.dumps(row), flush=True)
+    return row
+
+
+def part_scale(repeats: int, full_up_to: int, sizes=SCALE_SIZES, seed: int = 1) -> list:
+    import subprocess
+
+    rows = []
+    for n in sizes:
+        for mode in ("visible", "all") if n <= full_up_to else ("visible",):
+            runs = []
+            for _ in range(repeats):
+                out = subprocess.run(
+                    [sys.executable, __file__, "_one", str(n), mode, str(seed)],
+                    capture_output=True,
+                    text=True,
+                    check=True,
+                )
+                runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+            row = dict(runs[0])
+            for key in ("cpu_s", "wall_s", "peak_gib"):
+                row[key] = statistics.median(r[key] for r in runs)
+            row["repeats"] = repeats
+            rows.append(row)
+            print(
+                f"scale  n={n:>5} {mode:>7}: cpu {row['cpu_s']:7.2f} s, wall {row['wall_s']:7.2f} s, "
+                f"peak {row['peak_gib']:.2f} GiB, {row['status']}, threat {row['threat']:.9g}, "
+                f"length {row['length']:.9f}",
+                flush=True,
+            )
+    return rows
+
+
 def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "_one":
+        _one_run(int(argv[1]), argv[2], int(argv[3]))
+        return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("part", choices=("speed", "path", "oracle", "all"))
+    ap.add_argument("part", choices=("speed", "path", "scale", "oracle", "all"))
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--instances", type=int, default=200)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--full-up-to", type=int, default=1000)
+    ap.add_argument("--sizes", default=None, help="comma-separated agent counts for 'scale'")
     args = ap.parse_args(argv)
     out = {}
     if args.part in ("speed", "all"):
         out["speed"] = part_speed(args.repeats)
     if args.part in ("path", "all"):
         out["path"] = part_path()
+    if args.part in ("scale", "all"):
+        sizes = tuple(int(x) for x in args.sizes.split(",")) if args.sizes else SCALE_SIZES
+        out["scale"] = part_scale(args.repeats, args.full_up_to, sizes)
     if args.part in ("oracle", "all"):
         out["oracle"] = part_oracle(args.instances)
     if args.json:

@@ -2,10 +2,10 @@ r"""Which common tangents of many circles can be free: a proof that long ones ar
 
 The tangent graph (:mod:`mobopt.geometry.tangent_graph`) needs every directed common tangent
 whose segment enters no forbidden disk. Among :math:`n` disks there are :math:`4n(n-1)` of them,
-but in a crowded field almost all the long ones are blocked. This module finds, for each circle,
-a radius :math:`D_i` beyond which *every* tangent ray leaving it is proven blocked, so that only
-the pairs within reach need their tangents computed and tested; circles without such a proof keep
-all their pairs. The graph that results has exactly the free tangents of the full one.
+but in a crowded field almost all the long ones are blocked. This module proves, for each element and
+each heading, a length beyond which every tangent ray leaving it is blocked, so that only the
+pairs within reach get their tangents computed and tested. The graph that results has exactly
+the free tangents of the full one.
 
 **Tangent rays.** A tangent leaving circle :math:`i` (centre :math:`c_i`, radius :math:`r_i > 0`)
 with heading :math:`u(\varphi) = (\cos\varphi, \sin\varphi)` starts at
@@ -37,16 +37,27 @@ must also end inside it (up to the tolerance :math:`\tau` of
 :math:`\nu_w\cdot u > g/\rho` leaves the region before length :math:`\rho`: the wall blocks
 :math:`\varphi` within :math:`\arccos(g/\rho)` of the polar angle of :math:`\nu_w`.
 
-**The proof.** Take every forbidden :math:`k` with :math:`d_{ik} \le \rho` and the walls. If the
-blocked sets, each shrunk by :math:`\varepsilon = 10^{-9}` rad at both ends and then taken as
-closed intervals, cover :math:`[0, 2\pi]` for both families, every tangent ray from :math:`i`
-longer than :math:`\rho` is blocked, hence every free tangent from :math:`i` has length
-:math:`\le \rho`. A tangent of length :math:`L` between circles at centre distance :math:`d_{ij}`
-has :math:`L \ge d_{ij} - r_i - r_j`, so only the circles :math:`j` with
-:math:`d_{ij} \le \rho + r_i + r_j` need to be paired with :math:`i`. A tangent *into* :math:`i`
-is a tangent *out of* its other end, so the pairs kept for each start circle are all there is.
-The radius :math:`\rho` is tried at a few multiples of the typical spacing; circles never proven
-(points, start/goal elements, a disk at the edge of an open area) keep all their pairs.
+**Envelopes.** For element :math:`i`, family :math:`\sigma` and each of :math:`M = 256` equal
+heading bins, :math:`\beta_{i\sigma}(b)` is the smallest :math:`d_{ik}` (0 for *inside*, the
+exit bound for a wall) over the blocked sets that contain the whole bin, with each set shrunk by
+:math:`\varepsilon = 10^{-9}` rad at both ends; :math:`\infty` when none does. A tangent leaving
+:math:`i` in family :math:`\sigma` with heading in bin :math:`b` and length
+:math:`L > \beta_{i\sigma}(b)` is not an edge. Read backwards, a tangent from :math:`i` to
+:math:`j` is a tangent ray leaving :math:`j` (family :math:`\sigma = s_2`, heading
+:math:`+\pi`), so both ends' envelopes apply, and a blocker is never an end of the tangent it
+blocks (the tangent only touches its end circles, which the open sets exclude).
+
+**Which pairs.** The envelope of every element is first built from its 24 nearest forbidden
+disks (distance :math:`\rho_i` to the farthest of them). A tangent of length
+:math:`L \le \rho_i` reaches a circle with :math:`d_{ij} \le \rho_i + r_i + r_j`: those near
+pairs are always computed. When some bin bound exceeds :math:`\rho_i`, the element's envelope is
+rebuilt from more disks (160), and the pairs beyond :math:`\rho_i` are kept only where the heading
+window of all tangents between the two circles, :math:`\psi_{ij} \pm \arcsin((r_i + r_j) /
+d_{ij})`, meets at both ends a block of bins whose bound reaches :math:`d_{ij} - r_i - r_j \le L`.
+Every tangent of the kept pairs is then checked against both ends' envelopes at its own heading.
+None of these steps drops a tangent that is free, so the graph is the one the full construction
+gives (:func:`~mobopt.geometry.tangent_graph.build_tangent_graph` with ``candidates="all"``, the
+oracle of the tests), only built from far fewer candidates.
 
 **Segment tests.** The free-tangent test needs the forbidden disks near each segment: the disks
 are hashed into a uniform grid of cell ``h``; a segment's candidates are the disks whose centre
