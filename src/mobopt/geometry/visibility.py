@@ -209,103 +209,103 @@ def _envelope(C, R, forb, src, K, tol, walls, M):
     return beta, dK
 
 
-def _far_pairs(C, R, src, finite, cm, rmax, tol, cwidth):
-    """``(i, j)`` for the open sources ``src`` and every element ``j`` beyond their near reach
-    whose heading window (where all tangents between the two point) meets, at ``i`` and read
-    backwards at ``j``, a coarse bin of ``cm`` (the envelope's maximum over blocks of bins) long
-    enough to let a tangent through."""
-    E = C.shape[0]
+def _window_ok(C, R, ii, jj, cm, cwidth, tol):
+    """Whether the heading window of the tangents between ``ii`` and ``jj`` meets, at ``ii`` and
+    read backwards at ``jj``, a block of bins of ``cm`` (the envelope's maximum over blocks of
+    bins, both families) whose bound reaches the shortest length a tangent of the pair can have."""
     nblk = cm.shape[1]
-    rr = np.repeat(np.arange(src.size), E)
-    jj = np.tile(np.arange(E, dtype=np.int64), src.size)
-    ii = src[rr]
     w = C[jj] - C[ii]
     d = np.hypot(w[:, 0], w[:, 1])
-    far = d > np.maximum(finite[rr], 0.0) + R[ii] + rmax + tol
-    jj, ii, w, d = jj[far], ii[far], w[far], d[far]
-    psi = np.mod(np.arctan2(w[:, 1], w[:, 0]), TWO_PI)
-    delta = np.arcsin(np.minimum(1.0, (R[ii] + R[jj]) / d))
+    psi = np.arctan2(w[:, 1], w[:, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        delta = np.arcsin(np.minimum(1.0, (R[ii] + R[jj]) / d))
     need = d - R[ii] - R[jj] - tol
+    short = ~(d > 0) | (need <= 0)
     ok = np.ones(d.size, dtype=bool)
     for ee, ang in ((ii, psi), (jj, psi + math.pi)):
         c0 = np.floor((ang - delta) / cwidth).astype(np.int64)
         c1 = np.floor((ang + delta) / cwidth).astype(np.int64)
         top = np.maximum(cm[ee, np.mod(c0, nblk)], cm[ee, np.mod(c1, nblk)])
         ok &= ((c1 - c0) > 1) | (top >= need)
-    return ii[ok], jj[ok]
+    return short | ok
 
 
 def _coarse_max(beta, block):
     ns, nf, M = beta.shape
-    return beta.reshape(ns, nf, M // block, block).max(axis=3)
+    return beta.reshape(ns, nf, M // block, block).max(axis=3).max(axis=1)
+
+
+def _ball_pairs(tree, centres, radii, src):
+    nb = tree.query_ball_point(centres, radii, return_sorted=False)
+    cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=len(src))
+    J = np.concatenate([np.asarray(x, dtype=np.int64) for x in nb]) if cnt.sum() else src[:0]
+    return np.repeat(src, cnt), J
 
 
 def candidate_tangents(C, R, forb, sp, tol, walls=None, M=256, tiers=None):
     r"""The tangents that may be free: ``(q, I, J, L, P1, P2, H)`` (module docstring).
 
-    Every element is a source. Its envelope (:func:`_envelope`) is built from its ``tiers[0]``
-    nearest forbidden disks; sources with bins still open are re-done with the next tier; after
-    the last, their open bins are checked against every other element. A pair is kept when a
-    tangent of it may be shorter than the envelope at its heading; the tangents of the kept pairs
-    are then filtered by the envelope exactly.
+    The envelope of every element is built from its ``tiers[0]`` nearest forbidden disks; those
+    with a bin bound beyond the disks used are rebuilt with the next tier. The *reach* of an
+    element is the distance to the farthest disk its envelope used; it is *open* when a bin bound
+    exceeds its reach. Pairs: every element within reach (``min(max bound, reach) + r_i + r_j``)
+    of a source, both ways; and, between two open elements, the pairs beyond reach. Pairs whose
+    heading window meets no long-enough bin at both ends go; the tangents of the others are
+    checked against both ends' envelopes at their own heading.
     """
     tiers = TIERS if tiers is None else tiers
     E = C.shape[0]
     width = TWO_PI / M
     block = 8
     rmax = float(R.max()) if E else 0.0
-    tree = cKDTree(C)
     beta_all = np.full((E, 2, M), np.inf)
+    reach = np.full(E, np.inf)
     todo = np.arange(E, dtype=np.int64)
-    near = np.full(E, np.inf)  # the reach of the near pairs: the first tier's disks
-    pair_i, pair_j = [], []
     for t_i, K in enumerate(tiers):
         if todo.size == 0:
             break
         beta, dK = _envelope(C, R, forb, todo, K, tol, walls, M)
         beta_all[todo] = beta
-        if t_i == 0:
-            near[todo] = dK
-        # bins whose bound exceeds the first tier's disks count as open: their long tangents
-        # are looked for among the far pairs of the last tier
-        bmax = beta.max(axis=(1, 2))
-        finite = np.minimum(bmax, near[todo])
-        is_open = bmax > finite
-        last = t_i == len(tiers) - 1
-        done = ~is_open | last
-        src_rows = np.flatnonzero(done)
-        # near pairs: every element within reach of the finite envelope
-        reach = np.maximum(finite[src_rows], 0.0) + R[todo[src_rows]] + rmax + tol
-        nb = tree.query_ball_point(C[todo[src_rows]], reach, return_sorted=False)
-        cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=src_rows.size)
-        pair_i.append(todo[np.repeat(src_rows, cnt)])
-        pair_j.append(
-            np.concatenate([np.asarray(x, dtype=np.int64) for x in nb]) if cnt.sum() else todo[:0]
-        )
-        if last and is_open.any():
-            # open sources of the last tier: every element beyond reach whose heading window
-            # meets a bin long enough at both ends
-            cm = _coarse_max(beta_all, block).max(axis=1)  # (E, M / block)
-            orow = np.flatnonzero(is_open)
-            step = max(1, (1 << 21) // max(E, 1))
-            for o0 in range(0, orow.size, step):
-                fi, fj = _far_pairs(
-                    C,
-                    R,
-                    todo[orow[o0 : o0 + step]],
-                    finite[orow[o0 : o0 + step]],
-                    cm,
-                    rmax,
-                    tol,
-                    width * block,
-                )
-                pair_i.append(fi)
-                pair_j.append(fj)
-        todo = todo[~done]
-    I = np.concatenate(pair_i) if pair_i else np.zeros(0, dtype=np.int64)
-    J = np.concatenate(pair_j) if pair_j else np.zeros(0, dtype=np.int64)
+        reach[todo] = dK
+        if t_i < len(tiers) - 1:
+            todo = todo[beta.max(axis=(1, 2)) > dK]
+    bmax = beta_all.max(axis=(1, 2))
+    near = np.minimum(bmax, reach)
+    is_open = bmax > reach
+    cm = _coarse_max(beta_all, block)
+    tree = cKDTree(C)
+    src = np.arange(E, dtype=np.int64)
+    fin = np.isfinite(near)
+    I, J = _ball_pairs(tree, C[src[fin]], near[fin] + R[fin] + rmax + tol, src[fin])
+    glob = np.flatnonzero(~fin)  # every disk was used and some bin is unbounded: all pairs
+    if glob.size:
+        I = np.concatenate([I, np.repeat(glob, E)])
+        J = np.concatenate([J, np.tile(src, glob.size)])
+    # both ways: a tangent into an element is a tangent out of it read backwards; the reversed
+    # pair is added where the other end's own ball does not already hold it
+    dij = np.hypot(*(C[J] - C[I]).T)
+    back = ~(dij <= near[J] + R[J] + rmax + tol)
+    I, J = np.concatenate([I, J[back]]), np.concatenate([J, I[back]])
     sel = I != J
     I, J = I[sel], J[sel]
+    sel = _window_ok(C, R, I, J, cm, width * block, tol)
+    I, J = [I[sel]], [J[sel]]
+    # far pairs, between open elements only: a tangent longer than the reach of one end is
+    # shorter than both ends' largest bounds
+    opn = np.flatnonzero(is_open & fin)
+    step = max(1, (1 << 21) // max(opn.size, 1))
+    for o0 in range(0, opn.size, step):
+        oi = np.repeat(opn[o0 : o0 + step], opn.size)
+        oj = np.tile(opn, min(step, opn.size - o0))
+        d = np.hypot(*(C[oj] - C[oi]).T)
+        far = (d > near[oi] + R[oi] + rmax + tol) & (
+            d <= np.minimum(bmax[oi], bmax[oj]) + R[oi] + R[oj] + tol
+        )
+        oi, oj = oi[far], oj[far]
+        ok = _window_ok(C, R, oi, oj, cm, width * block, tol)
+        I.append(oi[ok])
+        J.append(oj[ok])
+    I, J = np.concatenate(I), np.concatenate(J)
     q, _, Ii, Jj, L, P1, P2, H = tangent_pairs(C, R, I, J, sp, tol)
     # both ends: the tangent leaves Ii (family of sigma = -s1) with heading H, and, read
     # backwards, leaves Jj (sigma = s2) with heading H + pi
