@@ -276,14 +276,12 @@ def restrict_to_region(
     are kept (an isolated node is harmless for Dijkstra).
     """
     t = 10 * graph.tol if tol is None else float(tol)
-    keys = sorted(graph._edge_index, key=graph._edge_index.get)
-    if not keys:
+    eu, ev = graph._edge_u, graph._edge_v
+    if eu is None or len(eu) == 0:
         return graph
-    eu = np.array([k[0] for k in keys], dtype=int)
-    ev = np.array([k[1] for k in keys], dtype=int)
     kind = graph._edge_kind
     A, B = graph._edge_a, graph._edge_b
-    keep = np.ones(len(keys), dtype=bool)
+    keep = np.ones(len(eu), dtype=bool)
     seg = kind == 0
     if seg.any():
         keep[seg] = region.segments_inside(A[seg], B[seg], t)
@@ -296,10 +294,17 @@ def restrict_to_region(
                 np.abs(A[arc, 1]) * graph.radii[e] <= graph.tol
             )
         keep[arc] = ok
-    w = np.asarray(graph.matrix[eu, ev]).reshape(-1)
+    # the CSR data are in edge order (edges sorted by (u, v))
+    w = graph.matrix.data if graph.matrix.nnz == len(eu) else graph.matrix[eu, ev]
+    w = np.asarray(w).reshape(-1)
     sel = np.flatnonzero(keep)
     mat = csr_array((w[sel], (eu[sel], ev[sel])), shape=graph.matrix.shape)
-    index = {(int(eu[k]), int(ev[k])): n for n, k in enumerate(sel)}
     return dataclasses.replace(
-        graph, matrix=mat, _edge_index=index, _edge_kind=kind[sel], _edge_a=A[sel], _edge_b=B[sel]
+        graph,
+        matrix=mat,
+        _edge_u=eu[sel],
+        _edge_v=ev[sel],
+        _edge_kind=kind[sel],
+        _edge_a=A[sel],
+        _edge_b=B[sel],
     )

@@ -97,10 +97,29 @@ class TangentGraph:
     goal_nodes: np.ndarray
     tol: float
     polygons: list[RoundedPolygon] = field(default_factory=list)
-    _edge_index: dict[tuple[int, int], int] = field(default_factory=dict, repr=False)
+    # edge k runs _edge_u[k] -> _edge_v[k]; edges are sorted by (u, v), the order of the CSR data
+    _edge_u: np.ndarray = field(default=None, repr=False)
+    _edge_v: np.ndarray = field(default=None, repr=False)
     _edge_kind: np.ndarray = field(default=None, repr=False)
     _edge_a: np.ndarray = field(default=None, repr=False)  # tangent start point or arc (a0, sweep)
     _edge_b: np.ndarray = field(default=None, repr=False)  # tangent end point
+
+    @property
+    def _edge_index(self) -> dict[tuple[int, int], int]:
+        """``{(u, v): k}`` of every edge (built on demand)."""
+        return {
+            (int(a), int(b)): k
+            for k, (a, b) in enumerate(zip(self._edge_u.tolist(), self._edge_v.tolist()))
+        }
+
+    def _edge_id(self, u: int, v: int) -> int:
+        """Index of edge ``u -> v`` (its place in the CSR data)."""
+        m = self.matrix
+        lo, hi = int(m.indptr[u]), int(m.indptr[u + 1])
+        k = lo + int(np.searchsorted(m.indices[lo:hi], v))
+        if k >= hi or int(m.indices[k]) != v:
+            raise KeyError((u, v))
+        return k
 
     @property
     def n_nodes(self) -> int:
@@ -127,7 +146,7 @@ class TangentGraph:
     def edge_piece(self, u: int, v: int) -> Piece | None:
         r"""The piece of edge ``u -> v`` (a :class:`Line`, an :class:`Arc`, or None for a
         zero-length tangent between touching elements)."""
-        k = self._edge_index[(int(u), int(v))]
+        k = self._edge_id(int(u), int(v))
         if self._edge_kind[k] == 0:
             a, b = self._edge_a[k], self._edge_b[k]
             if math.hypot(b[0] - a[0], b[1] - a[1]) <= self.tol:
@@ -496,7 +515,6 @@ def build_tangent_graph(
         o = o[firsts]
     eu, ev, ew, kind, ea, eb = eu[o], ev[o], ew[o], kind[o], ea[o], eb[o]
     mat = csr_array((ew, (eu, ev)), shape=(N, N))
-    edge_index = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(eu.tolist(), ev.tolist()))}
 
     roles = [x[3] for x in special]
     start_nodes = np.array(
@@ -519,7 +537,8 @@ def build_tangent_graph(
         goal_nodes=goal_nodes,
         tol=t,
         polygons=polys,
-        _edge_index=edge_index,
+        _edge_u=eu,
+        _edge_v=ev,
         _edge_kind=kind,
         _edge_a=ea,
         _edge_b=eb,
