@@ -12,7 +12,7 @@ from mobopt.solvers import svpp as solvers
 __all__ = ["PROBLEMS", "SVPP", "KSVPP"]
 
 BOUND = Option(
-    "bound", bool, True, "compute the certified lower bound (TSP over inner tangents + arcs)"
+    "bound", bool, True, "compute the certified lower bound (TSP over the shortest routes + arcs)"
 )
 BOUND_TSP = Option(
     "bound_tsp",
@@ -21,6 +21,20 @@ BOUND_TSP = Option(
     "the bound's TSP: solved exactly (capped at 10 s), or only its "
     "subtour LP (cheaper, about 1 % weaker)",
     choices=("exact", "subtour-lp"),
+)
+BOUND_ARCS = Option(
+    "bound_arcs",
+    bool,
+    True,
+    "n <= 60: also the arc-share bound (arcs split between the legs, a direction-consistent "
+    "LP), and the order's DP chooses among every route of a leg",
+)
+BOUND_TRANSITIONS = Option(
+    "bound_transitions",
+    bool,
+    True,
+    "n <= 15: also the LP of the transition model over the leg routes a shorter tour can use "
+    "(the tightest bound; 0.2-10 s at n = 12-15)",
 )
 ORDER = Option(
     "order",
@@ -137,14 +151,14 @@ SVPP = Problem(
             solvers.svpp_thesis,
             "heuristic",
             "thesis SVPP: averaged-tangent ATSP by FGM, then the exact direction DP (as printed)",
-            options=Options(BOUND, BOUND_TSP),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS, BOUND_TRANSITIONS),
         ),
         Method(
             "thesis-exact-order",
             solvers.svpp_thesis_exact_order,
             "heuristic",
             "the thesis's ATSP matrix solved exactly (DFJ), then the DP",
-            options=Options(BOUND, BOUND_TSP),
+            options=Options(BOUND, BOUND_TSP, BOUND_ARCS, BOUND_TRANSITIONS),
         ),
         Method(
             "local-search",
@@ -158,6 +172,8 @@ SVPP = Problem(
                 Option("max_rounds", int, 200, "improving moves at most", min=0),
                 BOUND,
                 BOUND_TSP,
+                BOUND_ARCS,
+                BOUND_TRANSITIONS,
             ),
         ),
     ),
@@ -184,9 +200,44 @@ KSVPP = Problem(
             "exact",
             ksolvers.ksvpp_exact,
             "exact",
-            "every partition into k clusters x Held-Karp; small n",
+            "warm start (corrected rule, best split, min-max descent), certified bound; proof by "
+            "one Held-Karp table of every cluster and a subset DP for n <= max_table_n",
             default=True,
+            options=Options(
+                Option(
+                    "max_table_n",
+                    int,
+                    13,
+                    "prove by the subset table up to this n (time ~ 2^n n^4; two layers of "
+                    "states in memory, about 0.25 GB at n = 13 and 0.6 GB at 14)",
+                    min=2,
+                    max=14,
+                ),
+                Option(
+                    "bound_seconds",
+                    float,
+                    10.0,
+                    "cap of the exact ATSP inside the sum bound",
+                    min=0.0,
+                    min_exclusive=True,
+                ),
+                Option(
+                    "bound_size",
+                    int,
+                    10,
+                    "sensors of the partition bound (its cost ~ 3^size)",
+                    min=1,
+                    max=13,
+                ),
+            ),
+        ),
+        Method(
+            "partitions",
+            ksolvers.ksvpp_partitions,
+            "exact",
+            "every partition into k clusters x Held-Karp (the reference enumeration); small n",
             options=Options(Option("max_n", int, 9, "refuse larger instances", min=2, max=12)),
+            in_compare=False,
         ),
         Method(
             "k-svpp",
@@ -225,8 +276,8 @@ KSVPP = Problem(
     plot=plot_svpp,
     examples=("k-svpp-tiny7", "k-svpp-thesis50"),
     absent={
-        "model": "the exact method enumerates partitions and solves each cluster by Held-Karp; "
-        "no MILP is declared for k-SVPP yet"
+        "model": "the exact method solves every cluster by Held-Karp (one table) and partitions "
+        "them by a subset DP; no MILP is declared for k-SVPP"
     },
 )
 
