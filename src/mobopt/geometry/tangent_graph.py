@@ -106,11 +106,15 @@ class TangentGraph:
 
     @property
     def _edge_index(self) -> dict[tuple[int, int], int]:
-        """``{(u, v): k}`` of every edge (built on demand)."""
-        return {
+        """``{(u, v): k}`` of every edge (built on first use)."""
+        cached = self.__dict__.get("_edge_index_cache")
+        if cached is not None:
+            return cached
+        self.__dict__["_edge_index_cache"] = cached = {
             (int(a), int(b)): k
             for k, (a, b) in enumerate(zip(self._edge_u.tolist(), self._edge_v.tolist()))
         }
+        return cached
 
     def _edge_id(self, u: int, v: int) -> int:
         """Index of edge ``u -> v`` (its place in the CSR data)."""

@@ -669,11 +669,7 @@ class SvppInstance:
         g = self.tangent_graph
         coo = g.matrix.tocoo()
         r, c, w = coo.row.astype(np.int64), coo.col.astype(np.int64), coo.data
-        kind = np.fromiter(
-            (g._edge_kind[g._edge_index[(a, b)]] for a, b in zip(r.tolist(), c.tolist())),
-            dtype=np.int8,
-            count=len(r),
-        )
+        kind = g._edge_kind  # the CSR data, hence the COO entries, are in edge order
         tan = kind == 0
         return r[tan], c[tan], w[tan]
 
