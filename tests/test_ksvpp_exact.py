@@ -89,11 +89,13 @@ def test_exact_is_optimal_against_the_partition_enumeration(case):
     )
     assert new.objective == pytest.approx(old.objective, rel=1e-9)
     exact = K.one_leg_exact(inst)
-    assert (new.status == Status.OPTIMAL) == exact and (old.status == Status.OPTIMAL) == exact
-    if exact:
+    assert (old.status == Status.OPTIMAL) == exact
+    # exact also re-solves the subsets over every route on few sensors: proven when they agree
+    proven = exact or new.metrics.get("routed_optimum") == pytest.approx(new.objective, rel=1e-9)
+    assert (new.status == Status.OPTIMAL) == proven
+    assert new.bound <= new.objective * (1 + 1e-9)
+    if proven:
         assert new.bound == pytest.approx(new.objective, rel=1e-9)
-    else:
-        assert new.bound <= new.objective * (1 + 1e-9)
     ev = evaluate_ksvpp(inst, new.solution)
     assert ev.feasible, ev.violations
     assert ev.objective == pytest.approx(new.objective, rel=1e-9)
@@ -127,7 +129,8 @@ def test_exact_against_brute_force(case):
     assert r.metrics["restricted_optimum"] == pytest.approx(ref, rel=1e-9)
     assert true_opt <= r.objective * (1 + 1e-9)
     assert r.bound <= true_opt * (1 + 1e-9)  # the certified bound holds for the problem itself
-    assert (r.status == Status.OPTIMAL) == K.one_leg_exact(inst)
+    # proven exactly when the tour reaches the optimum over every route
+    assert (r.status == Status.OPTIMAL) == (r.objective == pytest.approx(true_opt, rel=1e-9))
 
 
 @pytest.mark.unit

@@ -68,6 +68,27 @@ __all__ = [
 ]
 
 
+#: up to this many sensors, a one-leg optimum is re-checked over every route of every leg
+ROUTED_PROOF_MAX = 7
+
+
+def _routed_minmax(inst: SvppInstance, s: int, k: int, deadline: float | None) -> float | None:
+    """The min-max over partitions into ``k`` clusters of each cluster's SVPP optimum over every
+    route a leg can take (:func:`~mobopt.solvers.svpp.held_karp` with ``routes=True``): the
+    problem's own optimum, or None when the deadline or the route list stops it."""
+    table = np.full(1 << s, np.inf)
+    for mask in range(1, 1 << s):
+        if deadline is not None and time.perf_counter() > deadline:
+            return None
+        nodes = [0] + [v + 1 for v in range(s) if mask >> v & 1]
+        c, _order, _dirs, complete, _slots = held_karp(inst, nodes, deadline=deadline, routes=True)
+        if not complete:
+            return None
+        table[mask] = c
+    value, blocks = minmax_partition(table, s, k)
+    return None if blocks is None else float(value)
+
+
 def one_leg_exact(inst: SvppInstance) -> bool:
     """Whether one leg per direction pair (the legs of :attr:`SvppInstance.tangents`) holds every
     leg that can be part of an optimum: :attr:`SvppInstance.leg_options` has no second option.
@@ -950,14 +971,24 @@ def ksvpp_exact(
                 tours = exact_tours
                 status, stop, bound = Status.OPTIMAL, Stop.CONVERGED, value
             elif agree and not exact_model:
-                # optimal over one leg per direction pair only: a routed leg may be shorter
-                msg = (
-                    "the subset table is optimal over one leg per direction pair; a leg has other "
-                    "routes that can be part of an optimum, so the tour is not proven"
-                )
+                # optimal over one leg per direction pair only: a routed leg may be shorter.
+                # On few sensors the subsets are re-solved over every route (the problem's own
+                # optimum per subset), which proves or bounds the min-max over partitions.
                 table = None
                 if max(t[0] for t in exact_tours) < inc:
                     tours = exact_tours
+                routed = _routed_minmax(inst, s, k, dl) if s <= ROUTED_PROOF_MAX else None
+                metrics["routed_optimum"] = routed
+                if routed is not None and routed >= value * (1 - 1e-7) - 1e-6:
+                    tours = exact_tours
+                    status, stop, bound = Status.OPTIMAL, Stop.CONVERGED, routed
+                else:
+                    if routed is not None:
+                        bound = max(bound, routed)
+                    msg = (
+                        "the subset table is optimal over one leg per direction pair; a leg has "
+                        "other routes that can be part of an optimum, so the tour is not proven"
+                    )
             else:
                 msg = "the subset table and the cluster solves disagree: not proven"
                 table = None
