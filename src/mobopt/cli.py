@@ -486,6 +486,12 @@ def cmd_bench(args, extra) -> int:
     return bench_main(args, _extra_options(extra, "bench"))
 
 
+def cmd_reproduce(args) -> int:
+    from mobopt.reproduce.run import main as reproduce_main
+
+    return reproduce_main(args)
+
+
 def cmd_report(args) -> int:
     from mobopt.benchmarks.html_report import write_html_report
 
@@ -600,6 +606,27 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument(
         "--html", default=None, metavar="REPORT.html", help="also write the one-page HTML report"
     )
+    rp = sub.add_parser(
+        "reproduce",
+        help="the reproduction atlas: the thesis's printed numbers beside mobopt's, with verdicts",
+    )
+    rp.add_argument(
+        "chapters",
+        nargs="*",
+        metavar="CHAPTER",
+        help="ch3 ch4 ch4-threat ch5 ch6 ch7 ch8 (default: all)",
+    )
+    rp.add_argument("-o", "--output", default=None, metavar="DIR", help="default: reproduction")
+    rp.add_argument(
+        "--html", default=None, metavar="FILE.html", help="one page: tables and figures"
+    )
+    rp.add_argument(
+        "--quick", action="store_true", help="one or two seeds per point (into DIR/quick)"
+    )
+    rp.add_argument("--workers", type=int, default=1)
+    rp.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler")
+    rp.add_argument("--fresh", action="store_true", help="discard earlier results of the chapters")
+    rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
     r = sub.add_parser(
         "report", help="one self-contained HTML page of a benchmark results directory"
     )
@@ -649,6 +676,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             "export": cmd_export,
             "plot": cmd_plot,
             "report": cmd_report,
+            "reproduce": cmd_reproduce,
         }[args.command](args)
     except InstanceError as exc:
         print(f"mobopt: error: {exc}", file=sys.stderr)

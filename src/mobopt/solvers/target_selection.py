@@ -34,6 +34,8 @@ __all__ = [
     "greedy_target_selection",
     "umdpc_target_selection",
     "stash_target_selection",
+    "stash_bus_target_selection",
+    "bus_groups",
     "simulate_target_selection",
 ]
 
@@ -661,6 +663,63 @@ def stash_target_selection(
             best[key] = i
     idx = sorted(best.values())
     return _heuristic_result(inst, "stash", t0, idx, params={}, extra={"lines": len(best)})
+
+
+def bus_groups(inst: TargetSelectionInstance) -> list[list[int]]:
+    r"""The candidates served by each bus, inferred from the expected arrivals along each line.
+
+    On a line, candidates are taken in input order (the order along the route, as the generator
+    and the thesis's data list them). The next bus to reach a stop further along the route is the
+    same bus, later, until the expected arrival drops: there the bus ahead arrives first, and a new
+    group begins. Candidates without a line form a group each.
+    """
+    groups: list[list[int]] = []
+    last: dict[Any, tuple[int, float]] = {}
+    for i, cand in enumerate(inst.candidates):
+        if cand.line is None:
+            groups.append([i])
+            continue
+        t = float(cand.arrival.mean)
+        prev = last.get(cand.line)
+        if prev is None or t < prev[1]:
+            groups.append([i])
+            last[cand.line] = (len(groups) - 1, t)
+        else:
+            groups[prev[0]].append(i)
+            last[cand.line] = (prev[0], t)
+    return groups
+
+
+def stash_bus_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    on_infeasible: str | None = None,
+    backend: str | None = None,
+) -> Result:
+    r"""Stash as the thesis uses it: on every *bus*, the cheapest stop the UM reaches in time.
+
+    The thesis's Stash takes one target per mobile node ("8, since there are 8 M nodes", thesis
+    ch. 7 testbed), not one per line: each bus in service gets the message at the cheapest
+    reachable stop it will call at (:func:`bus_groups`; reachable means
+    :math:`3\beta h_i \le \Delta`). As for :func:`stash_target_selection`, the requirement
+    :math:`\alpha` only judges: ``feasible`` when met, else ``no_solution`` with the set kept.
+
+    Notes
+    -----
+    No guarantee. :math:`O(n)`. ``on_infeasible`` and ``backend`` are accepted and unused.
+    """
+    t0 = time.perf_counter()
+    idx = []
+    groups = bus_groups(inst)
+    for g in groups:
+        ok = [i for i in g if inst.eligible[i]]
+        if ok:
+            idx.append(min(ok, key=lambda i: (inst.costs[i], i)))
+    return _heuristic_result(
+        inst, "stash-bus", t0, sorted(idx), params={}, extra={"buses": len(groups)}
+    )
 
 
 # --------------------------------------------------------------------------------------------
