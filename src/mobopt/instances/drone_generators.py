@@ -88,6 +88,48 @@ def street_graph(name: str):
     return list(g.node_ids), g.xy, g.edges, g.lengths
 
 
+def clip_street_graph(ids, xy, edges, lengths, width=None, height=None):
+    """The street points inside a window centred on the graph's bounding box, and their streets.
+
+    ``width`` / ``height`` in m (``None``: the graph's own extent). The streets between kept points
+    are kept with their lengths; of the clipped graph only the largest connected component stays,
+    so every kept point is reachable. Raises when the window keeps fewer than two points.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    xy = np.asarray(xy, dtype=float)
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    centre = (lo + hi) / 2
+    half = np.array(
+        [
+            (hi[0] - lo[0]) / 2 if width is None else float(width) / 2,
+            (hi[1] - lo[1]) / 2 if height is None else float(height) / 2,
+        ]
+    )
+    inside = np.all(np.abs(xy - centre) <= half + 1e-9, axis=1)
+    edges = np.asarray(edges, dtype=int).reshape(-1, 2)
+    lengths = np.asarray(lengths, dtype=float)
+    keep_e = inside[edges[:, 0]] & inside[edges[:, 1]]
+    n = len(xy)
+    e = edges[keep_e]
+    adj = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n))
+    _, label = connected_components(adj, directed=False)
+    sizes = np.bincount(label[inside], minlength=label.max() + 1)
+    if sizes.max(initial=0) < 2:
+        raise InstanceError(
+            f"the {float(width or 0):g} x {float(height or 0):g} m window keeps fewer than two "
+            "connected street points",
+            "window_width",
+        )
+    keep = inside & (label == int(np.argmax(sizes)))
+    new = -np.ones(n, dtype=int)
+    new[keep] = np.arange(int(keep.sum()))
+    ke = keep[edges[:, 0]] & keep[edges[:, 1]]
+    out_ids = [ids[i] for i in np.flatnonzero(keep)]
+    return out_ids, xy[keep], new[edges[ke]], lengths[ke]
+
+
 def synthetic_ue(
     xy: np.ndarray,
     *,
@@ -258,6 +300,8 @@ def generate_drones(
     side: float = 500.0,
     link_radius: float = 60.0,
     graph: str = "campolide",
+    window_width: float | None = None,
+    window_height: float | None = None,
     k: int | None = 4,
     beta: Any = None,
     gamma: float = 0.9,
@@ -308,6 +352,10 @@ def generate_drones(
         )
     elif family == "street":
         ids, xy, edges, lengths = street_graph(graph)
+        if window_width is not None or window_height is not None:
+            ids, xy, edges, lengths = clip_street_graph(
+                ids, xy, edges, lengths, window_width, window_height
+            )
     else:
         raise InstanceError(
             f"unknown family {family!r}; use grid, rgg, street, trap or trap-search", "family"

@@ -77,6 +77,22 @@ GENERATOR_OPTIONS = Options(
         "bundled street graph (family street)",
         choices=tuple(gen.STREETS),
     ),
+    Option(
+        "window_width",
+        float,
+        None,
+        "clip the street graph to a centred window this wide (m; family street)",
+        min=0.0,
+        min_exclusive=True,
+    ),
+    Option(
+        "window_height",
+        float,
+        None,
+        "clip the street graph to a centred window this high (m; family street)",
+        min=0.0,
+        min_exclusive=True,
+    ),
     Option("k", int, 4, "drones (kdd, ekdd)", min=1),
     Option(
         "beta",

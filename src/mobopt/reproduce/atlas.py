@@ -46,6 +46,8 @@ __all__ = [
     "Ratio",
     "Difference",
     "Series",
+    "Target",
+    "JointFit",
     "Row",
     "RowResult",
     "Chapter",
@@ -186,8 +188,9 @@ _STATS: dict[str, Callable[[list[float]], float]] = {
 class Stat(Measure):
     """A statistic of one column over the matching rows (one per seed).
 
-    ``stat``: mean, median, min, max, or ``share`` (the share of rows where the column is true;
-    a missing value counts as false). ``status``: only rows with one of these statuses take part
+    ``stat``: mean, median, min, max, or ``share`` (the share of rows whose status is one of
+    ``status`` and where the column is true; a missing value counts as false; with
+    ``col="status"`` the share of rows solved). ``status``: only rows with one of these statuses take part
     (``share`` counts the others as false).
     """
 
@@ -210,9 +213,7 @@ class Stat(Measure):
         if not rows:
             return Measured(None, 0, "no run")
         if self.stat == "share":
-            hits = [
-                bool(r.get("status") in self.status and _truthy(column(r, self.col))) for r in rows
-            ]
+            hits = [_hit(r, self.col, self.status) for r in rows]
             return Measured(sum(hits) / len(hits), len(hits))
         vals = [
             v
@@ -229,6 +230,14 @@ class Stat(Measure):
         if self.instance:
             w = f"instance {self.instance}" + (f", {w}" if w else "")
         return f"{self.stat} of {self.col} ({self.method}{'; ' + w if w else ''})"
+
+
+def _hit(row: Mapping[str, Any], col: str, status: Sequence[str]) -> bool:
+    """A row counted by a share: its status is one of ``status`` and (unless the column is the
+    status itself) the column is true."""
+    if row.get("status") not in status:
+        return False
+    return col == "status" or _truthy(column(row, col))
 
 
 def _truthy(v: Any) -> bool:
@@ -313,9 +322,7 @@ class Series(Measure):
                 continue
             groups.setdefault(xv, [])
             if self.stat == "share":
-                groups[xv].append(
-                    float(r.get("status") in self.status and _truthy(column(r, self.col)))
-                )
+                groups[xv].append(float(_hit(r, self.col, self.status)))
                 continue
             if r.get("status") not in self.status:
                 continue
@@ -364,6 +371,93 @@ class Series(Measure):
             f"{self.stat} of {self.col} against {self.x} ({self.method}{'; ' + w if w else ''}),"
             f" expected {self.trend}"
         )
+
+
+@dataclass(frozen=True)
+class Target:
+    """One printed number a configuration must meet: a column's mean where ``where`` holds."""
+
+    label: str
+    col: str
+    thesis: float
+    tolerance: Tolerance
+    where: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class JointFit(Measure):
+    """A search over parameters the thesis leaves open: does one configuration meet every target?
+
+    The rows of ``run`` are grouped by the values of the instance parameters ``over`` (one group
+    per configuration); in each, every :class:`Target` is the mean of its column over the seeds.
+    The measured value is the number of configurations meeting all targets at once; the note names
+    the closest configuration (the smallest worst relative miss) and its values.
+    """
+
+    run: str
+    method: str
+    over: tuple[str, ...]
+    targets: tuple[Target, ...]
+    status: tuple[str, ...] = ("optimal", "feasible")
+
+    @property
+    def methods(self) -> tuple[str, ...]:
+        return (self.method,)
+
+    def configurations(self, table: ResultTable) -> list[tuple[dict, dict[str, float | None]]]:
+        rows = table.select(self.run, self.method)
+        keys = sorted(
+            {tuple((k, r["instance_params"].get(k)) for k in self.over) for r in rows}, key=str
+        )
+        out = []
+        for key in keys:
+            cfg = dict(key)
+            vals: dict[str, float | None] = {}
+            for t in self.targets:
+                m = Stat(self.run, self.method, t.col, where={**cfg, **t.where}, status=self.status)
+                vals[t.label] = m(table).value
+            out.append((cfg, vals))
+        return out
+
+    def miss(self, vals: Mapping[str, float | None]) -> float:
+        worst = 0.0
+        for t in self.targets:
+            v = vals[t.label]
+            if v is None:
+                return math.inf
+            worst = max(worst, abs(v - t.thesis) / max(abs(t.thesis), 1e-12))
+        return worst
+
+    def __call__(self, table: ResultTable) -> Measured:
+        cfgs = self.configurations(table)
+        if not cfgs:
+            return Measured(None, 0, "no run")
+        fits = [
+            (c, v)
+            for c, v in cfgs
+            if all(
+                v[t.label] is not None and t.tolerance.holds(v[t.label], t.thesis)
+                for t in self.targets
+            )
+        ]
+        best_cfg, best_vals = min(fits or cfgs, key=lambda cv: self.miss(cv[1]))
+        cfg_text = ", ".join(f"{k} = {v}" for k, v in best_cfg.items())
+        val_text = ", ".join(
+            f"{t.label} {_short(best_vals[t.label])} (thesis {t.thesis:g})" for t in self.targets
+        )
+        lead = f"{len(fits)} of {len(cfgs)} configurations fit all at once"
+        which = "fitting" if fits else "closest"
+        return Measured(float(len(fits)), len(cfgs), f"{lead}; {which}: {cfg_text}: {val_text}")
+
+    def describe(self) -> str:
+        return (
+            f"search over {', '.join(self.over)} ({self.method}): configurations meeting "
+            + "; ".join(f"{t.label} = {t.thesis:g} {t.tolerance}" for t in self.targets)
+        )
+
+
+def _short(v: float | None) -> str:
+    return "–" if v is None else f"{v:.3g}"
 
 
 # ---------------------------------------------------------------------------------------------
@@ -465,6 +559,11 @@ def judge(row: Row, table: ResultTable) -> RowResult:
     if m.value is None and not m.series:
         return RowResult(row, None, Verdict.NOT_RUN, None, f"no value: {m.note}")
     notes = [m.note] if m.note else []
+    if isinstance(row.measure, JointFit):
+        verdict = Verdict.UNSTATED if m.value and m.value > 0 else row.otherwise
+        if verdict is not Verdict.UNSTATED and row.reason:
+            notes.append(row.reason)
+        return RowResult(row, m.value, verdict, None, "; ".join(notes), n=m.n)
     if isinstance(row.measure, Series):
         return _judge_series(row, row.measure, m, notes)
     if row.thesis is None:
@@ -479,7 +578,7 @@ def judge(row: Row, table: ResultTable) -> RowResult:
         notes.append(row.reason or "the thesis prints no value")
         return RowResult(row, m.value, Verdict.NOT_RUN, None, "; ".join(notes), n=m.n)
     target = float(row.thesis)  # type: ignore[arg-type]
-    ratio = m.value / target if target else None
+    ratio = m.value / target if target > 0 and m.value >= 0 else None
     ok = row.tolerance.holds(m.value, target)
     verdict = Verdict.REPRODUCED if ok else row.otherwise
     if ok and row.constructed:

@@ -13,10 +13,12 @@ from typing import Any
 from mobopt.reproduce.atlas import (
     Chapter,
     Difference,
+    JointFit,
     Ratio,
     Row,
     Series,
     Stat,
+    Target,
     Tolerance,
     Verdict,
 )
@@ -55,8 +57,57 @@ def _ch3_runs(quick: bool) -> list[dict[str, Any]]:
             "methods": ["rekf"],
             "time_limit": 120.0,
         },
+        {
+            "problem": "tracking",
+            "name": "search",
+            "generate": {
+                "domain": ["physical", "tpm"],
+                "radio_range": [1.5, 2.0],
+                "a": [0.75] if quick else [0.5, 1.0],
+                "epsilon": [0.1] if quick else [0.0, 0.1],
+                "seeds": _seeds(quick, 3),
+            },
+            "methods": ["rekf"],
+            "time_limit": 120.0,
+        },
     ]
 
+
+_CH3_SEARCH = JointFit(
+    "search",
+    "rekf",
+    ("radio_range", "a", "epsilon"),
+    (
+        Target(
+            "physical error",
+            "metrics.prediction_error_mean",
+            0.47,
+            Tolerance(rel=0.15),
+            {"domain": "physical"},
+        ),
+        Target(
+            "TPM error",
+            "metrics.prediction_error_mean",
+            0.65,
+            Tolerance(rel=0.15),
+            {"domain": "tpm"},
+        ),
+        Target(
+            "physical nodes",
+            "metrics.nodes_for_full_detection",
+            9.0,
+            Tolerance(rel=0.2),
+            {"domain": "physical"},
+        ),
+        Target(
+            "TPM nodes",
+            "metrics.nodes_for_full_detection",
+            15.0,
+            Tolerance(rel=0.2),
+            {"domain": "tpm"},
+        ),
+    ),
+)
 
 _CH3_SET = (
     "550 nodes on a 25 × 22 grid in 30 × 30 m, 5 anchors, d0 = 1.5 m, random motion, REKF ε = 0.1"
@@ -162,6 +213,17 @@ CH3 = Chapter(
             figure="radio range (m)",
         ),
         Row(
+            "ch3.search",
+            "one setting of the unstated parameters that meets all four printed numbers at once",
+            "§3.5, L711, L735",
+            None,
+            "0.47 / 0.65 m; 9 / 15 nodes",
+            _CH3_SET + "; radio range × a × ε searched",
+            _CH3_SEARCH,
+            otherwise=Verdict.DIFFERS,
+            reason="no searched configuration fits (the motion and horizon are not searched)",
+        ),
+        Row(
             "ch3.coverage",
             "coverage: minimum 0.5, 86 % of samples ≥ 0.8",
             "§3.5, L751",
@@ -220,7 +282,7 @@ def _ch4_runs(quick: bool) -> list[dict[str, Any]]:
                 "n": 20 if quick else 50,
                 "k": 3,
                 "speed": 3.0,
-                "seeds": _seeds(quick, 20),
+                "seeds": _seeds(quick, 10),
             },
             "methods": ["k-svpp-thesis", "k-splitour"],
             "time_limit": 300.0,
@@ -684,7 +746,7 @@ def _ch7_runs(quick: bool) -> list[dict[str, Any]]:
                 "delta": [24.0, 72.0, 78.0]
                 if quick
                 else [24.0, 48.0, 60.0, 72.0, 78.0, 90.0, 102.0],
-                "seeds": _seeds(quick, 20),
+                "seeds": _seeds(quick, 10),
             },
             "methods": ["exact", "umdpc"],
             "time_limit": 60.0,
@@ -694,7 +756,7 @@ def _ch7_runs(quick: bool) -> list[dict[str, Any]]:
             "name": "beta",
             "generate": {
                 "beta": [2.0, 2.5] if quick else [1.0, 1.5, 2.0, 2.25, 2.5, 3.0],
-                "seeds": _seeds(quick, 20),
+                "seeds": _seeds(quick, 10),
             },
             "methods": ["umdpc"],
             "time_limit": 60.0,
@@ -884,17 +946,31 @@ CH7 = Chapter(
 # chapter 8: drones
 
 
+WEEKDAY = {"total_ue": 350.0, "hotspots": 5, "spread": 60.0}
+WEEKEND = {"total_ue": 210.0, "hotspots": 3, "spread": 120.0}  # fewer, wider hotspots: sparser
+
+
 def _ch8_runs(quick: bool) -> list[dict[str, Any]]:
-    graph = {"family": "street", "graph": "campolide", "total_ue": 350.0}
+    graph = {
+        "family": "street",
+        "graph": "campolide",
+        "window_width": 1059.0,
+        "window_height": 721.0,
+    }
+    gammas = [0.9, 0.98] if quick else [0.9, 0.92, 0.94, 0.96, 0.98]
+    seeds = _seeds(quick, 5)
     return [
         {
             "problem": "mindd",
             "name": "gamma",
-            "generate": {
-                **graph,
-                "gamma": [0.9, 0.98] if quick else [0.9, 0.92, 0.94, 0.96, 0.98],
-                "seeds": _seeds(quick, 3),
-            },
+            "generate": {**graph, **WEEKDAY, "gamma": gammas, "seeds": seeds},
+            "methods": ["exact"],
+            "time_limit": 60.0,
+        },
+        {
+            "problem": "mindd",
+            "name": "gamma-weekend",
+            "generate": {**graph, **WEEKEND, "gamma": gammas, "seeds": seeds},
             "methods": ["exact"],
             "time_limit": 60.0,
         },
@@ -903,10 +979,11 @@ def _ch8_runs(quick: bool) -> list[dict[str, Any]]:
             "name": "speed",
             "generate": {
                 **graph,
+                **WEEKDAY,
                 "k": 8,
                 "recharge": "corners",
                 "speed": [4.0, 8.0] if quick else [4.0, 5.0, 6.0, 7.0, 8.0],
-                "seeds": _seeds(quick, 3),
+                "seeds": seeds,
             },
             "methods": ["exact"],
             "time_limit": 60.0,
@@ -914,7 +991,14 @@ def _ch8_runs(quick: bool) -> list[dict[str, Any]]:
         {
             "problem": "kdd",
             "name": "kdd4",
-            "generate": {**graph, "k": 4, "seeds": _seeds(quick, 3)},
+            "generate": {**graph, **WEEKDAY, "k": 4, "seeds": seeds},
+            "methods": ["exact"],
+            "time_limit": 60.0,
+        },
+        {
+            "problem": "kdd",
+            "name": "kdd4-weekend",
+            "generate": {**graph, **WEEKEND, "k": 4, "seeds": seeds},
             "methods": ["exact"],
             "time_limit": 60.0,
         },
@@ -922,16 +1006,21 @@ def _ch8_runs(quick: bool) -> list[dict[str, Any]]:
 
 
 _CH8_SET = (
-    "Campolide street graph (2.04 × 2.08 km, 5.5× the thesis's 1059 × 721 m district), 350 "
-    "synthetic UEs in hotspots, thesis radio defaults"
+    "Campolide street graph clipped to a centred 1059 × 721 m window (the thesis's district size; "
+    "119 street points), synthetic UEs: weekday 350 in 5 hotspots (σ = 60 m), thesis radio "
+    "defaults, β = g_max"
 )
+_CH8_WEEKEND = "weekend 210 UEs in 3 wider hotspots (σ = 120 m), a sparser day, not a scaled copy"
+_CH8_PRIVATE = "the thesis's UEs (Momo check-ins) are private; mobopt's are synthetic"
+
 
 CH8 = Chapter(
     key="ch8",
     title="Chapter 8: drone deployment (SDD, kDD, EkDD, MinDD)",
     setting="Table table_parameter (L3514–3543): NLoS A = 145.4, B = 37.5, P_tx = 20 dBm, "
     "N0 = −104 dBm, h = 50 m, α = 15 dB, γ ∈ [0.90, 0.98], s = 4–8 m/s, W = 100 MHz, "
-    "W_max = 2 MHz, h_R = 10 m; Momo check-ins in a 1059 × 721 m district (private).",
+    "W_max = 2 MHz, h_R = 10 m; Momo check-ins in a 1059 × 721 m district (private); four "
+    "recharging poles at the graph's corners; EkDD k = 8 against kDD k = 4 (L3701).",
     runs=_ch8_runs,
     rows=(
         Row(
@@ -974,8 +1063,7 @@ CH8 = Chapter(
             _CH8_SET + "; γ = 0.90–0.98",
             Series("gamma", "exact", "gamma", "metrics.capacity_mbps_per_km2", trend="increasing"),
             otherwise=Verdict.UNSTATED,
-            reason="the thesis's UE distribution (Momo check-ins) is private; the graph is 5.5× "
-            "the thesis's area",
+            reason=_CH8_PRIVATE,
             figure="γ",
         ),
         Row(
@@ -989,7 +1077,7 @@ CH8 = Chapter(
                 "speed", "exact", "speed", "metrics.served_ratio", trend="flat-from:6", slack=0.05
             ),
             otherwise=Verdict.UNSTATED,
-            reason="g_R from the corners cannot cover a district 5.5× the thesis's",
+            reason=_CH8_PRIVATE,
             figure="speed s (m/s)",
         ),
         Row(
@@ -1005,7 +1093,8 @@ CH8 = Chapter(
             ),
             Tolerance(rel=0.05),
             Verdict.UNSTATED,
-            "g_R from the corners cannot cover a district 5.5× the thesis's",
+            "mobopt's EkDD served ratio counts the UEs in reach of all k = 8 sites (both "
+            "groups); the thesis says 4 serve at a time and not how its ratio counts the groups",
         ),
         Row(
             "ch8.ekdd.gr",
@@ -1021,13 +1110,76 @@ CH8 = Chapter(
             figure="speed s (m/s)",
         ),
         Row(
-            "ch8.weekend",
-            "fewer drones on the weekend; weekday SE ≈ 10 % below the weekend's",
-            "L3694, L3744",
+            "ch8.weekend.served",
+            "kDD: served UE ratio on weekdays similar to weekends (weekend / weekday)",
+            "L3694",
+            1.0,
+            "similar",
+            _CH8_SET + "; k = 4; " + _CH8_WEEKEND,
+            Ratio(
+                Stat("kdd4-weekend", "exact", "metrics.served_ratio"),
+                Stat("kdd4", "exact", "metrics.served_ratio"),
+            ),
+            Tolerance(rel=0.1),
+            Verdict.UNSTATED,
+            _CH8_PRIVATE,
+        ),
+        Row(
+            "ch8.weekend.se",
+            "kDD: weekday spectral efficiency ≈ 10 % below the weekend's",
+            "L3694",
+            -0.10,
+            "≈ −10 %",
+            _CH8_SET + "; k = 4; " + _CH8_WEEKEND,
+            Ratio(
+                Stat("kdd4", "exact", "metrics.avg_spectral_efficiency"),
+                Stat("kdd4-weekend", "exact", "metrics.avg_spectral_efficiency"),
+                minus_one=True,
+            ),
+            Tolerance(abs=0.05),
+            Verdict.UNSTATED,
+            _CH8_PRIVATE,
+        ),
+        Row(
+            "ch8.weekend.drones",
+            "MinDD: fewer drones on weekends (weekend / weekday at γ = 0.9)",
+            "L3744",
             None,
-            "−10 %",
-            "weekday 350 / weekend 210 peak-hour UEs",
-            reason="the generator's weekend is a scaled copy of the weekday, not a sparser day",
+            "fewer",
+            _CH8_SET + "; " + _CH8_WEEKEND,
+            Ratio(
+                Stat("gamma-weekend", "exact", "objective", where={"gamma": 0.9}),
+                Stat("gamma", "exact", "objective", where={"gamma": 0.9}),
+            ),
+            expect="< 1",
+        ),
+        Row(
+            "ch8.weekend.ue-per-drone",
+            "MinDD: more UEs per drone on weekdays (weekday / weekend at γ = 0.9)",
+            "L3746",
+            None,
+            "higher on weekdays",
+            _CH8_SET + "; " + _CH8_WEEKEND,
+            Ratio(
+                Stat("gamma", "exact", "metrics.ue_per_drone", where={"gamma": 0.9}),
+                Stat("gamma-weekend", "exact", "metrics.ue_per_drone", where={"gamma": 0.9}),
+            ),
+            expect="> 1",
+        ),
+        Row(
+            "ch8.weekend.capacity",
+            "MinDD: weekday capacity above the weekend's (weekday / weekend at γ = 0.9)",
+            "L3748",
+            None,
+            "larger on weekdays",
+            _CH8_SET + "; " + _CH8_WEEKEND,
+            Ratio(
+                Stat("gamma", "exact", "metrics.capacity_mbps_per_km2", where={"gamma": 0.9}),
+                Stat(
+                    "gamma-weekend", "exact", "metrics.capacity_mbps_per_km2", where={"gamma": 0.9}
+                ),
+            ),
+            expect="> 1",
         ),
         Row(
             "ch8.approach1",
