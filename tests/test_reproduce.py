@@ -162,7 +162,9 @@ def test_the_chapter_tables_are_well_formed():
 def _stats(m):
     if m is None:
         return []
-    if isinstance(m, (Stat, Series)):
+    from mobopt.reproduce.atlas import JointFit
+
+    if isinstance(m, (Stat, Series, JointFit)):
         return [m]
     if isinstance(m, Ratio):
         return _stats(m.num) + _stats(m.den)
