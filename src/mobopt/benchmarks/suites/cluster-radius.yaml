@@ -5,8 +5,8 @@ description: >-
   M = 40, R0 = 1, P = 1), for the continuous model and the exact-hop ring model; the closed-form
   exact method against a grid search and scipy's bounded scalar search.
 notes: >-
-  The thesis reports continuous-model optima R* of about 6.15, 4.33, 3.52 and 3.04 for N = 200, 400,
-  600 and 800. The table "cluster radius R* vs N" below gives the radius each method returns.
+  The thesis's continuous model has its optima R* at about 6.15, 4.33, 3.52 and 3.04 for N = 200,
+  400, 600 and 800 (mobopt's evaluation of the formula; the thesis prints no R* value). The table "cluster radius R* vs N" below gives the radius each method returns.
   The energy uses the corrected constant a4 (the thesis drops the M·T·P factor); that does not
   move R*. The energy function is not convex (a3 < 0), so a local search may return a boundary or a
   non-global stationary point, which the gap columns reveal.
