@@ -1229,6 +1229,7 @@ def generate_svpp(
     safety_distance: float = 2.0,
     connected: bool = True,
     start: str = "periodic",
+    base: str = "random",
     k: int | None = None,
     problem: str = "svpp",
 ) -> dict:
@@ -1243,8 +1244,12 @@ def generate_svpp(
     ``uniform`` (every sensor ``data``), ``central`` / ``southwest`` (a Gaussian event at (100,
     100) / (50, 50) scaled to the field, covariance :math:`400 I`, the nearest sensor 1 MB),
     ``r-low`` :math:`U(0, 0.5)`, ``r-high`` :math:`U(0.5, 1)`, ``none``. ``start: south`` /
-    ``north`` fixes :math:`X_0` at the base's westmost point heading south / north.
+    ``north`` fixes :math:`X_0` at the base's westmost point heading south / north. ``base:
+    centre`` puts the base at the field's centre (the thesis's figures show it there) instead of at
+    a random point.
     """
+    if base not in ("random", "centre"):
+        raise InstanceError(f"base must be random or centre, got {base!r}", "base")
     rng = np.random.default_rng(seed)
     R = speed / max_turn_rate
     if n < 2:
@@ -1264,6 +1269,8 @@ def generate_svpp(
                 f"could not place {n} sensors {2 * R:g} m apart in a {side:g} m field", "n"
             )
         x, y = rng.uniform(R, side - R, size=2)
+        if not pts and base == "centre":
+            x, y = side / 2, side / 2
         if pts:
             d = np.hypot(*(np.array(pts) - (x, y)).T)
             if d.min() < 2 * R * (1 + 1e-6):

@@ -67,6 +67,13 @@ def _generator_options(with_k: bool) -> Options:
             "periodic, or X_0 at the base's west point heading south/north",
             choices=("periodic", "south", "north"),
         ),
+        Option(
+            "base",
+            str,
+            "random",
+            "the base (first sensor) at a random point or at the field's centre",
+            choices=("random", "centre"),
+        ),
     ]
     if with_k:
         opts.append(Option("k", int, 3, "tours from the base", min=1))
