@@ -1346,6 +1346,7 @@ def generate_ksvpp(
     safety_distance: float = 2.0,
     connected: bool = True,
     start: str = "periodic",
+    base: str = "random",
     k: int = 3,
 ) -> dict:
     """As :func:`generate_svpp`, with ``k`` tours."""
@@ -1361,6 +1362,7 @@ def generate_ksvpp(
         safety_distance=safety_distance,
         connected=connected,
         start=start,
+        base=base,
         k=k,
         problem="k-svpp",
     )

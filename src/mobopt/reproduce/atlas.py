@@ -487,7 +487,7 @@ class Row:
     otherwise: Verdict = Verdict.DIFFERS
     reason: str = ""
     link: str = ""
-    constructed: bool = False
+    constructed: bool | str = False  # a match is no evidence (a string: the note saying why)
     needs: tuple[str, ...] = ()
     unit: str = ""
     figure: str = ""  # x label of the figure drawn for a series row
@@ -583,7 +583,11 @@ def judge(row: Row, table: ResultTable) -> RowResult:
     verdict = Verdict.REPRODUCED if ok else row.otherwise
     if ok and row.constructed:
         verdict = Verdict.UNSTATED
-        notes.append("instance built to match the thesis value: agreement is not evidence")
+        notes.append(
+            row.constructed
+            if isinstance(row.constructed, str)
+            else "instance built to match the thesis value: agreement is not evidence"
+        )
     if not ok and row.reason:
         notes.append(row.reason)
     return RowResult(row, m.value, verdict, ratio, "; ".join(notes), n=m.n)

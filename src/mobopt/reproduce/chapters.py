@@ -438,10 +438,34 @@ def _ch4mt_runs(quick: bool) -> list[dict[str, Any]]:
             "problem": "min-threat",
             "name": "sims",
             "instances": ["bundled:min-threat-sim*.yaml"],
-            "methods": ["exact"],
+            "methods": [
+                "exact",
+                "thesis",
+                {
+                    "name": "thesis",
+                    "label": "thesis-viable-bfs",
+                    "options": {"search": "viable-bfs"},
+                },
+            ],
             "time_limit": 120.0,
         }
     ]
+
+
+def _count_row(key: str, sim: str, col: str, method: str, value: float, text: str, where: str):
+    return Row(
+        f"ch4mt.{key}.{sim}",
+        f"{text}, {sim}",
+        where,
+        value,
+        f"{value:g}",
+        f"bundled min-threat-{sim} (agent positions invented; θ* built to match, this count not)",
+        Stat("sims", method, col, instance=f"min-threat-{sim}"),
+        Tolerance(abs=0.5),
+        Verdict.UNSTATED,
+        "the agents' coordinates are not published",
+        constructed="agrees on invented agent positions, not the thesis's: no evidence either way",
+    )
 
 
 def _theta_row(sim: str, value: float, where: str) -> Row:
@@ -498,6 +522,83 @@ CH4MT = Chapter(
             "the agents' coordinates are not published",
             unit="m",
         ),
+        _count_row(
+            "critical",
+            "sim3",
+            "metrics.critical_levels",
+            "exact",
+            3,
+            "critical points (2 agents)",
+            "Table number, L1822–1857",
+        ),
+        _count_row(
+            "critical",
+            "sim4",
+            "metrics.critical_levels",
+            "exact",
+            9,
+            "critical points (6 agents)",
+            "Table number, L1822–1857",
+        ),
+        _count_row(
+            "critical",
+            "sim5",
+            "metrics.critical_levels",
+            "exact",
+            12,
+            "critical points (10 agents)",
+            "Table number, L1822–1857",
+        ),
+        _count_row(
+            "rounds",
+            "sim4",
+            "metrics.levels_tried",
+            "thesis-viable-bfs",
+            3,
+            "levels tried by the thesis's search (0, 0.02, 0.08)",
+            "Fig. 11",
+        ),
+        _count_row(
+            "rounds",
+            "sim5",
+            "metrics.levels_tried",
+            "thesis-viable-bfs",
+            3,
+            "levels tried by the thesis's search (0, 0.09, 0.10)",
+            "Fig. 12",
+        ),
+        _count_row(
+            "rounds",
+            "sim4-unequal",
+            "metrics.levels_tried",
+            "thesis-viable-bfs",
+            3,
+            "levels tried by the thesis's search (0, 0.02, 0.03)",
+            "Fig. 13",
+        ),
+        _count_row(
+            "rounds",
+            "sim5-unequal",
+            "metrics.levels_tried",
+            "thesis-viable-bfs",
+            3,
+            "levels tried by the thesis's search (0, 0.03, 0.05)",
+            "Fig. 14",
+        ),
+        Row(
+            "ch4mt.literal-finds",
+            "the printed algorithm (undirected BFS, headings checked after) finds a path",
+            "Algorithm of §4.7, Figs 8–14",
+            1.0,
+            "found on every simulation",
+            "the seven bundled simulations; method `thesis` as printed",
+            Stat("sims", "thesis", "status", stat="share"),
+            Tolerance(abs=0.01),
+            Verdict.ERRATUM,
+            "BFS is not a shortest-path search and checking headings after it rejects viable "
+            "paths (erratum 3)",
+            link="../../problems/min-threat.md",
+        ),
         Row(
             "ch4mt.fuzzy",
             "fuzzy-logic baseline: θ and lengths (0.145 / 0.086 / 0.290; 118.3 / 117.2 / 108.0 m)",
@@ -509,12 +610,12 @@ CH4MT = Chapter(
         ),
         Row(
             "ch4mt.graph-sizes",
-            "critical points and graph sizes per round (Table number)",
+            "vertex and edge counts of the graph per round (Table number)",
             "Table number, L1822–1857",
             None,
-            "3 / 9 / 12 critical points for n = 2 / 6 / 10",
+            "10/9, 13/17; 24/26, 26/30, 29/37; 96/121, 118/154, 125/171",
             "the thesis's instances (not published)",
-            reason="the table's instances are not published",
+            reason="mobopt does not report the per-round graph sizes, and the instances differ",
         ),
     ),
 )
@@ -648,7 +749,7 @@ CH5 = Chapter(
             Tolerance(rel=0.1),
             Verdict.ERRATUM,
             "the printed cover range leaves the dense part's heads overloaded (erratum 1)",
-            link="../problems/cluster-protocol.md",
+            link="../../problems/cluster-protocol.md",
         ),
         Row(
             "ch5.clusters.r0",
