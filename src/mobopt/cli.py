@@ -627,6 +627,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler")
     rp.add_argument("--fresh", action="store_true", help="discard earlier results of the chapters")
     rp.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    rp.add_argument(
+        "--report-only", action="store_true", help="run nothing; tables from the results so far"
+    )
     r = sub.add_parser(
         "report", help="one self-contained HTML page of a benchmark results directory"
     )

@@ -77,7 +77,7 @@ def _chapter_html(ch: Chapter, results: Sequence[RowResult], info: Mapping[str, 
     out = [
         f"<h2 id='{ch.key}'>{html.escape(ch.title)}</h2>",
         f"<p>Thesis setting: {html.escape(ch.setting)}</p>",
-        f"<p>{info.get('tasks', 0)} tasks; "
+        f"<p>{info.get('done', 0)} of {info.get('tasks', 0)} tasks done; "
         f"{'quick run (fewer seeds; verdicts indicative only)' if info.get('quick') else 'full run'}"
         ".</p>",
         "<table><tr><th>row</th><th>claim</th><th>where</th><th>thesis</th><th>mobopt</th>"

@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from mobopt.benchmarks.runner import load_suite, run_suite
+from mobopt.benchmarks.runner import load_suite, plan_tasks, run_suite
 from mobopt.core.errors import InstanceError
 from mobopt.core.files import check_output_dir
 from mobopt.instances.schema import write_text_atomic
@@ -72,9 +72,15 @@ def _read_results(folder: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(fh))
 
 
-def chapter_table(ch: Chapter, folder: Path, available: set[str]) -> list[RowResult]:
-    """The rows of ``ch`` judged on the results in ``folder``."""
-    table = ResultTable(_read_results(folder), methods=available)
+def chapter_table(
+    ch: Chapter, folder: Path, available: set[str], planned: set[str] | None = None
+) -> list[RowResult]:
+    """The rows of ``ch`` judged on the results in ``folder`` (only the ``planned`` tasks' rows,
+    when given: results of an earlier, larger plan in the same folder are left out)."""
+    rows = _read_results(folder)
+    if planned is not None:
+        rows = [r for r in rows if r.get("task_id") in planned]
+    table = ResultTable(rows, methods=available)
     return [judge(r, table) for r in ch.rows]
 
 
@@ -114,7 +120,8 @@ def chapter_markdown(ch: Chapter, results: Sequence[RowResult], info: dict[str, 
         "",
         f"Thesis setting: {ch.setting}",
         "",
-        f"Run: {info.get('tasks', 0)} tasks ({info.get('ran', 0)} run now), "
+        f"Run: {info.get('done', 0)} of {info.get('tasks', 0)} tasks done "
+        f"({info.get('ran', 0)} run now), "
         f"{'quick (fewer seeds; verdicts indicative only)' if info.get('quick') else 'full'}; "
         f"results in `results.csv`, suite in `suite.yaml`.",
         "",
@@ -190,13 +197,15 @@ def reproduce(
     scheduler: str | None = None,
     isolation: str = "auto",
     fresh: bool = False,
+    report_only: bool = False,
     progress: bool = True,
     stream=None,
 ) -> dict[str, Any]:
     """Run the atlas's chapters (all by default) and write their tables.
 
     Returns ``{"output": Path, "chapters": {key: [row dicts]}}``. ``--quick`` runs one or two seeds
-    per point into ``output/quick``.
+    per point into ``output/quick``. ``report_only`` runs nothing: the tables are computed from
+    the results already in the folders (a chapter stopped part-way says how many tasks it has).
     """
     stream = stream if stream is not None else sys.stderr
     chs = [chapter(c) for c in chapters] if chapters else list(CHAPTERS.values())
@@ -214,11 +223,19 @@ def reproduce(
         if progress:
             print(f"{ch.key}: {ch.title}", file=stream, flush=True)
         info: dict[str, Any] = {"quick": quick, "tasks": 0, "ran": 0}
+        planned: set[str] | None = None
         t0 = time.perf_counter()
-        if doc["runs"]:
+        if doc["runs"] and report_only:
+            folder.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(folder / "suite.yaml", yaml.safe_dump(doc, sort_keys=False))
+            planned = {t["task_id"] for t in plan_tasks(load_suite(folder / "suite.yaml"))}
+            have = {r.get("task_id") for r in _read_results(folder)}
+            info.update(tasks=len(planned), ran=0, done=len(planned & have))
+        elif doc["runs"]:
             folder.mkdir(parents=True, exist_ok=True)
             write_text_atomic(folder / "suite.yaml", yaml.safe_dump(doc, sort_keys=False))
             suite = load_suite(folder / "suite.yaml")
+            planned = {t["task_id"] for t in plan_tasks(suite)}
             res = run_suite(
                 suite,
                 folder,
@@ -230,8 +247,8 @@ def reproduce(
                 progress=progress,
                 solutions=0,
             )
-            info.update(tasks=res["tasks"], ran=res["ran"])
-        results = chapter_table(ch, folder, available)
+            info.update(tasks=res["tasks"], ran=res["ran"], done=res["tasks"])
+        results = chapter_table(ch, folder, available, planned)
         info["seconds"] = round(time.perf_counter() - t0, 1)
         folder.mkdir(parents=True, exist_ok=True)
         write_text_atomic(folder / "atlas.md", chapter_markdown(ch, results, info))
@@ -286,6 +303,7 @@ def main(args) -> int:
         workers=args.workers,
         scheduler=args.scheduler,
         fresh=args.fresh,
+        report_only=args.report_only,
         progress=not args.quiet,
     )
     print(f"atlas: {out['output']}")
