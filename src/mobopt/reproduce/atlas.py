@@ -382,6 +382,8 @@ class Target:
     thesis: float
     tolerance: Tolerance
     where: Mapping[str, Any] = field(default_factory=dict)
+    stat: str = "mean"  # or "share" (with col="status": the share of runs solved)
+    method: str = ""  # default: the search's method
 
 
 @dataclass(frozen=True)
@@ -402,19 +404,26 @@ class JointFit(Measure):
 
     @property
     def methods(self) -> tuple[str, ...]:
-        return (self.method,)
+        return (self.method,) + tuple(t.method for t in self.targets if t.method)
 
     def configurations(self, table: ResultTable) -> list[tuple[dict, dict[str, float | None]]]:
-        rows = table.select(self.run, self.method)
-        keys = sorted(
-            {tuple((k, r["instance_params"].get(k)) for k in self.over) for r in rows}, key=str
-        )
+        rows = [r for r in table.rows if r.get("run") == self.run]
+        keys = {}
+        for r in rows:
+            cfg = {k: r["instance_params"].get(k) for k in self.over}
+            keys.setdefault(json.dumps(cfg, sort_keys=True), cfg)
         out = []
-        for key in keys:
-            cfg = dict(key)
+        for _, cfg in sorted(keys.items()):
             vals: dict[str, float | None] = {}
             for t in self.targets:
-                m = Stat(self.run, self.method, t.col, where={**cfg, **t.where}, status=self.status)
+                m = Stat(
+                    self.run,
+                    t.method or self.method,
+                    t.col,
+                    stat=t.stat,
+                    where={**cfg, **t.where},
+                    status=self.status,
+                )
                 vals[t.label] = m(table).value
             out.append((cfg, vals))
         return out

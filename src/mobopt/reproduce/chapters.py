@@ -898,7 +898,43 @@ def _ch7_runs(quick: bool) -> list[dict[str, Any]]:
             "methods": ["umdpc"],
             "time_limit": 60.0,
         },
+        {
+            "problem": "target-selection",
+            "name": "calibration",
+            "generate": {
+                "delta": [24.0, 90.0] if quick else [24.0, 72.0, 78.0, 90.0],
+                "arrival_std": [[10.0, 60.0]] if quick else [[5.0, 15.0], [10.0, 60.0]],
+                "stop_mean": [[10.0, 40.0]] if quick else [[10.0, 40.0], [30.0, 60.0]],
+                "seeds": _seeds(quick, 2),
+            },
+            "methods": ["exact", "umdpc"],
+            "time_limit": 60.0,
+        },
     ]
+
+
+def _ts_target(label, method, col, thesis, tol, delta, stat="mean"):
+    return Target(label, col, thesis, tol, {"delta": delta}, stat=stat, method=method)
+
+
+_CH7_SEARCH = JointFit(
+    "calibration",
+    "exact",
+    ("arrival_std", "stop_mean"),
+    (
+        _ts_target("I-UMDPC targets", "exact", "metrics.selected_count", 6.0, Tolerance(0.2), 90.0),
+        _ts_target("UMDPC targets", "umdpc", "metrics.selected_count", 9.0, Tolerance(0.2), 90.0),
+        _ts_target(
+            "UMDPC feasible at 72 s", "umdpc", "status", 0.0, Tolerance(abs=0.25), 72.0, "share"
+        ),
+        _ts_target(
+            "UMDPC feasible at 78 s", "umdpc", "status", 1.0, Tolerance(abs=0.25), 78.0, "share"
+        ),
+        _ts_target(
+            "I-UMDPC feasible at 24 s", "exact", "status", 1.0, Tolerance(abs=0.25), 24.0, "share"
+        ),
+    ),
+)
 
 
 _CH7_SET = (
@@ -1026,6 +1062,18 @@ CH7 = Chapter(
             Tolerance(abs=0.1),
             Verdict.UNSTATED,
             _CH7_UNSTATED,
+        ),
+        Row(
+            "ch7.calibration",
+            "one setting of the arrival and stop-time spreads meeting the printed counts and "
+            "thresholds at once",
+            "L2893–2924",
+            None,
+            "6 / 9 targets; UMDPC infeasible at 72 s, feasible at 78 s; I-UMDPC feasible at 24 s",
+            _CH7_SET + "; arrival σ range × stop-mean range searched",
+            _CH7_SEARCH,
+            otherwise=Verdict.DIFFERS,
+            reason="no searched spread fits (the layout and timetable are mobopt's)",
         ),
         Row(
             "ch7.energy.stash",
