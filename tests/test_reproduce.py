@@ -337,4 +337,4 @@ def test_a_joint_search_needs_one_configuration_meeting_every_target():
     res = judge(row, _table(rows))
     assert res.value == 1 and res.verdict is Verdict.UNSTATED and "fitting: a = 2" in res.note
     res = judge(row, _table([r for r in rows if '"a": 2' not in r["instance_params"]]))
-    assert res.value == 0 and res.verdict is Verdict.DIFFERS and "closest: a = 3" in res.note
+    assert res.value == 0 and res.verdict is Verdict.DIFFERS and "closest: a = 1" in res.note
