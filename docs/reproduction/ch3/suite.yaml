@@ -19,4 +19,14 @@ runs:
     seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   methods: [rekf]
   time_limit: 120.0
+- problem: tracking
+  name: search
+  generate:
+    domain: [physical, tpm]
+    radio_range: [1.5, 2.0]
+    a: [0.5, 1.0]
+    epsilon: [0.0, 0.1]
+    seeds: [1, 2, 3]
+  methods: [rekf]
+  time_limit: 120.0
 scale: 1.0

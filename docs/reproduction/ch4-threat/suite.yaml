@@ -6,6 +6,11 @@ runs:
 - problem: min-threat
   name: sims
   instances: ['bundled:min-threat-sim*.yaml']
-  methods: [exact]
+  methods:
+  - exact
+  - thesis
+  - name: thesis
+    label: thesis-viable-bfs
+    options: {search: viable-bfs}
   time_limit: 120.0
 scale: 1.0
