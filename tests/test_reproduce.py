@@ -121,8 +121,10 @@ def test_a_curve_with_thesis_points_is_reproduced_only_at_every_point():
     s = Series("s", "a", "n")
     row = _value_row(thesis, s, tolerance=Tolerance(rel=0.05))
     assert judge(row, _curve([101, 199, 302, 398])).verdict is Verdict.REPRODUCED
-    res = judge(row, _curve([101, 199, 302, 500]))
-    assert res.verdict is Verdict.SHAPE and res.ratio == pytest.approx(1.25)  # trend holds
+    res = judge(row, _curve([121, 239, 362, 470]))  # one scale factor, 1.18-1.21
+    assert res.verdict is Verdict.SHAPE and res.ratio == pytest.approx(1.21)
+    res = judge(row, _curve([101, 199, 302, 500]))  # rises, but x1.01 to x1.25: another curve
+    assert res.verdict is Verdict.DIFFERS and res.ratio == pytest.approx(1.25)
     res = judge(row, _curve([101, 250, 240, 230]))
     assert res.verdict is Verdict.DIFFERS
     assert [x for x, _ in res.series] == [10, 20, 30, 40]

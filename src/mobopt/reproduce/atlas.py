@@ -12,7 +12,9 @@ Verdicts come from a fixed set (:class:`Verdict`):
     mobopt's value is within the row's stated tolerance of the thesis's value, at the thesis's
     setting.
 ``shape``
-    the trend or ordering the thesis states holds, but the values differ or the thesis prints none.
+    the trend or ordering the thesis states holds, but the values differ or the thesis prints none;
+    for a curve with printed points, mobopt's curve must be the thesis's up to one scale factor
+    (mobopt / thesis varying by at most 15 % over the points).
 ``erratum``
     the thesis is wrong; the row links the page that shows it.
 ``unstated``
@@ -602,6 +604,10 @@ def judge(row: Row, table: ResultTable) -> RowResult:
     return RowResult(row, m.value, verdict, ratio, "; ".join(notes), n=m.n)
 
 
+SHAPE_SPREAD = 0.15  # a curve with thesis points has the thesis's shape when mobopt / thesis
+# varies by at most 15 % over the points (one scale factor, within that spread)
+
+
 def _judge_series(row: Row, s: Series, m: Measured, notes: list[str]) -> RowResult:
     holds = s.trend_holds(m.series)
     ratio = None
@@ -629,6 +635,16 @@ def _judge_series(row: Row, s: Series, m: Measured, notes: list[str]) -> RowResu
         if all(row.tolerance.holds(v, t) for v, t in pairs) and len(pairs) == len(row.thesis):
             return RowResult(row, m.value, Verdict.REPRODUCED, ratio, "; ".join(notes), m.series)
         notes.append(f"worst point ×{ratio:.2f}" if ratio else "")
+        # the thesis's curve is a shape to match: the values may differ by one scale factor
+        ratios = [v / t for v, t in pairs if t > 0 and v > 0]
+        if len(ratios) >= 2 and max(ratios) / min(ratios) > 1 + SHAPE_SPREAD:
+            notes.append(
+                f"mobopt / thesis runs from ×{min(ratios):.2f} to ×{max(ratios):.2f}: not one "
+                "curve up to a scale"
+            )
+            if row.reason:
+                notes.append(row.reason)
+            return RowResult(row, m.value, row.otherwise, ratio, "; ".join(notes), m.series)
     if holds is None:
         notes.append("too few points for the trend")
         verdict = Verdict.NOT_RUN
