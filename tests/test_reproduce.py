@@ -137,6 +137,7 @@ def test_trends_flat_tails_peaks_and_sweeps_over_unstated_parameters():
     flat = Series("s", "a", "n", trend="flat-from:6", slack=0.05)
     assert flat.trend_holds([(4, 0.3), (5, 0.4), (6, 0.5), (7, 0.5), (8, 0.51)])
     assert not flat.trend_holds([(4, 0.3), (6, 0.4), (8, 0.6)])
+    assert not flat.trend_holds([(4, 0.49), (5, 0.5), (6, 0.5), (8, 0.5)])  # flat, never rises
     assert Series("s", "a", "n", trend="peak").trend_holds([(1, 1), (2, 3), (3, 2)])
     sweep = _value_row(0.65, Series("s", "a", "n", trend="decreasing"), tolerance=Tolerance(0.1))
     res = judge(sweep, _curve([1.5, 1.0, 0.68, 0.5]))

@@ -296,8 +296,8 @@ class Series(Measure):
     """A statistic of ``col`` at every value of the instance parameter ``x``.
 
     ``trend`` names the shape the thesis states: ``increasing``, ``decreasing``
-    (non-strict, within ``slack`` relative to the range of the values), ``flat-from:X`` (constant
-    within ``slack`` from x = X on) or ``peak`` (rises then falls). The measured value of the row
+    (non-strict, within ``slack`` relative to the range of the values), ``flat-from:X`` (rising up
+    to x = X, by more than ``slack`` of the level, and constant within ``slack`` from x = X on) or ``peak`` (rises then falls). The measured value of the row
     is the last point of the series (or, with ``at``, the point at x = ``at``).
     """
 
@@ -359,9 +359,13 @@ class Series(Measure):
         if self.trend.startswith("flat-from:"):
             x0 = float(self.trend.split(":", 1)[1])
             tail = [y for x, y in series if x >= x0 - 1e-9]
+            head = [y for x, y in series if x < x0 - 1e-9]
             if len(tail) < 2:
                 return None
-            return max(tail) - min(tail) <= self.slack * max(abs(y) for y in tail)
+            top = max(abs(y) for y in tail)
+            flat = max(tail) - min(tail) <= self.slack * top
+            rises = not head or min(tail) - head[0] > self.slack * top
+            return flat and rises
         if self.trend == "peak":
             k = ys.index(max(ys))
             return 0 < k < len(ys) - 1

@@ -1253,7 +1253,7 @@ CH8 = Chapter(
         ),
         Row(
             "ch8.ekdd.flat",
-            "EkDD (k = 8): served ratio flat from s = 6 m/s",
+            "EkDD (k = 8): served ratio rises with s and is flat from s = 6 m/s",
             "L3701",
             None,
             "flat from 6 m/s",
@@ -1262,7 +1262,7 @@ CH8 = Chapter(
                 "speed", "exact", "speed", "metrics.served_ratio", trend="flat-from:6", slack=0.05
             ),
             otherwise=Verdict.UNSTATED,
-            reason=_CH8_PRIVATE,
+            reason="on the clipped graph the served ratio barely moves with s; " + _CH8_PRIVATE,
             figure="speed s (m/s)",
         ),
         Row(
