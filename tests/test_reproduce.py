@@ -34,6 +34,7 @@ def _row(run, method, seed, status="optimal", objective=None, **params_metrics):
         "run": run,
         "method": method,
         "instance": f"inst#{seed}",
+        "instance_seed": str(seed),
         "status": status,
         "objective": "" if objective is None else str(objective),
         "instance_params": json.dumps(params),
@@ -105,6 +106,11 @@ def test_ratios_differences_and_orderings():
     rel = Ratio(Stat("r", "a"), Stat("r", "b"), minus_one=True)(t).value
     assert rel == pytest.approx(0.5)
     assert Difference(Stat("r", "a"), Stat("r", "b"))(t).value == pytest.approx(1.0)
+    # a ratio pairs the seeds: b unsolved on seed 2 leaves seed 2 out of both means
+    rows2 = rows[:5] + [_row("r", "b", 2, status="no_solution")]
+    for r in rows2:
+        r["instance_seed"] = r["instance"].split("#")[1]
+    assert Ratio(Stat("r", "a"), Stat("r", "b"))(_table(rows2)).value == pytest.approx(2.5 / 1.5)
     up = _value_row(None, Ratio(Stat("r", "a"), Stat("r", "b")), expect="> 1")
     down = _value_row(None, Ratio(Stat("r", "a"), Stat("r", "b")), expect="< 1")
     assert judge(up, t).verdict is Verdict.SHAPE

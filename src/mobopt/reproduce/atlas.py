@@ -36,7 +36,7 @@ import json
 import math
 import statistics
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import Enum
 from typing import Any
 
@@ -202,16 +202,30 @@ class Stat(Measure):
     stat: str = "mean"
     where: Mapping[str, Any] = field(default_factory=dict)
     status: tuple[str, ...] = ("optimal", "feasible")
-    instance: str = ""  # only rows whose instance name contains this
+    instance: str = ""  # only rows whose instance name ends with this
+    seeds: frozenset | None = None  # only rows of these instance seeds (pairing)
 
     @property
     def methods(self) -> tuple[str, ...]:
         return (self.method,)
 
-    def __call__(self, table: ResultTable) -> Measured:
+    def rows(self, table: ResultTable) -> list[dict]:
         rows = table.select(self.run, self.method, self.where)
         if self.instance:
             rows = [r for r in rows if str(r.get("instance", "")).endswith(self.instance)]
+        if self.seeds is not None:
+            rows = [r for r in rows if str(r.get("instance_seed")) in self.seeds]
+        return rows
+
+    def solved_seeds(self, table: ResultTable) -> set[str]:
+        return {
+            str(r.get("instance_seed"))
+            for r in self.rows(table)
+            if r.get("status") in self.status and _num(column(r, self.col)) is not None
+        }
+
+    def __call__(self, table: ResultTable) -> Measured:
+        rows = self.rows(table)
         if not rows:
             return Measured(None, 0, "no run")
         if self.stat == "share":
@@ -248,9 +262,19 @@ def _truthy(v: Any) -> bool:
     return bool(v)
 
 
+def _paired(a: Measure, b: Measure, table: ResultTable) -> tuple[Measure, Measure]:
+    """Two statistics restricted to the instance seeds both have a value for (a ratio of means
+    over different subsets of seeds would compare different instances)."""
+    if not (isinstance(a, Stat) and isinstance(b, Stat)) or "share" in (a.stat, b.stat):
+        return a, b
+    both = frozenset(a.solved_seeds(table) & b.solved_seeds(table))
+    return replace(a, seeds=both), replace(b, seeds=both)
+
+
 @dataclass(frozen=True)
 class Ratio(Measure):
-    """``num / den`` (``minus_one``: the relative difference ``num / den - 1``)."""
+    """``num / den`` (``minus_one``: the relative difference ``num / den - 1``), both over the
+    instance seeds where both have a value."""
 
     num: Measure
     den: Measure
@@ -261,7 +285,8 @@ class Ratio(Measure):
         return tuple(self.num.methods) + tuple(self.den.methods)
 
     def __call__(self, table: ResultTable) -> Measured:
-        a, b = self.num(table), self.den(table)
+        num, den = _paired(self.num, self.den, table)
+        a, b = num(table), den(table)
         if a.value is None or b.value is None or b.value == 0:
             return Measured(None, 0, a.note or b.note or "zero denominator")
         v = a.value / b.value - (1.0 if self.minus_one else 0.0)
@@ -282,7 +307,8 @@ class Difference(Measure):
         return tuple(self.a.methods) + tuple(self.b.methods)
 
     def __call__(self, table: ResultTable) -> Measured:
-        x, y = self.a(table), self.b(table)
+        pa, pb = _paired(self.a, self.b, table)
+        x, y = pa(table), pb(table)
         if x.value is None or y.value is None:
             return Measured(None, 0, x.note or y.note)
         return Measured(x.value - y.value, min(x.n, y.n))
