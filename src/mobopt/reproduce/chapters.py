@@ -1220,6 +1220,16 @@ CH8 = Chapter(
             unit="m",
         ),
         Row(
+            "ch8.groups",
+            "p = q gives n ≥ k/2: the drones form 2 groups",
+            "L3699",
+            2.0,
+            "2 groups",
+            "λ_S / λ_F / λ_R = 45 / 5 / 50 %, k = 8",
+            Stat("speed", "exact", "metrics.recharge_groups"),
+            Tolerance(abs=0.0),
+        ),
+        Row(
             "ch8.mindd.drones",
             "MinDD: drones rise with γ",
             "L3744",
