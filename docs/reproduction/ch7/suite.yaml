@@ -72,3 +72,28 @@ runs:
   methods:
   - umdpc
   time_limit: 60.0
+- problem: target-selection
+  name: calibration
+  generate:
+    delta:
+    - 24.0
+    - 72.0
+    - 78.0
+    - 90.0
+    arrival_std:
+    - - 5.0
+      - 15.0
+    - - 10.0
+      - 60.0
+    stop_mean:
+    - - 10.0
+      - 40.0
+    - - 30.0
+      - 60.0
+    seeds:
+    - 1
+    - 2
+  methods:
+  - exact
+  - umdpc
+  time_limit: 60.0

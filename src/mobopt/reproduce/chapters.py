@@ -112,7 +112,10 @@ _CH3_SEARCH = JointFit(
 _CH3_SET = (
     "550 nodes on a 25 × 22 grid in 30 × 30 m, 5 anchors, d0 = 1.5 m, random motion, REKF ε = 0.1"
 )
-_CH3_UNSTATED = "motion, speeds, radio range and prediction horizon are not given (L567–589)"
+_CH3_UNSTATED = (
+    "motion, speeds, radio range and prediction horizon are not given (L567–589); "
+    "row ch3.search tries them jointly"
+)
 
 CH3 = Chapter(
     key="ch3",
@@ -941,7 +944,10 @@ _CH7_SET = (
     "400 sensors, 37 stops on 5 lines (headways 10 / 6 / 13 / 8 / 15 min), Δ = 90 s, α = 0.997, "
     "β = 1 s; mobopt's synthetic layout and timetables"
 )
-_CH7_UNSTATED = "the arrival and stop-time distributions are not given (L2893)"
+_CH7_UNSTATED = (
+    "the arrival and stop-time distributions are not given (L2893); row ch7.calibration "
+    "searches them"
+)
 
 
 def _share(run: str, method: str, **where: float) -> Stat:
