@@ -347,3 +347,22 @@ def test_a_joint_search_needs_one_configuration_meeting_every_target():
     assert res.value == 1 and res.verdict is Verdict.UNSTATED and "fitting: a = 2" in res.note
     res = judge(row, _table([r for r in rows if '"a": 2' not in r["instance_params"]]))
     assert res.value == 0 and res.verdict is Verdict.DIFFERS and "closest: a = 1" in res.note
+
+
+@pytest.mark.slow
+def test_a_chapter_runs_on_a_dask_scheduler_with_the_same_table(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    from mobopt.reproduce import reproduce
+
+    local = reproduce(["ch6"], tmp_path / "local", quick=True, isolation="inline", progress=False)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        remote = reproduce(
+            ["ch6"],
+            tmp_path / "dask",
+            quick=True,
+            scheduler=cluster.scheduler_address,
+            progress=False,
+        )
+    assert remote["chapters"]["ch6"] == local["chapters"]["ch6"]
