@@ -366,3 +366,34 @@ def test_a_chapter_runs_on_a_dask_scheduler_with_the_same_table(tmp_path):
             progress=False,
         )
     assert remote["chapters"]["ch6"] == local["chapters"]["ch6"]
+
+
+@pytest.mark.unit
+def test_multihop_energy_counts_hops_to_the_base_on_the_50_m_graph():
+    from mobopt.instances.svpp import ENERGY_PER_BIT, evaluate_svpp, multihop_energy
+    from mobopt.problems import instance_from_dict
+
+    doc = {
+        "problem": "svpp",
+        "speed": 3.0,
+        "max_turn_rate": 1.0,
+        "sensors": [
+            {"id": 0, "x": 20.0, "y": 20.0},
+            {"id": 1, "x": 60.0, "y": 20.0, "data": 0.5},  # 40 m: one hop
+            {"id": 2, "x": 100.0, "y": 20.0, "data": 0.25},  # 80 m: two hops via sensor 1
+        ],
+    }
+    inst = instance_from_dict(doc, file=None)
+    e = multihop_energy(inst)
+    e1, e2 = ENERGY_PER_BIT
+    bits = np.array([0.5, 0.25]) * 8e6
+    assert e["node_energy_multihop_J"] == pytest.approx(e2 * (1 * bits[0] + 2 * bits[1]))
+    assert e["node_energy_robot_J"] == pytest.approx(e1 * bits.sum())
+    assert e["data_weighted_hops"] == pytest.approx((bits[0] + 2 * bits[1]) / bits.sum())
+    far = dict(doc, sensors=doc["sensors"][:2] + [{"id": 2, "x": 170.0, "y": 20.0, "data": 0.1}])
+    assert multihop_energy(instance_from_dict(far, file=None)) is None  # sensor 2 cut off
+    from mobopt import api
+
+    res = api.solve(inst, "held-karp")
+    ev = evaluate_svpp(inst, res.solution)
+    assert ev.metrics["robot_energy_J"] == pytest.approx(0.035 * res.objective)

@@ -61,6 +61,7 @@ __all__ = [
     "write_svpp",
     "evaluate_svpp",
     "evaluate_ksvpp",
+    "multihop_energy",
     "summarize_svpp",
     "generate_svpp",
     "generate_ksvpp",
@@ -1101,6 +1102,49 @@ def evaluate_path(
     return length, v, {"read": read}
 
 
+# §4.5.3's energy accounting: e1 / e2 J per bit at the two rates of the staircase, lambda per m of
+# robot path (the thesis gives 0.035 without a unit; J/m assumed), 1 MB = 8e6 bit
+ENERGY_PER_BIT = (6.8e-6, 1.1e-5)
+ROBOT_ENERGY_PER_M = 0.035
+BITS_PER_MB = 8.0e6
+
+
+def multihop_energy(inst: SvppInstance, d_max: float = 50.0) -> dict[str, float] | None:
+    r"""§4.5.3: the sensors' energy with shortest-path routing to the base and with the robot.
+
+    :math:`E_{multihop} = \sum_i e_2 h_i g_i` (hops :math:`h_i` to the base on the unit-disk graph
+    of range :math:`d_{max}`; every hop at the rate :math:`e_2`, the thesis's assumption for links
+    longer than :math:`d_1`) against :math:`E_{node} = \sum_i e_1 g_i` (one hop to the robot).
+    ``None`` without data loads (MB) or when a sensor cannot reach the base.
+    """
+    if inst.data is None or any(d is None for d in inst.data[1:]):
+        return None
+    g = np.array([0.0] + [float(d) for d in inst.data[1:]]) * BITS_PER_MB
+    c = np.asarray(inst.centers, dtype=float)
+    adj = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1)) <= d_max + 1e-9
+    hops = np.full(inst.n, -1)
+    hops[0] = 0
+    frontier = [0]
+    while frontier:
+        nxt = []
+        for u in frontier:
+            for v in np.flatnonzero(adj[u] & (hops < 0)):
+                hops[v] = hops[u] + 1
+                nxt.append(int(v))
+        frontier = nxt
+    if np.any(hops[1:] < 0):
+        return None
+    e1, e2 = ENERGY_PER_BIT
+    multi = float(e2 * np.sum(hops * g))
+    node = float(e1 * np.sum(g))
+    return {
+        "node_energy_multihop_J": multi,
+        "node_energy_robot_J": node,
+        "node_energy_saving": 1.0 - node / multi if multi > 0 else 0.0,
+        "data_weighted_hops": float(np.sum(hops * g) / np.sum(g)) if np.sum(g) > 0 else 0.0,
+    }
+
+
 def evaluate_svpp(inst: SvppInstance, solution: Mapping[str, Any]) -> Evaluation:
     r"""Independent judge of an SVPP solution; the objective is the length of ``path``.
 
@@ -1140,6 +1184,11 @@ def evaluate_svpp(inst: SvppInstance, solution: Mapping[str, Any]) -> Evaluation
         "pieces": len(pieces),
         "loops": int(sum(1 for p in pieces if isinstance(p, Arc) and abs(p.sweep) > TWO_PI + 1e-9)),
     }
+    energy = multihop_energy(inst)
+    if energy is not None:
+        energy["robot_energy_J"] = ROBOT_ENERGY_PER_M * length
+        energy["total_energy_robot_J"] = energy["node_energy_robot_J"] + energy["robot_energy_J"]
+        metrics.update(energy)
     return Evaluation(not v, length if not v else length, tuple(v), metrics)
 
 

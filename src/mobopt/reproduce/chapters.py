@@ -289,6 +289,18 @@ def _ch4_runs(quick: bool) -> list[dict[str, Any]]:
             "time_limit": 300.0,
         },
         {
+            "problem": "svpp",
+            "name": "energy",
+            "generate": {
+                "n": 20 if quick else 50,
+                "load": ["central", "southwest", "r-low", "r-high"],
+                "base": "centre",
+                "seeds": _seeds(quick, 5),
+            },
+            "methods": ["thesis"],
+            "time_limit": 300.0,
+        },
+        {
             "problem": "k-svpp",
             "name": "k3",
             "generate": {
@@ -307,6 +319,47 @@ _CH4_SET = (
     "200 × 200 m field, sensors within 50 m of an earlier one, g = 0.02 MB, v = 3 m/s, u_M = 1"
 )
 _LEN = {20: 907.0, 30: 1078.4, 40: 1275.9, 50: 1352.4}
+
+_LOADS = ("central", "southwest", "r-low", "r-high")
+_ENERGY_SET = (
+    "n = 50, base at the field's centre, Gaussian / random data loads of §4.5.3, e1 = 6.8e-6 and "
+    "e2 = 1.1e-5 J/bit, shortest-path hops on the 50 m unit-disk graph, λ = 0.035 (J/m assumed)"
+)
+
+
+def _saving_row(load: str) -> Row:
+    return Row(
+        f"ch4.energy.saving.{load}",
+        f"robots save the sensors ≈ 95 % of their energy against shortest-path routing ({load})",
+        "§4.5.3, L1338",
+        0.95,
+        "≈ 95 % in every case",
+        _ENERGY_SET,
+        Stat("energy", "thesis", "metrics.node_energy_saving", where={"load": load}),
+        Tolerance(abs=0.03),
+        Verdict.DIFFERS,
+        "the saving is 1 − e1 / (e2 × data-weighted hops); on a 200 m field with 50 m links the "
+        "hops are 2–4, where 95 % would need about 12",
+    )
+
+
+def _spr_row(load: str) -> Row:
+    return Row(
+        f"ch4.energy.spr-least.{load}",
+        f"shortest-path routing spends less in total than SVPP ({load}; ratio SPR / SVPP)",
+        "§4.5.3, L1338",
+        None,
+        "SPR least in Central, SW and R-low",
+        _ENERGY_SET,
+        Ratio(
+            Stat("energy", "thesis", "metrics.node_energy_multihop_J", where={"load": load}),
+            Stat("energy", "thesis", "metrics.total_energy_robot_J", where={"load": load}),
+        ),
+        expect="< 1",
+        otherwise=Verdict.UNSTATED,
+        reason="depends on λ, whose unit the thesis does not give",
+    )
+
 
 CH4 = Chapter(
     key="ch4",
@@ -415,18 +468,10 @@ CH4 = Chapter(
             None,
             "55 / 62 / 95 / 53 %",
             "four scenarios (Central, SW, R-low, R-high)",
-            reason="§4.5.3's energy experiment (data shares, shortest-path routing energy) is not "
-            "a mobopt method yet",
+            reason="the data share of the pipeline without reading arcs is not a mobopt method yet",
         ),
-        Row(
-            "ch4.energy.saving",
-            "robots save node energy ≈ 95 % against shortest-path routing",
-            "§4.5.3, L1338",
-            None,
-            "≈ 95 %",
-            "as above",
-            reason="as above; the unit of λ = 0.035 is not given",
-        ),
+        *(_saving_row(load) for load in _LOADS),
+        *(_spr_row(load) for load in _LOADS[:3]),
     ),
 )
 
