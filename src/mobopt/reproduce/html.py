@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import html
 import io
+import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -71,7 +72,9 @@ def _cell(v: Any) -> str:
     return html.escape("–" if v is None or v == "" else str(v))
 
 
-def _chapter_html(ch: Chapter, results: Sequence[RowResult], info: Mapping[str, Any]) -> str:
+def _chapter_html(
+    ch: Chapter, results: Sequence[RowResult], info: Mapping[str, Any], links_from=None
+) -> str:
     from mobopt.reproduce.run import _fmt, _mobopt_text
 
     out = [
@@ -90,7 +93,11 @@ def _chapter_html(ch: Chapter, results: Sequence[RowResult], info: Mapping[str, 
         colour = _COLOURS[d["verdict"]]
         verdict = f"<span class='v' style='background:{colour}'>{d['verdict']}</span>"
         if d["link"]:
-            verdict += f" <a href='{html.escape(d['link'])}'>page</a>"
+            link = d["link"]
+            if links_from is not None:  # a row's link is relative to its chapter folder
+                base, page_dir = links_from
+                link = os.path.relpath(os.path.normpath(base / ch.key / link), page_dir)
+            verdict += f" <a href='{html.escape(link)}'>page</a>"
         out.append(
             "<tr>"
             + "".join(
@@ -129,10 +136,15 @@ def write_atlas_html(
     path,
     *,
     quick: bool = False,
+    base=None,
 ) -> None:
-    """Write the page for the chapters in ``done`` (chapter, judged rows, run info)."""
+    """Write the page for the chapters in ``done`` (chapter, judged rows, run info); ``base`` is
+    the folder holding the chapter folders (rows' links are relative to those)."""
+    from pathlib import Path
+
+    links_from = (Path(base).resolve(), Path(path).resolve().parent) if base is not None else None
     toc = " · ".join(f"<a href='#{ch.key}'>{html.escape(ch.key)}</a>" for ch, _, _ in done)
-    body = "\n".join(_chapter_html(ch, res, info) for ch, res, info in done)
+    body = "\n".join(_chapter_html(ch, res, info, links_from) for ch, res, info in done)
     legend = " ".join(
         f"<span class='v' style='background:{c}'>{k}</span>" for k, c in _COLOURS.items()
     )

@@ -280,7 +280,7 @@ def reproduce(
     if html is not None:
         from mobopt.reproduce.html import write_atlas_html
 
-        write_atlas_html(done, html, quick=quick)
+        write_atlas_html(done, html, quick=quick, base=base)
     return {
         "output": base,
         "chapters": {ch.key: [r.as_dict() for r in results] for ch, results, _ in done},
