@@ -13,14 +13,26 @@ This module imports nothing from the rest of mobopt except the other ground modu
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Protocol
 
 from mobopt.core.errors import InstanceError
 from mobopt.core.options import Options
 
-__all__ = ["Method", "Model", "Generator", "Problem", "Registry", "EXACT"]
+__all__ = ["Instance", "Method", "Action", "Model", "Generator", "Problem", "Registry", "EXACT"]
+
+
+class Instance(Protocol):
+    """What every instance type has, whatever its problem: the id of the problem it belongs to
+    (the key of the registry) and its name. Everything else is the problem's own."""
+
+    @property
+    def problem(self) -> str: ...
+
+    @property
+    def name(self) -> str: ...
+
 
 #: The name under which every problem's default exact method can be asked for.
 EXACT = "exact"
@@ -52,11 +64,50 @@ class Method:
     preload: tuple[str, ...] = ()  # libraries imported before the method's clock starts
     problem: str = ""
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.kind not in ("exact", "heuristic"):
             raise ValueError(
                 f"method {self.name!r}: kind must be 'exact' or 'heuristic', not {self.kind!r}"
             )
+
+
+@dataclass(frozen=True)
+class Action:
+    """A problem-specific command beside the methods (``mobopt simulate``), and what the command
+    line needs to know before it starts one.
+
+    ``func(inst, results, *, trials, seed, **options) -> report``. ``default_trials`` is used when
+    ``--trials`` is not given. The time a request needs is checked before anything runs, from
+    ``estimate_seconds(inst, trials, runs)`` when the cost depends on the instance's size, else
+    from ``trials_per_second`` (the measured throughput of one simulated run, times ``runs``).
+    """
+
+    func: Callable[..., Any]
+    default_trials: int = 10000
+    trials_per_second: float | None = None
+    estimate_seconds: Callable[[Any, int, int], float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.default_trials < 1:
+            raise ValueError(f"action {self.name!r}: default_trials must be >= 1")
+        if self.trials_per_second is not None and not self.trials_per_second > 0:
+            raise ValueError(f"action {self.name!r}: trials_per_second must be > 0")
+
+    @property
+    def name(self) -> str:
+        """The function's name (for messages)."""
+        return str(getattr(self.func, "__name__", "action"))
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        return self.func(*args, **kwargs)
+
+    def seconds(self, inst: Any, trials: int, runs: int) -> float | None:
+        """The time ``trials`` trials of ``runs`` compared results need, or ``None`` (unknown)."""
+        if self.estimate_seconds is not None:
+            return float(self.estimate_seconds(inst, trials, runs))
+        if self.trials_per_second is not None:
+            return trials * runs / self.trials_per_second
+        return None
 
 
 @dataclass(frozen=True)
@@ -68,7 +119,7 @@ class Model:
     build: Callable[[Any], Any]
     formulation: Callable[[Any], Any] | None = None
 
-    def builders(self, inst) -> list[Callable]:
+    def builders(self, inst: Any) -> list[Callable[..., Any]]:
         funcs = self.formulation(inst) if self.formulation is not None else self.build
         return [funcs] if callable(funcs) else list(funcs)
 
@@ -104,8 +155,8 @@ class Problem:
     generator : Generator or None
     plot : callable (instance, results, path, **options) or None
     summary : callable instance -> str, optional
-    actions : mapping name -> callable
-        Problem-specific commands (``simulate``).
+    actions : mapping name -> Action
+        Problem-specific commands (``simulate``); a plain callable is taken as ``Action(func)``.
     file_readers : mapping suffix -> callable(path) -> instance
         Native formats ``load`` reads directly (``.atsp``).
     binary : callable (doc, npz_name, mode) -> (doc, arrays or None), optional
@@ -129,14 +180,14 @@ class Problem:
     generator: Generator | None = None
     plot: Callable[..., Any] | None = None
     summary: Callable[[Any], str] | None = None
-    actions: Mapping[str, Callable[..., Any]] = field(default_factory=dict)
+    actions: Mapping[str, Action | Callable[..., Any]] = field(default_factory=dict)
     file_readers: Mapping[str, Callable[[Any], Any]] = field(default_factory=dict)
     examples: tuple[str, ...] = ()
     absent: Mapping[str, str] = field(default_factory=dict)
     aliases: tuple[str, ...] = ()
     binary: Callable[..., Any] | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.sense not in ("max", "min"):
             raise ValueError(f"problem {self.id!r}: sense must be 'max' or 'min'")
         names = [m.name for m in self.methods]
@@ -144,6 +195,11 @@ class Problem:
             raise ValueError(f"problem {self.id!r}: a method name is declared twice")
         object.__setattr__(
             self, "methods", tuple(replace(m, problem=self.id) for m in self.methods)
+        )
+        object.__setattr__(
+            self,
+            "actions",
+            {k: a if isinstance(a, Action) else Action(a) for k, a in self.actions.items()},
         )
 
     # ------------------------------------------------------------------ methods
@@ -177,10 +233,12 @@ class Problem:
         msg += f" (did you mean {hint[0]!r}?)" if hint else f"; known: {', '.join(ms)}"
         raise InstanceError(msg, "method")
 
-    def action(self, name: str) -> Callable[..., Any]:
-        if name not in self.actions:
+    def action(self, name: str) -> Action:
+        action = self.actions.get(name)
+        if action is None:
             raise InstanceError(f"'{name}' is not available for problem {self.id!r}", "problem")
-        return self.actions[name]
+        assert isinstance(action, Action)  # wrapped in __post_init__
+        return action
 
 
 class Registry:
@@ -246,7 +304,7 @@ class Registry:
             if module in self._pending.values():
                 self._load(module)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Problem]:
         return iter(self.problems().values())
 
     def __contains__(self, problem_id: str) -> bool:

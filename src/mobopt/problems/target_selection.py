@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from mobopt.core.options import MIP_GAP, SOLVER_OPTIONS, THREADS, Option, Options
-from mobopt.core.problem import Generator, Method, Model, Problem
+from mobopt.core.problem import Action, Generator, Method, Model, Problem
 from mobopt.instances import target_selection as data
 from mobopt.models.target_selection import build_target_selection
 from mobopt.plotting.target_selection import plot_target_selection
@@ -86,7 +88,7 @@ GENERATOR_OPTIONS = Options(
 )
 
 
-def generate(seed=0, **options):
+def generate(seed: int = 0, **options: Any) -> dict[str, Any]:
     """The thesis's simulated setting (see :func:`mobopt.instances.target_selection.generate_target_selection`)."""
     for key in ("headways", "arrival_std", "stop_mean", "stop_std", "line_names"):
         if options.get(key) is None:
@@ -105,7 +107,7 @@ PROBLEM = Problem(
     methods=(
         Method(
             "exact",
-            solvers.solve_target_selection,
+            solvers.exact_target_selection,
             "exact",
             "covering-knapsack BLP with HiGHS (highspy matrix; the Pyomo model with backend=pyomo)",
             default=True,
@@ -147,6 +149,9 @@ PROBLEM = Problem(
         GENERATOR_OPTIONS,
     ),
     plot=plot_target_selection,
-    actions={"simulate": solvers.simulate_target_selection},
+    actions={
+        # about 1e5 trials per second and selection on the thesis instance, with margin
+        "simulate": Action(solvers.simulate_target_selection, trials_per_second=1e5)
+    },
     examples=("target-selection-small", "target-selection-thesis", "target-selection-infeasible"),
 )
