@@ -25,6 +25,8 @@ runs:
   methods:
   - corrected
   - thesis
+  - masp
+  - mobicluster
   time_limit: 600.0
 - problem: cluster-protocol
   name: r0
