@@ -68,9 +68,10 @@ def _kv(items: Sequence[str] | None) -> dict[str, Any]:
 
 
 def _write_json(path: str, data: Any, what: str = "--json") -> None:
-    from mobopt.core.files import write_text
+    from mobopt.core.files import keep_scratch, write_text
 
     write_text(path, json.dumps(data, indent=2) + "\n", what)
+    keep_scratch()  # the result may name files in the scratch folders
 
 
 def _check_outputs(*pairs: tuple[str | None, str]) -> None:
@@ -124,6 +125,11 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
                 if unknown:
                     raise InputError(
                         f"{unknown[0]} (a result of another instance?)", field, str(path)
+                    )
+                if not ev.feasible:  # malformed or infeasible: neither drawn nor simulated
+                    first = ev.violations[0] if ev.violations else "infeasible"
+                    raise InputError(
+                        f"the evaluator rejects this solution: {first}", field, str(path)
                     )
             results.append(res)
     return results
@@ -223,19 +229,64 @@ class _Watch:
             self.bar.set_postfix_str("  ".join(parts))
 
 
+class _stdout_to_stderr:
+    """While methods run, what C code (HiGHS) writes on file descriptor 1 goes to stderr: stdout
+    carries the table alone, and a solver's messages cannot corrupt it."""
+
+    def __enter__(self):
+        self.saved = None
+        try:
+            fd = sys.stdout.fileno()
+            err = sys.stderr.fileno()
+        except (AttributeError, ValueError, OSError):  # no real descriptors (pytest, notebooks)
+            return self
+        sys.stdout.flush()
+        self.fd, self.saved = fd, os.dup(fd)
+        os.dup2(err, fd)
+        return self
+
+    def __exit__(self, *exc):
+        if self.saved is not None:
+            try:
+                sys.stdout.flush()
+            except (OSError, ValueError):
+                pass
+            os.dup2(self.saved, self.fd)
+            os.close(self.saved)
+        return False
+
+
 def cmd_solve(args) -> int:
+    from mobopt.core.limits import time_budget
+
+    # --time-limit is the budget of the whole command (counted from the start of the process
+    # when this is the process's command, from this call when main() runs inside a longer-lived
+    # one): loading, the method (every HiGHS run inside it) and the evaluator share it
+    with time_budget(args.time_limit, from_process_start=_PROCESS_COMMAND):
+        return _solve(args)
+
+
+def _solve(args) -> int:
     from mobopt import api
 
     _check_outputs((args.json, "--json"), (args.log, "--log"))
+    solver = _solver(args)
     inst = api.load(args.instance)
-    with _Watch(args.log, 1) as watch:
+    with _Watch(args.log, 1) as watch, _stdout_to_stderr():
         watch.method(0, 1, args.method or "exact", lines=False)
         res = api.solve(
-            inst, args.method, time_limit=args.time_limit, seed=args.seed, **_kv(args.option)
+            inst,
+            args.method,
+            time_limit=args.time_limit,
+            seed=args.seed,
+            solver=solver,
+            **_kv(args.option),
         )
     if args.json:  # written before anything is printed, so a closed pipe cannot lose it
         _write_json(args.json, res.to_json())
     print(format_table([res]))
+    if line := _solver_line([res], solver):
+        print(line)
     if res.metrics:
         print(
             "metrics: "
@@ -256,6 +307,29 @@ def cmd_solve(args) -> int:
     return 1 if res.status.value == "error" else 0
 
 
+def _solver(args) -> str | None:
+    """``--solver`` checked before the instance is read (exit 2 naming the installed ones)."""
+    if getattr(args, "solver", None) is None:
+        return None
+    from mobopt.solvers.backends import check_solver
+
+    return check_solver(args.solver, "--solver")
+
+
+def _solver_line(results, solver: str | None) -> str | None:
+    """With ``--solver``: which solver solved each method's programs (heuristics left out)."""
+    if solver is None:
+        return None
+    parts = []
+    for r in results:
+        n = (r.metrics or {}).get("solver_solves")
+        if n:
+            parts.append(f"{r.method}: {r.solver} {r.solver_version} ({n} solve{'s' * (n > 1)})")
+        elif "ran on HiGHS" in (r.message or ""):
+            parts.append(f"{r.method}: highs {r.solver_version} (HiGHS only)")
+    return "programs solved by " + ("; ".join(parts) if parts else f"none ({solver} unused)")
+
+
 def _exit_of(results) -> int:
     return 1 if any(r.status.value == "error" for r in results) else 0
 
@@ -273,22 +347,27 @@ def cmd_compare(args) -> int:
         pyplot()  # matplotlib missing: say so before the methods run
     if args.html:
         from mobopt.compare_page import render_compare_html
+    solver = _solver(args)
     inst = api.load(args.instance)
     names = [m.strip() for m in args.methods.split(",") if m.strip()] if args.methods else None
-    with _Watch(args.log, len(names or ())) as watch:
+    with _Watch(args.log, len(names or ())) as watch, _stdout_to_stderr():
         results = api.compare(
             inst,
             names,
             time_limit=args.time_limit,
             seed=args.seed,
             progress=watch.method,
+            solver=solver,
             **_kv(args.option),
         )
     with OutputGroup() as out:  # the JSON, the plot and the page: all or none
         if args.json:
+            from mobopt.core.files import keep_scratch
+
             out.write_text(
                 args.json, json.dumps([r.to_json() for r in results], indent=2) + "\n", "--json"
             )
+            keep_scratch()  # the results may name files in the scratch folders
         picture = None
         if args.plot:
             from mobopt.problems import plot
@@ -303,6 +382,8 @@ def cmd_compare(args) -> int:
                 args.html, render_compare_html(inst, results, picture=picture, run=run), "--html"
             )
     print(format_table(results))
+    if line := _solver_line(results, solver):
+        print(line)
     if args.plot:
         print(f"plot written to {args.plot}")
     if args.html:
@@ -313,6 +394,15 @@ def cmd_compare(args) -> int:
 def cmd_methods(args) -> int:
     from mobopt.problems import get_problem, problems
 
+    if args.solvers:
+        from mobopt.solvers.backends import SOLVERS, installed
+
+        have = installed()
+        for name in SOLVERS:
+            print(f"{name:<8} {have[name] if name in have else 'not installed'}")
+        return 0
+    from mobopt.solvers.backends import HIGHS_ONLY
+
     specs = [get_problem(args.problem)] if args.problem else list(problems().values())
     for spec in specs:
         desc = f" - {spec.description}" if spec.description else ""
@@ -320,6 +410,8 @@ def cmd_methods(args) -> int:
         for m in spec.methods:
             star = " (default)" if m.default else ""
             needs = f" [needs {m.requires}]" if m.requires else ""
+            if (spec.id, m.name) in HIGHS_ONLY:
+                needs += " [HiGHS only]"
             print(f"  {m.name:<18} {m.kind:<9} {m.summary}{star}{needs}")
             if args.options:
                 lines = m.options.describe(indent="      ")
@@ -440,6 +532,29 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _check_action_options(func, options: dict, where: str) -> None:
+    """An option the action does not take is bad input naming the known ones (an action that
+    takes ``**options`` checks them itself)."""
+    import inspect
+
+    params = inspect.signature(func).parameters
+    if any(p.kind == p.VAR_KEYWORD for p in params.values()):
+        return
+    known = [
+        n
+        for i, (n, p) in enumerate(params.items())
+        if i >= 2  # the instance and the results
+        and p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)
+        and n not in ("trials", "seed")
+    ]
+    for key in options:
+        if key not in known:
+            raise InputError(
+                f"unknown option {key!r} for {where}; known: {', '.join(known) or 'none'}",
+                f"option {key}",
+            )
+
+
 def cmd_simulate(args, extra) -> int:
     from mobopt import api
     from mobopt.problems import get_problem
@@ -462,7 +577,9 @@ def cmd_simulate(args, extra) -> int:
             f"simulating {trials:,} trials" + (f" x {runs} runs" if per_run else ""),
             "--trials",
         )
-    report = sim(inst, results, trials=trials, seed=args.seed, **_extra_options(extra, "simulate"))
+    sim_options = _extra_options(extra, "simulate")
+    _check_action_options(getattr(sim, "func", sim), sim_options, f"simulate {inst.problem}")
+    report = sim(inst, results, trials=trials, seed=args.seed, **sim_options)
     text = report.get("text") if isinstance(report, dict) else None
     print(text or json.dumps(report, indent=2, default=str))
     if args.json:
@@ -521,6 +638,13 @@ def build_parser() -> argparse.ArgumentParser:
                 metavar="FILE",
                 help="append HiGHS's log of every solve to FILE",
             )
+            sp.add_argument(
+                "--solver",
+                default=None,
+                metavar="NAME",
+                help="solver of the integer and linear programs: highs (default), scip, cbc, "
+                "gurobi, cplex, xpress (mobopt methods --solvers lists the installed ones)",
+            )
 
     s = sub.add_parser("solve", help="solve an instance with one method")
     common(s)
@@ -539,6 +663,9 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("problem", nargs="?")
     m.add_argument(
         "--options", action="store_true", help="also list every method's and generator's options"
+    )
+    m.add_argument(
+        "--solvers", action="store_true", help="list the solvers --solver accepts here, then stop"
     )
     sh = sub.add_parser("show", help="summary of an instance; the model in math")
     common(sh, limit=False)
@@ -700,5 +827,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+_PROCESS_COMMAND = False  # set by run(): this process exists to run one command
+
+
+def run() -> None:  # pragma: no cover - exits the process
+    """The console entry point: :func:`main`, then a quick exit. The output is flushed and the
+    ``atexit`` handlers run (temporary folders are removed), but the interpreter does not tear
+    down every object one by one: after a Pyomo model that teardown alone took over a second,
+    which a ``--time-limit`` budget cannot give back."""
+    import atexit
+
+    global _PROCESS_COMMAND
+    _PROCESS_COMMAND = True
+    code = main()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()

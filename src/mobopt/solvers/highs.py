@@ -60,6 +60,15 @@ __all__ = [
 OPTIMAL_GAP = 1e-6
 
 
+def _budgeted(time_limit: float | None) -> float | None:
+    """``time_limit`` (seconds) clamped to what is left of the command's time budget
+    (:func:`mobopt.core.limits.budget_limit`), at least 1 ms; None when neither applies."""
+    from mobopt.core.limits import budget_limit
+
+    t = budget_limit(None if time_limit is None else float(time_limit))
+    return None if t is None else float(max(t, 1e-3))
+
+
 def highs_options(
     *,
     time_limit: float | None = None,
@@ -75,8 +84,9 @@ def highs_options(
         opts["mip_rel_gap"] = (
             float(mip_gap) if mip_gap is not None else float(opts.get("mip_rel_gap", OPTIMAL_GAP))
         )
+    time_limit = _budgeted(time_limit)
     if time_limit is not None:
-        opts["time_limit"] = float(max(float(time_limit), 1e-3))
+        opts["time_limit"] = time_limit
     if threads is not None:
         opts["threads"] = int(threads)
     if seed is not None:
@@ -160,6 +170,9 @@ def new_highs():
         h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     attach_watch(h)
+    from mobopt.solvers import backends
+
+    backends.record({"solver": "highs", "direct": True})
     return h
 
 
@@ -167,6 +180,9 @@ def apply_options(h, options: Mapping[str, Any]) -> None:
     """Set HiGHS options with their types; an option HiGHS rejects is a ValueError naming it."""
     import highspy
 
+    options = dict(options)
+    if options.get("time_limit") is not None:  # never beyond the command's time budget
+        options["time_limit"] = _budgeted(options["time_limit"])
     for key, value in options.items():
         if isinstance(value, bool):
             st = h.setOptionValue(key, value)
@@ -251,6 +267,18 @@ def solve_matrix(
     ``start`` is a full column-value vector handed to HiGHS as a MIP start. The objective in the
     result is recomputed from the returned point (``c @ x + offset``).
     """
+    from mobopt.solvers import backends
+
+    if backends.active() != "highs":  # inside backends.using(): another solver
+        return backends.solve_lp(
+            lp,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            start=start,
+            solver_options=solver_options,
+        )
     import highspy
     import numpy as np
 
@@ -435,6 +463,18 @@ def solve_with_highs(
     HighsOutcome
         ``status`` is OPTIMAL only when HiGHS closed the gap within its tolerance.
     """
+    from mobopt.solvers import backends
+
+    if backends.active() != "highs":  # inside backends.using(): another solver
+        return backends.solve_pyomo(
+            model,
+            time_limit=time_limit,
+            mip_gap=mip_gap,
+            threads=threads,
+            seed=seed,
+            warm_start=warm_start,
+            solver_options=solver_options,
+        )
     opt = _interface()
     # "optimal" must mean a closed gap: HiGHS's default 1e-4 relative gap is tightened unless
     # the caller asks for a looser one (then the result is reported as feasible + bound).
@@ -498,8 +538,9 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         tee=tee,
         solver_options=options,
     )
+    time_limit = _budgeted(time_limit)
     if time_limit is not None:
-        kwargs["time_limit"] = float(max(time_limit, 1e-3))
+        kwargs["time_limit"] = time_limit
     if threads is not None:
         kwargs["threads"] = int(threads)
     try:
@@ -563,3 +604,27 @@ def _solve_once(opt, model, time_limit, threads, options, warm_start, tee, t0) -
         message=str(tc.name),
         highs=hs,
     )
+
+
+def check_solver_options(options: Mapping[str, Any] | None, field: str = "solver_options") -> None:
+    """Refuse (InstanceError, exit status 2) raw HiGHS options that HiGHS does not know or whose
+    value it rejects, before any model is built: tried on a throwaway ``Highs`` object."""
+    from mobopt.core.errors import InstanceError
+
+    if not options:
+        return
+    if not isinstance(options, Mapping):
+        raise InstanceError(f"expected a mapping of HiGHS options, got {options!r}", field)
+    try:
+        h = new_highs()
+    except SolverUnavailableError:
+        return  # the method says so itself
+    for key, value in options.items():
+        if not isinstance(key, str):
+            raise InstanceError(f"option names are strings, got {key!r}", field)
+        try:
+            apply_options(h, {key: value})
+        except (ValueError, TypeError):
+            raise InstanceError(
+                f"HiGHS has no option {key!r} or rejects the value {value!r}", f"{field}.{key}"
+            ) from None
