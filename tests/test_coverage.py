@@ -133,9 +133,10 @@ def test_conflict_star_greedy_gets_10_optimum_19_8():
     for lazy in (False, True):
         sites, value = greedy_max_cover(a, w, 2, conflicts=c, lazy=lazy)
         assert sites == [0] and value == pytest.approx(10.0)
-    assert brute_max_cover(a, w, 2, c, np.ones(3, bool)) == pytest.approx(19.8)
-    # the greedy ratio 10/19.8 is far below 1 - 1/e: no constant guarantee with conflicts
-    assert 10.0 / 19.8 < 1 - 1 / math.e
+    opt = brute_max_cover(a, w, 2, c, np.ones(3, bool))
+    assert opt == pytest.approx(19.8)
+    # the greedy ratio is far below 1 - 1/e: no constant guarantee with conflicts
+    assert value / opt < 1 - 1 / math.e
 
 
 @pytest.mark.unit

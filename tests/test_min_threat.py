@@ -334,16 +334,13 @@ def test_agents_outside_the_region_still_block():
 
 
 @pytest.mark.unit
-def test_theta_for_a_thousand_agents_is_fast():
-    import time
-
+def test_theta_for_a_thousand_agents():
+    """The level on a 1,000-agent corridor is a threat value (its speed is measured by
+    benchmarks/min_threat_speed.py, not asserted here)."""
     inst = instance_from_dict(generate_min_threat(1, agents=1000, width=1260.0, height=380.0))
-    times = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        lvl = min_threat_level(inst)
-        times.append(time.perf_counter() - t0)
-    assert 0 < lvl.theta < 1 and sorted(times)[1] < 1.0
+    lvl = min_threat_level(inst)
+    assert 0 < lvl.theta < 1
+    assert min_threat_level(inst).theta == lvl.theta  # deterministic
 
 
 # ------------------------------------------------------------------------------ methods on the bundled settings
@@ -362,9 +359,7 @@ def test_exact_reproduces_the_thesis_levels(name):
     if name == "min-threat-sim4":
         # Fig. 15a's caption says R(theta) = 9.2 m; with R = 12 and theta = 0.08 it is 11.04 m
         assert r.metrics["radius_at_theta"][0] == pytest.approx(11.04)
-        assert 12 * (1 - 0.08) == pytest.approx(11.04) and 1 - 9.2 / 12 == pytest.approx(
-            0.2333, abs=1e-4
-        )
+        assert r.metrics["radius_at_theta"][0] == pytest.approx(inst.radii[0] * (1 - r.objective))
 
 
 @pytest.mark.solver
@@ -455,22 +450,20 @@ def test_restrict_to_region_drops_pieces_outside():
     from mobopt.geometry.regions import restrict_to_region
     from mobopt.geometry.tangent_graph import build_tangent_graph, shortest_path
 
-    # one disk next to the wall: the way round below it leaves the corridor
-    g = build_tangent_graph([((50.0, 6.0), 8.0)], start=(10.0, 10.0), goal=(90.0, 10.0))
+    # one disk near the lower wall: the free shortest path goes round below it (counter-clockwise),
+    # which leaves the corridor y >= 5; inside it the path must go round above, and is longer
+    g = build_tangent_graph([((50.0, 12.0), 8.0)], start=(10.0, 6.0), goal=(90.0, 6.0))
     free_len, free_path = shortest_path(g)
-    inside = restrict_to_region(g, ConvexRegion.rectangle(0, 0, 100, 30))
+    (free_arc,) = [p for p in free_path if isinstance(p, Arc)]
+    assert free_arc.sweep > 0  # below the centre: the corridor must forbid it
+    inside = restrict_to_region(g, ConvexRegion.rectangle(0, 5, 100, 30))
     length, pieces = shortest_path(inside)
-    assert inside.n_edges < g.n_edges and length >= free_len - 1e-9
-    assert all(p.center[1] + p.radius <= 30 + 1e-9 for p in pieces if isinstance(p, Arc))
-    below = [p for p in free_path if isinstance(p, Arc)]
-    if (
-        below and below[0].sweep > 0
-    ):  # the free graph went round below (y < 0): the region forbids it
-        assert length > free_len
+    assert inside.n_edges < g.n_edges and length > free_len + 1.0
+    (arc,) = [p for p in pieces if isinstance(p, Arc)]
+    assert arc.sweep < 0 and arc.center[1] + arc.radius <= 30 + 1e-9  # round above, inside
+    # arcs below the minimum radius are dropped: the only way past the disk goes, nothing is left
     tight = restrict_to_region(g, ConvexRegion.rectangle(-10, -10, 110, 30), min_arc_radius=9.0)
-    assert shortest_path(tight)[1] is None or all(
-        not isinstance(p, Arc) for p in shortest_path(tight)[1]
-    )
+    assert shortest_path(tight) == (math.inf, None)
 
 
 @pytest.mark.solver

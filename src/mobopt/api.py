@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
+import os
 import time
 import traceback
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -38,7 +39,17 @@ __all__ = [
     "COMPARISON_HEADER",
 ]
 
-load = load_instance
+
+def load(path: str | os.PathLike[str]) -> Instance:
+    """Read and validate an instance: a YAML file, the name of a bundled instance, or a native
+    file format a problem declares (``.atsp`` for TSPLIB). Bad data raise
+    :class:`~mobopt.core.errors.InputError` naming the file and the field.
+
+    >>> inst = load("atsp-tiny6")  # a bundled instance, by name
+    >>> inst.problem, inst.name, inst.n
+    ('atsp', 'tiny6', 6)
+    """
+    return load_instance(path)
 
 
 def methods(problem: str) -> dict[str, Method]:
@@ -143,7 +154,15 @@ def solve(
         Seed (>= 0) of randomised methods (and of HiGHS).
     **options
         The method's declared options (``mobopt methods PROBLEM --options``); an unknown name or a
-        bad value raises :class:`~mobopt.core.errors.InstanceError` naming it.
+        bad value raises :class:`~mobopt.core.errors.InputError` naming it.
+
+    Examples
+    --------
+    >>> r = solve(load("atsp-tiny6"))  # the default exact method
+    >>> r.method, r.status.value, r.objective, r.bound, r.verified
+    ('exact', 'optimal', 9.0, 9.0, True)
+    >>> solve(load("atsp-tiny6"), "nearest-neighbour").status.value  # a heuristic: no bound
+    'feasible'
     """
     m: Method = REGISTRY.method(inst.problem, method)
     time_limit, seed = validate_run_options(time_limit, seed, f"{inst.problem}/{m.name}")
@@ -202,6 +221,12 @@ def compare(
 
     ``options`` go to every method that declares them; an option that no chosen method declares is
     an error (nothing is silently dropped).
+
+    >>> results = compare(load("atsp-tiny6"), ["exact", "nearest-neighbour", "fgm"])
+    >>> [(r.method, r.status.value, r.verified) for r in results]
+    [('exact', 'optimal', True), ('nearest-neighbour', 'feasible', True), ('fgm', 'feasible', True)]
+    >>> all(r.objective >= results[0].bound for r in results)  # no tour beats the proven bound
+    True
     """
     spec = get_problem(inst.problem)
     names = (
