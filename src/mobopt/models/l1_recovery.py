@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from mobopt.models.matrix import highs_lp
+
 __all__ = [
     "build_basis_pursuit",
     "basis_pursuit_lp",
@@ -123,27 +125,12 @@ def basis_pursuit_lp(sensing: np.ndarray, y: np.ndarray | None = None):
     y : ndarray (M,), optional
         Right-hand side (default zeros).
     """
-    import highspy
-
     a = np.asarray(sensing, dtype=float)
     m, n = a.shape
     rhs = np.zeros(m) if y is None else np.asarray(y, dtype=float)
-    b = np.hstack([a, -a])
-    lp = highspy.HighsLp()
-    lp.num_col_ = 2 * n
-    lp.num_row_ = m
-    lp.col_cost_ = np.ones(2 * n)
-    lp.col_lower_ = np.zeros(2 * n)
-    lp.col_upper_ = np.full(2 * n, highspy.kHighsInf)
-    lp.row_lower_ = rhs.copy()
-    lp.row_upper_ = rhs.copy()
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.num_col_ = 2 * n
-    lp.a_matrix_.num_row_ = m
-    lp.a_matrix_.start_ = np.arange(0, 2 * n * m + 1, m, dtype=np.int32)
-    lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), 2 * n)
-    lp.a_matrix_.value_ = b.T.ravel().copy()
-    return lp
+    return highs_lp(
+        np.hstack([a, -a]), np.ones(2 * n), np.zeros(2 * n), np.full(2 * n, np.inf), rhs, rhs.copy()
+    )
 
 
 @dataclass

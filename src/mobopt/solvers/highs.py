@@ -5,6 +5,7 @@ Two paths, one set of rules:
 * :func:`solve_with_highs` solves a declared Pyomo model (``pyomo.contrib.solver``'s HiGHS
   interface; its ``time_limit`` reaches HiGHS, which a test checks);
 * :func:`solve_matrix` solves the same kind of program handed over as a ``highspy.HighsLp``
+  (built by :func:`highs_lp`, from :mod:`mobopt.models.matrix`)
   (the matrix paths of large coverage models and target selection), and :func:`new_highs` /
   :func:`apply_options` / :func:`model_status` serve the methods that keep one ``Highs`` object
   across many re-solves (the DFJ cut loop of the ATSP, basis pursuit column by column).
@@ -38,12 +39,14 @@ from typing import Any
 
 from mobopt.core.errors import SolverUnavailableError
 from mobopt.core.results import Status, Stop
+from mobopt.models.matrix import highs_lp
 
 __all__ = [
     "HighsOutcome",
     "MatrixRun",
     "solve_with_highs",
     "solve_matrix",
+    "highs_lp",
     "highs_version",
     "highs_options",
     "new_highs",

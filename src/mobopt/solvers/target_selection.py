@@ -26,7 +26,7 @@ from mobopt.instances.target_selection import (
     simulate_delivery,
 )
 from mobopt.models.target_selection import build_target_selection, model_data
-from mobopt.solvers.highs import highs_version, solve_matrix, solve_with_highs
+from mobopt.solvers.highs import highs_lp, highs_version, solve_matrix, solve_with_highs
 
 __all__ = [
     "exact_target_selection",
@@ -288,7 +288,6 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
     other stop with :math:`c_i \ge U` is dropped too: a selection containing one costs at least
     :math:`U`, which that single stop already achieves.
     """
-    import highspy
 
     t0 = time.perf_counter()
     cols = np.flatnonzero(elig & (w > 0))
@@ -306,19 +305,8 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
         timing["solve_s"] = 0.0
         return Status.INFEASIBLE, Stop.CONVERGED, None, None, version, "capacity below W", timing
     n = int(cols.size)
-    lp = highspy.HighsLp()
-    lp.num_col_ = n
-    lp.num_row_ = 1
-    lp.col_cost_ = c[cols].astype(float)
-    lp.col_lower_ = np.zeros(n)
-    lp.col_upper_ = np.ones(n)
-    lp.row_lower_ = np.array([W])
-    lp.row_upper_ = np.array([highspy.kHighsInf])
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.arange(n + 1, dtype=np.int32)
-    lp.a_matrix_.index_ = np.zeros(n, dtype=np.int32)
-    lp.a_matrix_.value_ = w[cols].astype(float)
-    lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+    # one knapsack row: sum of the chosen stops' weights >= W, every column binary
+    lp = highs_lp(w[cols][None, :], c[cols], np.zeros(n), np.ones(n), [W], [np.inf], integer=n)
     timing["build_s"] = time.perf_counter() - t0
     ts = time.perf_counter()
     run = solve_matrix(

@@ -13,6 +13,7 @@ import scipy.sparse as sp
 
 from mobopt.core.results import Status, Stop
 from mobopt.instances.coverage_data import CoverageData
+from mobopt.models.matrix import highs_lp
 from mobopt.solvers.coverage.greedy import submodular_bound
 
 # --------------------------------------------------------------------------------------------
@@ -75,28 +76,9 @@ def _highs_lp(
     integer_cols: int | None,
     maximize: bool,
 ):
-    import highspy
-
-    lp = highspy.HighsLp()
-    lp.num_col_ = int(a.shape[1])
-    lp.num_row_ = int(a.shape[0])
-    lp.col_cost_ = np.asarray(cost, dtype=float)
-    lp.col_lower_ = np.asarray(lower, dtype=float)
-    lp.col_upper_ = np.asarray(upper, dtype=float)
-    lp.row_lower_ = np.asarray(row_lower, dtype=float)
-    lp.row_upper_ = np.asarray(row_upper, dtype=float)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.num_col_ = int(a.shape[1])
-    lp.a_matrix_.num_row_ = int(a.shape[0])
-    lp.a_matrix_.start_ = a.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = a.indices.astype(np.int32)
-    lp.a_matrix_.value_ = a.data.astype(float)
-    lp.sense_ = highspy.ObjSense.kMaximize if maximize else highspy.ObjSense.kMinimize
-    if integer_cols is not None:
-        integ = [highspy.HighsVarType.kContinuous] * lp.num_col_
-        integ[:integer_cols] = [highspy.HighsVarType.kInteger] * integer_cols
-        lp.integrality_ = integ
-    return lp
+    return highs_lp(
+        a, cost, lower, upper, row_lower, row_upper, integer=integer_cols, maximize=maximize
+    )
 
 
 def _matrix_max_cover(
