@@ -26,32 +26,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.cluster.hierarchy import DisjointSet
 from scipy.spatial import Voronoi, cKDTree
 
 from mobopt.geometry.distances import point_arc_distances as _pad
 from mobopt.geometry.distances import point_segment_distances as _psd
 
 __all__ = ["breach_distance"]
-
-
-class _UF:
-    def __init__(self):
-        self.p = {}
-
-    def find(self, x):
-        p = self.p
-        p.setdefault(x, x)
-        root = x
-        while p[root] != root:
-            root = p[root]
-        while p[x] != root:
-            p[x], x = root, p[x]
-        return root
-
-    def union(self, a, b):
-        ra, rb = self.find(a), self.find(b)
-        if ra != rb:
-            self.p[ra] = rb
 
 
 def _boundary_param(region, x):
@@ -233,13 +214,14 @@ def breach_distance(inst) -> float:
     tid, _ = attach(t)
     edges = [e for e in edges if e is not None]
     order = sorted(range(len(edges)), key=lambda e: -edges[e][2])
-    uf = _UF()
-    uf.find(sid)
-    uf.find(tid)
+    # Kruskal from the widest edge down: the first edge that joins s and t is the bottleneck
+    uf = DisjointSet([sid, tid])
     for e in order:
         a, b, w, _, _ = edges[e]
-        uf.union(a, b)
-        if uf.find(sid) == uf.find(tid):
+        uf.add(a)
+        uf.add(b)
+        uf.merge(a, b)
+        if uf.connected(sid, tid):
             return w
     return 0.0
 
