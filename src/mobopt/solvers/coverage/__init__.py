@@ -89,10 +89,12 @@ from mobopt.solvers.coverage.lagrangian import (  # noqa: F401
     _first_distinct_rows,
     _greedy_repair,
     _lagrangian_rows,
-    _point_sites,
     _Region,
     decomposed_bound,
     lagrangian_bound,
+)
+from mobopt.solvers.coverage.local_search import (  # noqa: F401
+    _point_sites,
     swap_local_search,
 )
 from mobopt.solvers.coverage.reduction import (  # noqa: F401

@@ -35,8 +35,8 @@ from mobopt.solvers.coverage.lagrangian import (
     LagrangianBound,
     decomposed_bound,
     lagrangian_bound,
-    swap_local_search,
 )
+from mobopt.solvers.coverage.local_search import swap_local_search
 
 #: The exact max cover runs :func:`decomposed_bound` before the subgradient from this many sites,
 DECOMPOSE_MIN_SITES = 20_000
