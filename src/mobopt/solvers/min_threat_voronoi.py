@@ -75,155 +75,167 @@ def breach_distance(inst) -> float:
     P = np.unique(P_all[meets], axis=0)
     if len(P) == 0:
         return math.inf
-    n = len(P)
-    x0, y0, x1, y1 = region.bounds
-    span = max(x1 - x0, y1 - y0) + float(R_all.max())
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    G = 1e3 * span
-    ghosts = np.array([[cx - G, cy - G], [cx + G, cy - G], [cx + G, cy + G], [cx - G, cy + G]])
-    vor = Voronoi(np.vstack([P, ghosts]))
-    tol = 1e-9 * max(1.0, region.scale)
+    graph = _BreachGraph(region, P, float(R_all.max()))
+    graph.add_voronoi_edges()
+    graph.add_boundary_edges()
+    sid = graph.attach(s)
+    tid = graph.attach(t)
+    return _bottleneck([e for e in graph.edges if e is not None], sid, tid)
 
-    nodes = []  # coordinates
-    node_of_vertex = {}
-    boundary = []  # (param, node)
 
-    def new_node(x):
-        nodes.append(np.asarray(x, dtype=float))
-        return len(nodes) - 1
-
-    edges = []  # (a, b, weight, kind, data)  kind 'v' (sites i, j) or 'b' (site k, piece)
-    for (i, j), rv in zip(vor.ridge_points, vor.ridge_vertices):
-        if i >= n or j >= n or -1 in rv:
-            continue
-        A, B = vor.vertices[rv[0]], vor.vertices[rv[1]]
-        clip = region.clip_segment(A, B)
-        if clip is None:
-            continue
-        p, q = clip
-        ids = []
-        for end, vid, orig in ((p, rv[0], A), (q, rv[1], B)):
-            if np.hypot(*(end - orig)) <= tol and vid in node_of_vertex:
-                ids.append(node_of_vertex[vid])
-                continue
-            nid = new_node(end)
-            if np.hypot(*(end - orig)) <= tol:
-                node_of_vertex[vid] = nid
-            if abs(float(region.signed_distance([end])[0])) <= 1e3 * tol:
-                boundary.append((_boundary_param(region, end), nid))
-            ids.append(nid)
-        w = float(_psd(P[i], p, q))
-        edges.append((ids[0], ids[1], w, "v", (int(i), int(j), p, q)))
-    # boundary pieces
-    if region.is_polygon:
-        for k in range(len(region.vertices)):
-            boundary.append((float(k), new_node(region.vertices[k])))
-    elif not boundary:
-        boundary.append((0.0, new_node(_param_point(region, 0.0))))
-    boundary.sort()
-    tree = cKDTree(P)
-    period = float(len(region.vertices)) if region.is_polygon else 2 * math.pi
-    for m, (u, a) in enumerate(boundary):
-        v, b = boundary[(m + 1) % len(boundary)]
-        if m + 1 == len(boundary):
-            v += period
-        mid = _param_point(region, 0.5 * (u + v))
-        _, site = tree.query(mid)
-        if region.is_polygon:
-            p, q = _param_point(region, u), _param_point(region, v if v < period else v - period)
-            w = float(_psd(P[site], p, q))
-            edges.append((a, b, w, "b", (int(site), "seg", p, q)))
-        else:
-            c = np.asarray(region.center)
-            w = float(_pad(P[site], c, region.radius, u, v - u))
-            edges.append((a, b, w, "b", (int(site), "arc", u, v - u)))
-
-    def attach(x):
-        """Node for point ``x``: the radial exit from its nearest site onto its cell boundary."""
-        d, k = tree.query(x)
-        direction = x - P[k]
-        if np.hypot(*direction) <= tol:
-            direction = np.array([1.0, 0.0])
-        direction = direction / np.hypot(*direction)
-        lam0 = float((x - P[k]) @ direction)
-        best = None
-        for e, rec in enumerate(edges):
-            if rec is None or rec[3] == "x":
-                continue
-            a, b, w, kind, data = rec
-            if kind == "v":
-                i, j, p, q = data
-                if k not in (i, j):
-                    continue
-                hit = _ray_segment(P[k], direction, p, q)
-                if hit is not None and hit[0] >= lam0 - tol and (best is None or hit[0] < best[0]):
-                    best = (hit[0], e, hit[1])
-            else:
-                site = data[0]
-                if site != k:
-                    continue
-                if data[1] == "seg":
-                    hit = _ray_segment(P[k], direction, data[2], data[3])
-                    if (
-                        hit is not None
-                        and hit[0] >= lam0 - tol
-                        and (best is None or hit[0] < best[0])
-                    ):
-                        best = (hit[0], e, hit[1])
-                else:
-                    hit = _ray_arc(
-                        P[k], direction, np.asarray(region.center), region.radius, data[2], data[3]
-                    )
-                    if (
-                        hit is not None
-                        and hit[0] >= lam0 - tol
-                        and (best is None or hit[0] < best[0])
-                    ):
-                        best = (hit[0], e, hit[1])
-        xid = new_node(x)
-        if best is None:  # numerically on the boundary already: join every edge end of the cell
-            return xid, float(d)
-        lam, e, frac = best
-        a, b, w, kind, data = edges[e]
-        exit_pt = P[k] + lam * direction
-        eid = new_node(exit_pt)
-        # split edge e at the exit point
-        edges[e] = None
-        if kind == "v":
-            i, j, p, q = data
-            edges.append((a, eid, float(_psd(P[i], p, exit_pt)), "v", (i, j, p, exit_pt)))
-            edges.append((eid, b, float(_psd(P[i], exit_pt, q)), "v", (i, j, exit_pt, q)))
-        elif data[1] == "seg":
-            site, _, p, q = data
-            edges.append((a, eid, float(_psd(P[site], p, exit_pt)), "b", (site, "seg", p, exit_pt)))
-            edges.append((eid, b, float(_psd(P[site], exit_pt, q)), "b", (site, "seg", exit_pt, q)))
-        else:
-            c = np.asarray(region.center)
-            site, _, u0, sw = data
-            d1, d2 = (u0, frac * sw), (u0 + frac * sw, (1 - frac) * sw)
-            edges.append(
-                (a, eid, float(_pad(P[site], c, region.radius, *d1)), "b", (site, "arc", *d1))
-            )
-            edges.append(
-                (eid, b, float(_pad(P[site], c, region.radius, *d2)), "b", (site, "arc", *d2))
-            )
-        edges.append((xid, eid, float(d), "x", None))
-        return xid, float(d)
-
-    sid, _ = attach(s)
-    tid, _ = attach(t)
-    edges = [e for e in edges if e is not None]
-    order = sorted(range(len(edges)), key=lambda e: -edges[e][2])
-    # Kruskal from the widest edge down: the first edge that joins s and t is the bottleneck
+def _bottleneck(edges, sid: int, tid: int) -> float:
+    """The widest path's narrowest edge from ``sid`` to ``tid``: Kruskal from the widest edge
+    down, the first edge that joins the two is the bottleneck (0 if none does)."""
     uf = DisjointSet([sid, tid])
-    for e in order:
-        a, b, w, _, _ = edges[e]
+    for a, b, w, _, _ in sorted(edges, key=lambda e: -e[2]):
         uf.add(a)
         uf.add(b)
         uf.merge(a, b)
         if uf.connected(sid, tid):
             return w
     return 0.0
+
+
+class _BreachGraph:
+    """The Voronoi edges of the sites clipped to the region, the boundary pieces between them, and
+    the nodes they join. An edge is ``(a, b, weight, kind, data)``: kind ``"v"`` (a Voronoi edge
+    between sites ``i, j``), ``"b"`` (a boundary piece, nearest site ``k``) or ``"x"`` (a start
+    or destination joined to its cell); the weight is the piece's distance to its site."""
+
+    def __init__(self, region, P: np.ndarray, max_radius: float) -> None:
+        self.region, self.P = region, P
+        x0, y0, x1, y1 = region.bounds
+        span = max(x1 - x0, y1 - y0) + max_radius
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        G = 1e3 * span  # four far ghosts: every real site's cell is bounded
+        ghosts = np.array([[cx - G, cy - G], [cx + G, cy - G], [cx + G, cy + G], [cx - G, cy + G]])
+        self.vor = Voronoi(np.vstack([P, ghosts]))
+        self.tol = 1e-9 * max(1.0, region.scale)
+        self.tree = cKDTree(P)
+        self.nodes: list[np.ndarray] = []  # coordinates
+        self.boundary: list[tuple[float, int]] = []  # (boundary parameter, node)
+        self.edges: list = []  # split edges are replaced by None
+
+    def new_node(self, x) -> int:
+        self.nodes.append(np.asarray(x, dtype=float))
+        return len(self.nodes) - 1
+
+    def add_voronoi_edges(self) -> None:
+        """The finite Voronoi edges between real sites, clipped to the region; their ends on the
+        boundary are remembered for the boundary pieces."""
+        region, P, vor, tol, n = self.region, self.P, self.vor, self.tol, len(self.P)
+        node_of_vertex: dict[int, int] = {}
+        for (i, j), rv in zip(vor.ridge_points, vor.ridge_vertices):
+            if i >= n or j >= n or -1 in rv:
+                continue
+            A, B = vor.vertices[rv[0]], vor.vertices[rv[1]]
+            clip = region.clip_segment(A, B)
+            if clip is None:
+                continue
+            p, q = clip
+            ids = []
+            for end, vid, orig in ((p, rv[0], A), (q, rv[1], B)):
+                if np.hypot(*(end - orig)) <= tol and vid in node_of_vertex:
+                    ids.append(node_of_vertex[vid])
+                    continue
+                nid = self.new_node(end)
+                if np.hypot(*(end - orig)) <= tol:
+                    node_of_vertex[vid] = nid
+                if abs(float(region.signed_distance([end])[0])) <= 1e3 * tol:
+                    self.boundary.append((_boundary_param(region, end), nid))
+                ids.append(nid)
+            w = float(_psd(P[i], p, q))
+            self.edges.append((ids[0], ids[1], w, "v", (int(i), int(j), p, q)))
+
+    def add_boundary_edges(self) -> None:
+        """The boundary pieces between consecutive boundary nodes (and polygon corners), each
+        weighted by its distance to the site nearest its middle."""
+        region, P, boundary = self.region, self.P, self.boundary
+        if region.is_polygon:
+            for k in range(len(region.vertices)):
+                boundary.append((float(k), self.new_node(region.vertices[k])))
+        elif not boundary:
+            boundary.append((0.0, self.new_node(_param_point(region, 0.0))))
+        boundary.sort()
+        period = float(len(region.vertices)) if region.is_polygon else 2 * math.pi
+        for m, (u, a) in enumerate(boundary):
+            v, b = boundary[(m + 1) % len(boundary)]
+            if m + 1 == len(boundary):
+                v += period
+            mid = _param_point(region, 0.5 * (u + v))
+            _, site = self.tree.query(mid)
+            if region.is_polygon:
+                p, q = (
+                    _param_point(region, u),
+                    _param_point(region, v if v < period else v - period),
+                )
+                w = float(_psd(P[site], p, q))
+                self.edges.append((a, b, w, "b", (int(site), "seg", p, q)))
+            else:
+                c = np.asarray(region.center)
+                w = float(_pad(P[site], c, region.radius, u, v - u))
+                self.edges.append((a, b, w, "b", (int(site), "arc", u, v - u)))
+
+    def _exit(self, k: int, direction: np.ndarray, lam0: float):
+        """The first edge of site ``k``'s cell that the ray from the site along ``direction``
+        crosses beyond ``lam0``: ``(lam, edge index, fraction along the edge)`` or None."""
+        region, P, tol = self.region, self.P, self.tol
+        best = None
+        for e, rec in enumerate(self.edges):
+            if rec is None or rec[3] == "x":
+                continue
+            kind, data = rec[3], rec[4]
+            if kind == "v":
+                if k not in (data[0], data[1]):
+                    continue
+                hit = _ray_segment(P[k], direction, data[2], data[3])
+            else:
+                if data[0] != k:
+                    continue
+                if data[1] == "seg":
+                    hit = _ray_segment(P[k], direction, data[2], data[3])
+                else:
+                    c = np.asarray(region.center)
+                    hit = _ray_arc(P[k], direction, c, region.radius, data[2], data[3])
+            if hit is not None and hit[0] >= lam0 - tol and (best is None or hit[0] < best[0]):
+                best = (hit[0], e, hit[1])
+        return best
+
+    def attach(self, x) -> int:
+        """Node for point ``x``: the radial exit from its nearest site onto its cell boundary,
+        the crossed edge split there."""
+        P, region = self.P, self.region
+        d, k = self.tree.query(x)
+        direction = x - P[k]
+        if np.hypot(*direction) <= self.tol:
+            direction = np.array([1.0, 0.0])
+        direction = direction / np.hypot(*direction)
+        best = self._exit(k, direction, float((x - P[k]) @ direction))
+        xid = self.new_node(x)
+        if best is None:  # numerically on the boundary already: join every edge end of the cell
+            return xid
+        lam, e, frac = best
+        a, b, w, kind, data = self.edges[e]
+        exit_pt = P[k] + lam * direction
+        eid = self.new_node(exit_pt)
+        self.edges[e] = None  # split edge e at the exit point
+        add = self.edges.append
+        if kind == "v":
+            i, j, p, q = data
+            add((a, eid, float(_psd(P[i], p, exit_pt)), "v", (i, j, p, exit_pt)))
+            add((eid, b, float(_psd(P[i], exit_pt, q)), "v", (i, j, exit_pt, q)))
+        elif data[1] == "seg":
+            site, _, p, q = data
+            add((a, eid, float(_psd(P[site], p, exit_pt)), "b", (site, "seg", p, exit_pt)))
+            add((eid, b, float(_psd(P[site], exit_pt, q)), "b", (site, "seg", exit_pt, q)))
+        else:
+            c = np.asarray(region.center)
+            site, _, u0, sw = data
+            d1, d2 = (u0, frac * sw), (u0 + frac * sw, (1 - frac) * sw)
+            add((a, eid, float(_pad(P[site], c, region.radius, *d1)), "b", (site, "arc", *d1)))
+            add((eid, b, float(_pad(P[site], c, region.radius, *d2)), "b", (site, "arc", *d2)))
+        add((xid, eid, float(d), "x", None))
+        return xid
 
 
 def _ray_segment(o, d, p, q):
