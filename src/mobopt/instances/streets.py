@@ -205,10 +205,9 @@ def bounded_distances(
     Notes
     -----
     Work is that of Bellman-Ford restricted to the balls of radius ``cutoff_m``: a label is
-    re-expanded only when it improves, which on street graphs happens a few times at most. On
-    a 300 x 300 grid (cutoff 94.6 m, 3.65 M labels) it is about 3x faster than a per-source
-    heap Dijkstra in Python and holds numpy arrays instead of Python lists
-    (docs/benchmarks/drones.md).
+    re-expanded only when it improves, which on street graphs happens a few times at most. It
+    holds numpy arrays instead of Python lists; its speed against a per-source heap Dijkstra and
+    SciPy's is measured in docs/benchmarks/drones.md.
     """
     n = adjacency.shape[0]
     index_dtype = np.int32 if compact and n < 2**31 else np.int64
