@@ -11,7 +11,8 @@ by a comb-shaped order whose every leg is clear), the leg geometry timed apart f
 leg geometry, method, evaluator), without the bound, with the exact-TSP bound and with its
 subtour-LP bound; ``exact`` — MILP (``exact``) and Held–Karp wall times by n; ``gaps`` — the
 older, smaller gap table; ``study`` — the gap study (:func:`run_study`: 20 instances per (n, v),
-one JSON file per task in ``--out``, resumable, ``--workers`` processes); ``tables`` — its tables
+one JSON file per task in ``--out``, resumable, ``--workers`` processes; the bundled suite
+``mobopt bench svpp`` runs the same sweep through the benchmark harness, with Dask); ``tables`` — its tables
 (:func:`study_tables`, :func:`study_markdown`); ``ksvpp`` — k-SVPP (corrected), k-SVPP as printed
 and viable k-SPLITOUR on n = 50, k = 3.
 """
