@@ -13,7 +13,6 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 
 __all__ = ["highs_lp"]
 
@@ -38,7 +37,10 @@ def highs_lp(
     """
     import highspy
 
-    if sp.issparse(a):
+    # scipy is imported for a sparse matrix only: the TSPLIB path solves without it
+    if not isinstance(a, (np.ndarray, list, tuple)):
+        import scipy.sparse as sp
+
         csc = sp.csc_array(a)
         m, n = csc.shape
         start, index, value = csc.indptr, csc.indices, csc.data
