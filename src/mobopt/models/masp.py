@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mobopt.models.matrix import highs_lp
+
 __all__ = ["MaspModel", "build_masp_ip"]
 
 
@@ -120,24 +122,11 @@ def build_masp_ip(
         hi += [float(cap) for _, cap in slices]
     A = coo_matrix((vals, (rows, cols)), shape=(r, ncol)).tocsc()
     weight = n + 1
-    lp = highspy.HighsLp()
-    lp.num_col_ = ncol
-    lp.num_row_ = r
-    lp.sense_ = highspy.ObjSense.kMaximize
     cost = np.zeros(ncol)
     cost[:k] = weight
     cost[col_L] = -1.0
-    lp.col_cost_ = cost
-    lp.col_lower_ = np.zeros(ncol)
     upper = np.full(ncol, highspy.kHighsInf)
     upper[:k] = 1.0
-    lp.col_upper_ = upper
-    lp.row_lower_ = np.asarray(lo, dtype=float)
-    lp.row_upper_ = np.asarray(hi, dtype=float)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = A.indptr.astype(np.int32)
-    lp.a_matrix_.index_ = A.indices.astype(np.int32)
-    lp.a_matrix_.value_ = A.data.astype(float)
-    integ = [highspy.HighsVarType.kInteger] * k + [highspy.HighsVarType.kContinuous] * (n_y + 1)
-    lp.integrality_ = integ
+    # the first k columns (the assignment) are binary, the rest continuous
+    lp = highs_lp(A, cost, np.zeros(ncol), upper, lo, hi, integer=k, maximize=True)
     return MaspModel(lp, pairs, subsinks, weight, k)

@@ -24,7 +24,7 @@ UNTIL = Options(
     )
 )
 
-_POSITIVE = {"min": 0.0, "min_exclusive": True}
+_POSITIVE: dict[str, Any] = {"min": 0.0, "min_exclusive": True}  # keyword options of Option
 MASP_OPTIONS = Options(
     UNTIL,
     Option(
