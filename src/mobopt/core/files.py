@@ -26,6 +26,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import TracebackType
+from typing import BinaryIO
 
 from mobopt.core.errors import InstanceError
 
@@ -147,7 +148,7 @@ class NoReaderError(OSError):
     """A FIFO that no process has open for reading (writing to it would block for ever)."""
 
 
-def _open_special(target: Path):
+def _open_special(target: Path) -> BinaryIO:
     """Open a FIFO or a device for writing without blocking on a FIFO nobody reads: the open is
     non-blocking (it fails at once without a reader), the writes after it block as usual."""
     try:

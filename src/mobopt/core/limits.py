@@ -206,7 +206,7 @@ def check_memory(
             have = {
                 "RLIMIT_AS": f"the process's address-space limit (RLIMIT_AS) leaves {cap / GIB:.3g} GiB",
                 "cgroup": f"the cgroup's memory limit leaves {cap / GIB:.3g} GiB",
-            }.get(which, f"this machine has {cap / GIB:.3g} GiB")
+            }.get(which or "", f"this machine has {cap / GIB:.3g} GiB")
         raise InstanceError(
             f"{what} needs ~{_gib(need_bytes)} GiB, {have} (set {MEMORY_ENV}=N to allow up to "
             "N GiB)",
@@ -266,7 +266,7 @@ def time_budget(seconds: float | None, *, from_process_start: bool = False) -> I
         ok = seconds is not None and math.isfinite(float(seconds)) and float(seconds) > 0
     except (TypeError, ValueError):
         ok = False
-    if ok:
+    if ok and seconds is not None:
         now = time.monotonic()
         end = now + float(seconds) - (process_age() if from_process_start else 0.0)
         _DEADLINE = end if saved is None else min(saved, end)
