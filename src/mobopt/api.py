@@ -22,6 +22,7 @@ from mobopt.core.options import validate_run_options
 from mobopt.core.problem import Instance, Method, Model
 from mobopt.core.results import Result, Results, Status, Stop
 from mobopt.problems import REGISTRY, get_problem, load_instance
+from mobopt.solvers import backends
 
 __all__ = [
     "load",
@@ -162,6 +163,7 @@ def solve(
     time_limit: float | None = None,
     seed: int | None = None,
     check: bool = True,
+    solver: str | None = None,
     **options: Any,
 ) -> Result:
     """Run one method on an instance and return its verified :class:`Result`.
@@ -178,6 +180,11 @@ def solve(
         evaluator and the output.
     seed : int, optional
         Seed (>= 0) of randomised methods (and of HiGHS).
+    solver : str, optional
+        The solver of the method's integer or linear programs: ``highs`` (default), ``scip``,
+        ``cbc``, ``gurobi``, ``cplex``, ``xpress`` (:func:`mobopt.solvers.backends.installed`
+        lists the usable ones). An unknown or missing solver, or one given to a method whose
+        loop is written against HiGHS (``backends.HIGHS_ONLY``), raises InstanceError.
     **options
         The method's declared options (``mobopt methods PROBLEM --options``); an unknown name or a
         bad value raises :class:`~mobopt.core.errors.InputError` naming it.
@@ -191,6 +198,7 @@ def solve(
     'feasible'
     """
     m: Method = REGISTRY.method(inst.problem, method)
+    solver_name = _check_solver_for(inst.problem, m.name, solver)
     time_limit, seed = validate_run_options(time_limit, seed, f"{inst.problem}/{m.name}")
     kwargs = m.options.validate(options, where=f"{inst.problem}/{m.name}")
     if kwargs.get("solver_options"):  # raw HiGHS options: unknown names are bad input
@@ -211,8 +219,10 @@ def solve(
     if budget is not None and _accepts(m.func, "time_limit"):
         kwargs["time_limit"] = budget
     t0 = time.perf_counter()
+    solves: list = []
     try:
-        with time_budget(budget):  # every HiGHS run inside stays within the method's share
+        # every HiGHS run inside stays within the method's share; programs go to the solver
+        with time_budget(budget), backends.using(solver_name) as solves:
             result = m.func(inst, **kwargs)
     except InstanceError:
         raise
@@ -233,11 +243,44 @@ def solve(
             seed=seed,
             message=f"{exc.__class__.__name__}: {exc}\n{traceback.format_exc(limit=3)}",
         )
+    if solver_name != "highs":
+        result = _note_solver(result, solver_name, solves)
     if result.method != m.name:
         result = result.replace(method=m.name)
     if result.seed is None and seed is not None:
         result = result.replace(seed=seed)
     return verify(inst, result) if check else result
+
+
+def _check_solver_for(problem: str, method: str, solver: str | None) -> str:
+    from mobopt.solvers import backends
+
+    name = backends.check_solver(solver, "solver")
+    why = backends.HIGHS_ONLY.get((problem, method))
+    if name != "highs" and why:
+        raise InstanceError(f"{problem}/{method} runs on HiGHS only: {why}", "solver")
+    return name
+
+
+def _note_solver(result: Result, name: str, solves: list) -> Result:
+    """Name the solver that solved the method's programs; say what ran on HiGHS instead."""
+    programs = [e for e in solves if not e.get("direct")]
+    direct = len(solves) - len(programs)
+    metrics = dict(result.metrics)
+    metrics["solver_solves"] = len(programs)
+    msg = result.message or ""
+    changes: dict[str, Any] = {"metrics": metrics}
+    if programs:
+        changes["solver"] = name
+        changes["solver_version"] = str(programs[-1].get("version", ""))
+    if direct:
+        msg = (msg + "; " if msg else "") + (
+            f"{direct} auxiliary solve(s) of this method ran on HiGHS directly"
+        )
+    if not programs and not direct:
+        msg = (msg + "; " if msg else "") + f"no program was solved, so {name} was not used"
+    changes["message"] = msg
+    return result.replace(**changes)
 
 
 def compare(
@@ -247,12 +290,14 @@ def compare(
     time_limit: float | None = None,
     seed: int | None = None,
     progress: Callable[[int, int, str | None], object] | None = None,
+    solver: str | None = None,
     **options: Any,
 ) -> list[Result]:
     """Run several methods (default: every method the problem runs in ``compare``) on one instance.
 
     ``options`` go to every method that declares them; an option that no chosen method declares is
-    an error (nothing is silently dropped).
+    an error (nothing is silently dropped). ``solver`` (see :func:`solve`) goes to every method
+    except those that run on HiGHS only, which run on HiGHS and say so in their message.
 
     >>> results = compare(load("atsp-tiny6"), ["exact", "nearest-neighbour", "fgm"])
     >>> [(r.method, r.status.value, r.verified) for r in results]
@@ -260,6 +305,9 @@ def compare(
     >>> all(r.objective >= results[0].bound for r in results)  # no tour beats the proven bound
     True
     """
+    from mobopt.solvers import backends
+
+    solver_name = backends.check_solver(solver, "solver")
     spec = get_problem(inst.problem)
     names = (
         list(methods)
@@ -279,7 +327,18 @@ def compare(
         if progress:
             progress(i, len(chosen), m.name)
         mine = {k: v for k, v in options.items() if k in m.options}
-        out.append(solve(inst, m.name, time_limit=time_limit, seed=seed, **mine))
+        why = backends.HIGHS_ONLY.get((inst.problem, m.name)) if solver_name != "highs" else None
+        r = solve(
+            inst,
+            m.name,
+            time_limit=time_limit,
+            seed=seed,
+            solver=None if why else solver_name,
+            **mine,
+        )
+        if why:
+            r = r.replace(message=(r.message + "; " if r.message else "") + f"ran on HiGHS: {why}")
+        out.append(r)
     if progress:
         progress(len(chosen), len(chosen), None)
     return Results(out)

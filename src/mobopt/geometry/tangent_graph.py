@@ -46,16 +46,16 @@ from scipy.sparse import csr_array
 from scipy.sparse.csgraph import dijkstra
 
 from mobopt.geometry.arcs import Arc
-from mobopt.geometry.intersect import _arcs_hit_polygon, _pad, _psd, _segments_hit_polygon
+from mobopt.geometry.distances import point_arc_distances
+from mobopt.geometry.intersect import _arcs_hit_polygon, _segments_hit_polygon
 from mobopt.geometry.paths import Piece
 from mobopt.geometry.polygons import RoundedPolygon
 from mobopt.geometry.primitives import EPS, TWO_PI, Pose, as_point
 from mobopt.geometry.segments import Line
 from mobopt.geometry.tangents import DIRECTION_PAIRS, pose_circles, tangent_matrix
+from mobopt.geometry.visibility import candidate_tangents, overlap_pairs, segment_hits
 
 __all__ = ["TangentGraph", "build_tangent_graph", "shortest_path"]
-
-_CHUNK = 1 << 20  # elements per vectorised block (bounds memory)
 
 
 @dataclass(eq=False)
@@ -97,10 +97,33 @@ class TangentGraph:
     goal_nodes: np.ndarray
     tol: float
     polygons: list[RoundedPolygon] = field(default_factory=list)
-    _edge_index: dict[tuple[int, int], int] = field(default_factory=dict, repr=False)
+    # edge k runs _edge_u[k] -> _edge_v[k]; edges are sorted by (u, v), the order of the CSR data
+    _edge_u: np.ndarray = field(default=None, repr=False)
+    _edge_v: np.ndarray = field(default=None, repr=False)
     _edge_kind: np.ndarray = field(default=None, repr=False)
     _edge_a: np.ndarray = field(default=None, repr=False)  # tangent start point or arc (a0, sweep)
     _edge_b: np.ndarray = field(default=None, repr=False)  # tangent end point
+
+    @property
+    def _edge_index(self) -> dict[tuple[int, int], int]:
+        """``{(u, v): k}`` of every edge (built on first use)."""
+        cached = self.__dict__.get("_edge_index_cache")
+        if cached is not None:
+            return cached
+        self.__dict__["_edge_index_cache"] = cached = {
+            (int(a), int(b)): k
+            for k, (a, b) in enumerate(zip(self._edge_u.tolist(), self._edge_v.tolist()))
+        }
+        return cached
+
+    def _edge_id(self, u: int, v: int) -> int:
+        """Index of edge ``u -> v`` (its place in the CSR data)."""
+        m = self.matrix
+        lo, hi = int(m.indptr[u]), int(m.indptr[u + 1])
+        k = lo + int(np.searchsorted(m.indices[lo:hi], v))
+        if k >= hi or int(m.indices[k]) != v:
+            raise KeyError((u, v))
+        return k
 
     @property
     def n_nodes(self) -> int:
@@ -127,7 +150,7 @@ class TangentGraph:
     def edge_piece(self, u: int, v: int) -> Piece | None:
         r"""The piece of edge ``u -> v`` (a :class:`Line`, an :class:`Arc`, or None for a
         zero-length tangent between touching elements)."""
-        k = self._edge_index[(int(u), int(v))]
+        k = self._edge_id(int(u), int(v))
         if self._edge_kind[k] == 0:
             a, b = self._edge_a[k], self._edge_b[k]
             if math.hypot(b[0] - a[0], b[1] - a[1]) <= self.tol:
@@ -194,6 +217,8 @@ def build_tangent_graph(
     turning_radius: float | None = None,
     forbidden: str | Iterable[int] = "all",
     tol: float | None = None,
+    candidates: str = "visible",
+    region=None,
 ) -> TangentGraph:
     r"""Build the heading-consistent tangent graph.
 
@@ -213,6 +238,15 @@ def build_tangent_graph(
         turning circles never).
     tol : float, optional
         Length tolerance; default ``EPS * scale`` with ``scale`` the largest coordinate/radius.
+    candidates : "visible" or "all"
+        Which ordered pairs of elements get their tangents computed and tested. ``"all"``: every
+        pair (:func:`~mobopt.geometry.tangents.tangent_matrix`, quadratic memory). ``"visible"``
+        (default): only the pairs :func:`~mobopt.geometry.visibility.candidate_tangents` cannot prove
+        blocked; the free tangents are the same.
+    region : ConvexRegion, optional
+        With ``"visible"``: the polygon every edge must end in (the graph is meant for
+        :func:`~mobopt.geometry.regions.restrict_to_region`); its walls help prove long tangents
+        blocked, so tangents that leave it may be left out. The graph is not restricted here.
 
     Returns
     -------
@@ -321,16 +355,12 @@ def build_tangent_graph(
     poly_of = np.array(poly_of, dtype=int)
 
     # ---- (a) tangent edges -------------------------------------------------------------------
-    tm = tangent_matrix(C, Rr, tol=t)
-    valid = np.isfinite(tm.length)
+    if candidates not in ("visible", "all"):
+        raise ValueError(f"candidates must be 'visible' or 'all', got {candidates!r}")
     sp = np.array(DIRECTION_PAIRS)
-    valid &= ~((sp[:, 0] == -1)[:, None, None] & is_pt[None, :, None])
-    valid &= ~((sp[:, 1] == -1)[:, None, None] & is_pt[None, None, :])
-    q, I, J = np.nonzero(valid)
-    L = tm.length[q, I, J]
-    P1 = tm.start[q, I, J]
-    P2 = tm.end[q, I, J]
-    H = tm.heading[q, I, J]
+    q, I, J, L, P1, P2, H = _tangent_candidates(C, Rr, forb, t, sp, candidates, region)
+    valid = ~((sp[q, 0] == -1) & is_pt[I]) & ~((sp[q, 1] == -1) & is_pt[J])
+    q, I, J, L, P1, P2, H = (x[valid] for x in (q, I, J, L, P1, P2, H))
     S1 = np.where(is_pt[I], 0, sp[q, 0])
     S2 = np.where(is_pt[J], 0, sp[q, 1])
     keep = np.ones(len(q), dtype=bool)
@@ -352,20 +382,9 @@ def build_tangent_graph(
     # forbidden disks (input circles marked forbidden, obstacle disks)
     F = np.flatnonzero(forb)
     if F.size:
-        lo_f, hi_f = C[F] - Rr[F, None], C[F] + Rr[F, None]
         sel = np.flatnonzero(keep)
-        step = max(1, _CHUNK // F.size)
-        for k0 in range(0, sel.size, step):
-            s_ = sel[k0 : k0 + step]
-            lo, hi = np.minimum(P1[s_], P2[s_]), np.maximum(P1[s_], P2[s_])
-            # bounding boxes first: only overlapping (tangent, disk) pairs get the exact test
-            cand = _boxes_overlap(lo, hi, lo_f, hi_f)
-            cand &= (F[None, :] != I[s_, None]) & (F[None, :] != J[s_, None])
-            a_, b_ = np.nonzero(cand)
-            if a_.size:
-                f_ = F[b_]
-                hit = _psd(C[f_], P1[s_[a_]], P2[s_[a_]]) < Rr[f_] - t
-                keep[s_[a_[hit]]] = False
+        hit = segment_hits(C, Rr, forb, P1[sel], P2[sel], I[sel], J[sel], t)
+        keep[sel[hit]] = False
     for p, poly in enumerate(polys):
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(keep & (poly_of[I] != p) & (poly_of[J] != p))
@@ -470,17 +489,7 @@ def build_tangent_graph(
     arc_e = node_element[arc_u] if len(arc_u) else np.zeros(0, dtype=int)
     akeep = np.ones(len(arc_u), dtype=bool)
     if F.size and len(arc_u):
-        step = max(1, _CHUNK // F.size)
-        for k0 in range(0, len(arc_u), step):
-            s_ = np.arange(k0, min(len(arc_u), k0 + step))
-            e_ = arc_e[s_]
-            cand = _boxes_overlap(C[e_] - Rr[e_, None], C[e_] + Rr[e_, None], lo_f, hi_f)
-            cand &= F[None, :] != e_[:, None]
-            a_, b_ = np.nonzero(cand)
-            if a_.size:
-                f_, ea_ = F[b_], e_[a_]
-                hit = _pad(C[f_], C[ea_], Rr[ea_], arc_a0[s_[a_]], arc_sw[s_[a_]]) < Rr[f_] - t
-                akeep[s_[a_[hit]]] = False
+        akeep &= ~_arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t)
     for poly in polys:
         plo, phi = _poly_box(poly)
         sel = np.flatnonzero(akeep)
@@ -510,7 +519,6 @@ def build_tangent_graph(
         o = o[firsts]
     eu, ev, ew, kind, ea, eb = eu[o], ev[o], ew[o], kind[o], ea[o], eb[o]
     mat = csr_array((ew, (eu, ev)), shape=(N, N))
-    edge_index = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(eu.tolist(), ev.tolist()))}
 
     roles = [x[3] for x in special]
     start_nodes = np.array(
@@ -533,11 +541,53 @@ def build_tangent_graph(
         goal_nodes=goal_nodes,
         tol=t,
         polygons=polys,
-        _edge_index=edge_index,
+        _edge_u=eu,
+        _edge_v=ev,
         _edge_kind=kind,
         _edge_a=ea,
         _edge_b=eb,
     )
+
+
+def _tangent_candidates(C, Rr, forb, t, sp, candidates, region):
+    """``(q, I, J, L, P1, P2, H)`` of the tangents of the candidate pairs (all, or visible)."""
+    E = C.shape[0]
+    if candidates == "all" or E < 3:
+        tm = tangent_matrix(C, Rr, tol=t)
+        q, I, J = np.nonzero(np.isfinite(tm.length))
+        return (
+            q,
+            I,
+            J,
+            tm.length[q, I, J],
+            tm.start[q, I, J],
+            tm.end[q, I, J],
+            tm.heading[q, I, J],
+        )
+    walls = None
+    if region is not None and getattr(region, "is_polygon", False):
+        walls = (np.asarray(region.normals), np.asarray(region.offsets), 20 * t)
+    return candidate_tangents(C, Rr, forb, sp, t, walls)
+
+
+def _arcs_hit_disks(C, Rr, forb, arc_e, arc_a0, arc_sw, t):
+    """Whether each arc (on element ``arc_e``) comes closer than ``R_f - t`` to the centre of a
+    forbidden disk ``f``: only disks overlapping the arc's circle are tested."""
+    hit = np.zeros(len(arc_e), dtype=bool)
+    ee, ff = overlap_pairs(C, Rr, np.unique(arc_e), forb)
+    if ee.size == 0:
+        return hit
+    # arcs of each element, grouped: expand (arc, disk overlapping its element)
+    o = np.argsort(arc_e, kind="stable")
+    first = np.searchsorted(arc_e[o], np.arange(C.shape[0] + 1))
+    cnt = first[ee + 1] - first[ee]
+    pair_f = np.repeat(ff, cnt)
+    pos = np.arange(pair_f.size) - np.repeat(np.cumsum(cnt) - cnt, cnt) + np.repeat(first[ee], cnt)
+    a_ = o[pos]
+    e_ = arc_e[a_]
+    bad = point_arc_distances(C[pair_f], C[e_], Rr[e_], arc_a0[a_], arc_sw[a_]) < Rr[pair_f] - t
+    hit[a_[bad]] = True
+    return hit
 
 
 def _resolve(graph: TangentGraph, spec, what: str) -> np.ndarray:
