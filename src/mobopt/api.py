@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import math
+import os
 import re
 import time
 import traceback
@@ -44,7 +45,17 @@ __all__ = [
     "COMPARISON_HEADER",
 ]
 
-load = load_instance
+
+def load(path: str | os.PathLike[str]) -> Instance:
+    """Read and validate an instance: a YAML file, the name of a bundled instance, or a native
+    file format a problem declares (``.atsp`` for TSPLIB). Bad data raise
+    :class:`~mobopt.core.errors.InputError` naming the file and the field.
+
+    >>> inst = load("atsp-tiny6")  # a bundled instance, by name
+    >>> inst.problem, inst.name, inst.n
+    ('atsp', 'tiny6', 6)
+    """
+    return load_instance(path)
 
 
 def instances(problem: str | None = None) -> list[dict[str, str]]:
@@ -221,7 +232,15 @@ def solve(
         loop is written against HiGHS (``backends.HIGHS_ONLY``), raises InstanceError.
     **options
         The method's declared options (``mobopt methods PROBLEM --options``); an unknown name or a
-        bad value raises :class:`~mobopt.core.errors.InstanceError` naming it.
+        bad value raises :class:`~mobopt.core.errors.InputError` naming it.
+
+    Examples
+    --------
+    >>> r = solve(load("atsp-tiny6"))  # the default exact method
+    >>> r.method, r.status.value, r.objective, r.bound, r.verified
+    ('exact', 'optimal', 9.0, 9.0, True)
+    >>> solve(load("atsp-tiny6"), "nearest-neighbour").status.value  # a heuristic: no bound
+    'feasible'
     """
     m: Method = REGISTRY.method(inst.problem, method)
     solver_name = _check_solver_for(inst.problem, m.name, solver)
@@ -324,6 +343,12 @@ def compare(
     with status ``error`` and the message why, and the others go on. Without ``methods``, the
     methods whose declared range (:attr:`Method.applies`) excludes the instance are left out;
     ``Results.skipped`` lists them with the reason, and the table's notes say so.
+
+    >>> results = compare(load("atsp-tiny6"), ["exact", "nearest-neighbour", "fgm"])
+    >>> [(r.method, r.status.value, r.verified) for r in results]
+    [('exact', 'optimal', True), ('nearest-neighbour', 'feasible', True), ('fgm', 'feasible', True)]
+    >>> all(r.objective >= results[0].bound for r in results)  # no tour beats the proven bound
+    True
     """
     from mobopt.solvers import backends
 

@@ -26,7 +26,7 @@ from mobopt.instances.target_selection import (
     simulate_delivery,
 )
 from mobopt.models.target_selection import build_target_selection, model_data
-from mobopt.solvers.highs import highs_version, solve_matrix, solve_with_highs
+from mobopt.solvers.highs import highs_lp, highs_version, solve_matrix, solve_with_highs
 
 __all__ = [
     "exact_target_selection",
@@ -34,6 +34,8 @@ __all__ = [
     "greedy_target_selection",
     "umdpc_target_selection",
     "stash_target_selection",
+    "stash_bus_target_selection",
+    "bus_groups",
     "simulate_target_selection",
 ]
 
@@ -288,7 +290,6 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
     other stop with :math:`c_i \ge U` is dropped too: a selection containing one costs at least
     :math:`U`, which that single stop already achieves.
     """
-    import highspy
 
     t0 = time.perf_counter()
     cols = np.flatnonzero(elig & (w > 0))
@@ -306,19 +307,8 @@ def _solve_matrix(c, w, W, elig, *, time_limit, mip_gap, threads, seed, options)
         timing["solve_s"] = 0.0
         return Status.INFEASIBLE, Stop.CONVERGED, None, None, version, "capacity below W", timing
     n = int(cols.size)
-    lp = highspy.HighsLp()
-    lp.num_col_ = n
-    lp.num_row_ = 1
-    lp.col_cost_ = c[cols].astype(float)
-    lp.col_lower_ = np.zeros(n)
-    lp.col_upper_ = np.ones(n)
-    lp.row_lower_ = np.array([W])
-    lp.row_upper_ = np.array([highspy.kHighsInf])
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.arange(n + 1, dtype=np.int32)
-    lp.a_matrix_.index_ = np.zeros(n, dtype=np.int32)
-    lp.a_matrix_.value_ = w[cols].astype(float)
-    lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+    # one knapsack row: sum of the chosen stops' weights >= W, every column binary
+    lp = highs_lp(w[cols][None, :], c[cols], np.zeros(n), np.ones(n), [W], [np.inf], integer=n)
     timing["build_s"] = time.perf_counter() - t0
     ts = time.perf_counter()
     run = solve_matrix(
@@ -661,6 +651,63 @@ def stash_target_selection(
             best[key] = i
     idx = sorted(best.values())
     return _heuristic_result(inst, "stash", t0, idx, params={}, extra={"lines": len(best)})
+
+
+def bus_groups(inst: TargetSelectionInstance) -> list[list[int]]:
+    r"""The candidates served by each bus, inferred from the expected arrivals along each line.
+
+    On a line, candidates are taken in input order (the order along the route, as the generator
+    and the thesis's data list them). The next bus to reach a stop further along the route is the
+    same bus, later, until the expected arrival drops: there the bus ahead arrives first, and a new
+    group begins. Candidates without a line form a group each.
+    """
+    groups: list[list[int]] = []
+    last: dict[Any, tuple[int, float]] = {}
+    for i, cand in enumerate(inst.candidates):
+        if cand.line is None:
+            groups.append([i])
+            continue
+        t = float(cand.arrival.mean)
+        prev = last.get(cand.line)
+        if prev is None or t < prev[1]:
+            groups.append([i])
+            last[cand.line] = (len(groups) - 1, t)
+        else:
+            groups[prev[0]].append(i)
+            last[cand.line] = (prev[0], t)
+    return groups
+
+
+def stash_bus_target_selection(
+    inst: TargetSelectionInstance,
+    *,
+    time_limit: float | None = None,
+    seed: int | None = None,
+    on_infeasible: str | None = None,
+    backend: str | None = None,
+) -> Result:
+    r"""Stash as the thesis uses it: on every *bus*, the cheapest stop the UM reaches in time.
+
+    The thesis's Stash takes one target per mobile node ("8, since there are 8 M nodes", thesis
+    ch. 7 testbed), not one per line: each bus in service gets the message at the cheapest
+    reachable stop it will call at (:func:`bus_groups`; reachable means
+    :math:`3\beta h_i \le \Delta`). As for :func:`stash_target_selection`, the requirement
+    :math:`\alpha` only judges: ``feasible`` when met, else ``no_solution`` with the set kept.
+
+    Notes
+    -----
+    No guarantee. :math:`O(n)`. ``on_infeasible`` and ``backend`` are accepted and unused.
+    """
+    t0 = time.perf_counter()
+    idx = []
+    groups = bus_groups(inst)
+    for g in groups:
+        ok = [i for i in g if inst.eligible[i]]
+        if ok:
+            idx.append(min(ok, key=lambda i: (inst.costs[i], i)))
+    return _heuristic_result(
+        inst, "stash-bus", t0, sorted(idx), params={}, extra={"buses": len(groups)}
+    )
 
 
 # --------------------------------------------------------------------------------------------
