@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.cluster.hierarchy import DisjointSet
 
 from mobopt.core.lazy import lazy_attr
 from mobopt.geometry.distances import point_arc_distances as _pad
@@ -34,6 +33,7 @@ from mobopt.geometry.distances import point_segment_distances as _psd
 
 Voronoi = lazy_attr("scipy.spatial", "Voronoi")
 cKDTree = lazy_attr("scipy.spatial", "cKDTree")
+DisjointSet = lazy_attr("scipy.cluster.hierarchy", "DisjointSet")
 
 __all__ = ["breach_distance"]
 

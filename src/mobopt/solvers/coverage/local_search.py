@@ -11,9 +11,11 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-import scipy.sparse as sp
 
+from mobopt.core.lazy import lazy_import
 from mobopt.instances.coverage_data import CoverageData, coverage_data
+
+sp = lazy_import("scipy.sparse")
 
 __all__ = ["swap_local_search"]
 
