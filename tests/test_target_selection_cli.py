@@ -44,7 +44,7 @@ def test_generate_solve_simulate_plot_export(tmp_path, capsys):
     res = tmp_path / "r.json"
     assert main(["compare", str(inst), "--json", str(res)]) == 0
     data = json.loads(res.read_text())
-    assert [d["method"] for d in data] == ["exact", "greedy", "umdpc", "stash"]
+    assert [d["method"] for d in data] == ["exact", "greedy", "umdpc", "stash", "stash-bus"]
     for d in data:
         if d["solution"] is not None:
             assert set(d["solution"]) == {"selected", "probability"}
