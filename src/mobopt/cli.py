@@ -93,7 +93,7 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
     """The results in ``paths`` (``--result`` files), checked as strictly as an instance: the
     JSON fields (:meth:`Result.from_json` with ``strict=True``), the problem (it must be the
     instance's), and every id in the solution (the instance's evaluator must know it)."""
-    from mobopt.core.results import Result
+    from mobopt.core.results import Result, Status
     from mobopt.instances.schema import read_yaml
 
     results = []
@@ -126,7 +126,9 @@ def _read_results(paths: Sequence[str] | None, inst) -> list:
                     raise InputError(
                         f"{unknown[0]} (a result of another instance?)", field, str(path)
                     )
-                if not ev.feasible:  # malformed or infeasible: neither drawn nor simulated
+                # malformed or infeasible: neither drawn nor simulated, unless the method said so
+                # itself (no_solution: a set kept for simulation, e.g. a selection below alpha)
+                if not ev.feasible and res.status != Status.NO_SOLUTION:
                     first = ev.violations[0] if ev.violations else "infeasible"
                     raise InputError(
                         f"the evaluator rejects this solution: {first}", field, str(path)
