@@ -407,9 +407,10 @@ def _bfs_path(g):
     """Fewest-edges path in the undirected extreme graph (directions forgotten), as pieces."""
     from scipy.sparse.csgraph import breadth_first_order as bfo
 
-    keys = sorted(g._edge_index, key=g._edge_index.get)
-    if not keys:
+    eu, ev = g._edge_u, g._edge_v  # the edges, in edge order
+    if eu is None or not len(eu):
         return None
+    keys = list(zip(eu.tolist(), ev.tolist()))
     # collapse (element, direction, angle) to (element, angle)
     ang = np.round(g.node_angle / max(g.tol, 1e-12)).astype(np.int64)
     lab = {}
@@ -418,8 +419,6 @@ def _bfs_path(g):
         dtype=np.int64,
     )
     M = len(lab)
-    eu = np.array([k[0] for k in keys])
-    ev = np.array([k[1] for k in keys])
     S, T = M, M + 1
     rows = np.concatenate([col[eu], np.full(len(g.start_nodes), S), col[g.goal_nodes]])
     cols = np.concatenate([col[ev], col[g.start_nodes], np.full(len(g.goal_nodes), T)])
@@ -455,16 +454,12 @@ def _viable_bfs_path(g):
     from scipy.sparse.csgraph import breadth_first_order as bfo
 
     N = g.n_nodes
-    keys = list(g._edge_index)
-    if not keys or not len(g.start_nodes) or not len(g.goal_nodes):
+    eu, ev = g._edge_u, g._edge_v
+    if eu is None or not len(eu) or not len(g.start_nodes) or not len(g.goal_nodes):
         return None
     S, T = N, N + 1
-    rows = np.concatenate(
-        [[k[0] for k in keys], np.full(len(g.start_nodes), S), g.goal_nodes]
-    ).astype(int)
-    cols = np.concatenate(
-        [[k[1] for k in keys], g.start_nodes, np.full(len(g.goal_nodes), T)]
-    ).astype(int)
+    rows = np.concatenate([eu, np.full(len(g.start_nodes), S), g.goal_nodes]).astype(int)
+    cols = np.concatenate([ev, g.start_nodes, np.full(len(g.goal_nodes), T)]).astype(int)
     adj = coo_array((np.ones(len(rows)), (rows, cols)), shape=(N + 2, N + 2)).tocsr()
     _, pred = bfo(adj, S, directed=True, return_predecessors=True)
     if pred[T] < 0:
