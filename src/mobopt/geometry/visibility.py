@@ -404,10 +404,8 @@ def overlap_pairs(C, R, elements, forbidden):
         return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     rmax = float(R[F].max())
     tree = cKDTree(C[F])
-    nb = tree.query_ball_point(C[elements], R[elements] + rmax, return_sorted=False)
-    cnt = np.fromiter((len(x) for x in nb), dtype=np.int64, count=elements.size)
-    e = np.repeat(elements, cnt)
-    f = F[np.concatenate([np.asarray(x, dtype=np.int64) for x in nb])] if cnt.sum() else F[:0]
+    e, k = _ball_pairs(tree, C[elements], R[elements] + rmax, elements)
+    f = F[k]
     d = np.hypot(*(C[f] - C[e]).T)
     sel = (f != e) & (d <= R[e] + R[f])
     return e[sel], f[sel]
